@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.22)
+project(indoorfuse VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(INDOORFUSE_BUILD_HOST "Build the host library, the CLI, tests and benchmarks" ON)
+option(INDOORFUSE_BUILD_MCU_PROBE "Build the Cortex-M probe image (cross builds only)" OFF)
+option(INDOORFUSE_WERROR "Treat warnings as errors in core/" ON)
+
+include(cmake/warnings.cmake)
+
+if(NOT CMAKE_RUNTIME_OUTPUT_DIRECTORY)
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endif()
+
+add_subdirectory(core)
+
+if(INDOORFUSE_BUILD_MCU_PROBE)
+  add_subdirectory(firmware/probe)
+endif()
+
+if(INDOORFUSE_BUILD_HOST)
+  find_package(nlohmann_json 3 CONFIG REQUIRED)
+  find_package(CLI11 CONFIG REQUIRED)
+  add_subdirectory(host)
+  add_subdirectory(apps/indoorfuse)
+
+  enable_testing()
+  find_package(GTest CONFIG REQUIRED)
+  add_subdirectory(tests)
+
+  find_package(benchmark CONFIG)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found: benchmarks are not built")
+  endif()
+endif()

@@ -1,0 +1,16 @@
+// Subcommands of the indoorfuse CLI. Each registers its options on the parent app and returns
+// the exit code through the callback it installs: 0 success, 2 bad input or usage.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace indoorfuse::apps {
+
+/// Exit code for malformed input files and bad option values.
+constexpr int kExitBadInput = 2;
+
+void add_calibrate_command(CLI::App& app, int& exit_code);
+void add_trilaterate_command(CLI::App& app, int& exit_code);
+void add_demo_command(CLI::App& app, int& exit_code);
+
+}  // namespace indoorfuse::apps

@@ -1,0 +1,18 @@
+# Warning set of the project (docs/conventions.md). core/ builds with all of them as errors.
+set(INDOORFUSE_WARNINGS
+    -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion -Wdouble-promotion
+    -Wcast-align -Wnon-virtual-dtor -Wold-style-cast)
+
+function(indoorfuse_set_warnings target)
+  target_compile_options(${target} PRIVATE ${INDOORFUSE_WARNINGS})
+endfunction()
+
+function(indoorfuse_set_core_options target)
+  indoorfuse_set_warnings(${target})
+  if(INDOORFUSE_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  # The core is exception- and RTTI-free on every platform, not only on the MCU, so that the
+  # host build proves what the device build relies on.
+  target_compile_options(${target} PRIVATE -fno-exceptions -fno-rtti)
+endfunction()

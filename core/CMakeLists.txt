@@ -1,0 +1,24 @@
+# The portable core: heap-free after construction, no exceptions, no RTTI, no I/O.
+set(INDOORFUSE_CORE_SOURCES
+    src/base/status.cpp
+    src/base/error_stats.cpp
+    src/rssi/rssi_smoother.cpp
+    src/ranging/path_loss.cpp
+    src/ranging/path_loss_fit.cpp
+    src/trilateration/trilaterator.cpp)
+
+function(indoorfuse_add_core name)
+  add_library(${name} STATIC ${INDOORFUSE_CORE_SOURCES})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_compile_features(${name} PUBLIC cxx_std_17)
+  indoorfuse_set_core_options(${name})
+endfunction()
+
+# Default precision: float.
+indoorfuse_add_core(indoorfuse_core)
+
+if(INDOORFUSE_BUILD_HOST)
+  # The same sources in double, so that every core test runs in both precisions.
+  indoorfuse_add_core(indoorfuse_core_double)
+  target_compile_definitions(indoorfuse_core_double PUBLIC INDOORFUSE_REAL_DOUBLE=1)
+endif()

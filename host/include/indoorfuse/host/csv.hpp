@@ -1,0 +1,35 @@
+// Strict CSV reading for the tools' input files.
+//
+// A file has a header line naming its columns, then one record per line. Blank lines and lines
+// starting with '#' are skipped. Fields are separated by commas with optional surrounding
+// spaces; quoting is not supported (no indoorfuse format needs it). Every problem is reported
+// as an InputError with file:line and what was expected.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace indoorfuse::host {
+
+struct CsvRow {
+  std::size_t line = 0;             ///< 1-based line number in the file.
+  std::vector<std::string> fields;  ///< Trimmed fields, in the order of the required columns.
+};
+
+struct CsvTable {
+  std::string path;
+  std::vector<CsvRow> rows;
+};
+
+/// Reads `path`, whose header must contain every column in `required` (in any order; extra
+/// columns are ignored). Each row's fields are returned in the order of `required`.
+/// Throws InputError on a missing file, an empty file, a missing column, a duplicate column or
+/// a row with the wrong number of fields.
+CsvTable read_csv(const std::string& path, const std::vector<std::string>& required);
+
+/// Parses a finite decimal number; throws InputError naming `column` otherwise.
+double parse_finite(const std::string& text, const std::string& path, std::size_t line,
+                    const std::string& column);
+
+}  // namespace indoorfuse::host

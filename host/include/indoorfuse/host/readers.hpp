@@ -1,0 +1,32 @@
+// Readers for the tools' CSV inputs. All throw InputError with file:line and what was expected.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "indoorfuse/host/site.hpp"
+#include "indoorfuse/ranging/path_loss_fit.hpp"
+
+namespace indoorfuse::host {
+
+/// `distance_m,rssi_dbm` rows (distance > 0, both finite); at least one row.
+std::vector<ranging::RssiDistanceSample> read_pathloss_csv(const std::string& path);
+
+struct RangeReading {
+  std::size_t beacon_index = 0;  ///< Index into Site::beacons.
+  double range_m = 0;
+  std::size_t line = 0;
+};
+
+struct RangeFix {
+  double t_s = 0;
+  std::vector<RangeReading> readings;
+};
+
+/// `t_s,beacon_id,range_m` rows grouped into one fix per distinct t_s, in ascending time.
+/// Rejects unknown beacon ids, a beacon listed twice in one fix, negative or non-finite ranges
+/// and an empty file.
+std::vector<RangeFix> read_ranges_csv(const std::string& path, const Site& site);
+
+}  // namespace indoorfuse::host

@@ -1,0 +1,108 @@
+#include "indoorfuse/host/csv.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "indoorfuse/host/input_error.hpp"
+
+namespace indoorfuse::host {
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto begin = s.find_first_not_of(" \t\r");
+  if (begin == std::string::npos) return {};
+  const auto end = s.find_last_not_of(" \t\r");
+  return s.substr(begin, end - begin + 1);
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, ',')) out.push_back(trim(field));
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+bool skippable(const std::string& line) {
+  const std::string t = trim(line);
+  return t.empty() || t[0] == '#';
+}
+
+std::string join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ",") + n;
+  return out;
+}
+
+}  // namespace
+
+CsvTable read_csv(const std::string& path, const std::vector<std::string>& required) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "cannot open file");
+
+  CsvTable table;
+  table.path = path;
+  std::string line;
+  std::size_t line_no = 0;
+  std::vector<std::string> header;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (skippable(line)) continue;
+    header = split(line);
+    break;
+  }
+  if (header.empty()) {
+    throw InputError(path, line_no, "empty file: expected a header line '" + join(required) + "'");
+  }
+  std::vector<std::size_t> index;
+  for (const auto& name : required) {
+    std::size_t found = header.size();
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] != name) continue;
+      if (found != header.size()) throw InputError(path, line_no, "duplicate column '" + name + "'");
+      found = i;
+    }
+    if (found == header.size()) {
+      throw InputError(path, line_no,
+                       "missing column '" + name + "' (expected header '" + join(required) + "')");
+    }
+    index.push_back(found);
+  }
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (skippable(line)) continue;
+    const std::vector<std::string> fields = split(line);
+    if (fields.size() != header.size()) {
+      throw InputError(path, line_no,
+                       "expected " + std::to_string(header.size()) + " fields, found " +
+                           std::to_string(fields.size()));
+    }
+    CsvRow row;
+    row.line = line_no;
+    for (std::size_t i : index) row.fields.push_back(fields[i]);
+    table.rows.push_back(std::move(row));
+  }
+  return table;
+}
+
+double parse_finite(const std::string& text, const std::string& path, std::size_t line,
+                    const std::string& column) {
+  double value = 0;
+  const char* begin = text.data();
+  const char* end = text.data() + text.size();
+  if (!text.empty() && *begin == '+') ++begin;
+  const auto [ptr, ec] = std::from_chars(begin, end, value);
+  if (text.empty() || ec != std::errc() || ptr != end) {
+    throw InputError(path, line, "column '" + column + "': expected a number, found '" + text + "'");
+  }
+  if (!std::isfinite(value)) {
+    throw InputError(path, line, "column '" + column + "': expected a finite number, found '" +
+                                     text + "'");
+  }
+  return value;
+}
+
+}  // namespace indoorfuse::host

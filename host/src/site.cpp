@@ -1,0 +1,142 @@
+#include "indoorfuse/host/site.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "indoorfuse/base/capacity.hpp"
+#include "indoorfuse/host/input_error.hpp"
+
+namespace indoorfuse::host {
+namespace {
+
+using nlohmann::json;
+
+std::size_t line_of_offset(const std::string& text, std::size_t offset) {
+  std::size_t line = 1;
+  for (std::size_t i = 0; i < offset && i < text.size(); ++i) {
+    if (text[i] == '\n') ++line;
+  }
+  return line;
+}
+
+/// nlohmann/json keeps no positions after parsing, so semantic errors point at the line where
+/// the offending beacon's id appears (found by searching the text), or at line 1.
+class SiteParser {
+ public:
+  SiteParser(std::string path, std::string text) : path_(std::move(path)), text_(std::move(text)) {}
+
+  Site parse() {
+    json doc;
+    try {
+      doc = json::parse(text_);
+    } catch (const json::parse_error& e) {
+      throw InputError(path_, line_of_offset(text_, e.byte > 0 ? e.byte - 1 : 0),
+                       std::string("malformed JSON: ") + e.what());
+    }
+    if (!doc.is_object()) fail(1, "expected a JSON object with a \"beacons\" array");
+    if (!doc.contains("beacons") || !doc["beacons"].is_array()) {
+      fail(1, "expected a \"beacons\" array");
+    }
+    Site site;
+    site.path = path_;
+    std::set<std::string> seen;
+    for (const json& b : doc["beacons"]) {
+      if (!b.is_object()) fail(line_near("\"beacons\"", 0), "each beacon must be a JSON object");
+      SiteBeacon beacon;
+      // Beacons appear in file order, so the next "id" key is this beacon's.
+      const std::size_t line = line_near("\"id\"", search_from_);
+      beacon.id = id_of(b, line);
+      beacon.x_m = number(b, "x_m", line);
+      beacon.y_m = number(b, "y_m", line);
+      beacon.z_m = optional_number(b, "z_m", line);
+      beacon.rssi_at_1m_dbm = optional_number(b, "rssi_at_1m_dbm", line);
+      beacon.path_loss_exponent = optional_number(b, "path_loss_exponent", line);
+      if (beacon.path_loss_exponent && !(*beacon.path_loss_exponent > 0)) {
+        fail(line, "beacon '" + beacon.id + "': path_loss_exponent must be > 0");
+      }
+      if (!seen.insert(beacon.id).second) fail(line, "duplicate beacon id '" + beacon.id + "'");
+      site.beacons.push_back(beacon);
+    }
+    if (site.beacons.empty()) fail(1, "the \"beacons\" array is empty");
+    if (site.beacons.size() > kMaxBeacons) {
+      fail(1, "more than " + std::to_string(kMaxBeacons) + " beacons (the core's capacity)");
+    }
+    if (doc.contains("bounds")) {
+      const json& b = doc["bounds"];
+      const std::size_t line = line_near("\"bounds\"", 0);
+      if (!b.is_object()) fail(line, "\"bounds\" must be an object");
+      SiteBounds bounds{number(b, "min_x_m", line), number(b, "min_y_m", line),
+                        number(b, "max_x_m", line), number(b, "max_y_m", line)};
+      if (!(bounds.min_x_m < bounds.max_x_m) || !(bounds.min_y_m < bounds.max_y_m)) {
+        fail(line, "\"bounds\" must have min < max on both axes");
+      }
+      site.bounds = bounds;
+    }
+    return site;
+  }
+
+ private:
+  [[noreturn]] void fail(std::size_t line, const std::string& reason) const {
+    throw InputError(path_, line, reason);
+  }
+
+  std::size_t line_near(const std::string& needle, std::size_t from) {
+    const std::size_t pos = text_.find(needle, from);
+    if (pos == std::string::npos) return 1;
+    search_from_ = pos + needle.size();
+    return line_of_offset(text_, pos);
+  }
+
+  std::string id_of(const json& b, std::size_t line) {
+    if (!b.contains("id")) fail(line, "beacon without an \"id\"");
+    const json& id = b["id"];
+    if (id.is_string() && !id.get<std::string>().empty()) return id.get<std::string>();
+    if (id.is_number_integer()) return std::to_string(id.get<long long>());
+    fail(line, "beacon \"id\" must be a non-empty string or an integer");
+  }
+
+  double number(const json& obj, const std::string& key, std::size_t line) {
+    if (!obj.contains(key)) fail(line, "missing number \"" + key + "\"");
+    return checked(obj[key], key, line);
+  }
+
+  std::optional<double> optional_number(const json& obj, const std::string& key, std::size_t line) {
+    if (!obj.contains(key) || obj[key].is_null()) return std::nullopt;
+    return checked(obj[key], key, line);
+  }
+
+  double checked(const json& v, const std::string& key, std::size_t line) {
+    if (!v.is_number()) fail(line, "\"" + key + "\" must be a number");
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) fail(line, "\"" + key + "\" must be finite");
+    return x;
+  }
+
+  std::string path_;
+  std::string text_;
+  std::size_t search_from_ = 0;
+};
+
+}  // namespace
+
+std::size_t Site::find(const std::string& id) const {
+  for (std::size_t i = 0; i < beacons.size(); ++i) {
+    if (beacons[i].id == id) return i;
+  }
+  return npos;
+}
+
+Site load_site(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "cannot open file");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
+    throw InputError(path, 1, "empty file: expected a site JSON object");
+  }
+  return SiteParser(path, std::move(text)).parse();
+}
+
+}  // namespace indoorfuse::host
