@@ -1,1 +1,2 @@
-
+add_executable(indoorfuse_bench trilateration_bench.cpp)
+target_link_libraries(indoorfuse_bench PRIVATE indoorfuse_core benchmark::benchmark)

@@ -1,1 +1,40 @@
+include(GoogleTest)
 
+set(INDOORFUSE_CORE_TEST_SOURCES
+    base/base_test.cpp
+    rssi/rssi_smoother_test.cpp
+    ranging/path_loss_test.cpp
+    trilateration/trilaterator_test.cpp)
+
+set(INDOORFUSE_TEST_DEFINITIONS
+    INDOORFUSE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+    INDOORFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Every core test runs in float (the default) and in double.
+foreach(precision float double)
+  set(core_lib indoorfuse_core)
+  if(precision STREQUAL "double")
+    set(core_lib indoorfuse_core_double)
+  endif()
+  add_executable(core_tests_${precision} ${INDOORFUSE_CORE_TEST_SOURCES})
+  target_include_directories(core_tests_${precision} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(core_tests_${precision} PRIVATE ${INDOORFUSE_TEST_DEFINITIONS})
+  target_link_libraries(core_tests_${precision} PRIVATE ${core_lib} GTest::gtest_main)
+  gtest_discover_tests(core_tests_${precision} TEST_PREFIX "${precision}." DISCOVERY_TIMEOUT 60)
+endforeach()
+
+add_executable(no_alloc_test base/no_alloc_test.cpp)
+target_link_libraries(no_alloc_test PRIVATE indoorfuse_core GTest::gtest_main)
+gtest_discover_tests(no_alloc_test DISCOVERY_TIMEOUT 60)
+
+add_executable(host_tests host/host_io_test.cpp ranging/ng_dataset_test.cpp)
+target_include_directories(host_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(host_tests PRIVATE ${INDOORFUSE_TEST_DEFINITIONS})
+target_link_libraries(host_tests PRIVATE indoorfuse_host GTest::gtest_main)
+gtest_discover_tests(host_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(cli_tests apps/cli_test.cpp)
+target_compile_definitions(cli_tests PRIVATE INDOORFUSE_CLI_PATH="$<TARGET_FILE:indoorfuse>")
+target_link_libraries(cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+add_dependencies(cli_tests indoorfuse)
+gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,39 @@
+# Front door of indoorfuse. Each target installs the Debian packages it needs first.
+#   make demo   - build and run the default scenario end to end
+#   make test   - build and run every test (host, both precisions, CLI, MCU link check)
+#   make build  - build only
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+CLI := build/bin/indoorfuse
+
+.PHONY: deps build demo test test-sanitize mcu bench format clean
+
+deps:
+	@./scripts/install-deps.sh
+
+build: deps
+	cmake --preset release
+	cmake --build --preset release -j $(JOBS)
+
+demo: build
+	./$(CLI) demo
+
+mcu: deps
+	cmake --preset mcu-cortex-m4
+	cmake --build --preset mcu-cortex-m4 -j $(JOBS)
+
+test: build mcu
+	ctest --preset release -j $(JOBS)
+
+test-sanitize: deps
+	cmake --preset debug-sanitize
+	cmake --build --preset debug-sanitize -j $(JOBS)
+	ctest --preset debug-sanitize -j $(JOBS)
+
+bench: build
+	./build/bin/indoorfuse_bench --benchmark_min_time=0.2
+
+format:
+	find core host apps tests bench firmware -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i
+
+clean:
+	rm -rf build build-sanitize build-mcu

@@ -1,0 +1,118 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "indoorfuse/host/csv.hpp"
+#include "indoorfuse/host/input_error.hpp"
+#include "indoorfuse/host/readers.hpp"
+#include "indoorfuse/host/site.hpp"
+
+namespace indoorfuse::host {
+namespace {
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "indoorfuse_" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+/// Runs f, expects an InputError whose message contains every fragment.
+template <typename F>
+void expect_input_error(F f, std::initializer_list<std::string> fragments) {
+  try {
+    f();
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    for (const auto& frag : fragments) {
+      EXPECT_NE(std::string(e.what()).find(frag), std::string::npos)
+          << "message '" << e.what() << "' lacks '" << frag << "'";
+    }
+  }
+}
+
+const char* kSite = R"({
+  "beacons": [
+    {"id": "b1", "x_m": 0, "y_m": 0},
+    {"id": "b2", "x_m": 3.5, "y_m": 0, "z_m": 1.2},
+    {"id": 7, "x_m": 1.75, "y_m": 4.6, "rssi_at_1m_dbm": -59, "path_loss_exponent": 1.6}
+  ],
+  "bounds": {"min_x_m": 0, "min_y_m": 0, "max_x_m": 3.5, "max_y_m": 4.6}
+})";
+
+TEST(Site, LoadsBeaconsAndBounds) {
+  const Site site = load_site(write_temp("site.json", kSite));
+  ASSERT_EQ(site.beacons.size(), 3u);
+  EXPECT_EQ(site.beacons[2].id, "7");
+  EXPECT_EQ(site.find("b2"), 1u);
+  EXPECT_EQ(*site.beacons[1].z_m, 1.2);
+  EXPECT_EQ(*site.beacons[2].path_loss_exponent, 1.6);
+  ASSERT_TRUE(site.bounds.has_value());
+  EXPECT_EQ(site.bounds->max_y_m, 4.6);
+}
+
+TEST(Site, RejectsMalformedFilesWithFileAndLine) {
+  const std::string dup = write_temp("dup.json", R"({"beacons": [
+    {"id": "a", "x_m": 0, "y_m": 0},
+    {"id": "a", "x_m": 1, "y_m": 0}
+  ]})");
+  expect_input_error([&] { load_site(dup); }, {dup + ":3:", "duplicate beacon id 'a'"});
+  const std::string bad_json = write_temp("bad.json", "{\"beacons\": [\n  {\"id\": \"a\",, }\n]}");
+  expect_input_error([&] { load_site(bad_json); }, {bad_json + ":2:", "malformed JSON"});
+  const std::string missing = write_temp("missing.json", R"({"beacons": [{"id": "a", "x_m": 0}]})");
+  expect_input_error([&] { load_site(missing); }, {"missing number \"y_m\""});
+  const std::string text_num =
+      write_temp("textnum.json", R"({"beacons": [{"id": "a", "x_m": "zero", "y_m": 0}]})");
+  expect_input_error([&] { load_site(text_num); }, {"\"x_m\" must be a number"});
+  const std::string empty = write_temp("empty.json", "  \n");
+  expect_input_error([&] { load_site(empty); }, {"empty file"});
+  expect_input_error([&] { load_site("/nonexistent/site.json"); }, {"cannot open file"});
+}
+
+TEST(Csv, PicksColumnsByNameAndReportsLines) {
+  const std::string p = write_temp("cols.csv", "# comment\nrssi_dbm, distance_m\n-60,1\n\n-70,2\n");
+  const auto samples = read_pathloss_csv(p);
+  ASSERT_EQ(samples.size(), 2u);
+  EXPECT_EQ(samples[1].distance_m, 2);
+  EXPECT_EQ(samples[1].rssi_dbm, -70);
+
+  const std::string nan = write_temp("nan.csv", "distance_m,rssi_dbm\n1,-60\n2,nan\n");
+  expect_input_error([&] { read_pathloss_csv(nan); }, {nan + ":3:", "rssi_dbm", "finite"});
+  const std::string inf = write_temp("inf.csv", "distance_m,rssi_dbm\ninf,-60\n");
+  expect_input_error([&] { read_pathloss_csv(inf); }, {inf + ":2:", "distance_m"});
+  const std::string text = write_temp("text.csv", "distance_m,rssi_dbm\n1,-60dB\n");
+  expect_input_error([&] { read_pathloss_csv(text); }, {text + ":2:", "expected a number"});
+  const std::string fields = write_temp("fields.csv", "distance_m,rssi_dbm\n1\n");
+  expect_input_error([&] { read_pathloss_csv(fields); }, {fields + ":2:", "expected 2 fields"});
+  const std::string header = write_temp("header.csv", "d,rssi\n1,-60\n");
+  expect_input_error([&] { read_pathloss_csv(header); }, {"missing column 'distance_m'"});
+  const std::string empty = write_temp("empty.csv", "");
+  expect_input_error([&] { read_pathloss_csv(empty); }, {"empty file"});
+  const std::string no_rows = write_temp("norows.csv", "distance_m,rssi_dbm\n");
+  expect_input_error([&] { read_pathloss_csv(no_rows); }, {"no data rows"});
+  const std::string zero = write_temp("zero.csv", "distance_m,rssi_dbm\n0,-60\n");
+  expect_input_error([&] { read_pathloss_csv(zero); }, {zero + ":2:", "distance > 0"});
+}
+
+TEST(Ranges, GroupsByTimeAndRejectsBadRows) {
+  const Site site = load_site(write_temp("site2.json", kSite));
+  const std::string p =
+      write_temp("ranges.csv", "t_s,beacon_id,range_m\n1,b1,2\n0,b1,1\n1,b2,2\n0,7,3\n1,7,1.5\n");
+  const auto fixes = read_ranges_csv(p, site);
+  ASSERT_EQ(fixes.size(), 2u);
+  EXPECT_EQ(fixes[0].t_s, 0);
+  EXPECT_EQ(fixes[0].readings.size(), 2u);
+  EXPECT_EQ(fixes[1].readings.size(), 3u);
+
+  const std::string unknown = write_temp("unknown.csv", "t_s,beacon_id,range_m\n0,b1,1\n0,zz,2\n");
+  expect_input_error([&] { read_ranges_csv(unknown, site); },
+                     {unknown + ":3:", "unknown beacon id 'zz'"});
+  const std::string twice = write_temp("twice.csv", "t_s,beacon_id,range_m\n0,b1,1\n0,b1,2\n");
+  expect_input_error([&] { read_ranges_csv(twice, site); }, {twice + ":3:", "appears twice"});
+  const std::string neg = write_temp("neg.csv", "t_s,beacon_id,range_m\n0,b1,-1\n");
+  expect_input_error([&] { read_ranges_csv(neg, site); }, {neg + ":2:", "range >= 0"});
+}
+
+}  // namespace
+}  // namespace indoorfuse::host

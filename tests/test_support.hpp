@@ -1,0 +1,38 @@
+// Helpers shared by the tests: precision-aware tolerances and the shared data folder.
+#pragma once
+
+#include <cstdlib>
+#include <string>
+#include <sys/stat.h>
+
+#include "indoorfuse/base/real.hpp"
+
+namespace indoorfuse::test {
+
+/// Relative tolerance that scales with the build's precision: about 1e-4 in float, 1e-10 in
+/// double.
+inline double tol(double float_tol, double double_tol) {
+  return sizeof(Real) == sizeof(float) ? float_tol : double_tol;
+}
+
+/// The public datasets: $INDOORFUSE_DATA_DIR, else ../shared/data beside the checkout.
+inline std::string data_dir() {
+  if (const char* env = std::getenv("INDOORFUSE_DATA_DIR")) return env;
+  return INDOORFUSE_DEFAULT_DATA_DIR;
+}
+
+inline bool path_exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+}  // namespace indoorfuse::test
+
+/// Skips the test, loudly, when a dataset is missing.
+#define INDOORFUSE_REQUIRE_DATA(path)                                                         \
+  do {                                                                                        \
+    if (!::indoorfuse::test::path_exists(path)) {                                             \
+      GTEST_SKIP() << "DATA MISSING: " << (path)                                              \
+                   << " not found; set INDOORFUSE_DATA_DIR to the shared data folder";        \
+    }                                                                                         \
+  } while (0)
