@@ -1,9 +1,10 @@
 // Helpers shared by the tests: precision-aware tolerances and the shared data folder.
 #pragma once
 
+#include <sys/stat.h>
+
 #include <cstdlib>
 #include <string>
-#include <sys/stat.h>
 
 #include "indoorfuse/base/real.hpp"
 
@@ -29,10 +30,10 @@ inline bool path_exists(const std::string& path) {
 }  // namespace indoorfuse::test
 
 /// Skips the test, loudly, when a dataset is missing.
-#define INDOORFUSE_REQUIRE_DATA(path)                                                         \
-  do {                                                                                        \
-    if (!::indoorfuse::test::path_exists(path)) {                                             \
-      GTEST_SKIP() << "DATA MISSING: " << (path)                                              \
-                   << " not found; set INDOORFUSE_DATA_DIR to the shared data folder";        \
-    }                                                                                         \
+#define INDOORFUSE_REQUIRE_DATA(path)                                                  \
+  do {                                                                                 \
+    if (!::indoorfuse::test::path_exists(path)) {                                      \
+      GTEST_SKIP() << "DATA MISSING: " << (path)                                       \
+                   << " not found; set INDOORFUSE_DATA_DIR to the shared data folder"; \
+    }                                                                                  \
   } while (0)

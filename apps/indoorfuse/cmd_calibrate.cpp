@@ -38,7 +38,8 @@ int run_pathloss(const PathlossOptions& opt) {
                                  "with distance");
     }
     std::vector<Real> residuals(samples.size());
-    (void)ranging::compute_residuals(fit.model, span, Span<Real>(residuals.data(), residuals.size()));
+    (void)ranging::compute_residuals(fit.model, span,
+                                     Span<Real>(residuals.data(), residuals.size()));
     const ErrorStats stats = host::summarize(residuals);
     const char* method = opt.rssi_at_1m_dbm ? "exponent_only" : "joint";
 
@@ -58,8 +59,10 @@ int run_pathloss(const PathlossOptions& opt) {
                   opt.rssi_at_1m_dbm ? "exponent-only, seed eq. 3" : "joint", opt.input.c_str(),
                   fit.n);
       std::printf("  gamma (path-loss exponent)  %8.4f  +- %.4f\n",
-                  static_cast<double>(fit.model.exponent), static_cast<double>(fit.exponent_stderr));
-      std::printf("  RSSI at 1 m                 %8.3f dBm%s", static_cast<double>(fit.model.rssi_at_1m_dbm),
+                  static_cast<double>(fit.model.exponent),
+                  static_cast<double>(fit.exponent_stderr));
+      std::printf("  RSSI at 1 m                 %8.3f dBm%s",
+                  static_cast<double>(fit.model.rssi_at_1m_dbm),
                   opt.rssi_at_1m_dbm ? " (given)\n" : "");
       if (!opt.rssi_at_1m_dbm) {
         std::printf("  +- %.3f\n", static_cast<double>(fit.rssi_at_1m_stderr_db));

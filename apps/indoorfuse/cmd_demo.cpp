@@ -86,8 +86,8 @@ nlohmann::json run_sweep(Rng& rng, bool print) {
       const Real location_offset_db = rng.gaussian(0, Real(3));  // shadowing at this spot
       rssi::RssiSmoother smoother;
       for (int r = 0; r < 50; ++r) {
-        const Real rssi = std::round(truth.rssi_at_dbm(d) + location_offset_db +
-                                     rng.gaussian(0, Real(2.5)));
+        const Real rssi =
+            std::round(truth.rssi_at_dbm(d) + location_offset_db + rng.gaussian(0, Real(2.5)));
         (void)smoother.update(0, rssi, Timestamp::from_us(r * 100000LL));
         rssi::SmoothedRssi s;
         (void)smoother.smoothed(0, Timestamp::from_us(r * 100000LL), &s);
@@ -215,8 +215,9 @@ nlohmann::json run_fc132(Rng& rng, bool print) {
 int run_demo(const DemoOptions& opt) {
   Rng rng(opt.seed);
   if (!opt.json) {
-    std::printf("indoorfuse demo (seed %llu): the BLE chain of the seed report on synthetic data\n\n",
-                opt.seed);
+    std::printf(
+        "indoorfuse demo (seed %llu): the BLE chain of the seed report on synthetic data\n\n",
+        opt.seed);
   }
   nlohmann::json out;
   out["tp-b08-sweep"] = run_sweep(rng, !opt.json);

@@ -67,8 +67,8 @@ int run_trilaterate(const TrilaterateOptions& opt) {
           const double dz = *b.z_m - *opt.receiver_z_m;
           range = std::sqrt(std::max(0.0, range * range - dz * dz));
         }
-        obs.push_back({{static_cast<Real>(b.x_m), static_cast<Real>(b.y_m)},
-                       static_cast<Real>(range), 0});
+        obs.push_back(
+            {{static_cast<Real>(b.x_m), static_cast<Real>(b.y_m)}, static_cast<Real>(range), 0});
       }
       trilateration::TrilaterationResult res;
       const Status st = trilateration::trilaterate(

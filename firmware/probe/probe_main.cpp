@@ -77,8 +77,8 @@ int main() {
   }
   Vec2 box;
   (void)omega.omega(&box);
-  volatile Real sink = fix.position_m.x + fit.model.exponent + stats.p75 + box.x +
-                       fit_gamma.model.exponent;
+  volatile Real sink =
+      fix.position_m.x + fit.model.exponent + stats.p75 + box.x + fit_gamma.model.exponent;
   (void)sink;
   return st == Status::kOk || st == Status::kNoIntersection ? 0 : 1;
 }

@@ -62,7 +62,8 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
     std::size_t found = header.size();
     for (std::size_t i = 0; i < header.size(); ++i) {
       if (header[i] != name) continue;
-      if (found != header.size()) throw InputError(path, line_no, "duplicate column '" + name + "'");
+      if (found != header.size())
+        throw InputError(path, line_no, "duplicate column '" + name + "'");
       found = i;
     }
     if (found == header.size()) {
@@ -96,11 +97,12 @@ double parse_finite(const std::string& text, const std::string& path, std::size_
   if (!text.empty() && *begin == '+') ++begin;
   const auto [ptr, ec] = std::from_chars(begin, end, value);
   if (text.empty() || ec != std::errc() || ptr != end) {
-    throw InputError(path, line, "column '" + column + "': expected a number, found '" + text + "'");
+    throw InputError(path, line,
+                     "column '" + column + "': expected a number, found '" + text + "'");
   }
   if (!std::isfinite(value)) {
-    throw InputError(path, line, "column '" + column + "': expected a finite number, found '" +
-                                     text + "'");
+    throw InputError(path, line,
+                     "column '" + column + "': expected a finite number, found '" + text + "'");
   }
   return value;
 }

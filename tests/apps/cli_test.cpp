@@ -2,8 +2,8 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -78,7 +78,8 @@ TEST(Cli, CalibratePathlossJson) {
                           "p50_db", "p75_db", "p90_db", "iqr_db"}) {
     EXPECT_TRUE(j["residual"].contains(key)) << key;
   }
-  const Result fixed = run_cli_stdout("calibrate pathloss --input " + p + " --rssi-at-1m -60 --json");
+  const Result fixed =
+      run_cli_stdout("calibrate pathloss --input " + p + " --rssi-at-1m -60 --json");
   ASSERT_EQ(fixed.exit_code, 0);
   EXPECT_NEAR(nlohmann::json::parse(fixed.out)["gamma"].get<double>(), 2.0, 1e-4);
 }
@@ -120,15 +121,17 @@ TEST(Cli, BadInputExitsTwoWithFileAndLine) {
   const std::string empty = write_temp("empty.csv", "");
   const std::string unknown = write_temp("unknown.csv", "t_s,beacon_id,range_m\n0,b1,1\n0,b9,1\n");
   const std::string inf_range = write_temp("inf.csv", "t_s,beacon_id,range_m\n0,b1,inf\n");
-  const std::string dup_site = write_temp("dup.json",
-                                          "{\"beacons\": [\n{\"id\": \"x\", \"x_m\": 0, \"y_m\": 0},\n"
-                                          "{\"id\": \"x\", \"x_m\": 1, \"y_m\": 0}]}");
+  const std::string dup_site =
+      write_temp("dup.json",
+                 "{\"beacons\": [\n{\"id\": \"x\", \"x_m\": 0, \"y_m\": 0},\n"
+                 "{\"id\": \"x\", \"x_m\": 1, \"y_m\": 0}]}");
   const std::string ok_ranges = write_temp("ok.csv", "t_s,beacon_id,range_m\n0,x,1\n");
   const Case cases[] = {
       {"calibrate pathloss --input " + nan, nan + ":3:"},
       {"calibrate pathloss --input " + empty, "empty file"},
       {"calibrate pathloss --input /nonexistent.csv", "cannot open file"},
-      {"trilaterate --site " + site + " --ranges " + unknown, unknown + ":3: unknown beacon id 'b9'"},
+      {"trilaterate --site " + site + " --ranges " + unknown,
+       unknown + ":3: unknown beacon id 'b9'"},
       {"trilaterate --site " + site + " --ranges " + inf_range, inf_range + ":2:"},
       {"trilaterate --site " + dup_site + " --ranges " + ok_ranges, dup_site + ":3: duplicate"},
       {"trilaterate --site " + site + " --ranges " + empty, "empty file"},

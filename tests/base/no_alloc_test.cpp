@@ -130,10 +130,10 @@ TEST(NoAlloc, BleChainRunsWithoutHeap) {
               Status::kOk);
     ASSERT_EQ(ranging::fit_exponent(Span<const ranging::RssiDistanceSample>(sweep, 200), -60, &fit),
               Status::kOk);
-    ASSERT_EQ(ranging::compute_residuals(fit.model,
-                                         Span<const ranging::RssiDistanceSample>(sweep, 200),
-                                         Span<Real>(scratch, 200)),
-              Status::kOk);
+    ASSERT_EQ(
+        ranging::compute_residuals(fit.model, Span<const ranging::RssiDistanceSample>(sweep, 200),
+                                   Span<Real>(scratch, 200)),
+        Status::kOk);
     ErrorStats stats;
     ASSERT_EQ(summarize_in_place(Span<Real>(scratch, 200), &stats), Status::kOk);
     Vec2 p75;

@@ -37,7 +37,8 @@ TEST(NgDataset, JointFitMatchesNumpyPolyfit) {
   ASSERT_EQ(fit_joint(Span<const RssiDistanceSample>(samples.data(), samples.size()), &fit),
             Status::kOk);
 
-  const std::string oracle = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/oracles/pathloss_polyfit.py";
+  const std::string oracle =
+      std::string(INDOORFUSE_SOURCE_DIR) + "/tests/oracles/pathloss_polyfit.py";
   const std::string out = run("/usr/bin/python3 " + oracle + " '" + path + "' dist rss 0.01");
   double gamma = 0, p0 = 0, sigma = 0;
   ASSERT_EQ(std::sscanf(out.c_str(), "%lf %lf %lf", &gamma, &p0, &sigma), 3)

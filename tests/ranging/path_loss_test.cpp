@@ -82,12 +82,14 @@ TEST(PathLossFit, NoisyFitIsWithinItsStandardErrors) {
     Samples s;
     for (int k = 0; k < 41; ++k) {
       const Real d = Real(0.25) * static_cast<Real>(k + 1);
-      for (int r = 0; r < 50; ++r) s.push_back({d, truth.rssi_at_dbm(d) + rng.gaussian(0, Real(4.2))});
+      for (int r = 0; r < 50; ++r)
+        s.push_back({d, truth.rssi_at_dbm(d) + rng.gaussian(0, Real(4.2))});
     }
     PathLossFit fit;
     ASSERT_EQ(fit_joint(span_of(s), &fit), Status::kOk);
     EXPECT_NEAR(fit.model.shadowing_sigma_db, 4.2, 0.2);
-    if (std::fabs(fit.model.exponent - truth.exponent) < 3 * fit.exponent_stderr) ++gamma_within_3se;
+    if (std::fabs(fit.model.exponent - truth.exponent) < 3 * fit.exponent_stderr)
+      ++gamma_within_3se;
     if (std::fabs(fit.model.rssi_at_1m_dbm - truth.rssi_at_1m_dbm) < 3 * fit.rssi_at_1m_stderr_db) {
       ++p0_within_3se;
     }

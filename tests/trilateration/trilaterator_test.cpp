@@ -51,7 +51,8 @@ TEST(Trilaterate, ExactRangesAnyOrderAnyN) {
     const Vec2 centre{rng.uniform(-50, 50), rng.uniform(-50, 50)};
     const Real radius = rng.uniform(5, 15);
     for (int i = 0; i < n; ++i) {
-      const Real angle = 2 * kPi * static_cast<Real>(i) / static_cast<Real>(n) + rng.uniform(0, Real(0.3));
+      const Real angle =
+          2 * kPi * static_cast<Real>(i) / static_cast<Real>(n) + rng.uniform(0, Real(0.3));
       anchors.push_back(centre + Vec2{std::cos(angle), std::sin(angle)} * radius);
     }
     const Vec2 truth = centre + Vec2{rng.uniform(-4, 4), rng.uniform(-4, 4)};
@@ -177,7 +178,8 @@ TEST(Trilaterate, CovarianceMatchesMonteCarlo) {
 TEST(Trilaterate, GaussNewtonBeatsLinearUnderNoise) {
   // The weighted nonlinear solution of eq. 6-7 is the ML estimate for Gaussian range noise;
   // over many draws its mean error is lower than the linearised solution's.
-  const std::vector<Vec2> anchors = {{0, 0}, {Real(3.5), 0}, {Real(1.75), Real(4.6)}, {0, Real(4.6)}};
+  const std::vector<Vec2> anchors = {
+      {0, 0}, {Real(3.5), 0}, {Real(1.75), Real(4.6)}, {0, Real(4.6)}};
   Rng rng(11);
   double err_linear = 0, err_gn = 0;
   for (int k = 0; k < 2000; ++k) {
@@ -203,8 +205,8 @@ TEST(Trilaterate, GaussNewtonBeatsLinearUnderNoise) {
 
 TEST(Omega, FloorOfTheLargestUpperQuartile) {
   // Two experiments; upper quartiles (type 7) of x: 3.25 and 6.5, of y: 4.75 and 2.0.
-  const std::vector<Vec2> e1 = {{1, 1}, {2, 5}, {3, 4}, {4, 2}};   // x p75 = 3.25, y p75 = 4.25
-  const std::vector<Vec2> e2 = {{5, 1}, {6, 2}, {7, 2}, {8, 0}};   // x p75 = 7.25, y p75 = 2
+  const std::vector<Vec2> e1 = {{1, 1}, {2, 5}, {3, 4}, {4, 2}};  // x p75 = 3.25, y p75 = 4.25
+  const std::vector<Vec2> e2 = {{5, 1}, {6, 2}, {7, 2}, {8, 0}};  // x p75 = 7.25, y p75 = 2
   std::vector<Real> scratch(4);
   OmegaEstimator est;
   Vec2 omega;

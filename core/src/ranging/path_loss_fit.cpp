@@ -19,8 +19,8 @@ Status check_samples(Span<const RssiDistanceSample> samples) {
 Real log_distance(Real distance_m) { return Real(10) * std::log10(distance_m); }
 
 /// Residual sum of squares, mean and standard deviation of the residuals of a model.
-void residual_summary(const PathLossModel& model, Span<const RssiDistanceSample> samples,
-                      Real* rss, Real* stddev) {
+void residual_summary(const PathLossModel& model, Span<const RssiDistanceSample> samples, Real* rss,
+                      Real* stddev) {
   CompensatedSum sum;
   CompensatedSum sum_sq;
   for (const RssiDistanceSample& s : samples) {
@@ -37,8 +37,7 @@ void residual_summary(const PathLossModel& model, Span<const RssiDistanceSample>
 
 }  // namespace
 
-Status fit_exponent(Span<const RssiDistanceSample> samples, Real rssi_at_1m_dbm,
-                    PathLossFit* fit) {
+Status fit_exponent(Span<const RssiDistanceSample> samples, Real rssi_at_1m_dbm, PathLossFit* fit) {
   if (!is_finite(rssi_at_1m_dbm)) return Status::kNonFiniteInput;
   const Status st = check_samples(samples);
   if (st != Status::kOk) return st;

@@ -95,8 +95,8 @@ Real weighted_cost(const TrilaterationConfig& config, Span<const RangeObservatio
 }
 
 /// J^T W J and J^T W r at p. Residual r_i = |p - a_i| - d_i, gradient (p - a_i)/|p - a_i|.
-void gauss_newton_terms(const TrilaterationConfig& config, Span<const RangeObservation> obs,
-                        Vec2 p, Mat2* jtwj, Vec2* jtwr) {
+void gauss_newton_terms(const TrilaterationConfig& config, Span<const RangeObservation> obs, Vec2 p,
+                        Mat2* jtwj, Vec2* jtwr) {
   *jtwj = Mat2{};
   *jtwr = Vec2{};
   for (const RangeObservation& o : obs) {
@@ -221,8 +221,7 @@ Status trilaterate(const TrilaterationConfig& config, Span<const RangeObservatio
   }
   out.rms_residual_m = std::sqrt(sum_sq / static_cast<Real>(obs.size()));
 
-  if (config.use_omega &&
-      !(abs_real(p.x) < config.omega_m.x && abs_real(p.y) < config.omega_m.y)) {
+  if (config.use_omega && !(abs_real(p.x) < config.omega_m.x && abs_real(p.y) < config.omega_m.y)) {
     return finish(Status::kOutsideOmega);
   }
   return finish(Status::kOk);

@@ -37,7 +37,9 @@ struct Mat2 {
   static constexpr Mat2 identity() { return {1, 0, 0, 1}; }
   static constexpr Mat2 diagonal(Real p, Real q) { return {p, 0, 0, q}; }
   /// u v^T.
-  static constexpr Mat2 outer(Vec2 u, Vec2 v) { return {u.x * v.x, u.x * v.y, u.y * v.x, u.y * v.y}; }
+  static constexpr Mat2 outer(Vec2 u, Vec2 v) {
+    return {u.x * v.x, u.x * v.y, u.y * v.x, u.y * v.y};
+  }
 
   constexpr Mat2 operator+(const Mat2& o) const { return {a + o.a, b + o.b, c + o.c, d + o.d}; }
   constexpr Mat2 operator-(const Mat2& o) const { return {a - o.a, b - o.b, c - o.c, d - o.d}; }

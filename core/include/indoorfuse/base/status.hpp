@@ -5,20 +5,20 @@ namespace indoorfuse {
 
 enum class Status : unsigned char {
   kOk = 0,
-  kInvalidArgument,     ///< A parameter is out of its documented domain.
-  kInvalidConfig,       ///< A config failed its validate().
-  kNonFiniteInput,      ///< NaN or infinity in an input.
-  kTimeNotMonotonic,    ///< A timestamp went backwards.
-  kUnknownBeacon,       ///< Beacon index outside the configured set.
-  kCapacityExceeded,    ///< More items than the compile-time capacity.
-  kTooFewBeacons,       ///< Fewer beacons than the solve needs.
-  kIllConditioned,      ///< Normal matrix condition number above the bound (seed eq. 15).
-  kNoIntersection,      ///< Range circles fail the pairwise test (seed eq. 16).
-  kOutsideOmega,        ///< Fix outside the empirical box (seed eq. 17-18).
-  kNotConverged,        ///< Iterative solve did not converge.
-  kInsufficientData,    ///< Not enough (or not varied enough) samples for a fit.
-  kStale,               ///< The value is older than its staleness limit.
-  kNoData,              ///< Nothing received yet.
+  kInvalidArgument,   ///< A parameter is out of its documented domain.
+  kInvalidConfig,     ///< A config failed its validate().
+  kNonFiniteInput,    ///< NaN or infinity in an input.
+  kTimeNotMonotonic,  ///< A timestamp went backwards.
+  kUnknownBeacon,     ///< Beacon index outside the configured set.
+  kCapacityExceeded,  ///< More items than the compile-time capacity.
+  kTooFewBeacons,     ///< Fewer beacons than the solve needs.
+  kIllConditioned,    ///< Normal matrix condition number above the bound (seed eq. 15).
+  kNoIntersection,    ///< Range circles fail the pairwise test (seed eq. 16).
+  kOutsideOmega,      ///< Fix outside the empirical box (seed eq. 17-18).
+  kNotConverged,      ///< Iterative solve did not converge.
+  kInsufficientData,  ///< Not enough (or not varied enough) samples for a fit.
+  kStale,             ///< The value is older than its staleness limit.
+  kNoData,            ///< Nothing received yet.
 };
 
 /// A lowercase snake_case word for the status, stable for scripts (`ok`, `ill_conditioned`,

@@ -15,9 +15,9 @@
 namespace indoorfuse::ranging {
 
 struct PathLossModel {
-  Real rssi_at_1m_dbm = Real(-59);   ///< Gamma(d0) with d0 = 1 m.
-  Real exponent = Real(2);           ///< gamma, > 0.
-  Real shadowing_sigma_db = Real(4); ///< sigma of X in eq. 1, >= 0.
+  Real rssi_at_1m_dbm = Real(-59);    ///< Gamma(d0) with d0 = 1 m.
+  Real exponent = Real(2);            ///< gamma, > 0.
+  Real shadowing_sigma_db = Real(4);  ///< sigma of X in eq. 1, >= 0.
 
   [[nodiscard]] Status validate() const;
 

@@ -25,11 +25,11 @@ struct RssiDistanceSample {
 };
 
 struct PathLossFit {
-  PathLossModel model;          ///< shadowing_sigma_db is the residual standard deviation.
-  std::size_t n = 0;            ///< Samples used.
-  Real residual_rms_db = 0;     ///< Root mean square of the residuals.
-  Real exponent_stderr = 0;     ///< Standard error of gamma.
-  Real rssi_at_1m_stderr_db = 0; ///< Standard error of P0 (0 when P0 was given).
+  PathLossModel model;            ///< shadowing_sigma_db is the residual standard deviation.
+  std::size_t n = 0;              ///< Samples used.
+  Real residual_rms_db = 0;       ///< Root mean square of the residuals.
+  Real exponent_stderr = 0;       ///< Standard error of gamma.
+  Real rssi_at_1m_stderr_db = 0;  ///< Standard error of P0 (0 when P0 was given).
 };
 
 /// Fits gamma with P0 fixed (seed eq. 3). Needs at least one sample away from 1 m.

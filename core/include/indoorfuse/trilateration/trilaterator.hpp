@@ -32,16 +32,16 @@ namespace indoorfuse::trilateration {
 enum class LinearReference : unsigned char { kMean, kLastBeacon };
 
 struct TrilaterationConfig {
-  Real max_condition_number = Real(1e3);  ///< Seed eq. 15.
-  bool check_intersections = true;        ///< Seed eq. 16 and containment.
+  Real max_condition_number = Real(1e3);       ///< Seed eq. 15.
+  bool check_intersections = true;             ///< Seed eq. 16 and containment.
   Real intersection_tolerance_m = Real(1e-3);  ///< Slack for exact-range round-off in eq. 16.
-  bool use_omega = false;                 ///< Seed eq. 18.
-  Vec2 omega_m{Real(6), Real(5)};         ///< |x| < omega.x and |y| < omega.y (seed: 6, 5).
+  bool use_omega = false;                      ///< Seed eq. 18.
+  Vec2 omega_m{Real(6), Real(5)};              ///< |x| < omega.x and |y| < omega.y (seed: 6, 5).
   LinearReference reference = LinearReference::kMean;
-  bool gauss_newton = false;              ///< Refine with weighted Gauss-Newton (eq. 6-7).
+  bool gauss_newton = false;  ///< Refine with weighted Gauss-Newton (eq. 6-7).
   int max_iterations = 20;
-  Real tolerance_m = Real(1e-4);          ///< Stop when the GN step is shorter than this.
-  Real default_range_var_m2 = Real(1);    ///< Used for observations that give variance <= 0.
+  Real tolerance_m = Real(1e-4);        ///< Stop when the GN step is shorter than this.
+  Real default_range_var_m2 = Real(1);  ///< Used for observations that give variance <= 0.
 
   [[nodiscard]] Status validate() const;
 };
@@ -55,10 +55,10 @@ struct RangeObservation {
 
 struct TrilaterationResult {
   Status status = Status::kNoData;
-  Vec2 position_m;               ///< Valid for kOk and kOutsideOmega (the rejected fix).
+  Vec2 position_m;  ///< Valid for kOk and kOutsideOmega (the rejected fix).
   Mat2 covariance_m2;
-  Real condition_number = 0;     ///< cond(A^T A) of the linear system.
-  int iterations = 0;            ///< Gauss-Newton iterations taken.
+  Real condition_number = 0;                   ///< cond(A^T A) of the linear system.
+  int iterations = 0;                          ///< Gauss-Newton iterations taken.
   FixedVector<Real, kMaxBeacons> residuals_m;  ///< |p - anchor_i| - range_i, input order.
   Real rms_residual_m = 0;
 };
