@@ -5,7 +5,18 @@ set(INDOORFUSE_CORE_SOURCES
     src/rssi/rssi_smoother.cpp
     src/ranging/path_loss.cpp
     src/ranging/path_loss_fit.cpp
-    src/trilateration/trilaterator.cpp)
+    src/trilateration/trilaterator.cpp
+    src/imu/butterworth.cpp
+    src/imu/sos_filter.cpp
+    src/imu/still_segmenter.cpp
+    src/imu/accel_calibration.cpp
+    src/imu/gyro_bias.cpp
+    src/orientation/enu_frame.cpp
+    src/orientation/mahony_ahrs.cpp
+    src/steps/peak_trough_detector.cpp
+    src/steps/step_detector.cpp
+    src/steps/weinberg_calibration.cpp
+    src/pdr/dead_reckoner.cpp)
 
 function(indoorfuse_add_core name)
   add_library(${name} STATIC ${INDOORFUSE_CORE_SOURCES})

@@ -12,5 +12,7 @@ constexpr int kExitBadInput = 2;
 void add_calibrate_command(CLI::App& app, int& exit_code);
 void add_trilaterate_command(CLI::App& app, int& exit_code);
 void add_demo_command(CLI::App& app, int& exit_code);
+void add_steps_command(CLI::App& app, int& exit_code);
+void add_design_command(CLI::App& app, int& exit_code);
 
 }  // namespace indoorfuse::apps

@@ -39,7 +39,8 @@ std::string join(const std::vector<std::string>& names) {
 
 }  // namespace
 
-CsvTable read_csv(const std::string& path, const std::vector<std::string>& required) {
+CsvTable read_csv(const std::string& path, const std::vector<std::string>& required,
+                  const std::vector<std::string>& optional) {
   std::ifstream in(path);
   if (!in) throw InputError(path, 0, "cannot open file");
 
@@ -58,18 +59,23 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
     throw InputError(path, line_no, "empty file: expected a header line '" + join(required) + "'");
   }
   std::vector<std::size_t> index;
-  for (const auto& name : required) {
+  std::vector<std::string> wanted = required;
+  wanted.insert(wanted.end(), optional.begin(), optional.end());
+  for (std::size_t w = 0; w < wanted.size(); ++w) {
+    const std::string& name = wanted[w];
     std::size_t found = header.size();
     for (std::size_t i = 0; i < header.size(); ++i) {
       if (header[i] != name) continue;
-      if (found != header.size())
+      if (found != header.size()) {
         throw InputError(path, line_no, "duplicate column '" + name + "'");
+      }
       found = i;
     }
-    if (found == header.size()) {
+    if (found == header.size() && w < required.size()) {
       throw InputError(path, line_no,
                        "missing column '" + name + "' (expected header '" + join(required) + "')");
     }
+    table.present.push_back(found != header.size());
     index.push_back(found);
   }
   while (std::getline(in, line)) {
@@ -83,7 +89,7 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
     }
     CsvRow row;
     row.line = line_no;
-    for (std::size_t i : index) row.fields.push_back(fields[i]);
+    for (std::size_t i : index) row.fields.push_back(i < fields.size() ? fields[i] : std::string());
     table.rows.push_back(std::move(row));
   }
   return table;

@@ -20,13 +20,17 @@ struct CsvRow {
 struct CsvTable {
   std::string path;
   std::vector<CsvRow> rows;
+  std::vector<bool> present;  ///< Per requested column (required, then optional): in the header?
 };
 
 /// Reads `path`, whose header must contain every column in `required` (in any order; extra
 /// columns are ignored). Each row's fields are returned in the order of `required`.
 /// Throws InputError on a missing file, an empty file, a missing column, a duplicate column or
 /// a row with the wrong number of fields.
-CsvTable read_csv(const std::string& path, const std::vector<std::string>& required);
+/// Optional columns follow the required ones in each row; a missing optional column gives
+/// empty fields and present[i] == false.
+CsvTable read_csv(const std::string& path, const std::vector<std::string>& required,
+                  const std::vector<std::string>& optional = {});
 
 /// Parses a finite decimal number; throws InputError naming `column` otherwise.
 double parse_finite(const std::string& text, const std::string& path, std::size_t line,

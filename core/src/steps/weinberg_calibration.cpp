@@ -1,0 +1,36 @@
+#include "indoorfuse/steps/weinberg_calibration.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace indoorfuse::steps {
+
+Status fit_weinberg_kappa(Span<const WeinbergSample> samples, Span<KappaCandidate> scratch,
+                          Real* kappa) {
+  if (scratch.size() < samples.size()) return Status::kInvalidArgument;
+  std::size_t n = 0;
+  Real total_weight = 0;
+  for (const WeinbergSample& s : samples) {
+    if (!is_finite(s.step_length_m) || !is_finite(s.swing_mps2)) return Status::kNonFiniteInput;
+    if (!(s.swing_mps2 > 0) || !(s.step_length_m > 0)) continue;
+    const Real root = std::sqrt(std::sqrt(s.swing_mps2));
+    scratch[n++] = {s.step_length_m / root, root};
+    total_weight += root;
+  }
+  if (n == 0) return Status::kInsufficientData;
+  std::sort(scratch.begin(), scratch.begin() + n,
+            [](const KappaCandidate& a, const KappaCandidate& b) { return a.value < b.value; });
+  // Weighted median: the first value where the cumulative weight reaches half the total.
+  Real cumulative = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    cumulative += scratch[i].weight;
+    if (cumulative >= total_weight * Real(0.5)) {
+      *kappa = scratch[i].value;
+      return Status::kOk;
+    }
+  }
+  *kappa = scratch[n - 1].value;
+  return Status::kOk;
+}
+
+}  // namespace indoorfuse::steps

@@ -1,0 +1,51 @@
+// Readers for accelerometer logs used by the inertial tools.
+//
+//  * csv: header `t_s,ax_mps2,ay_mps2,az_mps2`, optionally `qw,qx,qy,qz` (device orientation,
+//    ref_q_body) and `gx_rps,gy_rps,gz_rps`.
+//  * navigine: the Navigine pedometer logs (line 1 `TRUE_STEPS STEP_LENGTH_M`, then
+//    `TIMESTAMP_MS AX AY AZ`, space separated). The logger stamps samples in batches, so the
+//    reader spreads them uniformly over the recorded span; samples stamped earlier than one
+//    already read (a replay of an earlier stretch) are skipped and counted.
+//  * oxford: the Oxford Step Counter validation files (no header;
+//    `timestamp_ns,ax,ay,az,steps_algo,steps_ground_truth,steps_hw`).
+// All throw InputError with file:line on malformed content.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "indoorfuse/base/quaternion.hpp"
+#include "indoorfuse/base/vec3.hpp"
+
+namespace indoorfuse::host {
+
+struct ImuSample {
+  double t_s = 0;
+  Vec3 accel_mps2;
+  std::optional<Vec3> gyro_rps;
+  std::optional<Quaternion> ref_q_body;
+};
+
+struct ImuLog {
+  std::string path;
+  std::vector<ImuSample> samples;
+  bool has_orientation = false;
+  bool has_gyro = false;
+  std::optional<int> true_steps;               ///< From the log's own ground truth, if any.
+  std::optional<double> nominal_step_length_m;
+  std::vector<double> true_step_times_s;       ///< Per-step ground truth, if the format has it.
+  std::size_t skipped_samples = 0;             ///< Replayed samples dropped by the reader.
+
+  /// Mean sample rate: (n - 1) / (t_last - t_first). Throws InputError if it cannot be told.
+  double rate_hz() const;
+};
+
+enum class ImuLogFormat { kCsv, kNavigine, kOxford };
+
+/// Parses "csv", "navigine", "oxford"; throws std::invalid_argument otherwise.
+ImuLogFormat parse_imu_log_format(const std::string& name);
+
+ImuLog read_imu_log(const std::string& path, ImuLogFormat format);
+
+}  // namespace indoorfuse::host
