@@ -4,7 +4,11 @@ set(INDOORFUSE_CORE_TEST_SOURCES
     base/base_test.cpp
     rssi/rssi_smoother_test.cpp
     ranging/path_loss_test.cpp
-    trilateration/trilaterator_test.cpp)
+    trilateration/trilaterator_test.cpp
+    imu/butterworth_test.cpp
+    imu/calibration_test.cpp
+    orientation/orientation_test.cpp
+    steps/steps_test.cpp)
 
 set(INDOORFUSE_TEST_DEFINITIONS
     INDOORFUSE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
@@ -27,7 +31,7 @@ add_executable(no_alloc_test base/no_alloc_test.cpp)
 target_link_libraries(no_alloc_test PRIVATE indoorfuse_core GTest::gtest_main)
 gtest_discover_tests(no_alloc_test DISCOVERY_TIMEOUT 60)
 
-add_executable(host_tests host/host_io_test.cpp ranging/ng_dataset_test.cpp)
+add_executable(host_tests host/host_io_test.cpp host/imu_data_test.cpp ranging/ng_dataset_test.cpp)
 target_include_directories(host_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(host_tests PRIVATE ${INDOORFUSE_TEST_DEFINITIONS})
 target_link_libraries(host_tests PRIVATE indoorfuse_host GTest::gtest_main)

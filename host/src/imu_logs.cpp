@@ -21,18 +21,26 @@ void check_time_order(const ImuLog& log, double t, std::size_t line) {
 }
 
 ImuLog read_csv_log(const std::string& path) {
-  const CsvTable table = read_csv(path, {"t_s", "ax_mps2", "ay_mps2", "az_mps2"},
-                                  {"qw", "qx", "qy", "qz", "gx_rps", "gy_rps", "gz_rps"});
+  // Columns: t_s, then accelerometer and/or gyroscope and optionally the orientation; indices
+  // into `present` follow this order.
+  const CsvTable table = read_csv(path, {"t_s"},
+                                  {"ax_mps2", "ay_mps2", "az_mps2", "qw", "qx", "qy", "qz",
+                                   "gx_rps", "gy_rps", "gz_rps"});
   ImuLog log;
   log.path = path;
-  const bool any_q = table.present[4] || table.present[5] || table.present[6] || table.present[7];
-  log.has_orientation = table.present[4] && table.present[5] && table.present[6] && table.present[7];
-  if (any_q && !log.has_orientation) {
-    throw InputError(path, 1, "orientation needs all four columns qw,qx,qy,qz");
+  auto group = [&](std::size_t first, std::size_t count, const char* what) {
+    std::size_t n = 0;
+    for (std::size_t i = first; i < first + count; ++i) n += table.present[i] ? 1 : 0;
+    if (n != 0 && n != count) throw InputError(path, 1, std::string("incomplete ") + what);
+    return n == count;
+  };
+  log.has_accel = group(1, 3, "accelerometer columns (need ax_mps2,ay_mps2,az_mps2)");
+  log.has_orientation = group(4, 4, "orientation columns (need qw,qx,qy,qz)");
+  log.has_gyro = group(8, 3, "gyroscope columns (need gx_rps,gy_rps,gz_rps)");
+  if (!log.has_accel && !log.has_gyro) {
+    throw InputError(path, 1,
+                     "expected header 't_s,ax_mps2,ay_mps2,az_mps2' and/or 't_s,gx_rps,gy_rps,gz_rps'");
   }
-  const bool any_g = table.present[8] || table.present[9] || table.present[10];
-  log.has_gyro = table.present[8] && table.present[9] && table.present[10];
-  if (any_g && !log.has_gyro) throw InputError(path, 1, "gyro needs gx_rps,gy_rps,gz_rps");
   static const char* kNames[] = {"t_s", "ax_mps2", "ay_mps2", "az_mps2", "qw", "qx",
                                  "qy",  "qz",      "gx_rps",  "gy_rps",  "gz_rps"};
   for (const CsvRow& row : table.rows) {
@@ -76,6 +84,7 @@ ImuLog read_navigine_log(const std::string& path) {
   if (!in) throw InputError(path, 0, "cannot open file");
   ImuLog log;
   log.path = path;
+  log.has_accel = true;
   std::string line;
   std::size_t line_no = 0;
   bool header = false;
@@ -132,6 +141,7 @@ ImuLog read_oxford_log(const std::string& path) {
   if (!in) throw InputError(path, 0, "cannot open file");
   ImuLog log;
   log.path = path;
+  log.has_accel = true;
   std::string line;
   std::size_t line_no = 0;
   double last_truth = -1;
@@ -161,6 +171,54 @@ ImuLog read_oxford_log(const std::string& path) {
   return log;
 }
 
+ImuLog read_mpu6050_log(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "cannot open file");
+  ImuLog log;
+  log.path = path;
+  log.has_gyro = true;
+  log.has_accel = true;
+  std::string line;
+  std::size_t line_no = 0;
+  double rate_hz = 0;
+  bool header = false;
+  constexpr double kCountsPerG = 16384.0;
+  constexpr double kCountsPerDps = 131.0;
+  constexpr double kG = 9.80665;
+  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const auto t = tokens(line, ',');
+    if (t.empty() || (t.size() == 1 && t[0].empty())) continue;
+    if (!header) {
+      if (t[0] == "ax") {
+        if (t.size() != 6) throw InputError(path, line_no, "expected header 'ax,ay,az,gx,gy,gz'");
+        if (!(rate_hz > 0)) throw InputError(path, line_no, "missing 'Fs,<rate>' line before the header");
+        header = true;
+      } else if (t[0] == "Fs" && t.size() >= 2) {
+        rate_hz = parse_finite(t[1], path, line_no, "Fs");
+      }
+      continue;
+    }
+    if (t.size() != 6) {
+      throw InputError(path, line_no, "expected 6 fields 'ax,ay,az,gx,gy,gz', found " +
+                                          std::to_string(t.size()));
+    }
+    double v[6];
+    static const char* kNames[] = {"ax", "ay", "az", "gx", "gy", "gz"};
+    for (int i = 0; i < 6; ++i) v[i] = parse_finite(t[static_cast<std::size_t>(i)], path, line_no, kNames[i]);
+    ImuSample s;
+    s.t_s = static_cast<double>(log.samples.size()) / rate_hz;
+    s.accel_mps2 = vec(v[0] / kCountsPerG * kG, v[1] / kCountsPerG * kG, v[2] / kCountsPerG * kG);
+    s.gyro_rps = vec(v[3] / kCountsPerDps * kDegToRad, v[4] / kCountsPerDps * kDegToRad,
+                     v[5] / kCountsPerDps * kDegToRad);
+    log.samples.push_back(s);
+  }
+  if (!header) throw InputError(path, line_no, "missing header 'ax,ay,az,gx,gy,gz'");
+  if (log.samples.empty()) throw InputError(path, line_no, "no data rows after the header");
+  return log;
+}
+
 }  // namespace
 
 double ImuLog::rate_hz() const {
@@ -174,7 +232,8 @@ ImuLogFormat parse_imu_log_format(const std::string& name) {
   if (name == "csv") return ImuLogFormat::kCsv;
   if (name == "navigine") return ImuLogFormat::kNavigine;
   if (name == "oxford") return ImuLogFormat::kOxford;
-  throw std::invalid_argument("unknown log format '" + name + "' (expected csv, navigine, oxford)");
+  if (name == "mpu6050") return ImuLogFormat::kMpu6050;
+  throw std::invalid_argument("unknown log format '" + name + "' (expected csv, navigine, oxford, mpu6050)");
 }
 
 ImuLog read_imu_log(const std::string& path, ImuLogFormat format) {
@@ -182,6 +241,7 @@ ImuLog read_imu_log(const std::string& path, ImuLogFormat format) {
     case ImuLogFormat::kCsv: return read_csv_log(path);
     case ImuLogFormat::kNavigine: return read_navigine_log(path);
     case ImuLogFormat::kOxford: return read_oxford_log(path);
+    case ImuLogFormat::kMpu6050: return read_mpu6050_log(path);
   }
   throw std::invalid_argument("unknown log format");
 }

@@ -15,6 +15,7 @@ StepCountOptions default_step_count_options() {
 }
 
 StepCountResult count_steps(const ImuLog& log, const StepCountOptions& options) {
+  if (!log.has_accel) throw InputError(log.path, 0, "step counting needs accelerometer columns");
   StepCountResult result;
   result.rate_hz = log.rate_hz();
   steps::StepDetectorConfig cfg = options.detector;

@@ -6,11 +6,15 @@ SosFilter::SosFilter(const ButterworthDesign& design) : sections_(design.section
   for (std::size_t i = 0; i < sections_; ++i) {
     const Biquad& q = design.sos[i];
     Section& s = sections_data_[i];
-    s.b0 = static_cast<Real>(q.b0);
-    s.b1 = static_cast<Real>(q.b1);
-    s.b2 = static_cast<Real>(q.b2);
     s.a1 = static_cast<Real>(q.a1);
     s.a2 = static_cast<Real>(q.a2);
+    // Re-derive the numerator from the rounded denominator so that each section's DC gain,
+    // (b0 + b1 + b2) / (1 + a1 + a2), is 1 in Real arithmetic too, not just in double.
+    const double b_sum = q.b0 + q.b1 + q.b2;
+    const Real dc = Real(1) + s.a1 + s.a2;
+    s.b0 = static_cast<Real>(q.b0 / b_sum) * dc;
+    s.b1 = static_cast<Real>(q.b1 / b_sum) * dc;
+    s.b2 = static_cast<Real>(q.b2 / b_sum) * dc;
   }
 }
 
