@@ -62,4 +62,4 @@ BENCHMARK(BM_TrilaterateGaussNewton)->Arg(3)->Arg(8)->Arg(32);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+

@@ -1,6 +1,8 @@
 // Cortex-M4F probe: exercises every core component so that the linker keeps all of them, and
 // returns a value derived from their results so that nothing is optimised away. It is a link
 // test, not a behaviour test (the behaviour is tested on the host in both precisions).
+#include <cmath>
+
 #include "indoorfuse/base/error_stats.hpp"
 #include "indoorfuse/base/fixed_vector.hpp"
 #include "indoorfuse/base/rng.hpp"
@@ -9,6 +11,14 @@
 #include "indoorfuse/ranging/path_loss_fit.hpp"
 #include "indoorfuse/rssi/rssi_smoother.hpp"
 #include "indoorfuse/trilateration/trilaterator.hpp"
+#include "indoorfuse/imu/accel_calibration.hpp"
+#include "indoorfuse/imu/gyro_bias.hpp"
+#include "indoorfuse/imu/still_segmenter.hpp"
+#include "indoorfuse/orientation/enu_frame.hpp"
+#include "indoorfuse/orientation/mahony_ahrs.hpp"
+#include "indoorfuse/pdr/dead_reckoner.hpp"
+#include "indoorfuse/steps/step_detector.hpp"
+#include "indoorfuse/steps/weinberg_calibration.hpp"
 
 namespace {
 
@@ -17,6 +27,59 @@ using indoorfuse::Real;
 indoorfuse::rssi::RssiSmoother g_smoother;
 indoorfuse::ranging::RssiDistanceSample g_sweep[41];
 Real g_scratch[64];
+indoorfuse::imu::StillSegmenter g_segmenter;
+indoorfuse::Vec3 g_poses[12];
+indoorfuse::steps::WeinbergSample g_strides[16];
+indoorfuse::steps::KappaCandidate g_kappa_scratch[16];
+indoorfuse::pdr::StepRecord g_history[16];
+
+/// The inertial chain on a synthetic walk: AHRS -> ENU -> filter -> steps -> PDR.
+int run_inertial(indoorfuse::Rng& rng, indoorfuse::Real* out) {
+  using namespace indoorfuse;
+  orientation::MahonyAhrs ahrs;
+  orientation::EnuFrame frame;
+  steps::StepDetectorConfig cfg;
+  cfg.filter.rate_hz = 100;
+  steps::VerticalStepDetector vertical(cfg);
+  steps::MagnitudeStepDetector magnitude(cfg);
+  pdr::DeadReckoner walker({0, 0}, Span<pdr::StepRecord>(g_history, 16));
+  imu::GyroBiasEstimator gyro_bias;
+  std::size_t strides = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const Timestamp t = Timestamp::from_us(k * 10000LL);
+    const Real bounce = Real(2.5) * std::sin(Real(0.113) * static_cast<Real>(k));
+    const Vec3 accel{rng.gaussian(0, Real(0.1)), rng.gaussian(0, Real(0.1)), Real(9.80665) + bounce};
+    const Vec3 gyro{0, 0, Real(0.05)};
+    if (ahrs.update(gyro, accel, t) != Status::kOk) return 20;
+    if (frame.update_orientation(ahrs.ref_q_body()) != Status::kOk) return 21;
+    Vec3 linear;
+    if (frame.linear_acceleration(accel, &linear) != Status::kOk) return 22;
+    bool step = false;
+    if (vertical.update(linear.z, t, &step) != Status::kOk) return 23;
+    if (step) {
+      if (walker.add_step(t, vertical.last_step().length_m, frame.heading_rad()) != Status::kOk) return 24;
+      if (strides < 16) {
+        g_strides[strides++] = {Real(0.7), vertical.last_step().peak_mps2 - vertical.last_step().trough_mps2};
+      }
+    }
+    if (magnitude.update(accel, t, &step) != Status::kOk) return 25;
+    if (g_segmenter.update(gyro, t) != Status::kOk) return 26;
+    if (g_segmenter.segment_ready()) (void)gyro_bias.add_segment(g_segmenter.take_segment());
+  }
+  Real kappa = 0;
+  (void)steps::fit_weinberg_kappa(Span<const steps::WeinbergSample>(g_strides, strides),
+                                  Span<steps::KappaCandidate>(g_kappa_scratch, 16), &kappa);
+  for (int i = 0; i < 12; ++i) {
+    const Real a = Real(0.5) * static_cast<Real>(i);
+    g_poses[i] = Vec3{std::cos(a) * Real(9.8), std::sin(a) * Real(9.8) * Real(0.6), Real(9.8) * Real(0.8) * std::cos(Real(2) * a)};
+  }
+  imu::AccelCalibration cal;
+  (void)imu::fit_accel_ellipsoid(Span<const Vec3>(g_poses, 12), imu::kStandardGravityMps2, &cal);
+  (void)imu::fit_accel_diagonal(Span<const Vec3>(g_poses, 12), imu::kStandardGravityMps2, &cal);
+  (void)imu::fit_accel_six_pose(Span<const Vec3>(g_poses, 12), imu::kStandardGravityMps2, &cal);
+  *out = walker.position_m().x + kappa + cal.apply({1, 2, 3}).x;
+  return 0;
+}
 
 }  // namespace
 
@@ -77,7 +140,10 @@ int main() {
   }
   Vec2 box;
   (void)omega.omega(&box);
-  volatile Real sink =
+  Real inertial = 0;
+  const int inertial_status = run_inertial(rng, &inertial);
+  if (inertial_status != 0) return inertial_status;
+  volatile Real sink = inertial +
       fix.position_m.x + fit.model.exponent + stats.p75 + box.x + fit_gamma.model.exponent;
   (void)sink;
   return st == Status::kOk || st == Status::kNoIntersection ? 0 : 1;

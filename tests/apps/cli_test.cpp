@@ -157,3 +157,128 @@ TEST(Cli, DemoRunsAndPrintsJson) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, DesignButterworthJson) {
+  const Result r = run_cli_stdout("design butterworth --order 4 --cutoff-hz 3 --rate-hz 128 --prewarp --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["b"].size(), 5u);
+  ASSERT_EQ(j["a"].size(), 5u);
+  EXPECT_EQ(j["a"][0].get<double>(), 1.0);
+  // scipy.signal.butter(4, 3, fs=128), from the project's baselines.
+  EXPECT_NEAR(j["b"][0].get<double>(), 2.441956529838e-05, 1e-15);
+  EXPECT_NEAR(j["a"][1].get<double>(), -3.615352702016, 1e-11);
+  ASSERT_EQ(j["sos"].size(), 2u);
+  ASSERT_EQ(j["sos"][0].size(), 6u);
+  EXPECT_EQ(j["sos"][0][3].get<double>(), 1.0);
+  EXPECT_EQ(run_cli("design butterworth --order 4 --cutoff-hz 70 --rate-hz 128").exit_code, 2);
+  EXPECT_EQ(run_cli("design butterworth --order 0 --cutoff-hz 3 --rate-hz 128").exit_code, 2);
+}
+
+std::string synthetic_walk_csv(int seconds, double cadence_hz, double amplitude, bool with_q) {
+  std::string csv = with_q ? "t_s,ax_mps2,ay_mps2,az_mps2,qw,qx,qy,qz\n" : "t_s,ax_mps2,ay_mps2,az_mps2\n";
+  char line[160];
+  for (int k = 0; k < seconds * 100; ++k) {
+    const double t = k / 100.0;
+    const double a = 9.80665 + amplitude * std::sin(2 * M_PI * cadence_hz * t);
+    if (with_q) {
+      std::snprintf(line, sizeof line, "%.3f,0,0,%.6f,1,0,0,0\n", t, a);
+    } else {
+      std::snprintf(line, sizeof line, "%.3f,0.1,0,%.6f\n", t, a);
+    }
+    csv += line;
+  }
+  return csv;
+}
+
+TEST(Cli, StepsJsonOnSyntheticWalks) {
+  for (bool with_q : {false, true}) {
+    const std::string p = write_temp(with_q ? "walk_q.csv" : "walk.csv",
+                                     synthetic_walk_csv(20, 1.8, 3.0, with_q));
+    const Result r = run_cli_stdout("steps --input " + p + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.out;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_NEAR(j["steps"].get<int>(), 36, 1);
+    EXPECT_EQ(j["step_times_s"].size(), j["steps"].get<std::size_t>());
+    EXPECT_EQ(j["signal"], with_q ? "vertical" : "magnitude");
+  }
+}
+
+TEST(Cli, CalibrateWeinbergRecoversTheStride) {
+  const std::string p = write_temp("walk_w.csv", synthetic_walk_csv(20, 1.8, 3.0, true));
+  const Result steps = run_cli_stdout("steps --input " + p + " --json");
+  const int n = nlohmann::json::parse(steps.out)["steps"].get<int>();
+  const Result r = run_cli_stdout("calibrate weinberg --input " + p + " --distance-m 25 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  // Every step has swing 6 m/s^2, so kappa = (25 / n) / 6^(1/4).
+  EXPECT_NEAR(nlohmann::json::parse(r.out)["kappa"].get<double>(), 25.0 / n / std::pow(6.0, 0.25), 0.01);
+  EXPECT_EQ(run_cli("calibrate weinberg --input " + p).exit_code, 2);
+  EXPECT_EQ(run_cli("calibrate weinberg --input " + p + " --distance-m -3").exit_code, 2);
+}
+
+TEST(Cli, CalibrateAccelAndGyroJson) {
+  // Six static poses of 2 s with 0.5 s of shaking between them; the sensor has bias
+  // (0.2, -0.1, 0.3) m/s^2 and scale errors (1.02, 0.98, 1.01).
+  const double g = 9.80665;
+  const double poses[6][3] = {{g, 0, 0}, {-g, 0, 0}, {0, g, 0}, {0, -g, 0}, {0, 0, g}, {0, 0, -g}};
+  std::string acc = "t_s,ax_mps2,ay_mps2,az_mps2\n";
+  std::string gyr = "t_s,gx_rps,gy_rps,gz_rps\n";
+  char line[128];
+  int k = 0;
+  for (const auto& p : poses) {
+    for (int i = 0; i < 250; ++i, ++k) {
+      const double shake = i >= 200 ? 3.0 * std::sin(i * 0.9) : 0.0;
+      const double noise = 0.01 * std::sin(k * 12.9898);
+      std::snprintf(line, sizeof line, "%.2f,%.6f,%.6f,%.6f\n", k / 100.0,
+                    1.02 * (p[0] + shake) + 0.2 + noise, 0.98 * (p[1] - shake) - 0.1 - noise,
+                    1.01 * (p[2] + shake) + 0.3 + noise);
+      acc += line;
+      std::snprintf(line, sizeof line, "%.2f,%.6f,%.6f,%.6f\n", k / 100.0, 0.01 + (i >= 200 ? shake : 0) + noise * 0.1,
+                    -0.02 + noise * 0.1, 0.005 - noise * 0.1);
+      gyr += line;
+    }
+  }
+  const std::string a = write_temp("accel.csv", acc);
+  const Result r = run_cli_stdout("calibrate accel --input " + a + " --method six-pose --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["bias_mps2"][0].get<double>(), 0.2, 0.01);
+  EXPECT_NEAR(j["bias_mps2"][2].get<double>(), 0.3, 0.01);
+  EXPECT_NEAR(j["scale"][0].get<double>(), 1 / 1.02, 1e-3);
+  EXPECT_NEAR(j["scale"][1].get<double>(), 1 / 0.98, 1e-3);
+  EXPECT_LT(j["after"]["rmse_mps2"].get<double>(), j["before"]["rmse_mps2"].get<double>());
+  EXPECT_TRUE(j["before"].contains("p75_mps2"));
+  EXPECT_EQ(j["poses"].get<int>(), 6);
+
+  const std::string gp = write_temp("gyro.csv", gyr);
+  const Result rg = run_cli_stdout("calibrate gyro --input " + gp + " --json");
+  ASSERT_EQ(rg.exit_code, 0) << rg.out;
+  const auto jg = nlohmann::json::parse(rg.out);
+  EXPECT_NEAR(jg["bias_rps"][0].get<double>(), 0.01, 1e-3);
+  EXPECT_NEAR(jg["bias_rps"][1].get<double>(), -0.02, 1e-3);
+  // A log with too few poses for the requested fit, and a malformed one.
+  EXPECT_EQ(run_cli("calibrate accel --input " + gp).exit_code, 2);
+  const std::string bad = write_temp("bad_accel.csv", "t_s,ax_mps2,ay_mps2,az_mps2\n0,1,2\n");
+  const Result rb = run_cli("calibrate accel --input " + bad);
+  EXPECT_EQ(rb.exit_code, 2);
+  EXPECT_NE(rb.out.find(bad + ":2:"), std::string::npos) << rb.out;
+}
+
+TEST(Cli, StepsRejectsBadLogs) {
+  const std::string nav = write_temp("bad.log", "33 0.9\n1533316797050 -0.9 1.6 8.8\n1533316797060 x 1 2\n");
+  const Result r = run_cli("steps --input " + nav + " --format navigine");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find(nav + ":3:"), std::string::npos) << r.out;
+  const std::string empty = write_temp("empty.log", "");
+  EXPECT_EQ(run_cli("steps --input " + empty + " --format navigine").exit_code, 2);
+  const std::string nanrow = write_temp("nan_walk.csv", "t_s,ax_mps2,ay_mps2,az_mps2\n0,0,0,9.8\n0.01,nan,0,9.8\n");
+  EXPECT_EQ(run_cli("steps --input " + nanrow).exit_code, 2);
+  const std::string back = write_temp("back.csv", "t_s,ax_mps2,ay_mps2,az_mps2\n1,0,0,9.8\n0.5,0,0,9.8\n");
+  const Result rb = run_cli("steps --input " + back);
+  EXPECT_EQ(rb.exit_code, 2);
+  EXPECT_NE(rb.out.find("time goes backwards"), std::string::npos);
+}
+
+}  // namespace
