@@ -16,7 +16,9 @@ set(INDOORFUSE_CORE_SOURCES
     src/steps/peak_trough_detector.cpp
     src/steps/step_detector.cpp
     src/steps/weinberg_calibration.cpp
-    src/pdr/dead_reckoner.cpp)
+    src/pdr/dead_reckoner.cpp
+    src/fusion/kalman_filter.cpp
+    src/fusion/particle_filter.cpp)
 
 function(indoorfuse_add_core name)
   add_library(${name} STATIC ${INDOORFUSE_CORE_SOURCES})

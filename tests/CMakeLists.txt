@@ -8,7 +8,9 @@ set(INDOORFUSE_CORE_TEST_SOURCES
     imu/butterworth_test.cpp
     imu/calibration_test.cpp
     orientation/orientation_test.cpp
-    steps/steps_test.cpp)
+    steps/steps_test.cpp
+    fusion/kalman_filter_test.cpp
+    fusion/particle_filter_test.cpp)
 
 set(INDOORFUSE_TEST_DEFINITIONS
     INDOORFUSE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"

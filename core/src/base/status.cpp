@@ -34,6 +34,10 @@ const char* to_string(Status status) {
       return "stale";
     case Status::kNoData:
       return "no_data";
+    case Status::kRejectedByGate:
+      return "rejected_by_gate";
+    case Status::kDegenerate:
+      return "degenerate";
   }
   return "unknown_status";
 }

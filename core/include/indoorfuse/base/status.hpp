@@ -18,7 +18,9 @@ enum class Status : unsigned char {
   kNotConverged,      ///< Iterative solve did not converge.
   kInsufficientData,  ///< Not enough (or not varied enough) samples for a fit.
   kStale,             ///< The value is older than its staleness limit.
-  kNoData,            ///< Nothing received yet.
+  kNoData,           ///< Nothing received yet.
+  kRejectedByGate,   ///< A measurement failed its innovation / plausibility gate.
+  kDegenerate,       ///< A filter lost all its weight (recovered by re-spreading).
 };
 
 /// A lowercase snake_case word for the status, stable for scripts (`ok`, `ill_conditioned`,

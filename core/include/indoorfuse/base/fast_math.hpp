@@ -1,0 +1,61 @@
+// Cheap exp and log2 for the particle filter's inner loops.
+//
+// exp(x) = 2^(x log2 e): the integer part goes into the float exponent, the fraction through a
+// degree-5 least-squares fit of 2^f on [0, 1) (relative error ~1e-7 before float round-off).
+// log2(x) = exponent + log2(mantissa), the mantissa through a degree-6 fit of log2(1 + m)
+// (absolute error ~3e-6). Coefficients: numpy lstsq on 2000 Chebyshev nodes. Both are for float; a double build uses <cmath>.
+// These replace libm calls that cost 20-40 instructions each on a Cortex-M4F.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+
+#include "indoorfuse/base/real.hpp"
+
+namespace indoorfuse {
+
+namespace detail {
+inline float bits_to_float(std::uint32_t u) {
+  float f;
+  std::memcpy(&f, &u, sizeof f);
+  return f;
+}
+inline std::uint32_t float_to_bits(float f) {
+  std::uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  return u;
+}
+}  // namespace detail
+
+/// e^x for x in [-87, 88]; smaller x gives 0.
+inline float fast_exp(float x) {
+  if (x < -87.0f) return 0.0f;
+  if (x > 88.0f) x = 88.0f;
+  const float t = x * 1.44269504088896341f;  // log2(e)
+  const float fi = std::floor(t);
+  const float f = t - fi;
+  // 2^f on [0, 1): minimax-style polynomial (Horner).
+  const float p = 1.0f + f * (0.69315136f +
+                               f * (0.24016415f + f * (0.05580045f + f * (0.00901669f + f * 0.00186718f))));
+  const auto e = static_cast<std::int32_t>(fi);
+  return detail::bits_to_float(detail::float_to_bits(p) + (static_cast<std::uint32_t>(e) << 23));
+}
+
+/// log2(x) for normal positive x.
+inline float fast_log2(float x) {
+  const std::uint32_t u = detail::float_to_bits(x);
+  const auto exponent = static_cast<float>(static_cast<std::int32_t>((u >> 23) & 0xFF) - 127);
+  const float m = detail::bits_to_float((u & 0x007FFFFFu) | 0x3F800000u) - 1.0f;  // in [0, 1)
+  const float p =
+      m * (1.44253478f +
+           m * (-0.71803359f +
+                m * (0.45715812f + m * (-0.27734165f + m * (0.12147295f + m * -0.02579235f)))));
+  return exponent + p;
+}
+
+inline double fast_exp(double x) { return std::exp(x); }
+inline double fast_log2(double x) { return std::log2(x); }
+
+}  // namespace indoorfuse

@@ -1,0 +1,183 @@
+// Heap-free 2-D particle filter for pedestrian tracking (seed report section 5.3, Algorithm 7),
+// with the seed's configuration as a preset and indoorfuse's own extensions.
+//
+// State per particle: position (x, y), a heading bias and a step-length scale (both optional,
+// fixed at 0 and 1 when disabled) and a log-domain weight: five floats, 20 bytes, held in
+// structure-of-arrays storage that the caller owns (ParticleStorage<N> or any buffers).
+//
+// Prediction, on each detected step of length L and heading psi:
+//   psi_i = psi + b_i + n_psi,  L_i = s_i L + n_L,  x_i += L_i cos psi_i,  y_i += L_i sin psi_i
+// plus a small position diffusion; b_i and s_i random-walk when estimated.
+// Measurement updates, in log domain:
+//  * loose: a position fix z with isotropic Gaussian likelihood, sigma_fix (seed: 20 m);
+//  * tight: each heard beacon's smoothed RSSI against the path-loss model at the particle,
+//    log p = -1/2 sum_i ((r_i - P0_i + 10 gamma_i log10 d_i) / sigma_i)^2, so one or two beacons
+//    already correct the estimate (no trilateration needed).
+// Particles outside the optional site bounds get zero weight. When every particle's likelihood
+// is negligible (the best log-likelihood below `degeneracy_log_likelihood`), the cloud is
+// re-spread around the best available position (the fix, or the caller's fallback) and the
+// recovery is counted.
+//
+// Resampling is systematic (Kitagawa 1996; Douc & Cappe 2005): one uniform offset u in [0, 1/N),
+// positions (k + u) / N. The cumulative sum is compared against positions scaled by its own
+// final value, so float round-off in the sum can neither skip the last particle nor run past
+// the end; offspring counts are exact integers summing to N and resampling is unbiased:
+// E[count_i] = N w_i. It runs in place (no second particle buffer): offspring counts are kept in
+// the weight array, and each surplus copy overwrites a particle with no offspring.
+// The seed resamples after every update; indoorfuse's default resamples when the effective
+// sample size 1 / sum w_i^2 falls below a fraction of N.
+//
+// Noise: Gaussian variates are approximated by the Irwin-Hall sum of the four bytes of one
+// 32-bit draw (mean 0, unit variance, support +-3.46 sigma): one RNG call per variate, no libm.
+// Exponentials and logarithms use fast_exp / fast_log2 in float builds.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "indoorfuse/base/matrix.hpp"
+#include "indoorfuse/base/real.hpp"
+#include "indoorfuse/base/rng.hpp"
+#include "indoorfuse/base/span.hpp"
+#include "indoorfuse/base/status.hpp"
+#include "indoorfuse/ranging/path_loss.hpp"
+
+namespace indoorfuse::fusion {
+
+/// Caller-owned particle arrays (structure of arrays), each of `capacity` elements.
+struct ParticleBuffers {
+  Real* x_m = nullptr;
+  Real* y_m = nullptr;
+  Real* log_weight = nullptr;
+  Real* heading_bias_rad = nullptr;
+  Real* step_scale = nullptr;
+  std::size_t capacity = 0;
+};
+
+/// In-object storage for up to N particles.
+template <std::size_t N>
+struct ParticleStorage {
+  static_assert(N > 0, "need at least one particle");
+  Real x_m[N];
+  Real y_m[N];
+  Real log_weight[N];
+  Real heading_bias_rad[N];
+  Real step_scale[N];
+  ParticleBuffers buffers() { return {x_m, y_m, log_weight, heading_bias_rad, step_scale, N}; }
+};
+
+/// Bytes of state per particle.
+constexpr std::size_t kParticleBytes = 5 * sizeof(Real);
+
+enum class ResamplePolicy : unsigned char {
+  kEveryUpdate,  ///< The seed: after every measurement update.
+  kEssBelow,     ///< When ESS < ess_threshold * N.
+};
+
+struct ParticleFilterConfig {
+  std::size_t particles = 5000;  ///< Active particles, <= the buffers' capacity.
+  std::uint64_t seed = 1;
+
+  Real init_radius_m = Real(1.0);        ///< reset(): uniform in a disc around the start.
+  Real step_length_sigma_m = Real(0.1);  ///< Per-step length noise.
+  Real heading_sigma_rad = Real(0.1);    ///< Per-step heading noise.
+  Real position_sigma_m = Real(0.02);    ///< Per-step diffusion of x and y.
+
+  bool estimate_heading_bias = false;
+  Real heading_bias_init_sigma_rad = Real(0.2);
+  Real heading_bias_walk_rad = Real(0.005);  ///< Random walk per step.
+  bool estimate_step_scale = false;
+  Real step_scale_init_sigma = Real(0.1);
+  Real step_scale_walk = Real(0.005);
+
+  ResamplePolicy resample = ResamplePolicy::kEssBelow;
+  Real ess_threshold = Real(0.5);  ///< Fraction of N.
+
+  bool use_bounds = false;
+  Vec2 bounds_min_m;
+  Vec2 bounds_max_m;
+
+  /// Degeneracy: best per-particle log-likelihood of an update below this triggers recovery.
+  Real degeneracy_log_likelihood = Real(-40);
+  Real recovery_radius_m = Real(1.5);
+
+  [[nodiscard]] Status validate(std::size_t capacity) const;
+
+  /// The seed's configuration (section 5.3): 5000 particles spread uniformly in a disc around
+  /// the start, fix likelihood sigma 20 m (passed to update_fix), resampling after every update,
+  /// no bias/scale states, no bounds.
+  static ParticleFilterConfig seed_preset();
+};
+
+/// One beacon's smoothed RSSI for the tight-coupling update.
+struct BeaconRssi {
+  Vec2 anchor_m;
+  Real rssi_dbm = 0;
+  ranging::PathLossModel model;  ///< P0, gamma and sigma (shadowing_sigma_db > 0).
+};
+
+struct ParticleEstimate {
+  Vec2 mean_m;
+  Mat2 covariance_m2;
+  Real ess = 0;  ///< Effective sample size 1 / sum w^2, in particles.
+  Real heading_bias_rad = 0;
+  Real step_scale = 1;
+};
+
+struct ParticleDiagnostics {
+  std::uint32_t updates = 0;
+  std::uint32_t resamples = 0;
+  std::uint32_t degeneracy_recoveries = 0;
+  Real last_ess = 0;
+  Real last_max_log_likelihood = 0;
+};
+
+class ParticleFilter {
+ public:
+  /// The buffers must outlive the filter. An invalid config or too small buffers make every
+  /// call fail with kInvalidConfig.
+  ParticleFilter(const ParticleFilterConfig& config, ParticleBuffers buffers);
+
+  /// Spreads the particles uniformly in a disc of radius_m around start_m, equal weights.
+  [[nodiscard]] Status reset(Vec2 start_m, Real radius_m);
+  [[nodiscard]] Status reset(Vec2 start_m) { return reset(start_m, config_.init_radius_m); }
+
+  /// Step-triggered prediction. kNonFiniteInput / kInvalidArgument (negative length).
+  [[nodiscard]] Status predict_step(Real length_m, Real heading_rad);
+
+  /// Loose coupling: Gaussian likelihood of a position fix.
+  [[nodiscard]] Status update_fix(Vec2 fix_m, Real sigma_m);
+
+  /// Tight coupling on beacons' smoothed RSSI. `fallback_m` (e.g. an LSQ fix or the strongest
+  /// beacon's position) is where a degenerate cloud is re-spread; when null the current mean
+  /// is used. kTooFewBeacons for an empty span.
+  [[nodiscard]] Status update_rssi(Span<const BeaconRssi> beacons, const Vec2* fallback_m = nullptr);
+
+  /// Systematic resampling now, whatever the policy.
+  [[nodiscard]] Status resample_now();
+
+  ParticleEstimate estimate() const;
+  const ParticleDiagnostics& diagnostics() const { return diag_; }
+  std::size_t size() const { return n_; }
+  const ParticleBuffers& buffers() const { return p_; }
+  /// Normalised weight of particle i.
+  Real weight(std::size_t i) const;
+
+ private:
+  Real gaussian();
+  /// After the log-likelihoods were added to the log-weights: degeneracy check (re-spread),
+  /// normalisation and resampling by policy.
+  Status finish_update(Real max_log_likelihood, Vec2 recovery_centre);
+  void normalise();
+  void resample();
+  void spread(Vec2 centre_m, Real radius_m, bool keep_states);
+
+  ParticleFilterConfig config_;
+  ParticleBuffers p_;
+  std::size_t n_ = 0;
+  bool ok_ = false;
+  Rng rng_;
+  ParticleDiagnostics diag_;
+};
+
+}  // namespace indoorfuse::fusion

@@ -1,0 +1,204 @@
+#include "indoorfuse/fusion/particle_filter.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "test_support.hpp"
+
+namespace indoorfuse::fusion {
+namespace {
+
+constexpr std::size_t kN = 2000;
+
+struct Fixture {
+  std::unique_ptr<ParticleStorage<kN>> storage = std::make_unique<ParticleStorage<kN>>();
+};
+
+double weight_sum(const ParticleFilter& pf) {
+  double s = 0;
+  for (std::size_t i = 0; i < pf.size(); ++i) s += static_cast<double>(pf.weight(i));
+  return s;
+}
+
+TEST(ParticleFilter, ZeroNoiseFollowsTheSteps) {
+  Fixture f;
+  ParticleFilterConfig cfg;
+  cfg.particles = kN;
+  cfg.step_length_sigma_m = 0;
+  cfg.heading_sigma_rad = 0;
+  cfg.position_sigma_m = 0;
+  ParticleFilter pf(cfg, f.storage->buffers());
+  ASSERT_EQ(pf.reset({1, 2}, 0), Status::kOk);
+  Vec2 truth{1, 2};
+  for (int k = 0; k < 40; ++k) {
+    const Real heading = Real(0.3) * static_cast<Real>(k);
+    ASSERT_EQ(pf.predict_step(Real(0.7), heading), Status::kOk);
+    truth += Vec2{std::cos(heading), std::sin(heading)} * Real(0.7);
+    ASSERT_EQ(pf.update_fix(truth, 1), Status::kOk);
+  }
+  EXPECT_NEAR((pf.estimate().mean_m - truth).norm(), 0, test::tol(2e-3, 1e-9));
+  EXPECT_NEAR(pf.estimate().covariance_m2.a, 0, 1e-6);
+}
+
+TEST(ParticleFilter, WeightsSumToOneAfterEveryUpdate) {
+  Fixture f;
+  ParticleFilterConfig cfg;
+  cfg.particles = kN;
+  cfg.resample = ResamplePolicy::kEssBelow;
+  ParticleFilter pf(cfg, f.storage->buffers());
+  ASSERT_EQ(pf.reset({0, 0}, 3), Status::kOk);
+  Rng rng(4);
+  const BeaconRssi beacons[2] = {{{0, 0}, -65, {-59, 2, 4}}, {{5, 0}, -70, {-59, 2, 4}}};
+  for (int k = 0; k < 200; ++k) {
+    ASSERT_EQ(pf.predict_step(Real(0.7), rng.uniform(0, 6)), Status::kOk);
+    if (k % 2) {
+      ASSERT_EQ(pf.update_fix({rng.gaussian(0, 2), rng.gaussian(0, 2)}, 2), Status::kOk);
+    } else {
+      ASSERT_EQ(pf.update_rssi(Span<const BeaconRssi>(beacons, 2)), Status::kOk);
+    }
+    ASSERT_NEAR(weight_sum(pf), 1.0, test::tol(1e-4, 1e-9)) << "update " << k;
+  }
+  EXPECT_GT(pf.diagnostics().resamples, 0u);
+  EXPECT_LT(pf.diagnostics().resamples, 200u);  // ESS policy: not after every update
+}
+
+TEST(ParticleFilter, SystematicResamplingCountsAreFloorOrCeilOfNw) {
+  // Particles at distinct x; a fix update gives them known weights; after resampling each
+  // particle has floor(N w) or ceil(N w) copies (the systematic resampler's guarantee).
+  Fixture f;
+  ParticleFilterConfig cfg;
+  cfg.particles = kN;
+  cfg.resample = ResamplePolicy::kEveryUpdate;
+  ParticleFilter pf(cfg, f.storage->buffers());
+  ASSERT_EQ(pf.reset({0, 0}, 0), Status::kOk);
+  ParticleBuffers b = pf.buffers();
+  for (std::size_t i = 0; i < kN; ++i) {
+    b.x_m[i] = static_cast<Real>(i) * Real(0.001);
+    b.y_m[i] = 0;
+  }
+  const Real sigma = Real(0.3);
+  std::vector<double> expected(kN);
+  double z = 0;
+  for (std::size_t i = 0; i < kN; ++i) {
+    const double dx = static_cast<double>(b.x_m[i]) - 1.0;
+    expected[i] = std::exp(-0.5 * dx * dx / (static_cast<double>(sigma) * static_cast<double>(sigma)));
+    z += expected[i];
+  }
+  ASSERT_EQ(pf.update_fix({1, 0}, sigma), Status::kOk);
+  std::map<Real, int> copies;
+  for (std::size_t i = 0; i < kN; ++i) ++copies[b.x_m[i]];
+  int total = 0;
+  for (std::size_t i = 0; i < kN; ++i) {
+    const double nw = kN * expected[i] / z;
+    const auto it = copies.find(static_cast<Real>(i) * Real(0.001));
+    const int c = it == copies.end() ? 0 : it->second;
+    total += c;
+    EXPECT_LE(std::fabs(c - nw), 1.0 + 1e-3) << "particle " << i;
+  }
+  EXPECT_EQ(total, static_cast<int>(kN));
+}
+
+TEST(ParticleFilter, ResamplingPreservesTheWeightedMeanInExpectation) {
+  // Statistical test, seeds 1000..1399: for each weighted cloud, the mean after one systematic
+  // resampling minus the weighted mean before has expectation zero; the average over 400 clouds
+  // lies within 4 standard errors of zero.
+  Fixture f;
+  const int trials = 400;
+  double sum = 0, sum_sq = 0;
+  for (int t = 0; t < trials; ++t) {
+    ParticleFilterConfig cfg;
+    cfg.particles = 500;
+    cfg.seed = 1000 + static_cast<std::uint64_t>(t);
+    cfg.resample = ResamplePolicy::kEssBelow;
+    cfg.ess_threshold = Real(1e-6);  // never automatically
+    ParticleFilter pf(cfg, f.storage->buffers());
+    ASSERT_EQ(pf.reset({0, 0}, 2), Status::kOk);
+    ASSERT_EQ(pf.update_fix({Real(0.8), 0}, Real(0.7)), Status::kOk);
+    const double before = static_cast<double>(pf.estimate().mean_m.x);
+    ASSERT_EQ(pf.resample_now(), Status::kOk);
+    const double d = static_cast<double>(pf.estimate().mean_m.x) - before;
+    sum += d;
+    sum_sq += d * d;
+  }
+  const double mean = sum / trials;
+  const double se = std::sqrt((sum_sq / trials - mean * mean) / trials);
+  EXPECT_LT(std::fabs(mean), 4 * se + 1e-5) << "mean shift " << mean << " se " << se;
+  EXPECT_GT(se, 0);
+}
+
+TEST(ParticleFilter, TightLikelihoodPeaksAtTheTruePosition) {
+  Fixture f;
+  ParticleFilterConfig cfg;
+  cfg.particles = 41 * 41;
+  cfg.resample = ResamplePolicy::kEssBelow;
+  cfg.ess_threshold = Real(1e-6);
+  ParticleFilter pf(cfg, f.storage->buffers());
+  ASSERT_EQ(pf.reset({0, 0}, 0), Status::kOk);
+  ParticleBuffers b = pf.buffers();
+  for (int i = 0; i < 41; ++i) {
+    for (int j = 0; j < 41; ++j) {
+      b.x_m[i * 41 + j] = Real(0.1) * static_cast<Real>(i);
+      b.y_m[i * 41 + j] = Real(0.1) * static_cast<Real>(j);
+    }
+  }
+  const Vec2 truth{Real(1.3), Real(2.7)};
+  const ranging::PathLossModel model{-59, Real(1.8), 4};
+  const Vec2 anchors[3] = {{0, 0}, {4, 0}, {2, 4}};
+  BeaconRssi beacons[3];
+  for (int k = 0; k < 3; ++k) beacons[k] = {anchors[k], model.rssi_at_dbm((truth - anchors[k]).norm()), model};
+  ASSERT_EQ(pf.update_rssi(Span<const BeaconRssi>(beacons, 3)), Status::kOk);
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < pf.size(); ++i) {
+    if (pf.weight(i) > pf.weight(best)) best = i;
+  }
+  EXPECT_NEAR(b.x_m[best], truth.x, 0.051);
+  EXPECT_NEAR(b.y_m[best], truth.y, 0.051);
+  // With one or two beacons it still weighs positions (no trilateration needed).
+  ASSERT_EQ(pf.update_rssi(Span<const BeaconRssi>(beacons, 1)), Status::kOk);
+}
+
+TEST(ParticleFilter, DegeneracyRecoveryAndBounds) {
+  Fixture f;
+  ParticleFilterConfig cfg;
+  cfg.particles = kN;
+  cfg.use_bounds = true;
+  cfg.bounds_min_m = {0, 0};
+  cfg.bounds_max_m = {10, 10};
+  ParticleFilter pf(cfg, f.storage->buffers());
+  ASSERT_EQ(pf.reset({5, 5}, 1), Status::kOk);
+  ASSERT_EQ(pf.update_fix({9, 9}, Real(0.05)), Status::kOk);  // 5+ m away at 5 cm sigma
+  EXPECT_EQ(pf.diagnostics().degeneracy_recoveries, 1u);
+  EXPECT_NEAR((pf.estimate().mean_m - Vec2{9, 9}).norm(), 0, 0.2);
+  // Walking out of the room: particles beyond x = 10 get zero weight.
+  ASSERT_EQ(pf.predict_step(Real(1.5), 0), Status::kOk);
+  const ParticleBuffers& b = pf.buffers();
+  for (std::size_t i = 0; i < pf.size(); ++i) {
+    if (b.x_m[i] > 10) EXPECT_EQ(pf.weight(i), 0) << i;
+  }
+  EXPECT_LE(pf.estimate().mean_m.x, 10);
+}
+
+TEST(ParticleFilter, RefusesBadInputAndLeavesTheCloud) {
+  Fixture f;
+  ParticleFilterConfig cfg;
+  cfg.particles = 100;
+  ParticleFilter pf(cfg, f.storage->buffers());
+  ASSERT_EQ(pf.reset({1, 1}, 1), Status::kOk);
+  const Vec2 before = pf.estimate().mean_m;
+  EXPECT_EQ(pf.predict_step(std::numeric_limits<Real>::quiet_NaN(), 0), Status::kNonFiniteInput);
+  EXPECT_EQ(pf.predict_step(-1, 0), Status::kInvalidArgument);
+  EXPECT_EQ(pf.update_fix({std::numeric_limits<Real>::infinity(), 0}, 1), Status::kNonFiniteInput);
+  EXPECT_EQ(pf.update_fix({0, 0}, 0), Status::kInvalidArgument);
+  EXPECT_EQ(pf.update_rssi(Span<const BeaconRssi>()), Status::kTooFewBeacons);
+  EXPECT_EQ(pf.estimate().mean_m.x, before.x);
+  ParticleFilterConfig too_many;
+  too_many.particles = kN + 1;
+  ParticleFilter bad(too_many, f.storage->buffers());
+  EXPECT_EQ(bad.reset({0, 0}), Status::kInvalidConfig);
+}
+
+}  // namespace
+}  // namespace indoorfuse::fusion
