@@ -29,6 +29,25 @@ inline void rotate_small(Real cos_a, Real sin_a, Real d, Real* c, Real* s) {
   *s = sin_a * cd + cos_a * sd;
 }
 
+/// Approximately standard normal: the Irwin-Hall sum of the four bytes of one draw.
+inline Real irwin_hall(Rng& rng) {
+  const std::uint32_t u = rng.next_u32();
+  const auto sum = static_cast<std::int32_t>((u & 0xFF) + ((u >> 8) & 0xFF) + ((u >> 16) & 0xFF) + (u >> 24));
+  return static_cast<Real>(sum - 510) * kIrwinHallScale;
+}
+
+/// Two approximately standard normal variates from one draw: each is the sum of four uniform
+/// 4-bit nibbles (Irwin-Hall of order 4 on 61 levels, mean 30, variance 85), added lane-wise
+/// with two masks. Used for the per-step noise, where one RNG call per particle matters.
+constexpr Real kNibbleScale = Real(1.0 / 9.21954445729288731);  // 1 / sqrt(4 * 255 / 12)
+inline void irwin_hall_pair(Rng& rng, Real* a, Real* b) {
+  const std::uint32_t u = rng.next_u32();
+  const std::uint32_t pairs = (u & 0x0F0F0F0Fu) + ((u >> 4) & 0x0F0F0F0Fu);       // 4 x (0..30)
+  const std::uint32_t quads = (pairs & 0x00FF00FFu) + ((pairs >> 8) & 0x00FF00FFu);  // 2 x (0..60)
+  *a = static_cast<Real>(static_cast<std::int32_t>(quads & 0xFFFFu) - 30) * kNibbleScale;
+  *b = static_cast<Real>(static_cast<std::int32_t>(quads >> 16) - 30) * kNibbleScale;
+}
+
 }  // namespace
 
 Status ParticleFilterConfig::validate(std::size_t capacity) const {
@@ -65,20 +84,15 @@ ParticleFilter::ParticleFilter(const ParticleFilterConfig& config, ParticleBuffe
   if (ok_) (void)reset({0, 0}, config_.init_radius_m);
 }
 
-Real ParticleFilter::gaussian() {
-  const std::uint32_t u = rng_.next_u32();
-  const auto sum = static_cast<std::int32_t>((u & 0xFF) + ((u >> 8) & 0xFF) + ((u >> 16) & 0xFF) + (u >> 24));
-  return static_cast<Real>(sum - 510) * kIrwinHallScale;
-}
+Real ParticleFilter::gaussian() { return irwin_hall(rng_); }
 
 void ParticleFilter::spread(Vec2 centre, Real radius, bool keep_states) {
-  const Real log_w = -std::log(static_cast<Real>(n_));
+  uniform_ = true;
   for (std::size_t i = 0; i < n_; ++i) {
     const Real r = radius * std::sqrt(rng_.uniform());
     const Real a = Real(2) * kPi * rng_.uniform();
     p_.x_m[i] = centre.x + r * std::cos(a);
     p_.y_m[i] = centre.y + r * std::sin(a);
-    p_.log_weight[i] = log_w;
     if (!keep_states) {
       p_.heading_bias_rad[i] =
           config_.estimate_heading_bias ? gaussian() * config_.heading_bias_init_sigma_rad : Real(0);
@@ -98,40 +112,110 @@ Status ParticleFilter::reset(Vec2 start, Real radius) {
   return Status::kOk;
 }
 
+namespace {
+
+/// The prediction loop, specialised at compile time on which states are estimated so that the
+/// seed preset's loop reads and writes positions only.
+template <bool kBias, bool kScale, bool kDiffuse, bool kSmallAngle>
+void predict_loop(Rng* rng_state, const ParticleBuffers& p, std::size_t n, Real length_m,
+                  Real c0, Real s0, const ParticleFilterConfig& cfg) {
+  Rng rng = *rng_state;  // a local copy keeps the generator's state in registers
+  Real* const x = p.x_m;
+  Real* const y = p.y_m;
+  Real* const bias = p.heading_bias_rad;
+  Real* const scale = p.step_scale;
+  const Real sh = cfg.heading_sigma_rad;
+  const Real sl = cfg.step_length_sigma_m;
+  const Real sp = cfg.position_sigma_m;
+  const Real bias_walk = cfg.heading_bias_walk_rad;
+  const Real scale_walk = cfg.step_scale_walk;
+  for (std::size_t i = 0; i < n; ++i) {
+    Real n_heading = 0;
+    Real n_length = 0;
+    irwin_hall_pair(rng, &n_heading, &n_length);
+    Real d = n_heading * sh;
+    Real length = length_m;
+    if (kBias || kScale) {
+      Real walk_b = 0;
+      Real walk_s = 0;
+      irwin_hall_pair(rng, &walk_b, &walk_s);
+      if (kBias) {
+        bias[i] += walk_b * bias_walk;
+        d += bias[i];
+      }
+      if (kScale) {
+        scale[i] += walk_s * scale_walk;
+        length *= scale[i];
+      }
+    }
+    length += n_length * sl;
+    Real c = 0;
+    Real s = 0;
+    if (kSmallAngle) {
+      const Real d2 = d * d;
+      const Real cd = Real(1) - d2 * (Real(0.5) - d2 * Real(1.0 / 24));
+      const Real sd = d * (Real(1) - d2 * (Real(1.0 / 6) - d2 * Real(1.0 / 120)));
+      c = c0 * cd - s0 * sd;
+      s = s0 * cd + c0 * sd;
+    } else {
+      rotate_small(c0, s0, d, &c, &s);
+    }
+    x[i] += length * c;
+    y[i] += length * s;
+    if (kDiffuse) {
+      Real nx = 0;
+      Real ny = 0;
+      irwin_hall_pair(rng, &nx, &ny);
+      x[i] += nx * sp;
+      y[i] += ny * sp;
+    }
+  }
+  *rng_state = rng;
+}
+
+}  // namespace
+
 Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
   if (!ok_) return Status::kInvalidConfig;
   if (!is_finite(length_m) || !is_finite(heading_rad)) return Status::kNonFiniteInput;
   if (length_m < 0) return Status::kInvalidArgument;
   const Real c0 = std::cos(heading_rad);
   const Real s0 = std::sin(heading_rad);
-  const Real sl = config_.step_length_sigma_m;
-  const Real sh = config_.heading_sigma_rad;
-  const Real sp = config_.position_sigma_m;
-  const bool walk_bias = config_.estimate_heading_bias && config_.heading_bias_walk_rad > 0;
-  const bool walk_scale = config_.estimate_step_scale && config_.step_scale_walk > 0;
-  for (std::size_t i = 0; i < n_; ++i) {
-    if (walk_bias) p_.heading_bias_rad[i] += gaussian() * config_.heading_bias_walk_rad;
-    if (walk_scale) p_.step_scale[i] += gaussian() * config_.step_scale_walk;
-    Real c = 0;
-    Real s = 0;
-    rotate_small(c0, s0, p_.heading_bias_rad[i] + gaussian() * sh, &c, &s);
-    const Real length = p_.step_scale[i] * length_m + gaussian() * sl;
-    p_.x_m[i] += length * c;
-    p_.y_m[i] += length * s;
-    if (sp > 0) {
-      p_.x_m[i] += gaussian() * sp;
-      p_.y_m[i] += gaussian() * sp;
-    }
+  const bool bias = config_.estimate_heading_bias;
+  const bool scale = config_.estimate_step_scale;
+  const bool diffuse = config_.position_sigma_m > 0;
+  // Without a bias state the heading perturbation is at most 3.25 sigma (the noise's support):
+  // the polynomial rotation is exact enough below 0.6 rad and needs no range check.
+  const bool small = !bias && Real(3.25) * config_.heading_sigma_rad < Real(0.6);
+  if (!bias && !scale && !diffuse && small) {
+    predict_loop<false, false, false, true>(&rng_, p_, n_, length_m, c0, s0, config_);
+  } else if (!bias && !scale && diffuse && small) {
+    predict_loop<false, false, true, true>(&rng_, p_, n_, length_m, c0, s0, config_);
+  } else if (bias && scale && diffuse) {
+    predict_loop<true, true, true, false>(&rng_, p_, n_, length_m, c0, s0, config_);
+  } else if (bias && scale) {
+    predict_loop<true, true, false, false>(&rng_, p_, n_, length_m, c0, s0, config_);
+  } else if (bias) {
+    predict_loop<true, false, true, false>(&rng_, p_, n_, length_m, c0, s0, config_);
+  } else if (scale) {
+    predict_loop<false, true, true, false>(&rng_, p_, n_, length_m, c0, s0, config_);
+  } else {
+    predict_loop<false, false, true, false>(&rng_, p_, n_, length_m, c0, s0, config_);
   }
   if (config_.use_bounds) {
     // Particles that left the site are impossible.
+    bool any_out = false;
     for (std::size_t i = 0; i < n_; ++i) {
-      if (p_.x_m[i] < config_.bounds_min_m.x || p_.x_m[i] > config_.bounds_max_m.x ||
-          p_.y_m[i] < config_.bounds_min_m.y || p_.y_m[i] > config_.bounds_max_m.y) {
+      const bool out = p_.x_m[i] < config_.bounds_min_m.x || p_.x_m[i] > config_.bounds_max_m.x ||
+                       p_.y_m[i] < config_.bounds_min_m.y || p_.y_m[i] > config_.bounds_max_m.y;
+      if (uniform_) p_.log_weight[i] = 0;
+      if (out) {
         p_.log_weight[i] = kImpossible;
+        any_out = true;
       }
     }
-    normalise();
+    uniform_ = false;
+    if (any_out) normalise();
   }
   return Status::kOk;
 }
@@ -142,14 +226,23 @@ Status ParticleFilter::update_fix(Vec2 fix, Real sigma_m) {
   if (!(sigma_m > 0)) return Status::kInvalidArgument;
   const Real k = Real(-0.5) / (sigma_m * sigma_m);
   Real max_ll = kImpossible;
+  Real max_lw = kImpossible;
+  Real* const lw = p_.log_weight;
+  const Real* const x = p_.x_m;
+  const Real* const y = p_.y_m;
+  const bool uniform = uniform_;
   for (std::size_t i = 0; i < n_; ++i) {
-    const Real dx = p_.x_m[i] - fix.x;
-    const Real dy = p_.y_m[i] - fix.y;
+    const Real dx = x[i] - fix.x;
+    const Real dy = y[i] - fix.y;
     const Real ll = k * (dx * dx + dy * dy);
-    p_.log_weight[i] += ll;
-    if (ll > max_ll && p_.log_weight[i] > kImpossible * Real(0.5)) max_ll = ll;
+    const Real prior = uniform ? Real(0) : lw[i];
+    const Real w = prior + ll;
+    lw[i] = w;
+    if (prior > kImpossible * Real(0.5)) max_ll = ll > max_ll ? ll : max_ll;
+    max_lw = w > max_lw ? w : max_lw;
   }
-  return finish_update(max_ll, fix);
+  uniform_ = false;
+  return finish_update(max_ll, max_lw, fix);
 }
 
 Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* fallback_m) {
@@ -175,6 +268,7 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
   }
   const std::size_t m = beacons.size();
   Real max_ll = kImpossible;
+  Real max_lw = kImpossible;
   for (std::size_t i = 0; i < n_; ++i) {
     Real ll = 0;
     for (std::size_t j = 0; j < m; ++j) {
@@ -186,14 +280,24 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
       const Real r = (rssi[j] - predicted) * inv_sigma[j];
       ll -= Real(0.5) * r * r;
     }
-    p_.log_weight[i] += ll;
-    if (ll > max_ll && p_.log_weight[i] > kImpossible * Real(0.5)) max_ll = ll;
+    const Real prior = uniform_ ? Real(0) : p_.log_weight[i];
+    const Real w = prior + ll;
+    p_.log_weight[i] = w;
+    if (prior > kImpossible * Real(0.5)) max_ll = ll > max_ll ? ll : max_ll;
+    max_lw = w > max_lw ? w : max_lw;
   }
-  const Vec2 centre = fallback_m ? *fallback_m : estimate().mean_m;
-  return finish_update(max_ll, centre);
+  uniform_ = false;
+  if (max_ll < config_.degeneracy_log_likelihood && !fallback_m) {
+    // Lost: re-spread around the cloud's centre (its weights carry no information now).
+    Vec2 centre{};
+    for (std::size_t i = 0; i < n_; ++i) centre += Vec2{p_.x_m[i], p_.y_m[i]};
+    centre = centre * (Real(1) / static_cast<Real>(n_));
+    return finish_update(max_ll, max_lw, centre);
+  }
+  return finish_update(max_ll, max_lw, fallback_m ? *fallback_m : Vec2{});
 }
 
-Status ParticleFilter::finish_update(Real max_ll, Vec2 recovery_centre) {
+Status ParticleFilter::finish_update(Real max_ll, Real max_lw, Vec2 recovery_centre) {
   ++diag_.updates;
   diag_.last_max_log_likelihood = max_ll;
   if (max_ll < config_.degeneracy_log_likelihood) {
@@ -203,19 +307,28 @@ Status ParticleFilter::finish_update(Real max_ll, Vec2 recovery_centre) {
     diag_.last_ess = static_cast<Real>(n_);
     return Status::kOk;
   }
+  if (config_.resample == ResamplePolicy::kEveryUpdate) {
+    resample_from_log_weights(max_lw);  // one exp per particle: no separate normalisation
+    return Status::kOk;
+  }
   normalise();
-  if (config_.resample == ResamplePolicy::kEveryUpdate ||
-      diag_.last_ess < config_.ess_threshold * static_cast<Real>(n_)) {
-    resample();
+  if (diag_.last_ess < config_.ess_threshold * static_cast<Real>(n_)) {
+    resample_from_log_weights(0);  // normalised: max_lw no longer needed
   }
   return Status::kOk;
 }
 
-void ParticleFilter::normalise() {
+Real ParticleFilter::max_log_weight() const {
   Real max_lw = kImpossible;
   for (std::size_t i = 0; i < n_; ++i) {
     if (p_.log_weight[i] > max_lw) max_lw = p_.log_weight[i];
   }
+  return max_lw;
+}
+
+void ParticleFilter::normalise() {
+  if (uniform_) return;
+  const Real max_lw = max_log_weight();
   Real sum = 0;
   Real sum_sq = 0;
   for (std::size_t i = 0; i < n_; ++i) {
@@ -228,63 +341,76 @@ void ParticleFilter::normalise() {
   diag_.last_ess = sum * sum / sum_sq;
 }
 
-void ParticleFilter::resample() {
-  // Offspring counts by systematic resampling, written over the (normalised) log-weights.
-  Real* count = p_.log_weight;
+void ParticleFilter::resample_from_log_weights(Real max_lw) {
   const Real n_real = static_cast<Real>(n_);
-  // Total of the weights as float sums them: positions are scaled by it (round-off guard).
-  Real total = 0;
-  for (std::size_t i = 0; i < n_; ++i) total += fast_exp(p_.log_weight[i]);
-  const Real spacing = total / n_real;
-  const Real u0 = rng_.uniform();
-  Real position = u0 * spacing;
-  Real cumulative = 0;
-  std::size_t taken = 0;
-  for (std::size_t i = 0; i < n_; ++i) {
-    cumulative += fast_exp(p_.log_weight[i]);
-    std::size_t c = 0;
-    while (taken < n_ && position < cumulative) {
-      ++c;
-      ++taken;
-      // Recomputed from k, not accumulated, so the positions carry no running round-off.
-      position = (static_cast<Real>(taken) + u0) * spacing;
+  Real* slot = p_.log_weight;  // becomes the cumulative sum, then the offspring counts
+  if (uniform_) {
+    for (std::size_t i = 0; i < n_; ++i) slot[i] = static_cast<Real>(i + 1);
+  } else {
+    Real cumulative = 0;
+    Real sum_sq = 0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      const Real w = fast_exp(slot[i] - max_lw);
+      cumulative += w;
+      sum_sq += w * w;
+      slot[i] = cumulative;
     }
-    count[i] = static_cast<Real>(c);
+    diag_.last_ess = cumulative * cumulative / sum_sq;
   }
-  // Any positions left by round-off at the very end go to the last particle.
-  if (taken < n_) count[n_ - 1] += static_cast<Real>(n_ - taken);
-  // Surplus copies fill the slots of particles without offspring.
+  // Positions (k + u) * total / N against the cumulative sum as float summed it: the last
+  // position is below the final cumulative value, so no index runs past the end.
+  // The k-th position is (k + u) in units of total / N, so the number of positions at or below
+  // the cumulative weight C_i is floor(C_i N / total - u) + 1, clamped to N; offspring counts
+  // are the differences. This is branch-free and exact in the counts: they sum to N whatever
+  // round-off the float sum carries, because the last count is pinned to N.
+  const Real total = slot[n_ - 1];
+  const Real scale = n_real / total;
+  const Real u0 = rng_.uniform();
+  Real below_prev = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    // Positions at or below C_i: floor(C_i N / total - u + 1), and the argument is positive,
+    // so truncation is the floor.
+    Real below = static_cast<Real>(static_cast<std::int32_t>(slot[i] * scale - u0 + Real(1)));
+    below = below > n_real ? n_real : below;
+    if (i + 1 == n_) below = n_real;
+    slot[i] = below - below_prev;
+    below_prev = below;
+  }
+  // In place: each surplus copy overwrites a particle without offspring.
   std::size_t hole = 0;
   for (std::size_t i = 0; i < n_; ++i) {
-    for (auto c = static_cast<std::size_t>(count[i]); c > 1; --c) {
-      while (count[hole] != Real(0)) ++hole;
+    for (auto c = static_cast<std::size_t>(slot[i]); c > 1; --c) {
+      while (slot[hole] != Real(0)) ++hole;
       p_.x_m[hole] = p_.x_m[i];
       p_.y_m[hole] = p_.y_m[i];
       p_.heading_bias_rad[hole] = p_.heading_bias_rad[i];
       p_.step_scale[hole] = p_.step_scale[i];
-      count[hole] = 1;
+      slot[hole] = 1;
     }
   }
-  const Real log_w = -std::log(n_real);
-  for (std::size_t i = 0; i < n_; ++i) p_.log_weight[i] = log_w;
+  uniform_ = true;
   ++diag_.resamples;
-  diag_.last_ess = n_real;
+  if (config_.resample == ResamplePolicy::kEssBelow) diag_.last_ess = n_real;
 }
 
 Status ParticleFilter::resample_now() {
   if (!ok_) return Status::kInvalidConfig;
-  resample();
+  normalise();
+  resample_from_log_weights(0);
   return Status::kOk;
 }
 
-Real ParticleFilter::weight(std::size_t i) const { return i < n_ ? fast_exp(p_.log_weight[i]) : Real(0); }
+Real ParticleFilter::weight(std::size_t i) const {
+  if (i >= n_) return 0;
+  return uniform_ ? Real(1) / static_cast<Real>(n_) : fast_exp(p_.log_weight[i]);
+}
 
 ParticleEstimate ParticleFilter::estimate() const {
   ParticleEstimate e;
   if (!ok_) return e;
   Real sw = 0, mx = 0, my = 0, mb = 0, ms = 0;
   for (std::size_t i = 0; i < n_; ++i) {
-    const Real w = fast_exp(p_.log_weight[i]);
+    const Real w = weight(i);
     sw += w;
     mx += w * p_.x_m[i];
     my += w * p_.y_m[i];
@@ -297,7 +423,7 @@ ParticleEstimate ParticleFilter::estimate() const {
   e.step_scale = ms * inv;
   Real cxx = 0, cxy = 0, cyy = 0;
   for (std::size_t i = 0; i < n_; ++i) {
-    const Real w = fast_exp(p_.log_weight[i]) * inv;
+    const Real w = weight(i) * inv;
     const Real dx = p_.x_m[i] - e.mean_m.x;
     const Real dy = p_.y_m[i] - e.mean_m.y;
     cxx += w * dx * dx;

@@ -1,7 +1,8 @@
 // Cheap exp and log2 for the particle filter's inner loops.
 //
-// exp(x) = 2^(x log2 e): the integer part goes into the float exponent, the fraction through a
-// degree-5 least-squares fit of 2^f on [0, 1) (relative error ~1e-7 before float round-off).
+// exp(x) = 2^(x log2 e): the nearest integer goes into the float exponent, the remaining
+// fraction through a degree-5 least-squares fit of 2^f on [-0.5, 0.5] (relative error ~1e-7
+// before float round-off).
 // log2(x) = exponent + log2(mantissa), the mantissa through a degree-6 fit of log2(1 + m)
 // (absolute error ~3e-6). Coefficients: numpy lstsq on 2000 Chebyshev nodes. Both are for float; a double build uses <cmath>.
 // These replace libm calls that cost 20-40 instructions each on a Cortex-M4F.
@@ -34,12 +35,16 @@ inline float fast_exp(float x) {
   if (x < -87.0f) return 0.0f;
   if (x > 88.0f) x = 88.0f;
   const float t = x * 1.44269504088896341f;  // log2(e)
-  const float fi = std::floor(t);
-  const float f = t - fi;
-  // 2^f on [0, 1): minimax-style polynomial (Horner).
-  const float p = 1.0f + f * (0.69315136f +
-                               f * (0.24016415f + f * (0.05580045f + f * (0.00901669f + f * 0.00186718f))));
-  const auto e = static_cast<std::int32_t>(fi);
+  // Round to the nearest integer by the 1.5 * 2^23 trick (no libm, no rounding instruction
+  // needed), leaving a fraction in [-0.5, 0.5].
+  constexpr float kRound = 12582912.0f;
+  const float rounded = (t + kRound) - kRound;
+  const float f = t - rounded;
+  const auto e = static_cast<std::int32_t>(rounded);
+  // 2^f on [-0.5, 0.5], degree-5 least-squares fit (relative error 8e-8).
+  const float p =
+      1.00000007f +
+      f * (0.69314695f + f * (0.24022122f + f * (0.05550743f + f * (0.00967546f + f * 0.0013267f))));
   return detail::bits_to_float(detail::float_to_bits(p) + (static_cast<std::uint32_t>(e) << 23));
 }
 

@@ -27,8 +27,10 @@
 // The seed resamples after every update; indoorfuse's default resamples when the effective
 // sample size 1 / sum w_i^2 falls below a fraction of N.
 //
-// Noise: Gaussian variates are approximated by the Irwin-Hall sum of the four bytes of one
-// 32-bit draw (mean 0, unit variance, support +-3.46 sigma): one RNG call per variate, no libm.
+// Noise: Gaussian variates are approximated by Irwin-Hall sums of uniform integers from one
+// 32-bit draw: per-step noise takes two variates per draw (sums of four 4-bit nibbles: 61
+// levels 0.11 sigma apart, support +-3.25 sigma), initial spreads one per draw (four bytes).
+// Unit variance and zero mean are exact; only the far tails are missing. No libm calls.
 // Exponentials and logarithms use fast_exp / fast_log2 in float builds.
 #pragma once
 
@@ -167,9 +169,12 @@ class ParticleFilter {
   Real gaussian();
   /// After the log-likelihoods were added to the log-weights: degeneracy check (re-spread),
   /// normalisation and resampling by policy.
-  Status finish_update(Real max_log_likelihood, Vec2 recovery_centre);
+  Status finish_update(Real max_log_likelihood, Real max_log_weight, Vec2 recovery_centre);
+  /// Log-weights -> normalised log-weights (one exp per particle); sets last_ess.
   void normalise();
-  void resample();
+  /// Systematic resampling from unnormalised linear weights exp(lw_i - max_lw).
+  void resample_from_log_weights(Real max_lw);
+  Real max_log_weight() const;
   void spread(Vec2 centre_m, Real radius_m, bool keep_states);
 
   ParticleFilterConfig config_;
@@ -178,6 +183,9 @@ class ParticleFilter {
   bool ok_ = false;
   Rng rng_;
   ParticleDiagnostics diag_;
+  /// After resampling every weight is 1/N and log_weight[] holds scratch: updates then start
+  /// from zero instead of reading it.
+  bool uniform_ = true;
 };
 
 }  // namespace indoorfuse::fusion
