@@ -18,7 +18,8 @@ set(INDOORFUSE_CORE_SOURCES
     src/steps/weinberg_calibration.cpp
     src/pdr/dead_reckoner.cpp
     src/fusion/kalman_filter.cpp
-    src/fusion/particle_filter.cpp)
+    src/fusion/particle_filter.cpp
+    src/fusion/localizer.cpp)
 
 function(indoorfuse_add_core name)
   add_library(${name} STATIC ${INDOORFUSE_CORE_SOURCES})

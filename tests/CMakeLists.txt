@@ -10,7 +10,8 @@ set(INDOORFUSE_CORE_TEST_SOURCES
     orientation/orientation_test.cpp
     steps/steps_test.cpp
     fusion/kalman_filter_test.cpp
-    fusion/particle_filter_test.cpp)
+    fusion/particle_filter_test.cpp
+    fusion/localizer_test.cpp)
 
 set(INDOORFUSE_TEST_DEFINITIONS
     INDOORFUSE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"

@@ -1,0 +1,182 @@
+// The event-driven engine: the whole pipeline of the seed report behind one object.
+//
+// Feed timestamped events in time order: accelerometer, gyroscope, device orientation
+// (quaternion), BLE advert (beacon index, RSSI) and end of a scan window. The engine smooths
+// RSSI per beacon (eq. 2), detects steps on the vertical ENU acceleration (chapter 4; with its
+// own Mahony AHRS when no quaternion stream arrives, or on |a| when neither orientation nor gyro
+// is available), and fuses according to the mode:
+//   lsq      - trilateration fix at each scan end (chapter 3), nothing else;
+//   pdr      - dead reckoning from the start (section 4.5);
+//   kf       - Kalman filter, steps as control, Gauss-Newton fixes with their own covariance;
+//   pf       - particle filter, loose coupling on fixes, ESS resampling;
+//   seed-kf  - the seed's KF: Q = 0.01, R = 200, P0 = 0.01 I, LSQ with the Omega box (Table 10);
+//   seed-pf  - the seed's PF: 5000 particles, sigma 20 m on LSQ+Omega fixes, resampling after
+//              every update (Table 11);
+//   best     - indoorfuse's own: particle filter tightly coupled to every heard beacon's
+//              smoothed RSSI, with heading-bias and step-scale states, site bounds, ESS
+//              resampling and degeneracy recovery.
+// After each update (a step, or a scan end) estimate() holds {t, x, y, covariance, status,
+// source}. The same events, config and seed give the same output on every platform.
+// Memory: everything is in the object except the particle buffers, which the caller provides
+// (LocalizerWithStorage<N> bundles them).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "indoorfuse/base/capacity.hpp"
+#include "indoorfuse/base/matrix.hpp"
+#include "indoorfuse/base/quaternion.hpp"
+#include "indoorfuse/base/real.hpp"
+#include "indoorfuse/base/status.hpp"
+#include "indoorfuse/base/time.hpp"
+#include "indoorfuse/base/vec3.hpp"
+#include "indoorfuse/fusion/kalman_filter.hpp"
+#include "indoorfuse/fusion/particle_filter.hpp"
+#include "indoorfuse/orientation/enu_frame.hpp"
+#include "indoorfuse/orientation/mahony_ahrs.hpp"
+#include "indoorfuse/ranging/path_loss.hpp"
+#include "indoorfuse/rssi/rssi_smoother.hpp"
+#include "indoorfuse/steps/step_detector.hpp"
+#include "indoorfuse/trilateration/trilaterator.hpp"
+
+namespace indoorfuse::fusion {
+
+enum class Mode : unsigned char { kLsq, kPdr, kKf, kPf, kSeedKf, kSeedPf, kBest };
+
+/// "lsq", "pdr", "kf", "pf", "seed-kf", "seed-pf", "best".
+const char* to_string(Mode mode);
+/// kInvalidArgument for an unknown name.
+[[nodiscard]] Status parse_mode(const char* name, Mode* mode);
+
+enum class EstimateSource : unsigned char { kNone, kStart, kFix, kStep, kFilterPredict, kFilterUpdate };
+const char* to_string(EstimateSource source);
+
+/// One beacon as the engine knows it: position and calibrated radio.
+struct BeaconInfo {
+  Vec2 position_m;
+  ranging::PathLossModel model;
+};
+
+struct SiteInfo {
+  std::size_t beacon_count = 0;
+  BeaconInfo beacons[kMaxBeacons];
+  bool has_bounds = false;
+  Vec2 bounds_min_m;
+  Vec2 bounds_max_m;
+};
+
+struct LocalizerConfig {
+  Mode mode = Mode::kBest;
+  Vec2 start_m;
+  rssi::RssiSmootherConfig rssi;
+  trilateration::TrilaterationConfig trilateration;
+  orientation::EnuFrameConfig frame;  ///< initial_heading_rad: heading of the device at start.
+  orientation::MahonyConfig ahrs;
+  steps::StepDetectorConfig steps;    ///< filter.rate_hz must be the accelerometer rate.
+  /// Delta a of the |a| detector used when there is neither orientation nor gyro.
+  Real magnitude_min_swing_mps2 = Real(2.0);
+  KalmanConfig kf;
+  /// kf mode: R = fix covariance * this (floor kf_min_fix_var_m2); seed-kf uses kf.R.
+  Real kf_fix_covariance_scale = Real(1);
+  Real kf_min_fix_var_m2 = Real(0.25);
+  ParticleFilterConfig pf;
+  bool pf_use_site_bounds = false;  ///< Take the PF bounds from the site when it has them.
+  Real pf_fix_sigma_m = Real(20);  ///< Loose coupling (seed: 20 m).
+  bool pf_tight = false;           ///< Likelihood on per-beacon RSSI instead of fixes.
+  /// Shadowing sigma used by the tight likelihood when the site gives none.
+  Real rssi_sigma_db = Real(4);
+
+  [[nodiscard]] Status validate(std::size_t particle_capacity) const;
+
+  /// Defaults of a mode (the seed presets are exact). start_m and the site come separately.
+  static LocalizerConfig preset(Mode mode);
+};
+
+struct Estimate {
+  Timestamp t;
+  Real x_m = 0;
+  Real y_m = 0;
+  Mat2 covariance_m2;
+  Status status = Status::kNoData;  ///< kOk, or why the last fix was refused (position kept).
+  EstimateSource source = EstimateSource::kNone;
+};
+
+struct LocalizerDiagnostics {
+  std::uint32_t events = 0;
+  std::uint32_t refused_events = 0;
+  std::uint32_t steps = 0;
+  std::uint32_t scans = 0;
+  std::uint32_t fixes_ok = 0;
+  std::uint32_t fixes_refused = 0;
+  Status last_fix_status = Status::kNoData;
+  Real heading_rad = 0;
+};
+
+class Localizer {
+ public:
+  /// `site` is copied. particles may be empty for modes without a particle filter.
+  Localizer(const LocalizerConfig& config, const SiteInfo& site, ParticleBuffers particles);
+
+  /// kOk when the config, site and buffers are usable; otherwise every event is refused
+  /// with this status.
+  Status init_status() const { return init_status_; }
+
+  // Events. Each refuses bad input (kNonFiniteInput, kTimeNotMonotonic, kUnknownBeacon,
+  // kInvalidArgument) and leaves the state untouched. `updated()` tells whether the event
+  // produced a new estimate.
+  [[nodiscard]] Status on_accel(Timestamp t, const Vec3& accel_body_mps2);
+  [[nodiscard]] Status on_gyro(Timestamp t, const Vec3& gyro_body_rps);
+  [[nodiscard]] Status on_orientation(Timestamp t, const Quaternion& ref_q_body);
+  [[nodiscard]] Status on_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm);
+  [[nodiscard]] Status on_scan_end(Timestamp t);
+
+  bool updated() const { return updated_; }
+  const Estimate& estimate() const { return estimate_; }
+  const LocalizerDiagnostics& diagnostics() const { return diag_; }
+  const LocalizerConfig& config() const { return config_; }
+  const ParticleFilter& particle_filter() const { return pf_; }
+
+ private:
+  Status admit(Timestamp t);
+  void on_step(Timestamp t, Real length_m);
+  void publish(Timestamp t, Vec2 position, const Mat2& cov, Status status, EstimateSource source);
+  bool uses_pf() const;
+  bool uses_kf() const;
+
+  LocalizerConfig config_;
+  SiteInfo site_;
+  Status init_status_ = Status::kOk;
+  rssi::RssiSmoother smoother_;
+  orientation::EnuFrame frame_;
+  orientation::MahonyAhrs ahrs_;
+  steps::VerticalStepDetector vertical_steps_;
+  steps::MagnitudeStepDetector magnitude_steps_;
+  KalmanFilter kf_;
+  ParticleFilter pf_;
+  Vec2 pdr_position_m_;
+  Vec3 last_gyro_rps_;
+  bool have_gyro_ = false;
+  bool have_quaternion_stream_ = false;
+  bool started_ = false;
+  Timestamp last_t_;
+  bool updated_ = false;
+  Estimate estimate_;
+  LocalizerDiagnostics diag_;
+};
+
+/// A Localizer with in-object storage for N particles.
+template <std::size_t N>
+class LocalizerWithStorage {
+ public:
+  LocalizerWithStorage(const LocalizerConfig& config, const SiteInfo& site)
+      : engine_(config, site, storage_.buffers()) {}
+  Localizer& engine() { return engine_; }
+  const Localizer& engine() const { return engine_; }
+
+ private:
+  ParticleStorage<N> storage_;  // declared first: constructed before the engine uses it
+  Localizer engine_;
+};
+
+}  // namespace indoorfuse::fusion

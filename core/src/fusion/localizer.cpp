@@ -1,0 +1,377 @@
+#include "indoorfuse/fusion/localizer.hpp"
+
+#include <cmath>
+#include <cstring>
+
+namespace indoorfuse::fusion {
+namespace {
+
+steps::StepDetectorConfig magnitude_config(const LocalizerConfig& c) {
+  steps::StepDetectorConfig m = c.steps;
+  m.detector.min_swing_mps2 = c.magnitude_min_swing_mps2;
+  return m;
+}
+
+ParticleFilterConfig pf_config(const LocalizerConfig& c, const SiteInfo& site) {
+  ParticleFilterConfig p = c.pf;
+  if (c.pf_use_site_bounds && site.has_bounds) {
+    p.use_bounds = true;
+    p.bounds_min_m = site.bounds_min_m;
+    p.bounds_max_m = site.bounds_max_m;
+  }
+  return p;
+}
+
+}  // namespace
+
+const char* to_string(Mode mode) {
+  switch (mode) {
+    case Mode::kLsq: return "lsq";
+    case Mode::kPdr: return "pdr";
+    case Mode::kKf: return "kf";
+    case Mode::kPf: return "pf";
+    case Mode::kSeedKf: return "seed-kf";
+    case Mode::kSeedPf: return "seed-pf";
+    case Mode::kBest: return "best";
+  }
+  return "unknown";
+}
+
+Status parse_mode(const char* name, Mode* mode) {
+  const Mode all[] = {Mode::kLsq, Mode::kPdr, Mode::kKf, Mode::kPf, Mode::kSeedKf, Mode::kSeedPf, Mode::kBest};
+  for (Mode m : all) {
+    if (std::strcmp(name, to_string(m)) == 0) {
+      *mode = m;
+      return Status::kOk;
+    }
+  }
+  return Status::kInvalidArgument;
+}
+
+const char* to_string(EstimateSource source) {
+  switch (source) {
+    case EstimateSource::kNone: return "none";
+    case EstimateSource::kStart: return "start";
+    case EstimateSource::kFix: return "fix";
+    case EstimateSource::kStep: return "step";
+    case EstimateSource::kFilterPredict: return "predict";
+    case EstimateSource::kFilterUpdate: return "update";
+  }
+  return "none";
+}
+
+LocalizerConfig LocalizerConfig::preset(Mode mode) {
+  LocalizerConfig c;
+  c.mode = mode;
+  c.steps.filter.order = 4;
+  c.steps.filter.cutoff_hz = 3;
+  c.steps.filter.rate_hz = 125;  // the seed's accelerometer rate (BNO085)
+  switch (mode) {
+    case Mode::kLsq:
+    case Mode::kPdr:
+      break;
+    case Mode::kSeedKf:
+    case Mode::kSeedPf:
+      // The seed's trilateration: eq. 12 with the last node as reference, eq. 15-16 checks and
+      // the Omega box of its FC-132 experiments (Omega = (6, 5) m).
+      c.trilateration.reference = trilateration::LinearReference::kLastBeacon;
+      c.trilateration.use_omega = true;
+      c.trilateration.omega_m = {6, 5};
+      c.steps.filter.prewarp = false;  // appendix A
+      c.kf = KalmanConfig{};           // Q = 0.01 I, R = 200 I, P0 = 0.01 I
+      c.pf = ParticleFilterConfig::seed_preset();
+      c.pf_fix_sigma_m = 20;
+      break;
+    case Mode::kKf:
+      c.trilateration.gauss_newton = true;
+      c.trilateration.check_intersections = false;
+      c.kf.process_noise_m2 = Mat2::diagonal(Real(0.02), Real(0.02));
+      c.kf.initial_variance_m2 = Real(0.25);
+      c.kf.innovation_gate = Real(13.8);  // chi-square, 2 dof, 99.9 %
+      c.kf_fix_covariance_scale = Real(1);
+      break;
+    case Mode::kPf:
+      c.trilateration.gauss_newton = true;
+      c.trilateration.check_intersections = false;
+      c.pf.resample = ResamplePolicy::kEssBelow;
+      c.pf_fix_sigma_m = Real(2.5);
+      c.pf_use_site_bounds = true;
+      break;
+    case Mode::kBest:
+      c.trilateration.gauss_newton = true;
+      c.trilateration.check_intersections = false;
+      c.pf.resample = ResamplePolicy::kEssBelow;
+      c.pf.estimate_heading_bias = true;
+      c.pf.heading_bias_init_sigma_rad = Real(0.15);
+      c.pf.heading_bias_walk_rad = Real(0.004);
+      c.pf.estimate_step_scale = true;
+      c.pf.step_scale_init_sigma = Real(0.15);
+      c.pf.step_scale_walk = Real(0.004);
+      c.pf.heading_sigma_rad = Real(0.06);
+      c.pf.step_length_sigma_m = Real(0.06);
+      c.pf.position_sigma_m = Real(0.03);
+      c.pf.init_radius_m = Real(0.5);
+      c.pf_tight = true;
+      c.pf_use_site_bounds = true;
+      break;
+  }
+  c.steps.filter.prewarp = mode != Mode::kSeedKf && mode != Mode::kSeedPf;
+  return c;
+}
+
+Status LocalizerConfig::validate(std::size_t particle_capacity) const {
+  if (rssi.validate() != Status::kOk || trilateration.validate() != Status::kOk ||
+      frame.validate() != Status::kOk || ahrs.validate() != Status::kOk ||
+      steps.validate() != Status::kOk || kf.validate() != Status::kOk) {
+    return Status::kInvalidConfig;
+  }
+  if (!is_finite(start_m.x) || !is_finite(start_m.y)) return Status::kInvalidConfig;
+  if (!(magnitude_min_swing_mps2 > 0) || !(kf_fix_covariance_scale > 0) ||
+      !(kf_min_fix_var_m2 > 0) || !(pf_fix_sigma_m > 0) || !(rssi_sigma_db > 0)) {
+    return Status::kInvalidConfig;
+  }
+  const bool pf_mode = mode == Mode::kPf || mode == Mode::kSeedPf || mode == Mode::kBest;
+  if (pf_mode && pf.validate(particle_capacity) != Status::kOk) return Status::kInvalidConfig;
+  return Status::kOk;
+}
+
+Localizer::Localizer(const LocalizerConfig& config, const SiteInfo& site, ParticleBuffers particles)
+    : config_(config),
+      site_(site),
+      smoother_(config.rssi),
+      frame_(config.frame),
+      ahrs_(config.ahrs),
+      vertical_steps_(config.steps),
+      magnitude_steps_(magnitude_config(config)),
+      kf_(config.kf),
+      pf_(pf_config(config, site), particles),
+      pdr_position_m_(config.start_m) {
+  init_status_ = config.validate(particles.capacity);
+  if (uses_pf() && particles.capacity == 0) init_status_ = Status::kInvalidConfig;
+  if (site.beacon_count > kMaxBeacons) init_status_ = Status::kCapacityExceeded;
+  for (std::size_t i = 0; i < site.beacon_count && i < kMaxBeacons; ++i) {
+    if (!is_finite(site.beacons[i].position_m.x) || !is_finite(site.beacons[i].position_m.y) ||
+        site.beacons[i].model.validate() != Status::kOk) {
+      init_status_ = Status::kInvalidConfig;
+    }
+  }
+  if (init_status_ != Status::kOk) return;
+  kf_.reset(config.start_m);
+  if (uses_pf()) (void)pf_.reset(config.start_m);
+  diag_.heading_rad = config.frame.initial_heading_rad;
+  estimate_.x_m = config.start_m.x;
+  estimate_.y_m = config.start_m.y;
+  estimate_.covariance_m2 = kf_.covariance_m2();
+  estimate_.status = Status::kOk;
+  estimate_.source = EstimateSource::kStart;
+}
+
+bool Localizer::uses_pf() const {
+  return config_.mode == Mode::kPf || config_.mode == Mode::kSeedPf || config_.mode == Mode::kBest;
+}
+bool Localizer::uses_kf() const { return config_.mode == Mode::kKf || config_.mode == Mode::kSeedKf; }
+
+Status Localizer::admit(Timestamp t) {
+  updated_ = false;
+  ++diag_.events;
+  if (init_status_ != Status::kOk) {
+    ++diag_.refused_events;
+    return init_status_;
+  }
+  if (started_ && t < last_t_) {
+    ++diag_.refused_events;
+    return Status::kTimeNotMonotonic;
+  }
+  return Status::kOk;
+}
+
+void Localizer::publish(Timestamp t, Vec2 position, const Mat2& cov, Status status,
+                        EstimateSource source) {
+  estimate_ = Estimate{t, position.x, position.y, cov, status, source};
+  updated_ = true;
+}
+
+Status Localizer::on_accel(Timestamp t, const Vec3& accel) {
+  Status st = admit(t);
+  if (st != Status::kOk) return st;
+  if (!accel.finite()) {
+    ++diag_.refused_events;
+    return Status::kNonFiniteInput;
+  }
+  started_ = true;
+  last_t_ = t;
+  bool step = false;
+  Real length = 0;
+  if (!have_quaternion_stream_ && have_gyro_) {
+    st = ahrs_.update(last_gyro_rps_, accel, t);
+    if (st == Status::kOk) st = frame_.update_orientation(ahrs_.ref_q_body());
+  }
+  if (frame_.initialised()) {
+    Vec3 linear;
+    st = frame_.linear_acceleration(accel, &linear);
+    if (st == Status::kOk) st = vertical_steps_.update(linear.z, t, &step);
+    if (step) length = vertical_steps_.last_step().length_m;
+    diag_.heading_rad = frame_.heading_rad();
+  } else if (!have_quaternion_stream_) {
+    st = magnitude_steps_.update(accel, t, &step);
+    if (step) length = magnitude_steps_.last_step().length_m;
+  }
+  if (step) on_step(t, length);
+  return st;
+}
+
+Status Localizer::on_gyro(Timestamp t, const Vec3& gyro) {
+  const Status st = admit(t);
+  if (st != Status::kOk) return st;
+  if (!gyro.finite()) {
+    ++diag_.refused_events;
+    return Status::kNonFiniteInput;
+  }
+  started_ = true;
+  last_t_ = t;
+  last_gyro_rps_ = gyro;
+  have_gyro_ = true;
+  return Status::kOk;
+}
+
+Status Localizer::on_orientation(Timestamp t, const Quaternion& q) {
+  Status st = admit(t);
+  if (st != Status::kOk) return st;
+  st = frame_.update_orientation(q);
+  if (st != Status::kOk) {
+    ++diag_.refused_events;
+    return st;
+  }
+  started_ = true;
+  last_t_ = t;
+  have_quaternion_stream_ = true;
+  diag_.heading_rad = frame_.heading_rad();
+  return Status::kOk;
+}
+
+Status Localizer::on_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm) {
+  Status st = admit(t);
+  if (st != Status::kOk) return st;
+  if (beacon_index >= site_.beacon_count) {
+    ++diag_.refused_events;
+    return Status::kUnknownBeacon;
+  }
+  st = smoother_.update(beacon_index, rssi_dbm, t);
+  if (st != Status::kOk) {
+    ++diag_.refused_events;
+    return st;
+  }
+  started_ = true;
+  last_t_ = t;
+  return Status::kOk;
+}
+
+void Localizer::on_step(Timestamp t, Real length_m) {
+  ++diag_.steps;
+  const Real heading = diag_.heading_rad;
+  const Vec2 u{length_m * std::cos(heading), length_m * std::sin(heading)};
+  switch (config_.mode) {
+    case Mode::kLsq:
+      return;
+    case Mode::kPdr: {
+      pdr_position_m_ += u;
+      Mat2 cov = estimate_.covariance_m2 + config_.kf.process_noise_m2;
+      publish(t, pdr_position_m_, cov, Status::kOk, EstimateSource::kStep);
+      return;
+    }
+    case Mode::kKf:
+    case Mode::kSeedKf:
+      if (kf_.predict(u) == Status::kOk) {
+        publish(t, kf_.state_m(), kf_.covariance_m2(), Status::kOk, EstimateSource::kFilterPredict);
+      }
+      return;
+    case Mode::kPf:
+    case Mode::kSeedPf:
+    case Mode::kBest:
+      if (pf_.predict_step(length_m, heading) == Status::kOk) {
+        const ParticleEstimate e = pf_.estimate();
+        publish(t, e.mean_m, e.covariance_m2, Status::kOk, EstimateSource::kFilterPredict);
+      }
+      return;
+  }
+}
+
+Status Localizer::on_scan_end(Timestamp t) {
+  const Status st = admit(t);
+  if (st != Status::kOk) return st;
+  started_ = true;
+  last_t_ = t;
+  ++diag_.scans;
+  if (config_.mode == Mode::kPdr) return Status::kOk;
+
+  trilateration::RangeObservation obs[kMaxBeacons];
+  BeaconRssi heard[kMaxBeacons];
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < site_.beacon_count; ++i) {
+    rssi::SmoothedRssi s;
+    if (smoother_.smoothed(i, t, &s) != Status::kOk) continue;
+    const BeaconInfo& b = site_.beacons[i];
+    ranging::PathLossModel model = b.model;
+    if (!(model.shadowing_sigma_db > 0)) model.shadowing_sigma_db = config_.rssi_sigma_db;
+    const Real range = model.range_m(s.rssi_dbm);
+    obs[n] = {b.position_m, range, model.range_variance_m2(range)};
+    heard[n] = {b.position_m, s.rssi_dbm, model};
+    ++n;
+  }
+  trilateration::TrilaterationResult fix;
+  const Status fix_status = trilateration::trilaterate(
+      config_.trilateration, Span<const trilateration::RangeObservation>(obs, n), &fix);
+  diag_.last_fix_status = fix_status;
+  if (fix_status == Status::kOk) {
+    ++diag_.fixes_ok;
+  } else {
+    ++diag_.fixes_refused;
+  }
+  const bool fix_ok = fix_status == Status::kOk;
+
+  switch (config_.mode) {
+    case Mode::kLsq:
+      if (fix_ok) {
+        publish(t, fix.position_m, fix.covariance_m2, Status::kOk, EstimateSource::kFix);
+      } else {
+        publish(t, {estimate_.x_m, estimate_.y_m}, estimate_.covariance_m2, fix_status,
+                EstimateSource::kFix);
+      }
+      return Status::kOk;
+    case Mode::kSeedKf:
+    case Mode::kKf: {
+      if (!fix_ok) return Status::kOk;
+      Mat2 r = config_.kf.measurement_noise_m2;
+      if (config_.mode == Mode::kKf) {
+        r = fix.covariance_m2 * config_.kf_fix_covariance_scale;
+        r.a = r.a < config_.kf_min_fix_var_m2 ? config_.kf_min_fix_var_m2 : r.a;
+        r.d = r.d < config_.kf_min_fix_var_m2 ? config_.kf_min_fix_var_m2 : r.d;
+        if (!(r.determinant() > 0)) r = Mat2::diagonal(config_.kf_min_fix_var_m2, config_.kf_min_fix_var_m2);
+      }
+      if (kf_.update(fix.position_m, r) == Status::kOk) {
+        publish(t, kf_.state_m(), kf_.covariance_m2(), Status::kOk, EstimateSource::kFilterUpdate);
+      }
+      return Status::kOk;
+    }
+    case Mode::kPf:
+    case Mode::kSeedPf:
+    case Mode::kBest: {
+      Status u = Status::kNoData;
+      if (config_.pf_tight) {
+        if (n > 0) u = pf_.update_rssi(Span<const BeaconRssi>(heard, n), fix_ok ? &fix.position_m : nullptr);
+      } else if (fix_ok) {
+        u = pf_.update_fix(fix.position_m, config_.pf_fix_sigma_m);
+      }
+      if (u == Status::kOk) {
+        const ParticleEstimate e = pf_.estimate();
+        publish(t, e.mean_m, e.covariance_m2, Status::kOk, EstimateSource::kFilterUpdate);
+      }
+      return Status::kOk;
+    }
+    case Mode::kPdr:
+      break;
+  }
+  return Status::kOk;
+}
+
+}  // namespace indoorfuse::fusion

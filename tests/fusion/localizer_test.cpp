@@ -1,0 +1,166 @@
+#include "indoorfuse/fusion/localizer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "support/synthetic_walk.hpp"
+#include "test_support.hpp"
+
+namespace indoorfuse::fusion {
+namespace {
+
+using Engine = LocalizerWithStorage<5000>;
+
+std::unique_ptr<Engine> make(Mode mode, Vec2 start = {0, 0}) {
+  LocalizerConfig cfg = LocalizerConfig::preset(mode);
+  cfg.start_m = start;
+  return std::make_unique<Engine>(cfg, test::fc132_site());
+}
+
+struct Errors {
+  double mean = 0;
+  double max = 0;
+  int n = 0;
+};
+
+Errors run(Mode mode, Real rssi_sigma, double seconds = 60, std::uint64_t seed = 3) {
+  auto engine = make(mode);
+  EXPECT_EQ(engine->engine().init_status(), Status::kOk) << to_string(mode);
+  Errors e;
+  double sum = 0;
+  test::replay(engine->engine(), test::synthetic_walk(seconds, rssi_sigma, seed),
+               [&](Vec2 truth, const Estimate& est) {
+                 if (est.status != Status::kOk) return;
+                 const double err = static_cast<double>((Vec2{est.x_m, est.y_m} - truth).norm());
+                 sum += err;
+                 e.max = std::max(e.max, err);
+                 ++e.n;
+               });
+  e.mean = e.n ? sum / e.n : 0;
+  return e;
+}
+
+TEST(Localizer, ModeNamesRoundTrip) {
+  for (const char* name : {"lsq", "pdr", "kf", "pf", "seed-kf", "seed-pf", "best"}) {
+    Mode m;
+    ASSERT_EQ(parse_mode(name, &m), Status::kOk);
+    EXPECT_STREQ(to_string(m), name);
+  }
+  Mode m;
+  EXPECT_EQ(parse_mode("nope", &m), Status::kInvalidArgument);
+}
+
+TEST(Localizer, ExactRssiGivesExactLsqFixes) {
+  // No RSSI noise: the smoothed RSSI lags the walker, so the fix error is the lag (under a
+  // metre at 1.3 m/s with eta = 0.2 and 10 adverts/s), never the solver.
+  const Errors e = run(Mode::kLsq, 0);
+  EXPECT_GT(e.n, 40);  // of 59 scans; the rest fail the circle test while the RSSI lags
+  EXPECT_LT(e.mean, 0.8);
+}
+
+TEST(Localizer, PdrFollowsTheWalkFromTheStart) {
+  // Step length: Weinberg with kappa 0.5309 on a 5 m/s^2 swing is 0.79 m against 0.7 m walked,
+  // so PDR drifts ahead; the shape is right but the scale is not (calibrate kappa).
+  const Errors e = run(Mode::kPdr, 0);
+  EXPECT_GT(e.n, 80);
+  EXPECT_LT(e.max, 10);
+}
+
+TEST(Localizer, FiltersTrackANoisyWalk) {
+  for (Mode mode : {Mode::kKf, Mode::kPf, Mode::kSeedKf, Mode::kSeedPf, Mode::kBest}) {
+    const Errors e = run(mode, 4);
+    std::printf("%-8s mean %.2f m max %.2f m over %d estimates\n", to_string(mode), e.mean, e.max, e.n);
+    EXPECT_GT(e.n, 100) << to_string(mode);
+    EXPECT_LT(e.mean, 2.5) << to_string(mode);
+  }
+}
+
+TEST(Localizer, DeterministicReplay) {
+  const auto events = test::synthetic_walk(20, 4, 9);
+  for (Mode mode : {Mode::kBest, Mode::kSeedPf, Mode::kKf}) {
+    std::vector<Real> a, b;
+    auto e1 = make(mode);
+    auto e2 = make(mode);
+    test::replay(e1->engine(), events, [&](Vec2, const Estimate& est) { a.push_back(est.x_m); });
+    test::replay(e2->engine(), events, [&](Vec2, const Estimate& est) { b.push_back(est.x_m); });
+    ASSERT_FALSE(a.empty());
+    EXPECT_EQ(a, b) << to_string(mode);
+  }
+}
+
+TEST(Localizer, BadEventsAreRefusedAndLeaveTheState) {
+  auto engine = make(Mode::kBest);
+  Localizer& l = engine->engine();
+  ASSERT_EQ(l.on_orientation(Timestamp::from_seconds(1), Quaternion::identity()), Status::kOk);
+  ASSERT_EQ(l.on_advert(Timestamp::from_seconds(1.1), 0, -60), Status::kOk);
+  const Estimate before = l.estimate();
+  const std::uint32_t refused = l.diagnostics().refused_events;
+  const Real nan = std::numeric_limits<Real>::quiet_NaN();
+  EXPECT_EQ(l.on_accel(Timestamp::from_seconds(1.2), {nan, 0, 9.8f}), Status::kNonFiniteInput);
+  EXPECT_EQ(l.on_gyro(Timestamp::from_seconds(1.2), {0, nan, 0}), Status::kNonFiniteInput);
+  EXPECT_EQ(l.on_advert(Timestamp::from_seconds(1.2), 7, -60), Status::kUnknownBeacon);
+  EXPECT_EQ(l.on_advert(Timestamp::from_seconds(1.2), 0, nan), Status::kNonFiniteInput);
+  EXPECT_EQ(l.on_advert(Timestamp::from_seconds(0.5), 0, -60), Status::kTimeNotMonotonic);
+  EXPECT_EQ(l.on_scan_end(Timestamp::from_seconds(0.9)), Status::kTimeNotMonotonic);
+  EXPECT_EQ(l.on_orientation(Timestamp::from_seconds(1.3), Quaternion{nan, 0, 0, 0}), Status::kNonFiniteInput);
+  EXPECT_EQ(l.diagnostics().refused_events, refused + 7);
+  EXPECT_EQ(l.estimate().x_m, before.x_m);
+  EXPECT_EQ(l.estimate().t, before.t);
+  EXPECT_FALSE(l.updated());
+}
+
+TEST(Localizer, SeedPresetsAreTheSeedsNumbers) {
+  const LocalizerConfig kf = LocalizerConfig::preset(Mode::kSeedKf);
+  EXPECT_EQ(kf.kf.process_noise_m2.a, Real(0.01));
+  EXPECT_EQ(kf.kf.measurement_noise_m2.d, Real(200));
+  EXPECT_EQ(kf.kf.initial_variance_m2, Real(0.01));
+  EXPECT_TRUE(kf.trilateration.use_omega);
+  EXPECT_EQ(kf.trilateration.omega_m.x, 6);
+  EXPECT_EQ(kf.trilateration.omega_m.y, 5);
+  EXPECT_EQ(kf.trilateration.reference, trilateration::LinearReference::kLastBeacon);
+  EXPECT_EQ(kf.trilateration.max_condition_number, Real(1e3));
+  EXPECT_EQ(kf.rssi.eta, Real(0.2));
+  EXPECT_FALSE(kf.steps.filter.prewarp);
+  EXPECT_EQ(kf.steps.detector.min_swing_mps2, 1);
+  EXPECT_EQ(kf.steps.detector.min_step_interval, Duration::from_ms(300));
+  EXPECT_EQ(kf.steps.detector.weinberg_kappa, Real(0.5309));
+  const LocalizerConfig pf = LocalizerConfig::preset(Mode::kSeedPf);
+  EXPECT_EQ(pf.pf.particles, 5000u);
+  EXPECT_EQ(pf.pf_fix_sigma_m, 20);
+  EXPECT_EQ(pf.pf.resample, ResamplePolicy::kEveryUpdate);
+  EXPECT_FALSE(pf.pf_tight);
+  EXPECT_FALSE(pf.pf.estimate_heading_bias);
+}
+
+TEST(Localizer, SeedKfFollowsEquations38And39TermByTerm) {
+  // A step then a scan end through the engine equal the seed's KF equations by hand.
+  LocalizerConfig cfg = LocalizerConfig::preset(Mode::kSeedKf);
+  cfg.start_m = {1, 1};
+  cfg.trilateration.use_omega = false;
+  Engine engine(cfg, test::fc132_site());
+  Localizer& l = engine.engine();
+  // Exact RSSI for a receiver at (1.5, 1.0): three adverts, then the scan end.
+  const test::WalkEvent none{};
+  (void)none;
+  const Vec2 at{Real(1.5), 1};
+  const SiteInfo site = test::fc132_site();
+  for (std::size_t b = 0; b < 3; ++b) {
+    ASSERT_EQ(l.on_advert(Timestamp::from_seconds(0.1 * static_cast<double>(b + 1)), b,
+                          site.beacons[b].model.rssi_at_dbm((at - site.beacons[b].position_m).norm())),
+              Status::kOk);
+  }
+  ASSERT_EQ(l.on_scan_end(Timestamp::from_seconds(1)), Status::kOk);
+  ASSERT_TRUE(l.updated());
+  // x = x0 + K (z - x0), K = P0 / (P0 + R) with P0 = 0.01, R = 200 (no step yet).
+  const double k = 0.01 / 200.01;
+  EXPECT_NEAR(l.estimate().x_m, 1 + k * 0.5, 1e-6);
+  EXPECT_NEAR(l.estimate().y_m, 1, 1e-6);
+  EXPECT_NEAR(l.estimate().covariance_m2.a, (1 - k) * 0.01, 1e-8);
+}
+
+}  // namespace
+}  // namespace indoorfuse::fusion
