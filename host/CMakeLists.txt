@@ -5,3 +5,16 @@ add_library(indoorfuse_host STATIC src/csv.cpp src/site.cpp src/readers.cpp src/
 target_include_directories(indoorfuse_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(indoorfuse_host PUBLIC indoorfuse_core nlohmann_json::nlohmann_json)
 indoorfuse_set_warnings(indoorfuse_host)
+
+# Speed benchmark of the CLI; the MRPT comparison only when Debian's libmrpt-dev is installed.
+find_package(mrpt-bayes CONFIG QUIET)
+if(mrpt-bayes_FOUND)
+  message(STATUS "MRPT found: indoorfuse bench speed compares with mrpt::bayes::CParticleFilter")
+  add_library(indoorfuse_speed STATIC src/bench/speed_bench.cpp src/bench/mrpt_pf.cpp)
+  target_link_libraries(indoorfuse_speed PUBLIC indoorfuse_host PRIVATE mrpt::bayes)
+else()
+  message(STATUS "MRPT not found (apt-get install libmrpt-dev to compare with it)")
+  add_library(indoorfuse_speed STATIC src/bench/speed_bench.cpp src/bench/no_mrpt.cpp)
+  target_link_libraries(indoorfuse_speed PUBLIC indoorfuse_host)
+endif()
+indoorfuse_set_warnings(indoorfuse_speed)

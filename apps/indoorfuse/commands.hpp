@@ -14,5 +14,6 @@ void add_trilaterate_command(CLI::App& app, int& exit_code);
 void add_demo_command(CLI::App& app, int& exit_code);
 void add_steps_command(CLI::App& app, int& exit_code);
 void add_design_command(CLI::App& app, int& exit_code);
+void add_bench_command(CLI::App& app, int& exit_code);
 
 }  // namespace indoorfuse::apps
