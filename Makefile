@@ -5,7 +5,7 @@
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CLI := build/bin/indoorfuse
 
-.PHONY: deps build demo test test-sanitize mcu bench format clean
+.PHONY: deps build demo test test-sanitize test-tsan mcu bench format clean
 
 deps:
 	@./scripts/install-deps.sh
@@ -29,6 +29,11 @@ test-sanitize: deps
 	cmake --build --preset debug-sanitize -j $(JOBS)
 	ctest --preset debug-sanitize -j $(JOBS)
 
+test-tsan: deps
+	cmake --preset tsan
+	cmake --build --preset tsan -j $(JOBS)
+	ctest --preset tsan -j $(JOBS)
+
 bench: build
 	./build/bin/indoorfuse_bench --benchmark_min_time=0.2
 
@@ -36,4 +41,4 @@ format:
 	find core host apps tests bench firmware -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i
 
 clean:
-	rm -rf build build-sanitize build-mcu
+	rm -rf build build-sanitize build-tsan build-mcu

@@ -45,3 +45,7 @@ target_compile_definitions(cli_tests PRIVATE INDOORFUSE_CLI_PATH="$<TARGET_FILE:
 target_link_libraries(cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
 add_dependencies(cli_tests indoorfuse)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(runtime_tests host/runtime_test.cpp)
+target_link_libraries(runtime_tests PRIVATE indoorfuse_host GTest::gtest_main)
+gtest_discover_tests(runtime_tests DISCOVERY_TIMEOUT 60)
