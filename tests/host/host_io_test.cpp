@@ -116,3 +116,36 @@ TEST(Ranges, GroupsByTimeAndRejectsBadRows) {
 
 }  // namespace
 }  // namespace indoorfuse::host
+
+#include "indoorfuse/host/localizer_config.hpp"
+
+namespace indoorfuse::host {
+namespace {
+
+TEST(LocalizerConfigJson, RoundTripsAndOverrides) {
+  const std::string p = write_temp("cfg.json", R"({"mode": "seed-pf", "pf": {"particles": 800, "fix_sigma_m": 5},
+    "trilateration": {"omega_m": null}, "steps": {"kappa": 0.48}})");
+  const fusion::LocalizerConfig c = load_localizer_config(p, fusion::Mode::kBest);
+  EXPECT_EQ(c.mode, fusion::Mode::kSeedPf);
+  EXPECT_EQ(c.pf.particles, 800u);
+  EXPECT_EQ(c.pf_fix_sigma_m, 5);
+  EXPECT_FALSE(c.trilateration.use_omega);
+  EXPECT_NEAR(c.steps.detector.weinberg_kappa, 0.48, 1e-6);
+  EXPECT_EQ(c.pf.resample, fusion::ResamplePolicy::kEveryUpdate);  // from the seed preset
+  // Writing and re-reading gives the same config.
+  const std::string again = write_temp("cfg2.json", config_to_json(c).dump());
+  const fusion::LocalizerConfig d = load_localizer_config(again, fusion::Mode::kLsq);
+  EXPECT_EQ(config_to_json(d), config_to_json(c));
+}
+
+TEST(LocalizerConfigJson, RefusesUnknownKeysAndBadTypes) {
+  const std::string typo = write_temp("typo.json", R"({"pf": {"particels": 10}})");
+  expect_input_error([&] { load_localizer_config(typo, fusion::Mode::kBest); }, {"pf.particels", "unknown key"});
+  const std::string type = write_temp("type.json", R"({"kf": {"q_m2": "small"}})");
+  expect_input_error([&] { load_localizer_config(type, fusion::Mode::kBest); }, {"kf.q_m2", "finite number"});
+  const std::string mode = write_temp("mode.json", R"({"mode": "fastest"})");
+  expect_input_error([&] { load_localizer_config(mode, fusion::Mode::kBest); }, {"unknown mode"});
+}
+
+}  // namespace
+}  // namespace indoorfuse::host
