@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <string>
 
 namespace indoorfuse::apps {
 
@@ -15,5 +16,8 @@ void add_demo_command(CLI::App& app, int& exit_code);
 void add_steps_command(CLI::App& app, int& exit_code);
 void add_design_command(CLI::App& app, int& exit_code);
 void add_bench_command(CLI::App& app, int& exit_code);
+void add_replay_commands(CLI::App& app, int& exit_code);
+/// Scenario folder: the flag, else $INDOORFUSE_SCENARIOS, else the source tree's scenarios/.
+std::string scenario_dir(const std::string& flag);
 
 }  // namespace indoorfuse::apps

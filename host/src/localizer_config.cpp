@@ -107,6 +107,7 @@ void apply_config_json(const json& j, const std::string& source, fusion::Localiz
     r.real("eta", &c->rssi.eta);
     r.seconds("stale_after_s", &c->rssi.stale_after);
     r.real("sigma_db", &c->rssi_sigma_db);
+    r.real("sigma_scale", &c->rssi_sigma_scale);
     r.finish();
   }
   if (root.has("trilateration")) {
@@ -233,7 +234,7 @@ json config_to_json(const fusion::LocalizerConfig& c) {
   j["mode"] = fusion::to_string(c.mode);
   j["start_m"] = {c.start_m.x, c.start_m.y};
   j["initial_heading_rad"] = c.frame.initial_heading_rad;
-  j["rssi"] = {{"eta", c.rssi.eta}, {"stale_after_s", c.rssi.stale_after.seconds()}, {"sigma_db", c.rssi_sigma_db}};
+  j["rssi"] = {{"eta", c.rssi.eta}, {"stale_after_s", c.rssi.stale_after.seconds()}, {"sigma_db", c.rssi_sigma_db}, {"sigma_scale", c.rssi_sigma_scale}};
   j["trilateration"] = {
       {"max_condition_number", c.trilateration.max_condition_number},
       {"check_intersections", c.trilateration.check_intersections},

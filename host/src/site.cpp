@@ -54,6 +54,7 @@ class SiteParser {
       beacon.z_m = optional_number(b, "z_m", line);
       beacon.rssi_at_1m_dbm = optional_number(b, "rssi_at_1m_dbm", line);
       beacon.path_loss_exponent = optional_number(b, "path_loss_exponent", line);
+      beacon.shadowing_sigma_db = optional_number(b, "shadowing_sigma_db", line);
       if (beacon.path_loss_exponent && !(*beacon.path_loss_exponent > 0)) {
         fail(line, "beacon '" + beacon.id + "': path_loss_exponent must be > 0");
       }
@@ -74,6 +75,18 @@ class SiteParser {
         fail(line, "\"bounds\" must have min < max on both axes");
       }
       site.bounds = bounds;
+    }
+    if (doc.contains("walls")) {
+      const json& walls = doc["walls"];
+      const std::size_t line = line_near("\"walls\"", 0);
+      if (!walls.is_array()) fail(line, "\"walls\" must be an array");
+      for (const json& w : walls) {
+        if (!w.is_object()) fail(line, "each wall must be an object");
+        SiteWall wall{number(w, "x1_m", line), number(w, "y1_m", line), number(w, "x2_m", line),
+                      number(w, "y2_m", line), number(w, "attenuation_db", line)};
+        if (wall.attenuation_db < 0) fail(line, "wall attenuation_db must be >= 0");
+        site.walls.push_back(wall);
+      }
     }
     return site;
   }
@@ -129,6 +142,37 @@ std::size_t Site::find(const std::string& id) const {
   return npos;
 }
 
+std::string site_to_json(const Site& site) {
+  json j;
+  j["beacons"] = json::array();
+  for (const SiteBeacon& b : site.beacons) {
+    json o = {{"id", b.id}, {"x_m", b.x_m}, {"y_m", b.y_m}};
+    if (b.z_m) o["z_m"] = *b.z_m;
+    if (b.rssi_at_1m_dbm) o["rssi_at_1m_dbm"] = *b.rssi_at_1m_dbm;
+    if (b.path_loss_exponent) o["path_loss_exponent"] = *b.path_loss_exponent;
+    if (b.shadowing_sigma_db) o["shadowing_sigma_db"] = *b.shadowing_sigma_db;
+    j["beacons"].push_back(o);
+  }
+  if (site.bounds) {
+    j["bounds"] = {{"min_x_m", site.bounds->min_x_m}, {"min_y_m", site.bounds->min_y_m},
+                   {"max_x_m", site.bounds->max_x_m}, {"max_y_m", site.bounds->max_y_m}};
+  }
+  if (!site.walls.empty()) {
+    j["walls"] = json::array();
+    for (const SiteWall& w : site.walls) {
+      j["walls"].push_back({{"x1_m", w.x1_m}, {"y1_m", w.y1_m}, {"x2_m", w.x2_m}, {"y2_m", w.y2_m},
+                            {"attenuation_db", w.attenuation_db}});
+    }
+  }
+  return j.dump(2) + "\n";
+}
+
+void save_site(const std::string& path, const Site& site) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path, 0, "cannot write file");
+  out << site_to_json(site);
+}
+
 Site load_site(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, 0, "cannot open file");
@@ -137,6 +181,10 @@ Site load_site(const std::string& path) {
     throw InputError(path, 1, "empty file: expected a site JSON object");
   }
   return SiteParser(path, std::move(text)).parse();
+}
+
+Site parse_site_text(const std::string& text, const std::string& source) {
+  return SiteParser(source, text).parse();
 }
 
 }  // namespace indoorfuse::host

@@ -103,7 +103,9 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
       c.pf.resample = ResamplePolicy::kEssBelow;
       c.pf.estimate_heading_bias = true;
       c.pf.heading_bias_init_sigma_rad = Real(0.15);
-      c.pf.heading_bias_walk_rad = Real(0.004);
+      // The DMP's heading error grows at every turn (gyro scale error), so the bias state must be
+      // free to follow it: 0.05 rad per step.
+      c.pf.heading_bias_walk_rad = Real(0.05);
       c.pf.estimate_step_scale = true;
       c.pf.step_scale_init_sigma = Real(0.15);
       c.pf.step_scale_walk = Real(0.004);
@@ -113,6 +115,9 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
       c.pf.init_radius_m = Real(0.5);
       c.pf_tight = true;
       c.pf_use_site_bounds = true;
+      // The particle filter does the smoothing; the EWMA's lag (about a metre at walking speed
+      // with eta = 0.2) costs more than its noise reduction gains.
+      c.rssi.eta = Real(0.5);
       break;
   }
   c.steps.filter.prewarp = mode != Mode::kSeedKf && mode != Mode::kSeedPf;
@@ -127,7 +132,8 @@ Status LocalizerConfig::validate(std::size_t particle_capacity) const {
   }
   if (!is_finite(start_m.x) || !is_finite(start_m.y)) return Status::kInvalidConfig;
   if (!(magnitude_min_swing_mps2 > 0) || !(kf_fix_covariance_scale > 0) ||
-      !(kf_min_fix_var_m2 > 0) || !(pf_fix_sigma_m > 0) || !(rssi_sigma_db > 0)) {
+      !(kf_min_fix_var_m2 > 0) || !(pf_fix_sigma_m > 0) || !(rssi_sigma_db > 0) ||
+      !(rssi_sigma_scale > 0)) {
     return Status::kInvalidConfig;
   }
   const bool pf_mode = mode == Mode::kPf || mode == Mode::kSeedPf || mode == Mode::kBest;
@@ -315,7 +321,9 @@ Status Localizer::on_scan_end(Timestamp t) {
     if (!(model.shadowing_sigma_db > 0)) model.shadowing_sigma_db = config_.rssi_sigma_db;
     const Real range = model.range_m(s.rssi_dbm);
     obs[n] = {b.position_m, range, model.range_variance_m2(range)};
-    heard[n] = {b.position_m, s.rssi_dbm, model};
+    ranging::PathLossModel likelihood_model = model;
+    likelihood_model.shadowing_sigma_db = model.shadowing_sigma_db * config_.rssi_sigma_scale;
+    heard[n] = {b.position_m, s.rssi_dbm, likelihood_model};
     ++n;
   }
   trilateration::TrilaterationResult fix;

@@ -86,6 +86,10 @@ struct LocalizerConfig {
   bool pf_tight = false;           ///< Likelihood on per-beacon RSSI instead of fixes.
   /// Shadowing sigma used by the tight likelihood when the site gives none.
   Real rssi_sigma_db = Real(4);
+  /// The tight likelihood's sigma is the beacon's sigma times this: shadowing is correlated in
+  /// space, so successive scans are not independent evidence and the nominal sigma overweights
+  /// them.
+  Real rssi_sigma_scale = Real(1);
 
   [[nodiscard]] Status validate(std::size_t particle_capacity) const;
 

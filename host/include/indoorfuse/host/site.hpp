@@ -1,8 +1,9 @@
 // Site files: where the beacons are and what is known of their radio.
 //
 // JSON object with a "beacons" array; each beacon has "id" (string or integer, unique),
-// "x_m", "y_m", optional "z_m", and optionally its calibration "rssi_at_1m_dbm" and
-// "path_loss_exponent". Optional "bounds": {"min_x_m", "min_y_m", "max_x_m", "max_y_m"}.
+// "x_m", "y_m", optional "z_m", and optionally its calibration "rssi_at_1m_dbm",
+// "path_loss_exponent" and "shadowing_sigma_db". Optional "bounds": {"min_x_m", "min_y_m",
+// "max_x_m", "max_y_m"}; optional "walls": [{"x1_m", "y1_m", "x2_m", "y2_m", "attenuation_db"}].
 // Specified in docs/site-format.md.
 #pragma once
 
@@ -20,6 +21,12 @@ struct SiteBeacon {
   std::optional<double> z_m;
   std::optional<double> rssi_at_1m_dbm;
   std::optional<double> path_loss_exponent;
+  std::optional<double> shadowing_sigma_db;
+};
+
+struct SiteWall {
+  double x1_m = 0, y1_m = 0, x2_m = 0, y2_m = 0;
+  double attenuation_db = 0;
 };
 
 struct SiteBounds {
@@ -33,6 +40,7 @@ struct Site {
   std::string path;
   std::vector<SiteBeacon> beacons;
   std::optional<SiteBounds> bounds;
+  std::vector<SiteWall> walls;
 
   /// Index of the beacon with this id, or npos.
   std::size_t find(const std::string& id) const;
@@ -43,5 +51,12 @@ struct Site {
 /// (malformed JSON, missing or non-numeric fields, non-finite values, duplicate ids, more
 /// beacons than the core's capacity).
 Site load_site(const std::string& path);
+
+/// Parses site JSON text; `source` names it in messages.
+Site parse_site_text(const std::string& text, const std::string& source);
+
+/// The site as JSON in the format load_site reads.
+std::string site_to_json(const Site& site);
+void save_site(const std::string& path, const Site& site);
 
 }  // namespace indoorfuse::host

@@ -1,0 +1,197 @@
+// indoorfuse simulate / run / eval: the simulator, log replay through the engine, and scoring.
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "commands.hpp"
+#include "indoorfuse/host/event_log.hpp"
+#include "indoorfuse/host/input_error.hpp"
+#include "indoorfuse/host/localizer_config.hpp"
+#include "indoorfuse/host/replay.hpp"
+#include "indoorfuse/host/report.hpp"
+#include "indoorfuse/host/sim/simulator.hpp"
+#include "indoorfuse/host/site.hpp"
+
+namespace indoorfuse::apps {
+
+std::string scenario_dir(const std::string& flag) {
+  if (!flag.empty()) return flag;
+  if (const char* env = std::getenv("INDOORFUSE_SCENARIOS")) return env;
+  return INDOORFUSE_SCENARIO_DIR;
+}
+
+namespace {
+
+struct SimulateOptions {
+  std::string scenario;
+  std::uint64_t seed = 1;
+  std::string out;
+  std::string site_out;
+  std::string dir;
+};
+
+int run_simulate(const SimulateOptions& opt) {
+  try {
+    const host::sim::Scenario sc = host::sim::load_scenario(opt.scenario, scenario_dir(opt.dir));
+    const host::sim::SimulationOutput sim = host::sim::simulate(sc, opt.seed);
+    if (sc.kind == "pathloss_sweep") {
+      std::ofstream out(opt.out);
+      if (!out) throw host::InputError(opt.out, 0, "cannot write file");
+      out << "beacon_id,distance_m,rssi_dbm,rssi_filtered_dbm\n";
+      for (const std::string& row : sim.sweep_csv_rows) out << row << "\n";
+      std::printf("%s (seed %llu): %zu readings -> %s (calibrate each beacon with\n"
+                  "  indoorfuse calibrate pathloss --input %s --beacon ID)\n",
+                  sc.name.c_str(), static_cast<unsigned long long>(opt.seed), sim.sweep_csv_rows.size(),
+                  opt.out.c_str(), opt.out.c_str());
+    } else {
+      host::write_event_log_file(opt.out, sim.events);
+      std::printf("%s (seed %llu): %.1f s, %d steps, %zu events -> %s\n", sc.name.c_str(),
+                  static_cast<unsigned long long>(opt.seed), sim.duration_s, sim.true_steps,
+                  sim.events.size(), opt.out.c_str());
+    }
+    if (!opt.site_out.empty()) {
+      host::save_site(opt.site_out, sim.engine_site);
+      std::printf("engine site -> %s\n", opt.site_out.c_str());
+    }
+    return 0;
+  } catch (const host::InputError& e) {
+    std::fprintf(stderr, "indoorfuse simulate: %s\n", e.what());
+    return kExitBadInput;
+  }
+}
+
+struct RunOptions {
+  std::string site;
+  std::string log;
+  std::string mode = "best";
+  std::size_t particles = 5000;
+  std::optional<std::uint64_t> seed;
+  std::string out;
+  std::string config;
+  bool json = false;
+};
+
+int run_run(const RunOptions& opt) {
+  try {
+    fusion::Mode mode;
+    if (fusion::parse_mode(opt.mode.c_str(), &mode) != Status::kOk) {
+      throw std::invalid_argument("unknown --mode '" + opt.mode + "'");
+    }
+    if (opt.particles < 1 || opt.particles > host::kMaxReplayParticles) {
+      throw std::invalid_argument("--particles must be 1.." + std::to_string(host::kMaxReplayParticles));
+    }
+    const host::Site site = host::load_site(opt.site);
+    const host::EventLog log = host::read_event_log(opt.log);
+    fusion::LocalizerConfig cfg = opt.config.empty() ? fusion::LocalizerConfig::preset(mode)
+                                                     : host::load_localizer_config(opt.config, mode);
+    host::ReplayOptions ro;
+    ro.particles = opt.particles;
+    ro.seed = opt.seed;
+    const bool bar = !opt.json && isatty(STDERR_FILENO);
+    if (bar) {
+      ro.progress = [](double f) {
+        const int w = 40, n = static_cast<int>(f * w);
+        std::fprintf(stderr, "\r[%.*s%*s] %3.0f%%", n, "========================================", w - n, "", f * 100);
+      };
+    }
+    const host::ReplayResult r = host::replay(log, site, cfg, ro);
+    if (bar) std::fprintf(stderr, "\r%60s\r", "");
+    if (!opt.out.empty()) host::write_track_csv(opt.out, r.track);
+    const bool truth = log.has_truth();
+    const host::TrackErrors err = truth ? host::score_track(r.track, log) : host::TrackErrors{};
+    if (opt.json) {
+      nlohmann::json j = truth ? host::stats_to_json(err.stats, "m") : nlohmann::json::object();
+      j["mode"] = fusion::to_string(r.config.mode);
+      j["compute_us_per_update"] = r.compute_us_per_update;
+      j["updates"] = r.updates;
+      j["refused_events"] = r.refused_events;
+      j["cdf"] = truth ? host::cdf_json(err.sorted) : nlohmann::json::array();
+      j["config"] = host::config_to_json(r.config);
+      std::cout << j.dump(2) << "\n";
+      return 0;
+    }
+    std::printf("%s on %s: %zu estimates, %.1f us per update%s\n", fusion::to_string(r.config.mode),
+                opt.log.c_str(), r.updates, r.compute_us_per_update,
+                opt.out.empty() ? "" : (", track -> " + opt.out).c_str());
+    if (r.refused_events) std::printf("  %zu events refused by the engine\n", r.refused_events);
+    if (truth) {
+      std::printf("position error [m] against the log's ground truth\n%s\n%s\n", host::stats_table_header().c_str(),
+                  host::stats_table_row(fusion::to_string(r.config.mode), err.stats).c_str());
+    } else {
+      std::printf("  (the log has no ground truth: no error statistics)\n");
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "indoorfuse run: %s\n", e.what());
+    return kExitBadInput;
+  }
+}
+
+struct EvalOptions {
+  std::string track;
+  std::string truth;
+  bool json = false;
+};
+
+int run_eval(const EvalOptions& opt) {
+  try {
+    const std::vector<host::TrackPoint> track = host::read_track_csv(opt.track);
+    const host::EventLog log = host::read_event_log(opt.truth);
+    if (!log.has_truth()) throw host::InputError(opt.truth, 0, "the log has no truth_pos events");
+    const host::TrackErrors err = host::score_track(track, log);
+    if (opt.json) {
+      nlohmann::json j = host::stats_to_json(err.stats, "m");
+      j["cdf"] = host::cdf_json(err.sorted);
+      std::cout << j.dump(2) << "\n";
+      return 0;
+    }
+    std::printf("%s against %s\n%s\n%s\n", opt.track.c_str(), opt.truth.c_str(), host::stats_table_header().c_str(),
+                host::stats_table_row("error [m]", err.stats).c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "indoorfuse eval: %s\n", e.what());
+    return kExitBadInput;
+  }
+}
+
+}  // namespace
+
+void add_replay_commands(CLI::App& app, int& exit_code) {
+  auto sim = std::make_shared<SimulateOptions>();
+  CLI::App* s = app.add_subcommand("simulate", "Simulate a scenario into an event log and a site file");
+  s->add_option("--scenario", sim->scenario, "Scenario name (scenarios/NAME.json) or file")->required();
+  s->add_option("--seed", sim->seed, "Random seed")->capture_default_str();
+  s->add_option("--out", sim->out, "Event log to write (sweeps: CSV beacon_id,distance_m,rssi_dbm,...)")->required();
+  s->add_option("--site-out", sim->site_out, "Site file the engine is given");
+  s->add_option("--scenario-dir", sim->dir, "Where scenario names are looked up");
+  s->callback([sim, &exit_code] { exit_code = run_simulate(*sim); });
+
+  auto run = std::make_shared<RunOptions>();
+  CLI::App* r = app.add_subcommand("run", "Replay an event log through the engine and score it");
+  r->add_option("--site", run->site, "Site JSON")->required();
+  r->add_option("--log", run->log, "Event log")->required();
+  r->add_option("--mode", run->mode, "lsq, pdr, kf, pf, seed-kf, seed-pf or best")
+      ->check(CLI::IsMember({"lsq", "pdr", "kf", "pf", "seed-kf", "seed-pf", "best"}))
+      ->capture_default_str();
+  r->add_option("--particles", run->particles, "Particles (pf modes)")->capture_default_str();
+  r->add_option("--seed", run->seed, "Particle filter seed");
+  r->add_option("--out", run->out, "Track CSV to write");
+  r->add_option("--config", run->config, "Engine config JSON (overrides the mode's preset)");
+  r->add_flag("--json", run->json, "Print JSON: statistics, compute_us_per_update, cdf");
+  r->callback([run, &exit_code] { exit_code = run_run(*run); });
+
+  auto ev = std::make_shared<EvalOptions>();
+  CLI::App* e = app.add_subcommand("eval", "Score a track CSV (t_s,x_m,y_m[,status]) against a log's truth");
+  e->add_option("--track", ev->track, "Track CSV")->required();
+  e->add_option("--truth", ev->truth, "Event log with truth_pos events")->required();
+  e->add_flag("--json", ev->json, "Print JSON");
+  e->callback([ev, &exit_code] { exit_code = run_eval(*ev); });
+}
+
+}  // namespace indoorfuse::apps

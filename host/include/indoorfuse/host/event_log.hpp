@@ -1,0 +1,56 @@
+// The event log: one time-ordered format for the simulator, the firmware's SD card, importers
+// and replay. Specified in docs/event-log.md.
+//
+//   # indoorfuse event log v1
+//   t_s,type,v1,v2,v3,v4
+//   0.000000,quat,1,0,0,0
+//   0.000100,accel,0.01,-0.02,9.81,
+//   0.012000,advert,b1,-67,,
+//   1.000000,scan_end,,,,
+//   0.500000,truth_pos,1.25,0.00,,
+//   0.545000,truth_step,0.70,,,
+#pragma once
+
+#include <cstddef>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "indoorfuse/base/quaternion.hpp"
+#include "indoorfuse/base/vec3.hpp"
+#include "indoorfuse/host/site.hpp"
+
+namespace indoorfuse::host {
+
+constexpr const char* kEventLogMagic = "# indoorfuse event log v1";
+
+enum class EventType { kAccel, kGyro, kQuat, kAdvert, kScanEnd, kTruthPos, kTruthStep };
+
+/// "accel", "gyro", "quat", "advert", "scan_end", "truth_pos", "truth_step".
+const char* to_string(EventType type);
+
+struct LogEvent {
+  double t_s = 0;
+  EventType type = EventType::kAccel;
+  double v[4] = {0, 0, 0, 0};  ///< accel/gyro: x y z; quat: w x y z; advert: rssi in v[0];
+                               ///< truth_pos: x y; truth_step: length
+  std::string beacon_id;       ///< advert only
+  std::size_t line = 0;        ///< where it was read (0 when made in memory)
+};
+
+struct EventLog {
+  std::string path;
+  std::vector<LogEvent> events;
+
+  bool has_truth() const;
+};
+
+/// Reads a log; throws InputError with file:line on a missing magic line or header, an unknown
+/// type, a wrong field count, non-finite numbers, an empty beacon id, or time going backwards.
+EventLog read_event_log(const std::string& path);
+
+/// Writes events (time order is the caller's; write_event_log sorts stably by time first).
+void write_event_log(std::ostream& out, std::vector<LogEvent> events);
+void write_event_log_file(const std::string& path, const std::vector<LogEvent>& events);
+
+}  // namespace indoorfuse::host

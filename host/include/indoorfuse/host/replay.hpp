@@ -1,0 +1,74 @@
+// Replaying an event log through the engine, and scoring tracks against ground truth.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "indoorfuse/base/error_stats.hpp"
+#include "indoorfuse/fusion/localizer.hpp"
+#include "indoorfuse/host/event_log.hpp"
+#include "indoorfuse/host/site.hpp"
+
+namespace indoorfuse::host {
+
+/// The engine's view of a site: beacon index = position in Site::beacons. Beacons without a
+/// calibration get RSSI(1 m) = -59 dBm and gamma = 2 (and `uncalibrated` is set).
+fusion::SiteInfo to_site_info(const Site& site, bool* uncalibrated = nullptr);
+
+struct TrackPoint {
+  double t_s = 0;
+  double x_m = 0;
+  double y_m = 0;
+  double cov_xx = 0, cov_xy = 0, cov_yy = 0;
+  Status status = Status::kOk;
+  fusion::EstimateSource source = fusion::EstimateSource::kNone;
+};
+
+struct ReplayOptions {
+  std::size_t particles = 5000;  ///< At most kMaxReplayParticles.
+  std::optional<std::uint64_t> seed;
+  /// Start at the first truth position and heading when the log has truth (the seed starts its
+  /// filters at the true start, eq. 45).
+  bool start_from_truth = true;
+  /// Called with the fraction done (0..1) every ~1 % of the events, when set.
+  std::function<void(double)> progress;
+};
+
+constexpr std::size_t kMaxReplayParticles = 20000;
+
+struct ReplayResult {
+  std::vector<TrackPoint> track;
+  double compute_us_per_update = 0;
+  std::size_t updates = 0;
+  std::size_t refused_events = 0;
+  fusion::LocalizerConfig config;  ///< As run (start, rates filled in).
+};
+
+/// Throws InputError for adverts naming beacons that the site does not have, or a config the
+/// engine refuses.
+ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConfig config,
+                    const ReplayOptions& options);
+
+struct TrackErrors {
+  ErrorStats stats;            ///< Position error [m] over the scored points.
+  std::vector<double> sorted;  ///< The errors, ascending (the empirical CDF).
+};
+
+/// Errors of the track's points with status ok against the log's truth_pos, linearly
+/// interpolated at each point's time; points outside the truth's time span are skipped.
+/// `sources` filters by estimate source when non-empty.
+TrackErrors score_track(const std::vector<TrackPoint>& track, const EventLog& truth);
+
+/// The CDF as [[error_m, fraction], ...] at 21 evenly spaced fractions (0, 0.05, ..., 1).
+nlohmann::json cdf_json(const std::vector<double>& sorted);
+
+/// Track CSV: `t_s,x_m,y_m,status,source,cov_xx_m2,cov_xy_m2,cov_yy_m2`.
+void write_track_csv(const std::string& path, const std::vector<TrackPoint>& track);
+/// Reads `t_s,x_m,y_m` and, optionally, `status` (rows whose status is not "ok" are kept with
+/// that status and not scored).
+std::vector<TrackPoint> read_track_csv(const std::string& path);
+
+}  // namespace indoorfuse::host

@@ -1,0 +1,138 @@
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "indoorfuse/host/input_error.hpp"
+#include "indoorfuse/host/sim/simulator.hpp"
+
+namespace indoorfuse::host::sim {
+namespace {
+
+using nlohmann::json;
+
+void read_numbers(const json& obj, const std::string& source, const std::string& section,
+                  std::initializer_list<std::pair<const char*, double*>> fields) {
+  if (!obj.is_object()) throw InputError(source, 0, "scenario " + section + " must be an object");
+  std::set<std::string> known;
+  for (const auto& [key, out] : fields) {
+    known.insert(key);
+    if (!obj.contains(key)) continue;
+    if (!obj[key].is_number() || !std::isfinite(obj[key].get<double>())) {
+      throw InputError(source, 0, "scenario " + section + "." + key + " must be a finite number");
+    }
+    *out = obj[key].get<double>();
+  }
+  for (auto it = obj.begin(); it != obj.end(); ++it) {
+    if (!known.count(it.key())) throw InputError(source, 0, "scenario " + section + ": unknown key '" + it.key() + "'");
+  }
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& name_or_path, const std::string& scenario_dir) {
+  std::string path = name_or_path;
+  if (name_or_path.find('/') == std::string::npos && name_or_path.find(".json") == std::string::npos) {
+    path = scenario_dir + "/" + name_or_path + ".json";
+  }
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "cannot open scenario (a name looks in " + scenario_dir + ")");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw InputError(path, 0, std::string("malformed JSON: ") + e.what());
+  }
+  if (!j.is_object() || !j.contains("site")) throw InputError(path, 0, "scenario needs a \"site\" object");
+  Scenario sc;
+  sc.name = j.value("name", name_or_path);
+  sc.kind = j.value("kind", std::string("walk"));
+  if (sc.kind != "walk" && sc.kind != "pathloss_sweep") {
+    throw InputError(path, 0, "scenario kind must be \"walk\" or \"pathloss_sweep\"");
+  }
+  sc.site = parse_site_text(j["site"].dump(), path + " (site)");
+  for (const SiteBeacon& b : sc.site.beacons) {
+    if (!b.rssi_at_1m_dbm || !b.path_loss_exponent) {
+      throw InputError(path, 0, "scenario beacon '" + b.id + "' needs its true rssi_at_1m_dbm and path_loss_exponent");
+    }
+  }
+  if (j.contains("engine_exponent")) {
+    const json& e = j["engine_exponent"];
+    if (e.is_string() && e.get<std::string>() == "true") {
+      sc.engine_exponent = "true";
+    } else if (e.is_number()) {
+      sc.engine_exponent = "fixed";
+      sc.engine_exponent_value = e.get<double>();
+    } else {
+      throw InputError(path, 0, "engine_exponent must be \"true\" or a number");
+    }
+  }
+  if (j.contains("engine_p0_error_db")) {
+    if (!j["engine_p0_error_db"].is_number()) throw InputError(path, 0, "engine_p0_error_db must be a number");
+    sc.engine_p0_error_db = j["engine_p0_error_db"].get<double>();
+  }
+  if (sc.kind == "walk") {
+    if (!j.contains("path") || !j["path"].is_array() || j["path"].size() < 2) {
+      throw InputError(path, 0, "a walk scenario needs a \"path\" of two or more [x, y] or [x, y, pause_s]");
+    }
+    for (const json& p : j["path"]) {
+      if (!p.is_array() || (p.size() != 2 && p.size() != 3)) {
+        throw InputError(path, 0, "each path point must be [x_m, y_m] or [x_m, y_m, pause_s]");
+      }
+      for (const json& v : p) {
+        if (!v.is_number()) throw InputError(path, 0, "path points must be numbers");
+      }
+      sc.path.push_back({p[0].get<double>(), p[1].get<double>(), p.size() == 3 ? p[2].get<double>() : 0.0});
+    }
+    sc.loops = j.value("loops", 1);
+    if (sc.loops < 1) throw InputError(path, 0, "loops must be >= 1");
+  } else {
+    if (!j.contains("sweep")) throw InputError(path, 0, "a pathloss_sweep scenario needs \"sweep\"");
+    const json& s = j["sweep"];
+    if (!s.contains("distances_m") || !s["distances_m"].is_array()) {
+      throw InputError(path, 0, "sweep.distances_m must be an array");
+    }
+    for (const json& d : s["distances_m"]) {
+      if (!d.is_number() || !(d.get<double>() > 0)) throw InputError(path, 0, "sweep distances must be > 0");
+      sc.sweep_distances_m.push_back(d.get<double>());
+    }
+    sc.sweep_readings = s.value("readings", 50);
+  }
+  RadioParams& r = sc.radio;
+  if (j.contains("radio")) {
+    read_numbers(j["radio"], path, "radio",
+                 {{"shadowing_sigma_db", &r.shadowing_sigma_db}, {"shadowing_corr_m", &r.shadowing_corr_m},
+                  {"channel_sigma_db", &r.channel_sigma_db}, {"channel_corr_m", &r.channel_corr_m},
+                  {"fading_sigma_db", &r.fading_sigma_db}, {"body_loss_db", &r.body_loss_db},
+                  {"sensitivity_dbm", &r.sensitivity_dbm}, {"miss_probability", &r.miss_probability},
+                  {"adv_interval_s", &r.adv_interval_s}, {"adv_delay_max_s", &r.adv_delay_max_s},
+                  {"scan_interval_s", &r.scan_interval_s}, {"scan_window_s", &r.scan_window_s},
+                  {"scan_duration_s", &r.scan_duration_s}, {"height_difference_m", &r.height_difference_m}});
+  }
+  WalkerParams& w = sc.walker;
+  if (j.contains("walker")) {
+    read_numbers(j["walker"], path, "walker",
+                 {{"cadence_spm", &w.cadence_spm}, {"step_length_m", &w.step_length_m},
+                  {"step_length_sd_m", &w.step_length_sd_m}, {"kappa_true", &w.kappa_true},
+                  {"sway_mps2", &w.sway_mps2}, {"turn_blend_m", &w.turn_blend_m}});
+  }
+  ImuParams& m = sc.imu;
+  if (j.contains("imu")) {
+    read_numbers(j["imu"], path, "imu",
+                 {{"accel_rate_hz", &m.accel_rate_hz}, {"gyro_rate_hz", &m.gyro_rate_hz},
+                  {"quat_rate_hz", &m.quat_rate_hz}, {"accel_noise_mps2", &m.accel_noise_mps2},
+                  {"accel_bias_mps2", &m.accel_bias_mps2}, {"accel_scale_error", &m.accel_scale_error},
+                  {"gyro_noise_rps", &m.gyro_noise_rps}, {"gyro_bias_rps", &m.gyro_bias_rps},
+                  {"yaw_drift_deg_per_min", &m.yaw_drift_deg_per_min},
+                  {"initial_yaw_error_deg", &m.initial_yaw_error_deg}, {"quat_noise_rad", &m.quat_noise_rad},
+                  {"yaw_scale_error", &m.yaw_scale_error}});
+  }
+  if (!(r.scan_window_s > 0 && r.scan_window_s <= r.scan_interval_s) || !(r.adv_interval_s > 0) ||
+      !(r.scan_duration_s > 0) || !(w.cadence_spm > 0) || !(w.kappa_true > 0) || !(m.accel_rate_hz > 0) ||
+      !(m.gyro_rate_hz > 0) || !(m.quat_rate_hz > 0)) {
+    throw InputError(path, 0, "scenario parameters out of range (rates, cadence, kappa, scan window <= interval)");
+  }
+  return sc;
+}
+
+}  // namespace indoorfuse::host::sim
