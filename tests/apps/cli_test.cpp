@@ -146,14 +146,23 @@ TEST(Cli, BadInputExitsTwoWithFileAndLine) {
 }
 
 TEST(Cli, DemoRunsAndPrintsJson) {
-  const Result r = run_cli_stdout("demo --json --seed 3");
+  const Result r = run_cli_stdout("demo --json --seed 3 --runs 2 --scenario fc132");
   ASSERT_EQ(r.exit_code, 0);
-  const auto j = nlohmann::json::parse(r.out);
+  auto j = nlohmann::json::parse(r.out);
   ASSERT_TRUE(j.contains("fc132"));
-  EXPECT_GT(j["fc132"]["lsq"]["n"].get<int>(), 100);
-  EXPECT_TRUE(j["fc132"]["lsq-omega"].contains("p75_m"));
-  // Same seed, same numbers.
-  EXPECT_EQ(run_cli_stdout("demo --json --seed 3").out, r.out);
+  for (const char* m : {"lsq", "lsq-omega", "pdr", "seed-kf", "seed-pf", "best"}) {
+    ASSERT_TRUE(j["fc132"].contains(m)) << m;
+    for (const char* k : {"n", "mean_m", "std_m", "p75_m", "iqr_m", "compute_us_per_update"}) {
+      EXPECT_TRUE(j["fc132"][m].contains(k)) << m << " " << k;
+    }
+  }
+  EXPECT_TRUE(j["fc132"]["best"].contains("config"));
+  // Same seed, same numbers (timings aside).
+  auto again = nlohmann::json::parse(run_cli_stdout("demo --json --seed 3 --runs 2 --scenario fc132").out);
+  for (auto* doc : {&j, &again}) {
+    for (auto& [method, stats] : (*doc)["fc132"].items()) stats.erase("compute_us_per_update");
+  }
+  EXPECT_EQ(j, again);
 }
 
 }  // namespace

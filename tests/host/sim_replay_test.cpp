@@ -1,0 +1,217 @@
+// Event log, simulator and replay: round trips, refusals, simulator properties, golden replay.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "indoorfuse/host/event_log.hpp"
+#include "indoorfuse/host/input_error.hpp"
+#include "indoorfuse/host/replay.hpp"
+#include "indoorfuse/host/sim/simulator.hpp"
+#include "indoorfuse/ranging/path_loss_fit.hpp"
+
+namespace indoorfuse::host {
+namespace {
+
+std::string temp(const std::string& name, const std::string& text) {
+  const std::string p = ::testing::TempDir() + "indoorfuse_sim_" + name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+void expect_error(const std::string& path, const std::string& fragment) {
+  try {
+    (void)read_event_log(path);
+    ADD_FAILURE() << "expected InputError for " << path;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
+TEST(EventLog, RoundTrips) {
+  std::vector<LogEvent> events;
+  LogEvent a;
+  a.t_s = 0.008;
+  a.type = EventType::kAccel;
+  a.v[0] = 0.125;
+  a.v[1] = -9.5e-3;
+  a.v[2] = 9.80665;
+  LogEvent q;
+  q.t_s = 0.0;
+  q.type = EventType::kQuat;
+  q.v[0] = 1;
+  LogEvent ad;
+  ad.t_s = 0.5;
+  ad.type = EventType::kAdvert;
+  ad.beacon_id = "node-2";
+  ad.v[0] = -67;
+  LogEvent s;
+  s.t_s = 1;
+  s.type = EventType::kScanEnd;
+  LogEvent tp;
+  tp.t_s = 1;
+  tp.type = EventType::kTruthPos;
+  tp.v[0] = 1.5;
+  tp.v[1] = -2.25;
+  events = {a, q, ad, s, tp};
+  const std::string path = ::testing::TempDir() + "indoorfuse_roundtrip.log";
+  write_event_log_file(path, events);
+  const EventLog log = read_event_log(path);
+  ASSERT_EQ(log.events.size(), 5u);
+  EXPECT_EQ(log.events[0].type, EventType::kQuat);  // sorted by time
+  EXPECT_EQ(log.events[1].v[2], 9.80665);
+  EXPECT_EQ(log.events[2].beacon_id, "node-2");
+  EXPECT_EQ(log.events[2].v[0], -67);
+  EXPECT_EQ(log.events[4].v[1], -2.25);
+  EXPECT_TRUE(log.has_truth());
+}
+
+TEST(EventLog, RefusesMalformedLines) {
+  const std::string head = std::string(kEventLogMagic) + "\nt_s,type,v1,v2,v3,v4\n";
+  expect_error(temp("nomagic.log", "t_s,type,v1,v2,v3,v4\n"), ":1: expected the first line");
+  expect_error(temp("empty.log", ""), "empty file");
+  expect_error(temp("header.log", std::string(kEventLogMagic) + "\nt,type\n"), ":2: expected the header");
+  expect_error(temp("type.log", head + "0,jump,1,2,3,\n"), ":3: unknown event type 'jump'");
+  expect_error(temp("fields.log", head + "0,accel,1,2\n"), ":3: expected 6 fields");
+  expect_error(temp("nan.log", head + "0,accel,1,nan,3,\n"), ":3: column 'v2'");
+  expect_error(temp("id.log", head + "0,advert,,-60,,\n"), ":3: advert without a beacon id");
+  expect_error(temp("extra.log", head + "0,scan_end,1,,,\n"), ":3: field v1 must be empty");
+  expect_error(temp("back.log", head + "1,scan_end,,,,\n0.5,scan_end,,,,\n"), ":4: time goes backwards");
+  expect_error("/nonexistent.log", "cannot open file");
+}
+
+sim::Scenario small_walk() {
+  sim::Scenario sc;
+  sc.name = "test";
+  sc.site.beacons = {{"a", 0, 0, std::nullopt, -59.0, 2.0, std::nullopt},
+                     {"b", 6, 0, std::nullopt, -60.0, 1.8, std::nullopt},
+                     {"c", 3, 5, std::nullopt, -58.0, 2.2, std::nullopt}};
+  sc.path = {{0, 0, 0}, {6, 0, 0}, {6, 4, 0}, {0, 4, 0}, {0, 0, 0}};
+  sc.loops = 3;
+  return sc;
+}
+
+TEST(Simulator, DeterministicForASeed) {
+  const sim::Scenario sc = small_walk();
+  const auto a = sim::simulate(sc, 5), b = sim::simulate(sc, 5), c = sim::simulate(sc, 6);
+  ASSERT_EQ(a.events.size(), b.events.size());
+  for (std::size_t i = 0; i < a.events.size(); i += 97) {
+    EXPECT_EQ(a.events[i].t_s, b.events[i].t_s);
+    EXPECT_EQ(a.events[i].v[0], b.events[i].v[0]);
+  }
+  bool differs = a.events.size() != c.events.size();
+  for (std::size_t i = 0; !differs && i < a.events.size(); ++i) differs = a.events[i].v[0] != c.events[i].v[0];
+  EXPECT_TRUE(differs);
+}
+
+TEST(Simulator, StepCountFollowsCadenceAndPathLength) {
+  sim::Scenario sc = small_walk();
+  sc.walker.step_length_sd_m = 0;
+  const auto out = sim::simulate(sc, 1);
+  // 3 loops of 20 m at 0.7 m per step: ceil(60 / 0.7) steps, one every 60/110 s.
+  int truth_steps = 0;
+  double last_step_t = 0;
+  for (const LogEvent& e : out.events) {
+    if (e.type == EventType::kTruthStep) {
+      ++truth_steps;
+      last_step_t = e.t_s;
+    }
+  }
+  EXPECT_EQ(truth_steps, static_cast<int>(std::ceil(60.0 / 0.7)));
+  EXPECT_EQ(truth_steps, out.true_steps);
+  EXPECT_NEAR(last_step_t, truth_steps * 60.0 / 110.0, 1e-6);
+}
+
+TEST(Simulator, RssiMeanFollowsThePathLossModel) {
+  // A path-loss sweep: the joint fit over all readings recovers each beacon's true exponent and
+  // RSSI at 1 m (shadowing has zero mean over the 41 spots).
+  sim::Scenario sc = small_walk();
+  sc.kind = "pathloss_sweep";
+  for (int k = 0; k < 41; ++k) sc.sweep_distances_m.push_back(0.25 * (k + 1));
+  sc.sweep_readings = 50;
+  sc.radio.shadowing_sigma_db = 1.0;
+  const auto out = sim::simulate(sc, 2);
+  std::map<std::string, std::vector<ranging::RssiDistanceSample>> samples;
+  for (const std::string& row : out.sweep_csv_rows) {
+    std::stringstream in(row);
+    std::string id, d, r;
+    std::getline(in, id, ',');
+    std::getline(in, d, ',');
+    std::getline(in, r, ',');
+    samples[id].push_back({static_cast<Real>(std::stod(d)), static_cast<Real>(std::stod(r))});
+  }
+  for (const SiteBeacon& b : sc.site.beacons) {
+    ranging::PathLossFit fit;
+    ASSERT_EQ(ranging::fit_joint(Span<const ranging::RssiDistanceSample>(samples[b.id].data(), samples[b.id].size()), &fit),
+              Status::kOk);
+    EXPECT_NEAR(fit.model.exponent, *b.path_loss_exponent, 0.1) << b.id;
+    EXPECT_NEAR(fit.model.rssi_at_1m_dbm, *b.rssi_at_1m_dbm, 1.0) << b.id;
+  }
+}
+
+TEST(Simulator, GyroIntegratesToTheTrueHeadingPlusScaleAndBias) {
+  sim::Scenario sc = small_walk();
+  sc.imu.gyro_noise_rps = 0;
+  sc.imu.gyro_bias_rps = 0;
+  sc.imu.yaw_scale_error = 0;
+  sc.imu.initial_yaw_error_deg = 0;
+  const auto out = sim::simulate(sc, 3);
+  double yaw = 0, last_t = -1;
+  for (const LogEvent& e : out.events) {
+    if (e.type != EventType::kGyro) continue;
+    if (last_t >= 0) yaw += e.v[2] * (e.t_s - last_t);
+    last_t = e.t_s;
+  }
+  // Three anticlockwise loops of four corners, ending on the last side before its final turn:
+  // 11 quarter turns.
+  EXPECT_NEAR(yaw, 11 * M_PI / 2, 0.05);
+}
+
+TEST(Simulator, RotationVectorDriftsAtTheConfiguredRate) {
+  sim::Scenario sc = small_walk();
+  sc.imu.yaw_scale_error = 0;
+  sc.imu.initial_yaw_error_deg = 0;
+  sc.imu.quat_noise_rad = 0;
+  sc.imu.yaw_drift_deg_per_min = 0.5;
+  const auto out = sim::simulate(sc, 4);
+  // Unwrapped reported yaw change minus the true heading change (11 quarter turns) is the
+  // drift: 0.5 deg/min over the log, either sign.
+  double unwrapped = 0, prev = 0, last_t = 0;
+  bool first = true;
+  for (const LogEvent& e : out.events) {
+    if (e.type != EventType::kQuat) continue;
+    const double yaw = std::atan2(2 * (e.v[0] * e.v[3] + e.v[1] * e.v[2]), 1 - 2 * (e.v[2] * e.v[2] + e.v[3] * e.v[3]));
+    if (!first) unwrapped += std::remainder(yaw - prev, 2 * M_PI);
+    first = false;
+    prev = yaw;
+    last_t = e.t_s;
+  }
+  const double drift = std::fabs(unwrapped - 11 * M_PI / 2);
+  EXPECT_NEAR(drift, 0.5 * M_PI / 180 / 60 * last_t, 2e-3);
+}
+
+TEST(GoldenReplay, TracksMatchTheCommittedFiles) {
+  const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  const EventLog log = read_event_log(dir + "golden.log");
+  const Site site = load_site(dir + "golden.site.json");
+  for (const char* mode_name : {"best", "seed-kf", "lsq"}) {
+    fusion::Mode mode;
+    ASSERT_EQ(fusion::parse_mode(mode_name, &mode), Status::kOk);
+    ReplayOptions ro;
+    ro.particles = 500;
+    ro.seed = 1;
+    const ReplayResult r = replay(log, site, fusion::LocalizerConfig::preset(mode), ro);
+    const std::vector<TrackPoint> golden = read_track_csv(dir + "golden." + mode_name + ".track.csv");
+    ASSERT_EQ(r.track.size(), golden.size()) << mode_name;
+    for (std::size_t i = 0; i < golden.size(); ++i) {
+      ASSERT_NEAR(r.track[i].t_s, golden[i].t_s, 1e-6) << mode_name << " point " << i;
+      ASSERT_NEAR(r.track[i].x_m, golden[i].x_m, 1e-4) << mode_name << " point " << i;
+      ASSERT_NEAR(r.track[i].y_m, golden[i].y_m, 1e-4) << mode_name << " point " << i;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace indoorfuse::host
