@@ -13,12 +13,12 @@
 namespace indoorfuse::host::sim {
 
 struct RadioParams {
-  double shadowing_sigma_db = 3.0;      ///< Position-correlated shadowing, per beacon.
+  double shadowing_sigma_db = 2.5;      ///< Position-correlated shadowing, per beacon.
   double shadowing_corr_m = 1.5;        ///< Its correlation length.
   double channel_sigma_db = 1.5;        ///< Frequency-selective offset per advertising channel.
   double channel_corr_m = 0.3;
   double fading_sigma_db = 2.0;         ///< Per-packet fast fading.
-  double body_loss_db = 3.0;            ///< Loss when the walker's body is between (facing away).
+  double body_loss_db = 2.0;            ///< Loss when the walker's body is between (facing away).
   double sensitivity_dbm = -100.0;      ///< Packets below are lost.
   double miss_probability = 0.1;        ///< Packets lost for other reasons (collisions, CRC).
   double adv_interval_s = 0.1;          ///< Advertising interval ...
