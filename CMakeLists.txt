@@ -9,6 +9,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(INDOORFUSE_BUILD_HOST "Build the host library, the CLI, tests and benchmarks" ON)
 option(INDOORFUSE_BUILD_MCU_PROBE "Build the Cortex-M probe image (cross builds only)" OFF)
 option(INDOORFUSE_WERROR "Treat warnings as errors in core/" ON)
+option(INDOORFUSE_BUILD_QEMU_TESTS "Build the Cortex-M test image and run it under QEMU (cross builds only)" OFF)
 
 include(cmake/warnings.cmake)
 
@@ -18,8 +19,15 @@ endif()
 
 add_subdirectory(core)
 
+if(INDOORFUSE_BUILD_MCU_PROBE OR INDOORFUSE_BUILD_QEMU_TESTS)
+  include(cmake/mcu_image.cmake)
+endif()
 if(INDOORFUSE_BUILD_MCU_PROBE)
   add_subdirectory(firmware/probe)
+endif()
+if(INDOORFUSE_BUILD_QEMU_TESTS)
+  enable_testing()
+  add_subdirectory(firmware/qemu)
 endif()
 
 if(INDOORFUSE_BUILD_HOST)

@@ -5,7 +5,7 @@
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CLI := build/bin/indoorfuse
 
-.PHONY: deps build demo test test-sanitize test-tsan mcu bench format clean
+.PHONY: deps build demo test test-sanitize test-tsan mcu mcu-qemu device-report bench format clean
 
 deps:
 	@./scripts/install-deps.sh
@@ -21,7 +21,17 @@ mcu: deps
 	cmake --preset mcu-cortex-m4
 	cmake --build --preset mcu-cortex-m4 -j $(JOBS)
 
-test: build mcu
+mcu-qemu: deps
+	cmake --preset mcu-cortex-m4-qemu
+	cmake --build --preset mcu-cortex-m4-qemu -j $(JOBS)
+	ctest --preset mcu-cortex-m4-qemu
+
+device-report: deps
+	@cmake --preset mcu-cortex-m4-qemu > /dev/null
+	@cmake --build --preset mcu-cortex-m4-qemu -j $(JOBS) > /dev/null
+	@./scripts/device-report.sh build-qemu/bin/indoorfuse_device_tests.elf
+
+test: build mcu mcu-qemu
 	ctest --preset release -j $(JOBS)
 
 test-sanitize: deps
@@ -41,4 +51,4 @@ format:
 	find core host apps tests bench firmware -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i
 
 clean:
-	rm -rf build build-sanitize build-tsan build-mcu
+	rm -rf build build-sanitize build-tsan build-mcu build-qemu

@@ -1,0 +1,226 @@
+// Cortex-M4F test image, run under qemu-system-arm -M mps2-an386 with semihosting:
+//  1. the core's host-independent checks (exact trilateration, EWMA step response, Butterworth
+//     DC gain, quaternion algebra, Kalman two-step, particle weights), each printed;
+//  2. the budgets: stack high-water mark, sizeof the 5000-particle engine, and the instruction
+//     count of a particle-filter step at N = 5000 (QEMU -icount shift=0 makes one instruction
+//     one nanosecond of virtual time; SysTick counts the 25 MHz core clock, so 40 instructions a
+//     tick);
+//  3. the embedded event log replayed through the full engine (best mode, 5000 particles),
+//     compared with the host's track for the same log.
+// The exit status is the number of failed checks (0: pass). Results are printed as
+// `device-report {json}` for `make device-report`.
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <new>
+
+#include "embedded_log.hpp"
+#include "indoorfuse/fusion/kalman_filter.hpp"
+#include "indoorfuse/fusion/localizer.hpp"
+#include "indoorfuse/fusion/particle_filter.hpp"
+#include "indoorfuse/imu/butterworth.hpp"
+#include "indoorfuse/imu/sos_filter.hpp"
+#include "indoorfuse/rssi/rssi_smoother.hpp"
+#include "indoorfuse/trilateration/trilaterator.hpp"
+
+using namespace indoorfuse;
+
+namespace {
+
+int g_failed = 0;
+int g_passed = 0;
+
+void check(bool ok, const char* what, int line) {
+  if (ok) {
+    ++g_passed;
+  } else {
+    ++g_failed;
+    std::printf("FAIL %s (device_main.cpp:%d)\n", what, line);
+  }
+}
+#define CHECK(cond) check((cond), #cond, __LINE__)
+
+// --- SysTick (ARMv7-M system control space) ---
+volatile std::uint32_t* const kSystCsr = reinterpret_cast<volatile std::uint32_t*>(0xE000E010);
+volatile std::uint32_t* const kSystRvr = reinterpret_cast<volatile std::uint32_t*>(0xE000E014);
+volatile std::uint32_t* const kSystCvr = reinterpret_cast<volatile std::uint32_t*>(0xE000E018);
+
+void systick_start() {
+  *kSystRvr = 0x00FFFFFF;
+  *kSystCvr = 0;
+  *kSystCsr = 0x5;  // enable, core clock, no interrupt
+}
+std::uint32_t systick_now() { return *kSystCvr; }  // counts down
+
+// Static storage for the engine, constructed in place once the config is known (no heap).
+using Engine = fusion::LocalizerWithStorage<5000>;
+alignas(Engine) unsigned char g_engine_memory[sizeof(Engine)];
+fusion::ParticleStorage<5000> g_particles;
+
+void unit_checks() {
+  // Exact ranges return the true position (seed eq. 11-14 generalised).
+  const Vec2 anchors[4] = {{0, 0}, {Real(3.5), 0}, {Real(1.75), Real(4.6)}, {0, Real(4.6)}};
+  const Vec2 truth{Real(1.1), Real(2.9)};
+  trilateration::RangeObservation obs[4];
+  for (int i = 0; i < 4; ++i) obs[i] = {anchors[i], (truth - anchors[i]).norm(), 0};
+  trilateration::TrilaterationConfig tc;
+  trilateration::TrilaterationResult res;
+  CHECK(trilaterate(tc, Span<const trilateration::RangeObservation>(obs, 4), &res) == Status::kOk);
+  CHECK(std::fabs(res.position_m.x - truth.x) < 1e-3f && std::fabs(res.position_m.y - truth.y) < 1e-3f);
+  const trilateration::RangeObservation collinear[3] = {{{0, 0}, 1, 0}, {{1, 0}, 1, 0}, {{2, 0}, 1, 0}};
+  CHECK(trilaterate(tc, Span<const trilateration::RangeObservation>(collinear, 3), &res) == Status::kIllConditioned);
+
+  // EWMA step response (seed eq. 2): the gap closes by (1 - eta)^k.
+  rssi::RssiSmoother smoother;
+  CHECK(smoother.update(0, -70, Timestamp::from_us(0)) == Status::kOk);
+  for (int k = 1; k <= 5; ++k) CHECK(smoother.update(0, -60, Timestamp::from_us(k * 100000)) == Status::kOk);
+  rssi::SmoothedRssi s;
+  CHECK(smoother.smoothed(0, Timestamp::from_us(500000), &s) == Status::kOk);
+  CHECK(std::fabs(s.rssi_dbm - (-60.0f - 10.0f * std::pow(0.8f, 5.0f))) < 1e-4f);
+
+  // Butterworth 4th order 3 Hz at 128 Hz: unit DC gain in float, -3 dB at the cutoff.
+  imu::ButterworthConfig bc;
+  bc.prewarp = true;
+  imu::ButterworthDesign d;
+  CHECK(imu::design_butterworth_lowpass(bc, &d) == Status::kOk);
+  CHECK(std::fabs(d.a[1] - (-3.615352702016)) < 1e-9);
+  imu::SosFilter f(d);
+  Real y = 0;
+  for (int i = 0; i < 3000; ++i) y = f.process(1);
+  CHECK(std::fabs(y - 1) < 2e-5f);
+  CHECK(std::fabs(imu::magnitude_response(d, 3, 128) - 0.7071067811865476) < 1e-9);
+
+  // Quaternions: ij = k, a 90 degree yaw maps x to y.
+  const Quaternion k = Quaternion{0, 1, 0, 0} * Quaternion{0, 0, 1, 0};
+  CHECK(k.w == 0 && k.z == 1);
+  const Vec3 v = Quaternion::from_yaw(kPi / 2).rotate({1, 0, 0});
+  CHECK(std::fabs(v.y - 1) < 1e-6f);
+
+  // Kalman filter, one step and one fix with the seed's tuning.
+  fusion::KalmanFilter kf;
+  kf.reset({0, 0});
+  CHECK(kf.predict({Real(0.7), 0}) == Status::kOk);
+  CHECK(kf.update({2, 1}) == Status::kOk);
+  CHECK(std::fabs(kf.state_m().x - (0.7f + 0.02f / 200.02f * 1.3f)) < 1e-6f);
+
+  // Particle weights sum to one after an update.
+  fusion::ParticleFilterConfig pc;
+  pc.particles = 1000;
+  fusion::ParticleFilter pf(pc, g_particles.buffers());
+  CHECK(pf.reset({1, 1}, 1) == Status::kOk);
+  CHECK(pf.predict_step(Real(0.7), 0) == Status::kOk);
+  CHECK(pf.update_fix({Real(1.5), 1}, 1) == Status::kOk);
+  Real sum = 0;
+  for (std::size_t i = 0; i < pf.size(); ++i) sum += pf.weight(i);
+  CHECK(std::fabs(sum - 1) < 1e-4f);
+}
+
+/// Instructions per particle of one PF step (predict + fix weight + resample, seed preset).
+double pf_instructions_per_particle() {
+  fusion::ParticleFilterConfig pc = fusion::ParticleFilterConfig::seed_preset();
+  fusion::ParticleFilter pf(pc, g_particles.buffers());
+  (void)pf.reset({1, 1});
+  Vec2 truth{1, 1};
+  Real heading = 0;
+  // Warm up, then time 4 steps.
+  std::uint32_t ticks = 0;
+  for (int k = 0; k < 6; ++k) {
+    heading += Real(0.05);
+    truth += Vec2{std::cos(heading), std::sin(heading)} * Real(0.7);
+    const std::uint32_t t0 = systick_now();
+    (void)pf.predict_step(Real(0.7), heading);
+    (void)pf.update_fix(truth, Real(2));
+    const std::uint32_t t1 = systick_now();
+    if (k >= 2) ticks += (t0 - t1) & 0x00FFFFFF;
+  }
+  return static_cast<double>(ticks) * 40.0 / 4.0 / 5000.0;
+}
+
+/// Replays the embedded log; returns the largest distance from the host's track.
+double replay_embedded(std::size_t* points) {
+  fusion::SiteInfo site;
+  site.beacon_count = device::kBeaconCount;
+  for (std::size_t i = 0; i < device::kBeaconCount; ++i) {
+    const device::EmbeddedBeacon& b = device::kBeacons[i];
+    site.beacons[i] = {{b.x_m, b.y_m}, {b.rssi_at_1m_dbm, b.path_loss_exponent, 0}};
+  }
+  site.has_bounds = true;
+  site.bounds_min_m = {device::kBounds[0], device::kBounds[1]};
+  site.bounds_max_m = {device::kBounds[2], device::kBounds[3]};
+  fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+  cfg.steps.filter.rate_hz = device::kAccelRateHz;
+  cfg.start_m = {device::kStartX, device::kStartY};
+  cfg.frame.initial_heading_rad = device::kStartHeading;
+  cfg.pf.seed = 1;
+  cfg.pf.particles = 5000;
+  Engine* engine = new (g_engine_memory) Engine(cfg, site);  // placement new: no heap
+  fusion::Localizer& e = engine->engine();
+  CHECK(e.init_status() == Status::kOk);
+  double max_diff = 0;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < device::kEventCount; ++i) {
+    const device::EmbeddedEvent& ev = device::kEvents[i];
+    const Timestamp t = Timestamp::from_us(ev.t_us);
+    Status st = Status::kOk;
+    switch (ev.kind) {
+      case 0: st = e.on_accel(t, {ev.v[0], ev.v[1], ev.v[2]}); break;
+      case 1: st = e.on_gyro(t, {ev.v[0], ev.v[1], ev.v[2]}); break;
+      case 2: st = e.on_orientation(t, {ev.v[0], ev.v[1], ev.v[2], ev.v[3]}); break;
+      case 3: st = e.on_advert(t, static_cast<std::size_t>(ev.v[0]), ev.v[1]); break;
+      default: st = e.on_scan_end(t); break;
+    }
+    if (st != Status::kOk || !e.updated()) continue;
+    if (k < device::kHostTrackCount) {
+      const double dx = static_cast<double>(e.estimate().x_m - device::kHostTrack[k].x_m);
+      const double dy = static_cast<double>(e.estimate().y_m - device::kHostTrack[k].y_m);
+      const double d = std::sqrt(dx * dx + dy * dy);
+      if (d > max_diff) max_diff = d;
+    }
+    ++k;
+  }
+  *points = k;
+  CHECK(k == device::kHostTrackCount);
+  return max_diff;
+}
+
+/// Stack high-water mark: paint 48 KiB below the current stack pointer, run, see how far the
+/// paint was overwritten.
+constexpr std::size_t kPaint = 48 * 1024;
+std::uint8_t* paint_stack() {
+  std::uint8_t* sp = static_cast<std::uint8_t*>(__builtin_frame_address(0));
+  std::uint8_t* low = sp - kPaint;
+  for (std::uint8_t* p = low; p < sp - 256; ++p) *p = 0xA5;
+  return low;
+}
+std::size_t stack_used(const std::uint8_t* low) {
+  const std::uint8_t* p = low;
+  while (p < low + kPaint && *p == 0xA5) ++p;
+  return kPaint - static_cast<std::size_t>(p - low);
+}
+
+}  // namespace
+
+int main() {
+  std::uint8_t* low = paint_stack();
+  systick_start();
+  unit_checks();
+  const double insn = pf_instructions_per_particle();
+  std::size_t points = 0;
+  const double diff = replay_embedded(&points);
+  // Tolerance 5 cm (docs/embedded.md): both FPUs are IEEE binary32, but picolibc's and glibc's
+  // sinf/cosf/atan2f/powf/logf differ in the last bits and GCC may fuse multiply-adds (VFMA)
+  // on the M4F; the particle filter's resampling can amplify such differences.
+  CHECK(diff < 0.05);
+  const std::size_t stack = stack_used(low);
+  std::printf("device-report {\"checks_passed\": %d, \"checks_failed\": %d, \"stack_bytes\": %u, "
+              "\"localizer_bytes\": %u, \"pf_bytes_per_particle\": %u, \"pf_insn_per_particle\": %.1f, "
+              "\"pf_step_insn\": %.0f, \"pf_step_ms_at_240mhz\": %.3f, \"host_track_points\": %u, "
+              "\"host_track_max_diff_m\": %.6f}\n",
+              g_passed, g_failed, static_cast<unsigned>(stack),
+              static_cast<unsigned>(sizeof(fusion::LocalizerWithStorage<5000>)),
+              static_cast<unsigned>(fusion::kParticleBytes), insn, insn * 5000, insn * 5000 / 240e6 * 1e3,
+              static_cast<unsigned>(points), diff);
+  std::printf("%d passed, %d failed\n", g_passed, g_failed);
+  return g_failed;
+}
