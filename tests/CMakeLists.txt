@@ -50,3 +50,12 @@ gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 add_executable(runtime_tests host/runtime_test.cpp)
 target_link_libraries(runtime_tests PRIVATE indoorfuse_host GTest::gtest_main)
 gtest_discover_tests(runtime_tests DISCOVERY_TIMEOUT 60)
+
+# The ESP32 receiver's logic with fakes, and the Pico W payload under CPython.
+add_executable(firmware_tests firmware/receiver_app_test.cpp
+    ${PROJECT_SOURCE_DIR}/firmware/esp32-receiver/src/receiver_app.cpp)
+target_include_directories(firmware_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware/esp32-receiver/src)
+target_link_libraries(firmware_tests PRIVATE indoorfuse_host GTest::gtest_main)
+gtest_discover_tests(firmware_tests DISCOVERY_TIMEOUT 60)
+add_test(NAME PicoWBeacon.PayloadUnderCPython
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/firmware/test_pico_payload.py -v)

@@ -84,7 +84,7 @@ ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConf
     last_accel = e.t_s;
     ++n_accel;
   }
-  if (n_accel > 1 && last_accel > first_accel) {
+  if (options.rate_from_log && n_accel > 1 && last_accel > first_accel) {
     config.steps.filter.rate_hz = static_cast<double>(n_accel - 1) / (last_accel - first_accel);
   }
   if (options.start_from_truth) {

@@ -33,6 +33,8 @@ struct ReplayOptions {
   /// Start at the first truth position and heading when the log has truth (the seed starts its
   /// filters at the true start, eq. 45).
   bool start_from_truth = true;
+  /// Set the step filter's rate from the log's accelerometer rate (else keep the config's).
+  bool rate_from_log = true;
   /// Called with the fraction done (0..1) every ~1 % of the events, when set.
   std::function<void(double)> progress;
 };

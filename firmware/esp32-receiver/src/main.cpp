@@ -1,0 +1,153 @@
+// Arduino-ESP32 glue for the indoorfuse receiver (ESP32-S3 + BNO085): a few lines per hardware
+// call around ReceiverApp. Not built in CI (no ESP32 toolchain there); see ../README.md.
+#include <Adafruit_BNO08x.h>
+#include <Arduino.h>
+#include <NimBLEDevice.h>
+#include <SD.h>
+
+#include "receiver_app.hpp"
+
+namespace {
+
+using namespace indoorfuse;
+
+constexpr std::size_t kParticles = 5000;
+const char* const kBeaconUuids[] = {"6e400001-b5a3-f393-e0a9-e50e24dcca9e",
+                                    "6e400002-b5a3-f393-e0a9-e50e24dcca9e",
+                                    "6e400003-b5a3-f393-e0a9-e50e24dcca9e"};
+
+class MillisClock : public firmware::Clock {
+ public:
+  Timestamp now() override { return Timestamp::from_us(static_cast<std::int64_t>(esp_timer_get_time())); }
+};
+
+class FreeRtosLock : public firmware::Lock {
+ public:
+  FreeRtosLock() : m_(xSemaphoreCreateMutex()) {}
+  void lock() override { xSemaphoreTake(m_, portMAX_DELAY); }
+  void unlock() override { xSemaphoreGive(m_); }
+
+ private:
+  SemaphoreHandle_t m_;
+};
+
+class NimBleScanner : public firmware::BleScanner {
+ public:
+  NimBleScanner() {
+    NimBLEDevice::init("");
+    scan_ = NimBLEDevice::getScan();
+    scan_->setActiveScan(false);
+    scan_->setInterval(64);  // 40 ms in 0.625 ms units (seed: 40 ms interval)
+    scan_->setWindow(32);    // 20 ms (seed: 20 ms window)
+  }
+  std::size_t scan_window(firmware::ScanResult* out, std::size_t capacity) override {
+    NimBLEScanResults results = scan_->start(1, false);  // seed: 1 s windows
+    std::size_t n = 0;
+    for (int i = 0; i < results.getCount() && n < capacity; ++i) {
+      NimBLEAdvertisedDevice d = results.getDevice(i);
+      if (!d.haveServiceUUID()) continue;
+      std::strncpy(out[n].id, d.getServiceUUID().toString().c_str(), sizeof out[n].id - 1);
+      out[n].rssi_dbm = static_cast<float>(d.getRSSI());
+      ++n;
+    }
+    scan_->clearResults();
+    return n;
+  }
+
+ private:
+  NimBLEScan* scan_;
+};
+
+class Bno085 : public firmware::Imu {
+ public:
+  bool begin() {
+    if (!bno_.begin_I2C()) return false;
+    bno_.enableReport(SH2_GAME_ROTATION_VECTOR, 10000);  // 100 Hz
+    bno_.enableReport(SH2_ACCELEROMETER, 8000);          // 125 Hz
+    return true;
+  }
+  bool read(firmware::ImuReading* r) override {
+    sh2_SensorValue_t v;
+    if (!bno_.getSensorEvent(&v)) return false;
+    if (v.sensorId == SH2_GAME_ROTATION_VECTOR) {
+      r->kind = firmware::ImuReading::Kind::kQuaternion;
+      r->q = {v.un.gameRotationVector.real, v.un.gameRotationVector.i, v.un.gameRotationVector.j,
+              v.un.gameRotationVector.k};
+    } else {
+      r->kind = firmware::ImuReading::Kind::kAccel;
+      r->vector = {v.un.accelerometer.x, v.un.accelerometer.y, v.un.accelerometer.z};
+    }
+    return true;
+  }
+
+ private:
+  Adafruit_BNO08x bno_;
+};
+
+class SdStorage : public firmware::Storage {
+ public:
+  bool begin() {
+    if (!SD.begin()) return false;
+    file_ = SD.open("/indoorfuse.log", FILE_WRITE);
+    return static_cast<bool>(file_);
+  }
+  bool write(const char* data, std::size_t size) override { return file_.write(reinterpret_cast<const uint8_t*>(data), size) == size; }
+  void flush() { file_.flush(); }
+
+ private:
+  File file_;
+};
+
+MillisClock g_clock;
+FreeRtosLock* g_lock;
+NimBleScanner* g_scanner;
+Bno085 g_imu;
+SdStorage g_sd;
+fusion::LocalizerWithStorage<kParticles>* g_engine;
+firmware::ReceiverApp* g_app;
+
+void ble_task(void*) {
+  for (;;) g_app->ble_task_iteration(*g_scanner);
+}
+
+void imu_task(void*) {
+  for (;;) {
+    if (g_app->imu_task_iteration(g_imu) == 0) vTaskDelay(1);
+  }
+}
+
+}  // namespace
+
+void setup() {
+  Serial.begin(115200);
+  fusion::SiteInfo site;
+  site.beacon_count = 3;
+  site.beacons[0] = {{0.0f, 0.0f}, {-59.0f, 1.6f, 4.0f}};  // from `indoorfuse calibrate pathloss`
+  site.beacons[1] = {{3.5f, 0.0f}, {-61.0f, 1.6f, 4.0f}};
+  site.beacons[2] = {{1.75f, 4.6f}, {-58.0f, 1.6f, 4.0f}};
+  fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+  static fusion::LocalizerWithStorage<kParticles> engine(cfg, site);
+  g_engine = &engine;
+  static FreeRtosLock lock;
+  g_lock = &lock;
+  static NimBleScanner scanner;
+  g_scanner = &scanner;
+  g_imu.begin();
+  firmware::ReceiverConfig rc;
+  for (std::size_t i = 0; i < 3; ++i) rc.beacon_ids[i] = kBeaconUuids[i];
+  rc.beacon_count = 3;
+  static firmware::ReceiverApp app(rc, engine.engine(), lock, g_clock, g_sd.begin() ? &g_sd : nullptr);
+  g_app = &app;
+  xTaskCreatePinnedToCore(ble_task, "ble", 8192, nullptr, 1, nullptr, 0);
+  xTaskCreatePinnedToCore(imu_task, "imu", 8192, nullptr, 2, nullptr, 1);
+}
+
+void loop() {
+  fusion::Estimate e;
+  char line[96];
+  if (g_app && g_app->latest(&e)) {
+    Serial.write(line, static_cast<std::size_t>(firmware::ReceiverApp::format_estimate(e, line, sizeof line)));
+  }
+  g_sd.flush();
+  delay(1000);
+}

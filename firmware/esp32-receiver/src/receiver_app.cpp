@@ -1,0 +1,143 @@
+#include "receiver_app.hpp"
+
+#include <cstdio>
+#include <cstring>
+
+namespace indoorfuse::firmware {
+namespace {
+
+/// RAII holder for the app's lock (xSemaphoreTake / xSemaphoreGive on the device).
+class Held {
+ public:
+  explicit Held(Lock& l) : l_(l) { l_.lock(); }
+  ~Held() { l_.unlock(); }
+  Held(const Held&) = delete;
+  Held& operator=(const Held&) = delete;
+
+ private:
+  Lock& l_;
+};
+
+}  // namespace
+
+ReceiverApp::ReceiverApp(const ReceiverConfig& config, fusion::Localizer& engine, Lock& lock,
+                         Clock& clock, Storage* storage)
+    : config_(config), engine_(engine), lock_(lock), clock_(clock), storage_(storage) {
+  if (config_.max_results_per_window > 128) config_.max_results_per_window = 128;
+}
+
+int ReceiverApp::beacon_index(const char* id) const {
+  for (std::size_t i = 0; i < config_.beacon_count; ++i) {
+    if (config_.beacon_ids[i] && std::strcmp(config_.beacon_ids[i], id) == 0) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+void ReceiverApp::log_line(const char* line, int length) {
+  if (!storage_ || length <= 0) return;
+  if (!header_written_) {
+    static const char kHeader[] = "# indoorfuse event log v1\nt_s,type,v1,v2,v3,v4\n";
+    if (!storage_->write(kHeader, sizeof kHeader - 1)) ++stats_.log_errors;
+    header_written_ = true;
+  }
+  if (!storage_->write(line, static_cast<std::size_t>(length))) ++stats_.log_errors;
+}
+
+void ReceiverApp::log_event(const char* type, Timestamp t, const char* id, const float* v, int count) {
+  if (!storage_) return;
+  char line[160];
+  const long long us = static_cast<long long>(t.us());
+  int n = std::snprintf(line, sizeof line, "%lld.%06lld,%s", us / 1000000, us % 1000000, type);
+  int fields = 0;
+  if (id) {
+    n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), ",%s", id);
+    ++fields;
+  }
+  for (int i = 0; i < count; ++i, ++fields) {
+    n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), ",%.9g", static_cast<double>(v[i]));  // exact for float
+  }
+  for (; fields < 4; ++fields) n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), ",");
+  n += std::snprintf(line + n, sizeof line - static_cast<std::size_t>(n), "\n");
+  log_line(line, n);
+}
+
+void ReceiverApp::ble_task_iteration(BleScanner& scanner) {
+  const std::size_t n = scanner.scan_window(results_, config_.max_results_per_window);
+  Held held(lock_);
+  ++stats_.windows;
+  for (std::size_t i = 0; i < n; ++i) {
+    results_[i].id[sizeof results_[i].id - 1] = '\0';
+    const int index = beacon_index(results_[i].id);
+    if (index < 0) {
+      ++stats_.adverts_ignored;
+      continue;
+    }
+    const Timestamp t = clock_.now();
+    if (engine_.on_advert(t, static_cast<std::size_t>(index), results_[i].rssi_dbm) != Status::kOk) {
+      ++stats_.refused;
+      continue;
+    }
+    ++stats_.adverts_used;
+    log_event("advert", t, results_[i].id, &results_[i].rssi_dbm, 1);
+  }
+  const Timestamp t = clock_.now();
+  if (engine_.on_scan_end(t) == Status::kOk) {
+    log_event("scan_end", t, nullptr, nullptr, 0);
+  } else {
+    ++stats_.refused;
+  }
+}
+
+std::size_t ReceiverApp::imu_task_iteration(Imu& imu) {
+  std::size_t count = 0;
+  ImuReading r;
+  while (imu.read(&r)) {
+    Held held(lock_);
+    const Timestamp t = clock_.now();
+    Status st = Status::kOk;
+    float v[4] = {0, 0, 0, 0};
+    const char* type = "accel";
+    switch (r.kind) {
+      case ImuReading::Kind::kAccel:
+        st = engine_.on_accel(t, r.vector);
+        v[0] = r.vector.x, v[1] = r.vector.y, v[2] = r.vector.z;
+        break;
+      case ImuReading::Kind::kGyro:
+        st = engine_.on_gyro(t, r.vector);
+        type = "gyro";
+        v[0] = r.vector.x, v[1] = r.vector.y, v[2] = r.vector.z;
+        break;
+      case ImuReading::Kind::kQuaternion:
+        st = engine_.on_orientation(t, r.q);
+        type = "quat";
+        v[0] = r.q.w, v[1] = r.q.x, v[2] = r.q.y, v[3] = r.q.z;
+        break;
+    }
+    ++count;
+    ++stats_.imu_samples;
+    if (st != Status::kOk) {
+      ++stats_.refused;
+      continue;
+    }
+    log_event(type, t, nullptr, v, r.kind == ImuReading::Kind::kQuaternion ? 4 : 3);
+  }
+  return count;
+}
+
+bool ReceiverApp::latest(fusion::Estimate* out) {
+  Held held(lock_);
+  *out = engine_.estimate();
+  return engine_.diagnostics().events > 0;
+}
+
+int ReceiverApp::format_estimate(const fusion::Estimate& e, char* buffer, std::size_t size) {
+  return std::snprintf(buffer, size, "%.3f,%.3f,%.3f,%s\n", e.t.seconds(), static_cast<double>(e.x_m),
+                       static_cast<double>(e.y_m), to_string(e.status));
+}
+
+ReceiverStats ReceiverApp::stats() {
+  Held held(lock_);
+  return stats_;
+}
+
+}  // namespace indoorfuse::firmware
