@@ -16,8 +16,10 @@ struct Result {
   std::string out;  // stdout and stderr together
 };
 
-Result run_cli(const std::string& args) {
-  const std::string cmd = std::string(INDOORFUSE_CLI_PATH) + " " + args + " 2>&1";
+/// Runs the CLI; `with_stderr` merges stderr into the captured output.
+Result run(const std::string& args, bool with_stderr) {
+  const std::string cmd =
+      std::string(INDOORFUSE_CLI_PATH) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
   FILE* pipe = popen(cmd.c_str(), "r");
   Result r;
   char buf[512];
@@ -27,16 +29,8 @@ Result run_cli(const std::string& args) {
   return r;
 }
 
-Result run_cli_stdout(const std::string& args) {
-  const std::string cmd = std::string(INDOORFUSE_CLI_PATH) + " " + args + " 2>/dev/null";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  Result r;
-  char buf[512];
-  while (pipe && fgets(buf, sizeof buf, pipe)) r.out += buf;
-  const int status = pipe ? pclose(pipe) : -1;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+Result run_cli(const std::string& args) { return run(args, true); }
+Result run_cli_stdout(const std::string& args) { return run(args, false); }
 
 std::string write_temp(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + "indoorfuse_cli_" + name;

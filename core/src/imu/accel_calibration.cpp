@@ -32,6 +32,32 @@ double rms_residual(const double (&theta)[6], Span<const Vec3> poses, double g) 
   return std::sqrt(sum / static_cast<double>(poses.size()));
 }
 
+/// J^T J and J^T r of the residuals |S (a_k - b)| - g for theta = (b, s); false if a pose
+/// maps to the origin (no gradient).
+bool normal_equations(const double (&theta)[6], Span<const Vec3> poses, double g, double (&jtj)[6][6],
+                      double (&jtr)[6]) {
+  for (const Vec3& p : poses) {
+    double u[3];
+    double n2 = 0;
+    for (int i = 0; i < 3; ++i) {
+      u[i] = theta[3 + i] * (component(p, i) - theta[i]);
+      n2 += u[i] * u[i];
+    }
+    const double n = std::sqrt(n2);
+    if (!(n > 0)) return false;
+    double j[6];
+    for (int i = 0; i < 3; ++i) {
+      j[i] = -theta[3 + i] * u[i] / n;
+      j[3 + i] = (component(p, i) - theta[i]) * u[i] / n;
+    }
+    for (int a = 0; a < 6; ++a) {
+      jtr[a] += j[a] * (n - g);
+      for (int b = 0; b < 6; ++b) jtj[a][b] += j[a] * j[b];
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 Status fit_accel_six_pose(Span<const Vec3> poses, Real gravity_mps2, AccelCalibration* out) {
@@ -77,26 +103,7 @@ Status fit_accel_diagonal(Span<const Vec3> poses, Real gravity_mps2, AccelCalibr
   for (int it = 0; it < 100 && !converged; ++it) {
     double jtj[6][6]{};
     double jtr[6]{};
-    for (const Vec3& p : poses) {
-      double u[3];
-      double n2 = 0;
-      for (int i = 0; i < 3; ++i) {
-        u[i] = theta[3 + i] * (component(p, i) - theta[i]);
-        n2 += u[i] * u[i];
-      }
-      const double n = std::sqrt(n2);
-      if (!(n > 0)) return Status::kIllConditioned;
-      const double r = n - g;
-      double j[6];
-      for (int i = 0; i < 3; ++i) {
-        j[i] = -theta[3 + i] * u[i] / n;
-        j[3 + i] = (component(p, i) - theta[i]) * u[i] / n;
-      }
-      for (int a = 0; a < 6; ++a) {
-        jtr[a] += j[a] * r;
-        for (int b = 0; b < 6; ++b) jtj[a][b] += j[a] * j[b];
-      }
-    }
+    if (!normal_equations(theta, poses, g, jtj, jtr)) return Status::kIllConditioned;
     // Levenberg-Marquardt: damp until the step lowers the cost.
     bool improved = false;
     for (int tries = 0; tries < 20 && !improved; ++tries) {
@@ -127,23 +134,8 @@ Status fit_accel_diagonal(Span<const Vec3> poses, Real gravity_mps2, AccelCalibr
   }
   // Poses that span too little of the sphere leave the bias/scale trade-off undetermined.
   double jtj_check[6][6]{};
-  for (const Vec3& p : poses) {
-    double u[3];
-    double n2 = 0;
-    for (int i = 0; i < 3; ++i) {
-      u[i] = theta[3 + i] * (component(p, i) - theta[i]);
-      n2 += u[i] * u[i];
-    }
-    const double n = std::sqrt(n2);
-    double j[6];
-    for (int i = 0; i < 3; ++i) {
-      j[i] = -theta[3 + i] * u[i] / n;
-      j[3 + i] = (component(p, i) - theta[i]) * u[i] / n;
-    }
-    for (int a = 0; a < 6; ++a) {
-      for (int b = 0; b < 6; ++b) jtj_check[a][b] += j[a] * j[b];
-    }
-  }
+  double jtr_unused[6]{};
+  (void)normal_equations(theta, poses, g, jtj_check, jtr_unused);
   double rhs[6]{};
   double dummy[6];
   if (dense::cholesky_solve(jtj_check, rhs, dummy, 1e-10) != Status::kOk) {
