@@ -225,6 +225,34 @@ Status ParticleFilter::update_fix(Vec2 fix, Real sigma_m) {
   if (!is_finite(fix.x) || !is_finite(fix.y) || !is_finite(sigma_m)) return Status::kNonFiniteInput;
   if (!(sigma_m > 0)) return Status::kInvalidArgument;
   const Real k = Real(-0.5) / (sigma_m * sigma_m);
+  if (uniform_ && config_.resample == ResamplePolicy::kEveryUpdate) {
+    // The seed's loop (uniform weights after the last resampling, resampling after this
+    // update) in one fused pass: likelihood, weight and cumulative sum together. A fix
+    // likelihood is at most 1, so exp(ll) needs no maximum subtracted. Degeneracy is judged on
+    // the summed likelihood: below e^floor no particle can explain the fix (the best one is
+    // below it too), and the cloud is re-spread.
+    Real* const cum = p_.log_weight;
+    const Real* const px = p_.x_m;
+    const Real* const py = p_.y_m;
+    Real cumulative = 0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      const Real dx = px[i] - fix.x;
+      const Real dy = py[i] - fix.y;
+      cumulative += fast_exp_nonpositive(k * (dx * dx + dy * dy));
+      cum[i] = cumulative;
+    }
+    ++diag_.updates;
+    const Real log_total = cumulative > 0 ? std::log(cumulative) : kImpossible;
+    diag_.last_max_log_likelihood = log_total;  // log of the sum: bounds the best from above
+    if (log_total < config_.degeneracy_log_likelihood) {
+      spread(fix, config_.recovery_radius_m, /*keep_states=*/true);
+      ++diag_.degeneracy_recoveries;
+      diag_.last_ess = static_cast<Real>(n_);
+      return Status::kOk;
+    }
+    resample_from_cumulative();
+    return Status::kOk;
+  }
   Real max_ll = kImpossible;
   Real max_lw = kImpossible;
   Real* const lw = p_.log_weight;
@@ -342,7 +370,6 @@ void ParticleFilter::normalise() {
 }
 
 void ParticleFilter::resample_from_log_weights(Real max_lw) {
-  const Real n_real = static_cast<Real>(n_);
   Real* slot = p_.log_weight;  // becomes the cumulative sum, then the offspring counts
   if (uniform_) {
     for (std::size_t i = 0; i < n_; ++i) slot[i] = static_cast<Real>(i + 1);
@@ -350,13 +377,19 @@ void ParticleFilter::resample_from_log_weights(Real max_lw) {
     Real cumulative = 0;
     Real sum_sq = 0;
     for (std::size_t i = 0; i < n_; ++i) {
-      const Real w = fast_exp(slot[i] - max_lw);
+      const Real w = fast_exp_nonpositive(slot[i] - max_lw);
       cumulative += w;
       sum_sq += w * w;
       slot[i] = cumulative;
     }
     diag_.last_ess = cumulative * cumulative / sum_sq;
   }
+  resample_from_cumulative();
+}
+
+void ParticleFilter::resample_from_cumulative() {
+  const Real n_real = static_cast<Real>(n_);
+  Real* slot = p_.log_weight;
   // Positions (k + u) * total / N against the cumulative sum as float summed it: the last
   // position is below the final cumulative value, so no index runs past the end.
   // The k-th position is (k + u) in units of total / N, so the number of positions at or below

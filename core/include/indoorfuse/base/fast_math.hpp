@@ -48,6 +48,19 @@ inline float fast_exp(float x) {
   return detail::bits_to_float(detail::float_to_bits(p) + (static_cast<std::uint32_t>(e) << 23));
 }
 
+/// e^x for x <= 0, for particle weights: no upper clamp and a degree-4 polynomial (relative
+/// error 3e-6, far below what a weight needs).
+inline float fast_exp_nonpositive(float x) {
+  if (x < -87.0f) return 0.0f;
+  const float t = x * 1.44269504088896341f;
+  constexpr float kRound = 12582912.0f;
+  const float rounded = (t + kRound) - kRound;
+  const float f = t - rounded;
+  const auto e = static_cast<std::int32_t>(rounded);
+  const float p = 0.99999919f + f * (0.69312197f + f * (0.24024981f + f * (0.05591704f + f * 0.00956051f)));
+  return detail::bits_to_float(detail::float_to_bits(p) + (static_cast<std::uint32_t>(e) << 23));
+}
+
 /// log2(x) for normal positive x.
 inline float fast_log2(float x) {
   const std::uint32_t u = detail::float_to_bits(x);
@@ -61,6 +74,7 @@ inline float fast_log2(float x) {
 }
 
 inline double fast_exp(double x) { return std::exp(x); }
+inline double fast_exp_nonpositive(double x) { return std::exp(x); }
 inline double fast_log2(double x) { return std::log2(x); }
 
 }  // namespace indoorfuse

@@ -131,6 +131,8 @@ struct ParticleDiagnostics {
   std::uint32_t resamples = 0;
   std::uint32_t degeneracy_recoveries = 0;
   Real last_ess = 0;
+  /// Best per-particle log-likelihood of the last update (in the seed preset's fused loop: the
+  /// log of the summed likelihood, which is at least the best one).
   Real last_max_log_likelihood = 0;
 };
 
@@ -174,6 +176,8 @@ class ParticleFilter {
   void normalise();
   /// Systematic resampling from unnormalised linear weights exp(lw_i - max_lw).
   void resample_from_log_weights(Real max_lw);
+  /// Systematic resampling when log_weight[] already holds the cumulative linear weights.
+  void resample_from_cumulative();
   Real max_log_weight() const;
   void spread(Vec2 centre_m, Real radius_m, bool keep_states);
 
