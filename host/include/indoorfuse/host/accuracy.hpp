@@ -1,0 +1,30 @@
+// The accuracy benchmark on the public datasets (`indoorfuse bench accuracy`): fixed protocols,
+// one row per metric, beside the peers' figures where there are some.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace indoorfuse::host {
+
+struct AccuracyRow {
+  std::string dataset;
+  std::string protocol;
+  std::string metric;
+  std::string unit;
+  double value = 0;
+  std::optional<double> peer;
+  std::string better;  ///< "lower" or "higher"
+  int n = 0;           ///< What the figure was computed over.
+};
+
+/// Runs every protocol whose dataset folder exists under `data_dir`; `missing` lists those
+/// that do not.
+std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<std::string>* missing);
+
+nlohmann::json rows_to_json(const std::vector<AccuracyRow>& rows);
+std::string rows_to_markdown(const std::vector<AccuracyRow>& rows);
+
+}  // namespace indoorfuse::host

@@ -1,0 +1,180 @@
+#include "indoorfuse/host/accuracy.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "indoorfuse/host/imu_calibration.hpp"
+#include "indoorfuse/host/importers.hpp"
+#include "indoorfuse/host/imu_logs.hpp"
+#include "indoorfuse/host/report.hpp"
+#include "indoorfuse/host/step_counting.hpp"
+#include "indoorfuse/orientation/mahony_ahrs.hpp"
+#include "indoorfuse/ranging/path_loss_fit.hpp"
+
+namespace indoorfuse::host {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool exists(const std::string& p) {
+  std::error_code ec;
+  return fs::exists(p, ec);
+}
+
+void navigine(const std::string& dir, std::vector<AccuracyRow>* rows) {
+  int summed = 0, n = 0;
+  for (const ImportedRecording& r : import_dataset("navigine-steps", dir)) {
+    const ImuLog log = read_imu_log(r.source, ImuLogFormat::kNavigine);
+    const int detected = static_cast<int>(count_steps(log, default_step_count_options()).steps.size());
+    summed += std::abs(detected - *log.true_steps);
+    ++n;
+  }
+  rows->push_back({"navigine-pedometer-logs", "steps per log vs line-1 truth, default magnitude detector",
+                   "summed absolute step error", "steps", static_cast<double>(summed), 2.0, "lower", n});
+}
+
+void oxford(const std::string& dir, std::vector<AccuracyRow>* rows) {
+  double acc = 0;
+  int n = 0;
+  for (const ImportedRecording& r : import_dataset("oxford-steps", dir)) {
+    const ImuLog log = read_imu_log(r.source, ImuLogFormat::kOxford);
+    const double detected = static_cast<double>(count_steps(log, default_step_count_options()).steps.size());
+    acc += 100.0 * (1.0 - std::fabs(detected - *log.true_steps) / *log.true_steps);
+    ++n;
+  }
+  rows->push_back({"oxford-step-counter", "step count per file vs foot-sensor truth", "mean step-count accuracy", "%",
+                   n ? acc / n : 0, 95.0, "higher", n});
+}
+
+void ng(const std::string& dir, std::vector<AccuracyRow>* rows) {
+  std::vector<ranging::RssiDistanceSample> samples;
+  for (const ImportedRecording& r : import_dataset("ng-rss-distance", dir)) {
+    for (std::size_t i = 1; i < r.csv.size(); ++i) {
+      const auto c1 = r.csv[i].find(','), c2 = r.csv[i].find(',', c1 + 1);
+      samples.push_back({static_cast<Real>(std::stod(r.csv[i].substr(c1 + 1, c2 - c1 - 1))),
+                         static_cast<Real>(std::stod(r.csv[i].substr(c2 + 1)))});
+    }
+  }
+  ranging::PathLossFit fit;
+  if (ranging::fit_joint(Span<const ranging::RssiDistanceSample>(samples.data(), samples.size()), &fit) != Status::kOk) return;
+  const int n = static_cast<int>(fit.n);
+  char protocol[160];
+  std::snprintf(protocol, sizeof protocol, "joint log-distance fit of all readings: gamma %.3f, RSSI(1 m) %.2f dBm",
+                static_cast<double>(fit.model.exponent), static_cast<double>(fit.model.rssi_at_1m_dbm));
+  rows->push_back({"ng-ble-rss-distance", protocol, "residual sigma", "dB",
+                   static_cast<double>(fit.model.shadowing_sigma_db), std::nullopt, "lower", n});
+  rows->push_back({"ng-ble-rss-distance", protocol, "exponent standard error", "",
+                   static_cast<double>(fit.exponent_stderr), std::nullopt, "lower", n});
+}
+
+void mpu(const std::string& dir, std::vector<AccuracyRow>* rows) {
+  // Calibrate on the multi-pose log, verify on the other (static) one.
+  std::string poses, still;
+  for (const ImportedRecording& r : import_dataset("mpu6050-calib", dir)) {
+    const ImuLog log = read_imu_log(r.source, ImuLogFormat::kMpu6050);
+    const auto segments = find_still_segments(log, false, StillOptions{});
+    (segments.size() > 1 ? poses : still) = r.source;
+  }
+  if (poses.empty() || still.empty()) return;
+  const AccelCalibrationReport cal = calibrate_accelerometer(read_imu_log(poses, ImuLogFormat::kMpu6050),
+                                                            AccelFitMethod::kAuto, StillOptions{});
+  const ImuLog s = read_imu_log(still, ImuLogFormat::kMpu6050);
+  std::vector<Real> raw, after;
+  for (const ImuSample& x : s.samples) {
+    raw.push_back(imu::linear_acceleration_mps2(x.accel_mps2, imu::kStandardGravityMps2));
+    after.push_back(imu::linear_acceleration_mps2(cal.calibration.apply(x.accel_mps2), imu::kStandardGravityMps2));
+  }
+  const int n = static_cast<int>(raw.size());
+  char protocol[160];
+  std::snprintf(protocol, sizeof protocol, "calibrate on the pose log, verify on the static log (raw RMSE %.4f m/s^2)",
+                static_cast<double>(summarize(raw).rmse));
+  rows->push_back({"mpu6050-imu-calibration", protocol, "norm(a) - g RMSE after calibration", "m/s^2",
+                   static_cast<double>(summarize(after).rmse), std::nullopt, "lower", n});
+  const GyroCalibrationReport g = calibrate_gyroscope(s, StillOptions{0.5, 1.0, 0.01});
+  rows->push_back({"mpu6050-imu-calibration", "gyro bias from still periods of the static log",
+                   "gyro RMSE after bias removal (mean of axes)", "rad/s",
+                   (g.after.rmse[0] + g.after.rmse[1] + g.after.rmse[2]) / 3, std::nullopt, "lower",
+                   static_cast<int>(g.samples)});
+}
+
+void xio(const std::string& dir, std::vector<AccuracyRow>* rows) {
+  for (const ImportedRecording& r : import_dataset("xio-fusion", dir)) {
+    orientation::MahonyAhrs ahrs;
+    Vec3 gyro{};
+    double max_norm_error = 0, still_yaw0 = 0, still_yaw1 = 0;
+    bool have0 = false;
+    int n = 0;
+    for (const LogEvent& e : r.events) {
+      if (e.type == EventType::kGyro) {
+        gyro = {static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]), static_cast<Real>(e.v[2])};
+        continue;
+      }
+      if (e.type != EventType::kAccel) continue;
+      const Vec3 a{static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]), static_cast<Real>(e.v[2])};
+      if (ahrs.update(gyro, a, Timestamp::from_seconds(e.t_s)) != Status::kOk) continue;
+      ++n;
+      max_norm_error = std::max(max_norm_error, std::fabs(static_cast<double>(ahrs.ref_q_body().norm()) - 1));
+      // The file starts still: heading drift over its first 5 s.
+      if (e.t_s >= 0.5 && !have0) {
+        still_yaw0 = static_cast<double>(ahrs.ref_q_body().yaw_rad());
+        have0 = true;
+      }
+      if (e.t_s <= 5.0) still_yaw1 = static_cast<double>(ahrs.ref_q_body().yaw_rad());
+    }
+    rows->push_back({"xio-fusion-sample", "Mahony AHRS over the whole log", "max abs(norm(q) - 1)", "", max_norm_error,
+                     std::nullopt, "lower", n});
+    rows->push_back({"xio-fusion-sample", "Mahony AHRS, still start (0.5-5 s)", "heading drift", "deg/s",
+                     std::fabs(std::remainder(still_yaw1 - still_yaw0, 2 * M_PI)) * 180 / M_PI / 4.5, std::nullopt,
+                     "lower", n});
+  }
+}
+
+}  // namespace
+
+std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<std::string>* missing) {
+  std::vector<AccuracyRow> rows;
+  const struct {
+    const char* folder;
+    void (*run)(const std::string&, std::vector<AccuracyRow>*);
+  } protocols[] = {{"navigine-pedometer-logs", navigine}, {"oxford-step-counter", oxford}, {"ng-ble-rss-distance", ng},
+                   {"mpu6050-imu-calibration", mpu}, {"xio-fusion-sample", xio}};
+  for (const auto& p : protocols) {
+    const std::string dir = data_dir + "/" + p.folder;
+    if (!exists(dir)) {
+      if (missing) missing->push_back(p.folder);
+      continue;
+    }
+    p.run(dir, &rows);
+  }
+  return rows;
+}
+
+nlohmann::json rows_to_json(const std::vector<AccuracyRow>& rows) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const AccuracyRow& r : rows) {
+    out.push_back({{"dataset", r.dataset}, {"protocol", r.protocol}, {"metric", r.metric}, {"unit", r.unit},
+                   {"value", r.value}, {"peer", r.peer ? nlohmann::json(*r.peer) : nlohmann::json(nullptr)},
+                   {"better", r.better}, {"n", r.n}});
+  }
+  return out;
+}
+
+std::string rows_to_markdown(const std::vector<AccuracyRow>& rows) {
+  std::string md = "| dataset | protocol | metric | indoorfuse | peer | ratio | n |\n| --- | --- | --- | --- | --- | --- | --- |\n";
+  char buf[512];
+  for (const AccuracyRow& r : rows) {
+    char peer[32] = "-", ratio[32] = "-";
+    if (r.peer) {
+      std::snprintf(peer, sizeof peer, "%.4g", *r.peer);
+      if (*r.peer != 0) std::snprintf(ratio, sizeof ratio, "%.2f", r.value / *r.peer);
+    }
+    std::snprintf(buf, sizeof buf, "| %s | %s | %s | %.4g %s | %s | %s | %d |\n", r.dataset.c_str(), r.protocol.c_str(),
+                  r.metric.c_str(), r.value, r.unit.c_str(), peer, ratio, r.n);
+    md += buf;
+  }
+  return md;
+}
+
+}  // namespace indoorfuse::host

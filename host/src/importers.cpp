@@ -1,0 +1,285 @@
+#include "indoorfuse/host/importers.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "indoorfuse/host/csv.hpp"
+#include "indoorfuse/host/imu_logs.hpp"
+#include "indoorfuse/host/input_error.hpp"
+
+namespace indoorfuse::host {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Files under `path` (or `path` itself) whose content starts like the format expects.
+std::vector<std::string> find_files(const std::string& path, bool (*looks_right)(const std::string& first_line),
+                                    const std::string& what) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  if (fs::is_regular_file(path, ec)) return {path};
+  if (!fs::is_directory(path, ec)) throw InputError(path, 0, "no such file or directory");
+  for (const auto& entry : fs::recursive_directory_iterator(path, ec)) {
+    if (!entry.is_regular_file()) continue;
+    std::ifstream in(entry.path());
+    std::string first;
+    std::getline(in, first);
+    if (looks_right(first)) out.push_back(entry.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  if (out.empty()) throw InputError(path, 0, "no " + what + " found under this folder");
+  return out;
+}
+
+std::string stem(const std::string& path) { return fs::path(path).stem().string(); }
+
+LogEvent ev(double t, EventType type, double a = 0, double b = 0, double c = 0, double d = 0) {
+  LogEvent e;
+  e.t_s = t;
+  e.type = type;
+  e.v[0] = a;
+  e.v[1] = b;
+  e.v[2] = c;
+  e.v[3] = d;
+  return e;
+}
+
+ImportedRecording from_imu_log(const ImuLog& log) {
+  ImportedRecording r;
+  r.name = stem(log.path);
+  r.source = log.path;
+  const double t0 = log.samples.empty() ? 0 : log.samples.front().t_s;
+  for (const ImuSample& s : log.samples) {
+    const double t = s.t_s - t0;
+    if (log.has_accel) {
+      r.events.push_back(ev(t, EventType::kAccel, static_cast<double>(s.accel_mps2.x), static_cast<double>(s.accel_mps2.y),
+                            static_cast<double>(s.accel_mps2.z)));
+    }
+    if (s.gyro_rps) {
+      r.events.push_back(ev(t, EventType::kGyro, static_cast<double>(s.gyro_rps->x), static_cast<double>(s.gyro_rps->y),
+                            static_cast<double>(s.gyro_rps->z)));
+    }
+  }
+  for (double t : log.true_step_times_s) r.events.push_back(ev(t - t0, EventType::kTruthStep, 0));
+  if (log.true_steps) r.comments.push_back("true_steps " + std::to_string(*log.true_steps));
+  if (log.nominal_step_length_m) {
+    std::ostringstream o;
+    o << "nominal_step_length_m " << *log.nominal_step_length_m;
+    r.comments.push_back(o.str());
+  }
+  if (log.skipped_samples) r.comments.push_back("skipped_replayed_samples " + std::to_string(log.skipped_samples));
+  return r;
+}
+
+bool navigine_first_line(const std::string& l) {
+  std::istringstream in(l);
+  double steps = 0, len = 0;
+  std::string rest;
+  return static_cast<bool>(in >> steps >> len) && !(in >> rest) && steps >= 0 && len > 0 && len < 3;
+}
+
+bool oxford_first_line(const std::string& l) {
+  return std::count(l.begin(), l.end(), ',') == 6 && !l.empty() && std::isdigit(static_cast<unsigned char>(l[0]));
+}
+
+bool mpu_first_line(const std::string& l) { return l.rfind("Fs,", 0) == 0; }
+
+bool xio_first_line(const std::string& l) { return l.rfind("Time (s),Gyroscope X (deg/s)", 0) == 0; }
+
+bool ng_first_line(const std::string& l) { return l.rfind("device,elapsed,rss", 0) == 0; }
+
+std::vector<ImportedRecording> import_imu(const std::string& path, bool (*first)(const std::string&), ImuLogFormat f,
+                                          const char* what) {
+  std::vector<ImportedRecording> out;
+  for (const std::string& file : find_files(path, first, what)) out.push_back(from_imu_log(read_imu_log(file, f)));
+  return out;
+}
+
+std::vector<ImportedRecording> import_xio(const std::string& path) {
+  std::vector<ImportedRecording> out;
+  for (const std::string& file : find_files(path, xio_first_line, "x-io Fusion sensor logs")) {
+    std::ifstream in(file);
+    std::string line;
+    std::getline(in, line);
+    ImportedRecording r;
+    r.name = stem(file);
+    r.source = file;
+    std::size_t line_no = 1;
+    constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+    constexpr double kG = 9.80665;
+    double last_t = -1e300;
+    while (std::getline(in, line)) {
+      ++line_no;
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      std::vector<std::string> f;
+      std::string tok;
+      std::istringstream ls(line);
+      while (std::getline(ls, tok, ',')) f.push_back(tok);
+      if (f.size() != 10) throw InputError(file, line_no, "expected 10 fields, found " + std::to_string(f.size()));
+      double v[10];
+      for (int i = 0; i < 10; ++i) v[i] = parse_finite(f[static_cast<std::size_t>(i)], file, line_no, "field " + std::to_string(i + 1));
+      if (v[0] < last_t) throw InputError(file, line_no, "time goes backwards");
+      last_t = v[0];
+      r.events.push_back(ev(v[0], EventType::kGyro, v[1] * kDegToRad, v[2] * kDegToRad, v[3] * kDegToRad));
+      r.events.push_back(ev(v[0], EventType::kAccel, v[4] * kG, v[5] * kG, v[6] * kG));
+    }
+    if (r.events.empty()) throw InputError(file, line_no, "no samples");
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::vector<ImportedRecording> import_ng(const std::string& path) {
+  std::vector<ImportedRecording> out;
+  for (const std::string& file : find_files(path, ng_first_line, "Ng et al. RSS-distance tables")) {
+    const CsvTable t = read_csv(file, {"device", "rss", "dist"});
+    ImportedRecording r;
+    r.name = stem(file);
+    r.source = file;
+    r.csv.push_back("beacon_id,distance_m,rssi_dbm");
+    for (const CsvRow& row : t.rows) {
+      const double rss = parse_finite(row.fields[1], file, row.line, "rss");
+      const double cm = parse_finite(row.fields[2], file, row.line, "dist");
+      if (!(cm > 0)) throw InputError(file, row.line, "column 'dist': expected a distance > 0 (cm)");
+      std::ostringstream o;
+      o << row.fields[0] << ',' << cm / 100.0 << ',' << rss;
+      r.csv.push_back(o.str());
+    }
+    if (t.rows.empty()) throw InputError(file, 0, "no data rows");
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+/// Navigine's position_estimation logs: a folder with transmitters.txt, measurements.log and
+/// (optionally) benchmarks.log, found by content.
+std::vector<ImportedRecording> import_navigine_ble(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_directory(path, ec)) throw InputError(path, 0, "navigine-ble expects a folder with transmitters, measurements and benchmarks files");
+  std::vector<std::string> tx_files, meas_files, bench_files;
+  for (const auto& entry : fs::recursive_directory_iterator(path, ec)) {
+    if (!entry.is_regular_file()) continue;
+    std::ifstream in(entry.path());
+    std::string l;
+    while (std::getline(in, l) && l.find_first_not_of(" \t\r") == std::string::npos) {
+    }
+    std::istringstream ls(l);
+    std::string a, b, c, d;
+    ls >> a >> b >> c >> d;
+    if (!a.empty() && a.front() == '(' && d == "BEACON") tx_files.push_back(entry.path().string());
+    else if (!b.empty() && b.front() == '(' && d == "BEACON") meas_files.push_back(entry.path().string());
+    else if (!a.empty() && !c.empty() && a.front() != '(' && b.front() != '(') bench_files.push_back(entry.path().string());
+  }
+  if (tx_files.size() != 1 || meas_files.empty()) {
+    throw InputError(path, 0, "expected one transmitters file ('(major,minor,UUID) x y BEACON') and measurement logs");
+  }
+  ImportedRecording base;
+  {
+    std::ifstream in(tx_files[0]);
+    std::string l;
+    std::size_t n = 0;
+    while (std::getline(in, l)) {
+      ++n;
+      if (l.find_first_not_of(" \t\r") == std::string::npos) continue;
+      std::istringstream ls(l);
+      std::string id, x, y, kind;
+      if (!(ls >> id >> x >> y >> kind) || kind != "BEACON") {
+        throw InputError(tx_files[0], n, "expected '(major,minor,UUID) x_m y_m BEACON'");
+      }
+      SiteBeacon b;
+      b.id = id;
+      b.x_m = parse_finite(x, tx_files[0], n, "x_m");
+      b.y_m = parse_finite(y, tx_files[0], n, "y_m");
+      if (base.site.find(id) != Site::npos) throw InputError(tx_files[0], n, "duplicate transmitter " + id);
+      base.site.beacons.push_back(b);
+    }
+  }
+  std::vector<ImportedRecording> out;
+  std::sort(meas_files.begin(), meas_files.end());
+  for (const std::string& mf : meas_files) {
+    ImportedRecording r = base;
+    r.name = stem(mf);
+    r.source = mf;
+    std::ifstream in(mf);
+    std::string l;
+    std::size_t n = 0;
+    double t0 = -1, last = -1e300, next_scan = 1.0;
+    while (std::getline(in, l)) {
+      ++n;
+      if (l.find_first_not_of(" \t\r") == std::string::npos) continue;
+      std::istringstream ls(l);
+      std::string ts, id, rssi, kind;
+      if (!(ls >> ts >> id >> rssi >> kind) || kind != "BEACON") {
+        throw InputError(mf, n, "expected 'ts_ms (major,minor,UUID) rssi_dbm BEACON'");
+      }
+      const double t_ms = parse_finite(ts, mf, n, "ts_ms");
+      if (t0 < 0) t0 = t_ms;
+      const double t = (t_ms - t0) / 1000.0;
+      if (t < last) throw InputError(mf, n, "time goes backwards");
+      last = t;
+      if (r.site.find(id) == Site::npos) continue;  // a transmitter not on the map
+      while (t >= next_scan) {
+        r.events.push_back(ev(next_scan, EventType::kScanEnd));
+        next_scan += 1.0;
+      }
+      LogEvent a = ev(t, EventType::kAdvert, parse_finite(rssi, mf, n, "rssi_dbm"));
+      a.beacon_id = id;
+      r.events.push_back(a);
+    }
+    r.events.push_back(ev(next_scan, EventType::kScanEnd));
+    for (const std::string& bf : bench_files) {
+      std::ifstream bin(bf);
+      std::size_t bn = 0;
+      while (std::getline(bin, l)) {
+        ++bn;
+        if (l.find_first_not_of(" \t\r") == std::string::npos) continue;
+        std::istringstream ls(l);
+        std::string x, y, t;
+        if (!(ls >> x >> y >> t)) throw InputError(bf, bn, "expected 'x_m y_m t_s orientation sublocation'");
+        r.events.push_back(ev(parse_finite(t, bf, bn, "t_s"), EventType::kTruthPos, parse_finite(x, bf, bn, "x_m"),
+                              parse_finite(y, bf, bn, "y_m")));
+      }
+    }
+    std::stable_sort(r.events.begin(), r.events.end(), [](const LogEvent& a, const LogEvent& b) { return a.t_s < b.t_s; });
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> importer_formats() {
+  return {"navigine-steps", "oxford-steps", "mpu6050-calib", "xio-fusion", "ng-rss-distance", "navigine-ble"};
+}
+
+std::vector<ImportedRecording> import_dataset(const std::string& format, const std::string& path) {
+  if (format == "navigine-steps") return import_imu(path, navigine_first_line, ImuLogFormat::kNavigine, "Navigine pedometer logs");
+  if (format == "oxford-steps") return import_imu(path, oxford_first_line, ImuLogFormat::kOxford, "Oxford Step Counter validation files");
+  if (format == "mpu6050-calib") return import_imu(path, mpu_first_line, ImuLogFormat::kMpu6050, "MPU-6050 calibration logs");
+  if (format == "xio-fusion") return import_xio(path);
+  if (format == "ng-rss-distance") return import_ng(path);
+  if (format == "navigine-ble") return import_navigine_ble(path);
+  throw std::invalid_argument("unknown import format '" + format + "'");
+}
+
+void write_recording_log(const std::string& path, const ImportedRecording& rec) {
+  std::ostringstream body;
+  write_event_log(body, rec.events);
+  std::string text = body.str();
+  // Comments go right after the two header lines.
+  std::string comments;
+  comments += "# source " + rec.source + "\n";
+  for (const std::string& c : rec.comments) comments += "# " + c + "\n";
+  const auto second = text.find('\n', text.find('\n') + 1);
+  text.insert(second + 1, comments);
+  std::ofstream out(path);
+  if (!out) throw InputError(path, 0, "cannot write file");
+  out << text;
+}
+
+}  // namespace indoorfuse::host
