@@ -3,7 +3,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <array>
 #include <map>
+
+#include "indoorfuse/steps/step_detector.hpp"
+#include "indoorfuse/steps/weinberg_calibration.hpp"
 
 #include "indoorfuse/host/imu_calibration.hpp"
 #include "indoorfuse/host/importers.hpp"
@@ -131,6 +135,116 @@ void xio(const std::string& dir, std::vector<AccuracyRow>* rows) {
   }
 }
 
+/// ILC 2.0 protocol: open-loop PDR from the first waypoint, heading from the rotation vector,
+/// Weinberg kappa calibrated leave-one-trace-out; errors at every later waypoint, pooled.
+void ilc(const std::string& dir, std::vector<AccuracyRow>* rows) {
+  struct StepRec {
+    double t, swing, heading;
+  };
+  struct Trace {
+    std::vector<StepRec> steps;
+    std::vector<std::array<double, 3>> waypoints;  // t, x, y
+  };
+  std::vector<Trace> traces;
+  for (const ImportedRecording& r : import_dataset("ilc2020", dir)) {
+    Trace tr;
+    double first_acc = -1, last_acc = 0;
+    int n_acc = 0;
+    for (const LogEvent& e : r.events) {
+      if (e.type == EventType::kAccel) {
+        if (first_acc < 0) first_acc = e.t_s;
+        last_acc = e.t_s;
+        ++n_acc;
+      }
+    }
+    steps::StepDetectorConfig cfg;
+    cfg.filter.prewarp = true;
+    cfg.filter.rate_hz = n_acc > 1 ? (n_acc - 1) / (last_acc - first_acc) : 50;
+    steps::VerticalStepDetector detector(cfg);
+    Quaternion q;
+    bool have_q = false;
+    for (const LogEvent& e : r.events) {
+      if (e.type == EventType::kTruthPos) tr.waypoints.push_back({e.t_s, e.v[0], e.v[1]});
+      if (e.type == EventType::kQuat) {
+        q = Quaternion{static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]), static_cast<Real>(e.v[2]),
+                       static_cast<Real>(e.v[3])}.normalized();
+        have_q = true;
+      }
+      if (e.type != EventType::kAccel || !have_q) continue;
+      const Vec3 a = q.rotate({static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]), static_cast<Real>(e.v[2])});
+      bool step = false;
+      (void)detector.update(a.z - imu::kStandardGravityMps2, Timestamp::from_seconds(e.t_s), &step);
+      if (!step) continue;
+      // The phone is held flat, its top towards the walking direction: heading of body +y.
+      const Vec3 forward = q.rotate({0, 1, 0});
+      const steps::StepEvent& s = detector.last_step();
+      tr.steps.push_back({s.t.seconds(), static_cast<double>(s.peak_mps2 - s.trough_mps2),
+                          std::atan2(static_cast<double>(forward.y), static_cast<double>(forward.x))});
+    }
+    if (tr.waypoints.size() >= 2) traces.push_back(std::move(tr));
+  }
+  if (traces.size() < 2) return;
+  std::vector<Real> raw_errors, rotated_errors;
+  for (std::size_t i = 0; i < traces.size(); ++i) {
+    // kappa from the other traces only (seed eq. 36 with each step = path length / steps).
+    std::vector<steps::WeinbergSample> samples;
+    for (std::size_t j = 0; j < traces.size(); ++j) {
+      if (j == i) continue;
+      const Trace& o = traces[j];
+      double length = 0;
+      for (std::size_t k = 1; k < o.waypoints.size(); ++k) {
+        length += std::hypot(o.waypoints[k][1] - o.waypoints[k - 1][1], o.waypoints[k][2] - o.waypoints[k - 1][2]);
+      }
+      std::vector<const StepRec*> inside;
+      for (const StepRec& s : o.steps) {
+        if (s.t >= o.waypoints.front()[0] && s.t <= o.waypoints.back()[0]) inside.push_back(&s);
+      }
+      for (const StepRec* s : inside) {
+        samples.push_back({static_cast<Real>(length / static_cast<double>(inside.size())), static_cast<Real>(s->swing)});
+      }
+    }
+    std::vector<steps::KappaCandidate> scratch(samples.size());
+    Real kappa = Real(0.5309);
+    (void)steps::fit_weinberg_kappa(Span<const steps::WeinbergSample>(samples.data(), samples.size()),
+                                    Span<steps::KappaCandidate>(scratch.data(), scratch.size()), &kappa);
+    const Trace& tr = traces[i];
+    // Open-loop PDR from the first waypoint; position at each later waypoint's time.
+    double x = tr.waypoints[0][1], y = tr.waypoints[0][2];
+    std::size_t s = 0;
+    std::vector<std::array<double, 4>> pairs;  // pdr dx, dy, truth dx, dy (from the start)
+    for (std::size_t k = 1; k < tr.waypoints.size(); ++k) {
+      while (s < tr.steps.size() && tr.steps[s].t <= tr.waypoints[k][0]) {
+        if (tr.steps[s].t > tr.waypoints[0][0]) {
+          const double len = static_cast<double>(steps::weinberg_length_m(static_cast<Real>(tr.steps[s].swing), kappa));
+          x += len * std::cos(tr.steps[s].heading);
+          y += len * std::sin(tr.steps[s].heading);
+        }
+        ++s;
+      }
+      pairs.push_back({x - tr.waypoints[0][1], y - tr.waypoints[0][2], tr.waypoints[k][1] - tr.waypoints[0][1],
+                       tr.waypoints[k][2] - tr.waypoints[0][2]});
+    }
+    double cross = 0, dot = 0;
+    for (const auto& p : pairs) {
+      raw_errors.push_back(static_cast<Real>(std::hypot(p[0] - p[2], p[1] - p[3])));
+      cross += p[0] * p[3] - p[1] * p[2];
+      dot += p[0] * p[2] + p[1] * p[3];
+    }
+    // The best constant rotation of this trace about its start (an oracle: it uses the truth).
+    const double th = std::atan2(cross, dot), c = std::cos(th), sn = std::sin(th);
+    for (const auto& p : pairs) {
+      rotated_errors.push_back(static_cast<Real>(std::hypot(c * p[0] - sn * p[1] - p[2], sn * p[0] + c * p[1] - p[3])));
+    }
+  }
+  const ErrorStats raw = summarize(raw_errors), rot = summarize(rotated_errors);
+  const int n = static_cast<int>(raw.n);
+  const char* proto = "open-loop PDR from the first waypoint, rotation-vector heading, kappa leave-one-trace-out";
+  rows->push_back({"ilc2020-sample", proto, "mean error at later waypoints, raw heading", "m", static_cast<double>(raw.mean), 6.84, "lower", n});
+  rows->push_back({"ilc2020-sample", proto, "p75 error at later waypoints, raw heading", "m", static_cast<double>(raw.p75), 9.79, "lower", n});
+  rows->push_back({"ilc2020-sample", proto, "mean error, best constant rotation per trace (oracle)", "m", static_cast<double>(rot.mean), 5.76, "lower", n});
+  rows->push_back({"ilc2020-sample", proto, "p75 error, best constant rotation per trace (oracle)", "m", static_cast<double>(rot.p75), 8.97, "lower", n});
+}
+
 }  // namespace
 
 std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<std::string>* missing) {
@@ -139,7 +253,7 @@ std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<s
     const char* folder;
     void (*run)(const std::string&, std::vector<AccuracyRow>*);
   } protocols[] = {{"navigine-pedometer-logs", navigine}, {"oxford-step-counter", oxford}, {"ng-ble-rss-distance", ng},
-                   {"mpu6050-imu-calibration", mpu}, {"xio-fusion-sample", xio}};
+                   {"mpu6050-imu-calibration", mpu}, {"xio-fusion-sample", xio}, {"ilc2020-sample", ilc}};
   for (const auto& p : protocols) {
     const std::string dir = data_dir + "/" + p.folder;
     if (!exists(dir)) {
