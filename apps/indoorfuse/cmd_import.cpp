@@ -42,9 +42,10 @@ int run_import(const ImportOptions& opt) {
         const std::string path = opt.out + "/" + r.name + (r.csv.empty() ? ".log" : ".csv");
         write_one(r, path);
         std::printf("%s: %s -> %s (%zu events)\n", opt.format.c_str(), r.source.c_str(), path.c_str(), r.events.size());
+        if (!r.site.beacons.empty()) host::save_site(opt.out + "/" + r.name + ".site.json", r.site);
       }
     }
-    if (!opt.site_out.empty()) {
+    if (!opt.site_out.empty() && recs.size() == 1) {
       if (recs.empty() || recs[0].site.beacons.empty()) {
         throw host::InputError(opt.input, 0, "this format has no beacons: no site to write");
       }
@@ -70,7 +71,8 @@ void add_import_command(CLI::App& app, int& exit_code) {
   cmd->add_option("format", opt->format, "Dataset format")->required()->check(CLI::IsMember(host::importer_formats()));
   cmd->add_option("--input", opt->input, "File or folder of the dataset")->required();
   cmd->add_option("--out", opt->out, "Event log (or folder of logs) to write")->required();
-  cmd->add_option("--site-out", opt->site_out, "Site file to write (formats with beacons)");
+  cmd->add_option("--site-out", opt->site_out,
+                  "Site file to write (formats with beacons; a folder input writes NAME.site.json beside each log)");
   cmd->callback([opt, &exit_code] { exit_code = run_import(*opt); });
 }
 

@@ -12,6 +12,8 @@
 #include "indoorfuse/host/imu_calibration.hpp"
 #include "indoorfuse/host/importers.hpp"
 #include "indoorfuse/host/imu_logs.hpp"
+#include "indoorfuse/host/replay.hpp"
+#include "indoorfuse/fusion/localizer.hpp"
 #include "indoorfuse/host/report.hpp"
 #include "indoorfuse/host/step_counting.hpp"
 #include "indoorfuse/orientation/mahony_ahrs.hpp"
@@ -245,6 +247,93 @@ void ilc(const std::string& dir, std::vector<AccuracyRow>* rows) {
   rows->push_back({"ilc2020-sample", proto, "p75 error, best constant rotation per trace (oracle)", "m", static_cast<double>(rot.p75), 8.97, "lower", n});
 }
 
+/// IPIN 2023 Track 3 protocol: the engine from the first landmark, errors at every later
+/// landmark, pooled over the trials; beacons calibrated leave-one-trial-out (one path-loss model
+/// fitted to the other trials' RSSI against the distance to the landmark-interpolated truth).
+void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
+  const std::vector<ImportedRecording> trials = import_dataset("ipin2023", dir + "/logfiles");
+  auto truth_at = [](const ImportedRecording& r, double t, double* x, double* y) {
+    const LogEvent* prev = nullptr;
+    for (const LogEvent& e : r.events) {
+      if (e.type != EventType::kTruthPos) continue;
+      if (e.t_s >= t) {
+        if (!prev) return false;
+        const double f = (t - prev->t_s) / std::max(1e-9, e.t_s - prev->t_s);
+        *x = prev->v[0] + f * (e.v[0] - prev->v[0]);
+        *y = prev->v[1] + f * (e.v[1] - prev->v[1]);
+        return true;
+      }
+      prev = &e;
+    }
+    return false;
+  };
+  std::vector<Real> fused, pdr;
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    std::vector<ranging::RssiDistanceSample> samples;
+    for (std::size_t j = 0; j < trials.size(); ++j) {
+      if (j == i) continue;
+      for (const LogEvent& e : trials[j].events) {
+        if (e.type != EventType::kAdvert) continue;
+        double x = 0, y = 0;
+        if (!truth_at(trials[j], e.t_s, &x, &y)) continue;
+        const SiteBeacon& b = trials[j].site.beacons[trials[j].site.find(e.beacon_id)];
+        samples.push_back({static_cast<Real>(std::max(0.5, std::hypot(x - b.x_m, y - b.y_m))), static_cast<Real>(e.v[0])});
+      }
+    }
+    ranging::PathLossFit fit;
+    const bool calibrated =
+        ranging::fit_joint(Span<const ranging::RssiDistanceSample>(samples.data(), samples.size()), &fit) == Status::kOk;
+    Site site = trials[i].site;
+    for (SiteBeacon& b : site.beacons) {
+      b.rssi_at_1m_dbm = calibrated ? static_cast<double>(fit.model.rssi_at_1m_dbm) : -59.0;
+      b.path_loss_exponent = calibrated ? static_cast<double>(fit.model.exponent) : 2.0;
+      b.shadowing_sigma_db = calibrated ? static_cast<double>(fit.model.shadowing_sigma_db) : 6.0;
+    }
+    // From the first landmark on.
+    EventLog log;
+    log.path = trials[i].source;
+    double t_first = -1;
+    std::vector<std::array<double, 3>> landmarks;
+    for (const LogEvent& e : trials[i].events) {
+      if (e.type == EventType::kTruthPos) {
+        if (t_first < 0) t_first = e.t_s;
+        landmarks.push_back({e.t_s, e.v[0], e.v[1]});
+      }
+    }
+    for (const LogEvent& e : trials[i].events) {
+      if (e.t_s >= t_first) log.events.push_back(e);
+    }
+    for (fusion::Mode mode : {fusion::Mode::kBest, fusion::Mode::kPdr}) {
+      fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(mode);
+      // Android's rotation vector is referenced to east-north-up; the phone is held with its
+      // top towards the walking direction.
+      cfg.frame.alignment = orientation::FrameAlignment::kReferenceIsEnu;
+      cfg.frame.forward_yaw_offset_rad = kPi / 2;
+      ReplayOptions ro;
+      ro.seed = 1;
+      const ReplayResult r = replay(log, site, cfg, ro);
+      std::size_t k = 0;
+      double x = landmarks[0][1], y = landmarks[0][2];
+      for (std::size_t l = 1; l < landmarks.size(); ++l) {
+        while (k < r.track.size() && r.track[k].t_s <= landmarks[l][0]) {
+          x = r.track[k].x_m;
+          y = r.track[k].y_m;
+          ++k;
+        }
+        (mode == fusion::Mode::kBest ? fused : pdr)
+            .push_back(static_cast<Real>(std::hypot(x - landmarks[l][1], y - landmarks[l][2])));
+      }
+    }
+  }
+  const ErrorStats f = summarize(fused), p = summarize(pdr);
+  const int n = static_cast<int>(f.n);
+  const char* proto = "engine from the first landmark, errors at later landmarks, beacons calibrated leave-one-trial-out";
+  rows->push_back({"ipin2023-track3", proto, "fused (best) mean error", "m", static_cast<double>(f.mean), std::nullopt, "lower", n});
+  rows->push_back({"ipin2023-track3", proto, "fused (best) p75 error", "m", static_cast<double>(f.p75), 5.75, "lower", n});
+  rows->push_back({"ipin2023-track3", proto, "PDR alone mean error", "m", static_cast<double>(p.mean), std::nullopt, "lower", n});
+  rows->push_back({"ipin2023-track3", proto, "PDR alone p75 error", "m", static_cast<double>(p.p75), std::nullopt, "lower", n});
+}
+
 }  // namespace
 
 std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<std::string>* missing) {
@@ -253,7 +342,8 @@ std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<s
     const char* folder;
     void (*run)(const std::string&, std::vector<AccuracyRow>*);
   } protocols[] = {{"navigine-pedometer-logs", navigine}, {"oxford-step-counter", oxford}, {"ng-ble-rss-distance", ng},
-                   {"mpu6050-imu-calibration", mpu}, {"xio-fusion-sample", xio}, {"ilc2020-sample", ilc}};
+                   {"mpu6050-imu-calibration", mpu}, {"xio-fusion-sample", xio}, {"ilc2020-sample", ilc},
+                   {"ipin2023-track3", ipin}};
   for (const auto& p : protocols) {
     const std::string dir = data_dir + "/" + p.folder;
     if (!exists(dir)) {

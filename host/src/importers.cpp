@@ -305,10 +305,127 @@ std::vector<ImportedRecording> import_ilc(const std::string& path) {
   return out;
 }
 
+bool ipin_first_line(const std::string& l) { return l.rfind("%", 0) == 0 || l.rfind("ACCE;", 0) == 0; }
+
+/// IPIN 2023 Track 3 logfiles (`TYPE;AppTs;...`, semicolon separated) with BLE_Locations.csv
+/// (bleID,Lat,Lon,floor) found beside them. Beacons are named by the minor of their MAC
+/// (BE:AC:20:23:00:0N -> BLEN); positions and landmarks (POSI lat/lon) are projected to a local
+/// east/north frame, equirectangular about the beacons' centroid. The site holds the beacons
+/// on the trial's floor (from its first landmark); scan windows end every second.
+std::vector<ImportedRecording> import_ipin(const std::string& path) {
+  std::error_code ec;
+  const fs::path root = fs::is_directory(path, ec) ? fs::path(path) : fs::path(path).parent_path();
+  std::string locations;
+  for (fs::path dir = root; !dir.empty() && locations.empty(); dir = dir.parent_path()) {
+    for (const auto& entry : fs::recursive_directory_iterator(dir, ec)) {
+      if (!entry.is_regular_file()) continue;
+      std::ifstream in(entry.path());
+      std::string first;
+      std::getline(in, first);
+      if (first.rfind("bleID,Lat,Lon,floor", 0) == 0) {
+        locations = entry.path().string();
+        break;
+      }
+    }
+    if (dir == dir.parent_path()) break;
+  }
+  if (locations.empty()) throw InputError(path, 0, "no BLE locations file ('bleID,Lat,Lon,floor') found near the logs");
+  struct Ble {
+    std::string id;
+    double lat, lon;
+    int floor;
+  };
+  std::vector<Ble> bles;
+  {
+    const CsvTable t = read_csv(locations, {"bleID", "Lat", "Lon", "floor"});
+    for (const CsvRow& row : t.rows) {
+      std::string id = row.fields[0];
+      id.erase(std::remove(id.begin(), id.end(), '"'), id.end());
+      bles.push_back({id, parse_finite(row.fields[1], locations, row.line, "Lat"),
+                      parse_finite(row.fields[2], locations, row.line, "Lon"),
+                      static_cast<int>(parse_finite(row.fields[3], locations, row.line, "floor"))});
+    }
+  }
+  if (bles.empty()) throw InputError(locations, 0, "no beacons");
+  double lat0 = 0, lon0 = 0;
+  for (const Ble& b : bles) {
+    lat0 += b.lat / static_cast<double>(bles.size());
+    lon0 += b.lon / static_cast<double>(bles.size());
+  }
+  constexpr double kEarthRadiusM = 6371008.8;
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  auto east = [&](double lon) { return (lon - lon0) * kDeg * kEarthRadiusM * std::cos(lat0 * kDeg); };
+  auto north = [&](double lat) { return (lat - lat0) * kDeg * kEarthRadiusM; };
+
+  std::vector<ImportedRecording> out;
+  for (const std::string& file : find_files(path, ipin_first_line, "IPIN 2023 logfiles")) {
+    if (file == locations) continue;
+    std::ifstream in(file);
+    ImportedRecording r;
+    r.name = stem(file);
+    r.source = file;
+    std::string line;
+    std::size_t n = 0;
+    int floor = 1000;
+    double next_scan = 1.0, last_t = 0;
+    std::vector<LogEvent> adverts;
+    while (std::getline(in, line)) {
+      ++n;
+      if (line.empty() || line[0] == '%' || line[0] == '\r') continue;
+      std::vector<std::string> f;
+      std::string tok;
+      std::istringstream ls(line);
+      while (std::getline(ls, tok, ';')) f.push_back(tok);
+      const std::string& type = f[0];
+      auto num = [&](std::size_t i, const char* what) {
+        if (i >= f.size()) throw InputError(file, n, type + ": missing field " + what);
+        return parse_finite(f[i], file, n, what);
+      };
+      if (type == "ACCE" || type == "GYRO") {
+        r.events.push_back(ev(num(1, "AppTimestamp"), type == "ACCE" ? EventType::kAccel : EventType::kGyro,
+                              num(3, "x"), num(4, "y"), num(5, "z")));
+      } else if (type == "AHRS") {
+        const double x = num(6, "q2"), y = num(7, "q3"), z = num(8, "q4");
+        const double w2 = 1 - x * x - y * y - z * z;
+        r.events.push_back(ev(num(1, "AppTimestamp"), EventType::kQuat, w2 > 0 ? std::sqrt(w2) : 0, x, y, z));
+      } else if (type == "BLE4") {
+        if (f.size() < 8) throw InputError(file, n, "BLE4: expected 'BLE4;AppTs;iBeacon;MAC;RSSI;Power;Major;Minor;UUID'");
+        LogEvent a = ev(num(1, "AppTimestamp"), EventType::kAdvert, num(4, "RSSI"));
+        a.beacon_id = "BLE" + std::to_string(static_cast<int>(num(7, "Minor")));
+        adverts.push_back(a);
+      } else if (type == "POSI") {
+        const double lat = num(3, "latitude"), lon = num(4, "longitude");
+        if (floor == 1000) floor = static_cast<int>(num(5, "floor"));
+        r.events.push_back(ev(num(1, "AppTimestamp"), EventType::kTruthPos, east(lon), north(lat)));
+      } else {
+        continue;
+      }
+      last_t = std::max(last_t, r.events.empty() ? 0.0 : r.events.back().t_s);
+    }
+    for (const Ble& b : bles) {
+      if (b.floor != floor) continue;
+      SiteBeacon sb;
+      sb.id = b.id;
+      sb.x_m = east(b.lon);
+      sb.y_m = north(b.lat);
+      r.site.beacons.push_back(sb);
+    }
+    for (const LogEvent& a : adverts) {
+      if (r.site.find(a.beacon_id) != Site::npos) r.events.push_back(a);
+    }
+    for (; next_scan <= last_t; next_scan += 1.0) r.events.push_back(ev(next_scan, EventType::kScanEnd));
+    std::stable_sort(r.events.begin(), r.events.end(), [](const LogEvent& x, const LogEvent& y) { return x.t_s < y.t_s; });
+    if (r.events.empty()) throw InputError(file, n, "no sensor lines");
+    r.comments.push_back("floor " + std::to_string(floor));
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<std::string> importer_formats() {
-  return {"navigine-steps", "oxford-steps", "mpu6050-calib", "xio-fusion", "ng-rss-distance", "navigine-ble", "ilc2020"};
+  return {"navigine-steps", "oxford-steps", "mpu6050-calib", "xio-fusion", "ng-rss-distance", "navigine-ble", "ilc2020", "ipin2023"};
 }
 
 std::vector<ImportedRecording> import_dataset(const std::string& format, const std::string& path) {
@@ -319,6 +436,7 @@ std::vector<ImportedRecording> import_dataset(const std::string& format, const s
   if (format == "ng-rss-distance") return import_ng(path);
   if (format == "navigine-ble") return import_navigine_ble(path);
   if (format == "ilc2020") return import_ilc(path);
+  if (format == "ipin2023") return import_ipin(path);
   throw std::invalid_argument("unknown import format '" + format + "'");
 }
 

@@ -5,7 +5,8 @@
 namespace indoorfuse::orientation {
 
 Status EnuFrameConfig::validate() const {
-  if (!is_finite(initial_heading_rad) || !is_finite(gravity_mps2) || !(gravity_mps2 > 0)) {
+  if (!is_finite(initial_heading_rad) || !is_finite(forward_yaw_offset_rad) || !is_finite(gravity_mps2) ||
+      !(gravity_mps2 > 0)) {
     return Status::kInvalidConfig;
   }
   if (!(max_norm_error > 0) || !(max_norm_error < 1)) return Status::kInvalidConfig;
@@ -24,6 +25,8 @@ Status EnuFrame::update_orientation(const Quaternion& ref_q_body) {
   if (!initialised_) {
     if (config_.alignment == FrameAlignment::kYawOnly) {
       enu_q_ref_ = Quaternion::from_yaw(config_.initial_heading_rad - q.yaw_rad());
+    } else if (config_.alignment == FrameAlignment::kReferenceIsEnu) {
+      enu_q_ref_ = Quaternion::identity();
     } else {
       enu_q_ref_ = Quaternion::from_yaw(config_.initial_heading_rad) * q.conjugate();
     }
@@ -33,7 +36,13 @@ Status EnuFrame::update_orientation(const Quaternion& ref_q_body) {
   return Status::kOk;
 }
 
-Real EnuFrame::heading_rad() const { return wrap_two_pi(enu_q_body_.yaw_rad()); }
+Real EnuFrame::heading_rad() const {
+  if (config_.forward_yaw_offset_rad == Real(0)) return wrap_two_pi(enu_q_body_.yaw_rad());
+  // The walking direction is a body axis other than x: its horizontal bearing in ENU.
+  const Real c = std::cos(config_.forward_yaw_offset_rad), s = std::sin(config_.forward_yaw_offset_rad);
+  const Vec3 forward = enu_q_body_.rotate({c, s, 0});
+  return wrap_two_pi(std::atan2(forward.y, forward.x));
+}
 
 Status EnuFrame::linear_acceleration(const Vec3& accel_body_mps2, Vec3* accel_enu_mps2) const {
   if (!initialised_) return Status::kNoData;

@@ -21,11 +21,18 @@
 
 namespace indoorfuse::orientation {
 
-enum class FrameAlignment : unsigned char { kYawOnly, kInitialAttitude };
+enum class FrameAlignment : unsigned char {
+  kYawOnly,          ///< ENU = the reference turned so the initial heading is initial_heading_rad.
+  kInitialAttitude,  ///< The seed's: the whole initial attitude is ENU.
+  kReferenceIsEnu,   ///< The quaternion's reference already is ENU (Android's rotation vector).
+};
 
 struct EnuFrameConfig {
   FrameAlignment alignment = FrameAlignment::kYawOnly;
   Real initial_heading_rad = 0;  ///< Heading the device's x axis has at the first quaternion.
+  /// Walking direction relative to the body x axis, anticlockwise: 0 when x points forward,
+  /// pi/2 for a phone held flat with its top forward (+y).
+  Real forward_yaw_offset_rad = 0;
   Real gravity_mps2 = Real(9.80665);
   Real max_norm_error = Real(0.1);  ///< Quaternions whose norm is off by more are refused.
 
@@ -43,7 +50,8 @@ class EnuFrame {
   bool initialised() const { return initialised_; }
   /// enu_q_body of the latest orientation.
   const Quaternion& enu_q_body() const { return enu_q_body_; }
-  /// Heading psi in [0, 2 pi) (seed eq. 32).
+  /// Heading psi in [0, 2 pi) (seed eq. 32) of the walking direction (body x plus the
+  /// configured forward offset).
   Real heading_rad() const;
   /// Body acceleration rotated into ENU (seed eq. 30), gravity included.
   Vec3 to_enu(const Vec3& accel_body_mps2) const { return enu_q_body_.rotate(accel_body_mps2); }
