@@ -1,6 +1,8 @@
 #include "indoorfuse/fusion/particle_filter.hpp"
 
 #include <cmath>
+#include <cstring>
+#include <type_traits>
 
 #include "indoorfuse/base/fast_math.hpp"
 
@@ -399,26 +401,40 @@ void ParticleFilter::resample_from_cumulative() {
   const Real total = slot[n_ - 1];
   const Real scale = n_real / total;
   const Real u0 = rng_.uniform();
-  Real below_prev = 0;
-  for (std::size_t i = 0; i < n_; ++i) {
-    // Positions at or below C_i: floor(C_i N / total - u + 1), and the argument is positive,
-    // so truncation is the floor.
-    Real below = static_cast<Real>(static_cast<std::int32_t>(slot[i] * scale - u0 + Real(1)));
-    below = below > n_real ? n_real : below;
-    if (i + 1 == n_) below = n_real;
-    slot[i] = below - below_prev;
+  // Counts are integers kept in the weight slots' bytes (memcpy: no aliasing, no float round
+  // trip), so the copy loop below reads them without conversions.
+  using Count = std::conditional_t<sizeof(Real) == 8, std::uint64_t, std::uint32_t>;
+  const auto put = [](Real* at, Count c) { std::memcpy(at, &c, sizeof c); };
+  const auto get = [](const Real* at) {
+    Count c;
+    std::memcpy(&c, at, sizeof c);
+    return c;
+  };
+  const auto n = static_cast<Count>(n_);
+  Count below_prev = 0;
+  for (std::size_t i = 0; i + 1 < n_; ++i) {
+    // Positions at or below C_i: floor(C_i N / total - u + 1); the argument is positive, so
+    // truncation is the floor. C_i does not decrease, so neither does `below`.
+    auto below = static_cast<Count>(static_cast<std::int32_t>(slot[i] * scale - u0 + Real(1)));
+    below = below > n ? n : below;
+    put(&slot[i], below - below_prev);
     below_prev = below;
   }
-  // In place: each surplus copy overwrites a particle without offspring.
+  put(&slot[n_ - 1], n - below_prev);  // the last count is pinned: the counts sum to N
+  // In place: each surplus copy overwrites a particle without offspring. Bias and scale are
+  // copied only when they are states (otherwise they are the same constant everywhere).
+  const bool states = config_.estimate_heading_bias || config_.estimate_step_scale;
   std::size_t hole = 0;
   for (std::size_t i = 0; i < n_; ++i) {
-    for (auto c = static_cast<std::size_t>(slot[i]); c > 1; --c) {
-      while (slot[hole] != Real(0)) ++hole;
+    for (Count c = get(&slot[i]); c > 1; --c) {
+      while (get(&slot[hole]) != 0) ++hole;
       p_.x_m[hole] = p_.x_m[i];
       p_.y_m[hole] = p_.y_m[i];
-      p_.heading_bias_rad[hole] = p_.heading_bias_rad[i];
-      p_.step_scale[hole] = p_.step_scale[i];
-      slot[hole] = 1;
+      if (states) {
+        p_.heading_bias_rad[hole] = p_.heading_bias_rad[i];
+        p_.step_scale[hole] = p_.step_scale[i];
+      }
+      put(&slot[hole], 1);
     }
   }
   uniform_ = true;
