@@ -13,6 +13,11 @@
 #include "indoorfuse/host/importers.hpp"
 #include "indoorfuse/host/imu_logs.hpp"
 #include "indoorfuse/host/replay.hpp"
+#include "indoorfuse/host/csv.hpp"
+#include "indoorfuse/host/input_error.hpp"
+#include "indoorfuse/trilateration/trilaterator.hpp"
+#include <fstream>
+#include <sstream>
 #include "indoorfuse/fusion/localizer.hpp"
 #include "indoorfuse/host/report.hpp"
 #include "indoorfuse/host/step_counting.hpp"
@@ -334,6 +339,105 @@ void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
   rows->push_back({"ipin2023-track3", proto, "PDR alone p75 error", "m", static_cast<double>(p.p75), std::nullopt, "lower", n});
 }
 
+std::vector<std::vector<double>> read_number_rows(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "cannot open file");
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  std::size_t n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::vector<double> row;
+    std::string tok;
+    std::istringstream ls(line);
+    while (std::getline(ls, tok, ',')) row.push_back(parse_finite(tok, path, n, "field " + std::to_string(row.size() + 1)));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+/// UJI BLE library zone: per phone, per-beacon path loss fitted on campaign 2 (training),
+/// Gauss-Newton trilateration of every campaign-3 fingerprint (test) from its detected beacons.
+void uji(const std::string& dir, std::vector<AccuracyRow>* rows) {
+  const auto dep = read_csv(dir + "/dep/lib.csv", {"id", "x", "y"});
+  std::vector<Vec2> beacons;
+  for (const CsvRow& r : dep.rows) {
+    beacons.push_back({static_cast<Real>(parse_finite(r.fields[1], dep.path, r.line, "x")),
+                       static_cast<Real>(parse_finite(r.fields[2], dep.path, r.line, "y"))});
+  }
+  const auto rss = read_number_rows(dir + "/rss/lib_rss.csv");
+  const auto crd = read_number_rows(dir + "/rss/lib_crd.csv");
+  const auto ids = read_number_rows(dir + "/rss/lib_ids.csv");
+  if (rss.size() != crd.size() || rss.size() != ids.size()) {
+    throw InputError(dir + "/rss", 0, "lib_rss, lib_crd and lib_ids must have the same number of rows");
+  }
+  const char* phones[] = {"", "Samsung A5", "BQ", "Samsung S6"};
+  const double peer_p75[] = {0, 3.53, 1.96, 1.99};
+  for (int phone = 1; phone <= 3; ++phone) {
+    auto phone_of = [](double id) { return static_cast<int>(id / 10000000); };
+    auto campaign_of = [](double id) { return static_cast<int>(id / 100000) % 10; };
+    std::vector<ranging::PathLossModel> models(beacons.size());
+    std::vector<ranging::RssiDistanceSample> pooled;
+    std::vector<std::vector<ranging::RssiDistanceSample>> per(beacons.size());
+    for (std::size_t i = 0; i < rss.size(); ++i) {
+      if (phone_of(ids[i][0]) != phone || campaign_of(ids[i][0]) != 2) continue;
+      const Vec2 p{static_cast<Real>(crd[i][0]), static_cast<Real>(crd[i][1])};
+      for (std::size_t b = 0; b < beacons.size() && b < rss[i].size(); ++b) {
+        if (rss[i][b] >= 100) continue;  // not detected
+        const ranging::RssiDistanceSample smp{std::max(Real(0.5), (p - beacons[b]).norm()), static_cast<Real>(rss[i][b])};
+        per[b].push_back(smp);
+        pooled.push_back(smp);
+      }
+    }
+    ranging::PathLossFit pooled_fit;
+    const bool have_pooled = ranging::fit_joint(Span<const ranging::RssiDistanceSample>(pooled.data(), pooled.size()),
+                                                &pooled_fit) == Status::kOk;
+    for (std::size_t b = 0; b < beacons.size(); ++b) {
+      ranging::PathLossFit f;
+      const bool own = per[b].size() >= 30 &&
+                       ranging::fit_joint(Span<const ranging::RssiDistanceSample>(per[b].data(), per[b].size()), &f) == Status::kOk &&
+                       f.model.exponent > Real(0.5) && f.model.exponent < Real(6);
+      models[b] = own ? f.model : (have_pooled ? pooled_fit.model : ranging::PathLossModel{});
+    }
+    std::vector<Real> errors;
+    trilateration::TrilaterationConfig tc;
+    tc.gauss_newton = true;
+    tc.check_intersections = false;
+    for (std::size_t i = 0; i < rss.size(); ++i) {
+      if (phone_of(ids[i][0]) != phone || campaign_of(ids[i][0]) != 3) continue;
+      const Vec2 truth{static_cast<Real>(crd[i][0]), static_cast<Real>(crd[i][1])};
+      std::vector<trilateration::RangeObservation> obs;
+      Vec2 centroid{};
+      Real weight = 0;
+      for (std::size_t b = 0; b < beacons.size() && b < rss[i].size(); ++b) {
+        if (rss[i][b] >= 100) continue;
+        const Real range = models[b].range_m(static_cast<Real>(rss[i][b]));
+        obs.push_back({beacons[b], range, models[b].range_variance_m2(range)});
+        const Real w = Real(1) / std::max(Real(0.5), range);
+        centroid += beacons[b] * w;
+        weight += w;
+      }
+      if (obs.empty()) continue;  // nothing heard: no estimate (as the peer)
+      trilateration::TrilaterationResult res;
+      Vec2 estimate = centroid * (Real(1) / weight);
+      if (trilateration::trilaterate(tc, Span<const trilateration::RangeObservation>(obs.data(), obs.size()), &res) ==
+          Status::kOk) {
+        estimate = res.position_m;
+      }
+      errors.push_back((estimate - truth).norm());
+    }
+    const ErrorStats st = summarize(errors);
+    const std::string proto = std::string("phone ") + phones[phone] +
+                              ": per-beacon path loss fitted on campaign 2, Gauss-Newton on campaign 3 "
+                              "(weighted centroid below 3 beacons)";
+    rows->push_back({"uji-ble-rss", proto, std::string("mean error, ") + phones[phone], "m", static_cast<double>(st.mean),
+                     std::nullopt, "lower", static_cast<int>(st.n)});
+    rows->push_back({"uji-ble-rss", proto, std::string("p75 error, ") + phones[phone], "m", static_cast<double>(st.p75),
+                     peer_p75[phone], "lower", static_cast<int>(st.n)});
+  }
+}
+
 }  // namespace
 
 std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<std::string>* missing) {
@@ -343,7 +447,7 @@ std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<s
     void (*run)(const std::string&, std::vector<AccuracyRow>*);
   } protocols[] = {{"navigine-pedometer-logs", navigine}, {"oxford-step-counter", oxford}, {"ng-ble-rss-distance", ng},
                    {"mpu6050-imu-calibration", mpu}, {"xio-fusion-sample", xio}, {"ilc2020-sample", ilc},
-                   {"ipin2023-track3", ipin}};
+                   {"ipin2023-track3", ipin}, {"uji-ble-rss", uji}};
   for (const auto& p : protocols) {
     const std::string dir = data_dir + "/" + p.folder;
     if (!exists(dir)) {
