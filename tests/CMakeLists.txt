@@ -35,7 +35,7 @@ target_link_libraries(no_alloc_test PRIVATE indoorfuse_core GTest::gtest_main)
 gtest_discover_tests(no_alloc_test DISCOVERY_TIMEOUT 60)
 
 add_executable(host_tests host/host_io_test.cpp host/imu_data_test.cpp host/sim_replay_test.cpp
-    host/accuracy_regression_test.cpp host/importers_test.cpp
+    host/accuracy_regression_test.cpp host/importers_test.cpp host/importers_rss_test.cpp
     ranging/ng_dataset_test.cpp)
 target_include_directories(host_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(host_tests PRIVATE ${INDOORFUSE_TEST_DEFINITIONS})

@@ -1,5 +1,8 @@
 #include "indoorfuse/host/accuracy.hpp"
 
+#include "accuracy_rss.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -47,16 +50,28 @@ void navigine(const std::string& dir, std::vector<AccuracyRow>* rows) {
 }
 
 void oxford(const std::string& dir, std::vector<AccuracyRow>* rows) {
-  double acc = 0;
-  int n = 0;
+  // Validation files (the peer's figure) and, when present, the optimisation trials apart.
+  double acc[2] = {0, 0};
+  int n[2] = {0, 0};
   for (const ImportedRecording& r : import_dataset("oxford-steps", dir)) {
     const ImuLog log = read_imu_log(r.source, ImuLogFormat::kOxford);
+    if (!log.true_steps || *log.true_steps <= 0) continue;
+    std::ifstream probe(r.source);
+    std::string first;
+    std::getline(probe, first);
+    const int set = std::count(first.begin(), first.end(), ',') == 4 ? 1 : 0;
     const double detected = static_cast<double>(count_steps(log, default_step_count_options()).steps.size());
-    acc += 100.0 * (1.0 - std::fabs(detected - *log.true_steps) / *log.true_steps);
-    ++n;
+    acc[set] += 100.0 * (1.0 - std::fabs(detected - *log.true_steps) / *log.true_steps);
+    ++n[set];
   }
-  rows->push_back({"oxford-step-counter", "step count per file vs foot-sensor truth", "mean step-count accuracy", "%",
-                   n ? acc / n : 0, 95.0, "higher", n});
+  if (n[0] > 0 || n[1] == 0) {
+    rows->push_back({"oxford-step-counter", "step count per file vs foot-sensor truth", "mean step-count accuracy", "%",
+                     n[0] ? acc[0] / n[0] : 0, 95.0, "higher", n[0]});
+  }
+  if (n[1] > 0) {
+    rows->push_back({"oxford-step-counter", "step count per optimisation trial vs its foot sensors",
+                     "mean step-count accuracy, optimisation set", "%", acc[1] / n[1], std::nullopt, "higher", n[1]});
+  }
 }
 
 void ng(const std::string& dir, std::vector<AccuracyRow>* rows) {
@@ -447,7 +462,9 @@ std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<s
     void (*run)(const std::string&, std::vector<AccuracyRow>*);
   } protocols[] = {{"navigine-pedometer-logs", navigine}, {"oxford-step-counter", oxford}, {"ng-ble-rss-distance", ng},
                    {"mpu6050-imu-calibration", mpu}, {"xio-fusion-sample", xio}, {"ilc2020-sample", ilc},
-                   {"ipin2023-track3", ipin}, {"uji-ble-rss", uji}};
+                   {"ipin2023-track3", ipin}, {"uji-ble-rss", uji},
+                   {"kolakowski-ble-rss-flat", detail::kolakowski_protocol},
+                   {"position-annotated-ble-rssi", detail::position_annotated_protocol}};
   for (const auto& p : protocols) {
     const std::string dir = data_dir + "/" + p.folder;
     if (!exists(dir)) {

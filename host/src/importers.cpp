@@ -11,6 +11,7 @@
 #include "indoorfuse/host/csv.hpp"
 #include "indoorfuse/host/imu_logs.hpp"
 #include "indoorfuse/host/input_error.hpp"
+#include "importers_rss.hpp"
 
 namespace indoorfuse::host {
 namespace {
@@ -83,8 +84,11 @@ bool navigine_first_line(const std::string& l) {
   return static_cast<bool>(in >> steps >> len) && !(in >> rest) && steps >= 0 && len > 0 && len < 3;
 }
 
+/// Validation files (7 fields) and the optimisation layout's accelerometer tables (5 fields:
+/// timestamp, accuracy, x, y, z).
 bool oxford_first_line(const std::string& l) {
-  return std::count(l.begin(), l.end(), ',') == 6 && !l.empty() && std::isdigit(static_cast<unsigned char>(l[0]));
+  const auto commas = std::count(l.begin(), l.end(), ',');
+  return (commas == 6 || commas == 4) && !l.empty() && std::isdigit(static_cast<unsigned char>(l[0]));
 }
 
 bool mpu_first_line(const std::string& l) { return l.rfind("Fs,", 0) == 0; }
@@ -425,7 +429,7 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
 }  // namespace
 
 std::vector<std::string> importer_formats() {
-  return {"navigine-steps", "oxford-steps", "mpu6050-calib", "xio-fusion", "ng-rss-distance", "navigine-ble", "ilc2020", "ipin2023"};
+  return {"navigine-steps", "oxford-steps", "mpu6050-calib", "xio-fusion", "ng-rss-distance", "navigine-ble", "ilc2020", "ipin2023", "kolakowski", "position-annotated", "uji-ble"};
 }
 
 std::vector<ImportedRecording> import_dataset(const std::string& format, const std::string& path) {
@@ -437,6 +441,9 @@ std::vector<ImportedRecording> import_dataset(const std::string& format, const s
   if (format == "navigine-ble") return import_navigine_ble(path);
   if (format == "ilc2020") return import_ilc(path);
   if (format == "ipin2023") return import_ipin(path);
+  if (format == "kolakowski") return detail::import_kolakowski(path);
+  if (format == "position-annotated") return detail::import_position_annotated(path);
+  if (format == "uji-ble") return detail::import_uji_ble(path);
   throw std::invalid_argument("unknown import format '" + format + "'");
 }
 

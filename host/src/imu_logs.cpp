@@ -1,5 +1,7 @@
 #include "indoorfuse/host/imu_logs.hpp"
 
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -30,7 +32,7 @@ ImuLog read_csv_log(const std::string& path) {
   log.path = path;
   auto group = [&](std::size_t first, std::size_t count, const char* what) {
     std::size_t n = 0;
-    for (std::size_t i = first; i < first + count; ++i) n += table.present[i] ? 1 : 0;
+    for (std::size_t i = first; i < first + count; ++i) n += table.present[i] ? 1u : 0u;
     if (n != 0 && n != count) throw InputError(path, 1, std::string("incomplete ") + what);
     return n == count;
   };
@@ -136,7 +138,77 @@ ImuLog read_navigine_log(const std::string& path) {
   return log;
 }
 
+/// The optimisation layout of the Oxford set: one folder per trial with an accelerometer table
+/// `timestamp_ns,accuracy,ax,ay,az` and a foot-sensor table `timestamp_ns,left,right` (0/1
+/// contacts; each 0 -> 1 edge of either foot is one true step), found by content.
+ImuLog read_oxford_optimisation(const std::string& accel_path) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(accel_path).parent_path();
+  std::string steps_path;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir.empty() ? fs::path(".") : dir, ec)) {
+    if (!e.is_regular_file()) continue;
+    std::ifstream f(e.path());
+    std::string first;
+    std::getline(f, first);
+    const auto t = tokens(first, ',');
+    if (t.size() == 3 && (t[1] == "0" || t[1] == "1") && (t[2] == "0" || t[2] == "1")) steps_path = e.path().string();
+  }
+  if (steps_path.empty()) {
+    throw InputError(accel_path, 0, "Oxford optimisation trial: no foot-sensor table 'timestamp,left,right' beside it");
+  }
+  ImuLog log;
+  log.path = accel_path;
+  log.has_accel = true;
+  std::ifstream in(accel_path);
+  if (!in) throw InputError(accel_path, 0, "cannot open file");
+  std::string line;
+  std::size_t line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const auto t = tokens(line, ',');
+    if (t.empty() || (t.size() == 1 && t[0].empty())) continue;
+    if (t.size() != 5) {
+      throw InputError(accel_path, line_no, "expected 5 fields 'timestamp,accuracy,ax,ay,az', found " + std::to_string(t.size()));
+    }
+    ImuSample s;
+    s.t_s = parse_finite(t[0], accel_path, line_no, "timestamp") * 1e-9;
+    check_time_order(log, s.t_s, line_no);
+    s.accel_mps2 = vec(parse_finite(t[2], accel_path, line_no, "ax"), parse_finite(t[3], accel_path, line_no, "ay"),
+                       parse_finite(t[4], accel_path, line_no, "az"));
+    log.samples.push_back(s);
+  }
+  if (log.samples.empty()) throw InputError(accel_path, line_no, "empty file: no accelerometer rows");
+  std::ifstream sin(steps_path);
+  line_no = 0;
+  int prev[2] = {-1, -1};
+  while (std::getline(sin, line)) {
+    ++line_no;
+    const auto t = tokens(line, ',');
+    if (t.empty() || (t.size() == 1 && t[0].empty())) continue;
+    if (t.size() != 3) throw InputError(steps_path, line_no, "expected 3 fields 'timestamp,left,right'");
+    const double ts = parse_finite(t[0], steps_path, line_no, "timestamp") * 1e-9;
+    for (int k = 0; k < 2; ++k) {
+      const double v = parse_finite(t[1 + static_cast<std::size_t>(k)], steps_path, line_no, k ? "right" : "left");
+      if (v != 0 && v != 1) throw InputError(steps_path, line_no, "foot contacts must be 0 or 1");
+      const int c = static_cast<int>(v);
+      if (prev[k] == 0 && c == 1) log.true_step_times_s.push_back(ts);
+      prev[k] = c;
+    }
+  }
+  std::sort(log.true_step_times_s.begin(), log.true_step_times_s.end());
+  log.true_steps = static_cast<int>(log.true_step_times_s.size());
+  return log;
+}
+
 ImuLog read_oxford_log(const std::string& path) {
+  {
+    // The optimisation layout's accelerometer table has 5 fields.
+    std::ifstream probe(path);
+    std::string first;
+    std::getline(probe, first);
+    if (tokens(first, ',').size() == 5) return read_oxford_optimisation(path);
+  }
   std::ifstream in(path);
   if (!in) throw InputError(path, 0, "cannot open file");
   ImuLog log;

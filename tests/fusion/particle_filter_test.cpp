@@ -160,6 +160,46 @@ TEST(ParticleFilter, TightLikelihoodPeaksAtTheTruePosition) {
   ASSERT_EQ(pf.update_rssi(Span<const BeaconRssi>(beacons, 1)), Status::kOk);
 }
 
+TEST(ParticleFilter, HeightDifferenceMakesTheDistanceSlant) {
+  // A receiver 2 m above the tag: the RSSI it measured 1.5 m away horizontally is that of a
+  // 2.5 m slant distance, and the particle there must score it as an exact match.
+  Fixture f;
+  ParticleFilterConfig cfg;
+  cfg.particles = 2;
+  cfg.ess_threshold = Real(1e-6);
+  ParticleFilter pf(cfg, f.storage->buffers());
+  ASSERT_EQ(pf.reset({0, 0}, 0), Status::kOk);
+  ParticleBuffers b = pf.buffers();
+  b.x_m[0] = Real(1.5);  // slant 2.5 m
+  b.x_m[1] = Real(2.5);  // slant 3.2 m
+  b.y_m[0] = b.y_m[1] = 0;
+  const ranging::PathLossModel model{-59, 2, 4};
+  BeaconRssi beacon{{0, 0}, model.rssi_at_dbm(Real(2.5)), model, Real(2)};
+  ASSERT_EQ(pf.update_rssi(Span<const BeaconRssi>(&beacon, 1)), Status::kOk);
+  EXPECT_GT(pf.weight(0), pf.weight(1));
+  EXPECT_NEAR(pf.diagnostics().last_max_log_likelihood, 0, 1e-3);
+  beacon.height_difference_m = std::numeric_limits<Real>::quiet_NaN();
+  EXPECT_EQ(pf.update_rssi(Span<const BeaconRssi>(&beacon, 1)), Status::kNonFiniteInput);
+}
+
+TEST(ParticleFilter, RandomWalkSpreadsWithTheGivenSigma) {
+  Fixture f;
+  ParticleFilterConfig cfg;
+  cfg.particles = kN;
+  ParticleFilter pf(cfg, f.storage->buffers());
+  ASSERT_EQ(pf.reset({3, 4}, 0), Status::kOk);
+  for (int k = 0; k < 4; ++k) ASSERT_EQ(pf.predict_random_walk(Real(0.5)), Status::kOk);  // sigma 1 m total
+  const ParticleEstimate e = pf.estimate();
+  EXPECT_NEAR(e.mean_m.x, 3, 0.1);
+  EXPECT_NEAR(e.mean_m.y, 4, 0.1);
+  EXPECT_NEAR(e.covariance_m2.a, 1, 0.1);
+  EXPECT_NEAR(e.covariance_m2.d, 1, 0.1);
+  EXPECT_NEAR(e.covariance_m2.b, 0, 0.1);
+  EXPECT_EQ(pf.predict_random_walk(-1), Status::kInvalidArgument);
+  EXPECT_EQ(pf.predict_random_walk(std::numeric_limits<Real>::infinity()), Status::kNonFiniteInput);
+  EXPECT_NEAR(pf.estimate().mean_m.x, e.mean_m.x, 1e-6);
+}
+
 TEST(ParticleFilter, DegeneracyRecoveryAndBounds) {
   Fixture f;
   ParticleFilterConfig cfg;

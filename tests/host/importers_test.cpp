@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -51,6 +52,36 @@ TEST(Importers, RefusesMalformedInput) {
   }
   EXPECT_THROW((void)import_dataset("nonsense", bad), std::invalid_argument);
   EXPECT_THROW((void)import_dataset("navigine-steps", "/nonexistent"), InputError);
+}
+
+TEST(Importers, OxfordOptimisationLayout) {
+  // One folder per trial: accelerometer `ts_ns,accuracy,x,y,z` and foot contacts `ts_ns,left,right`.
+  const std::string d = ::testing::TempDir() + "indoorfuse_import_oxopt/Pixel_X_Hard_InHand_1";
+  std::filesystem::create_directories(d);
+  {
+    std::ofstream a(d + "/accelerometer.csv");
+    for (int i = 0; i < 50; ++i) a << 1000000000LL + i * 20000000LL << ",3,0.1,0.2," << 9.8 + 0.1 * (i % 5) << "\n";
+    std::ofstream s(d + "/stepcounter.csv");
+    s << "1000000000,1,0\n1100000000,0,0\n1200000000,0,1\n1300000000,1,0\n1400000000,1,1\n";
+    std::ofstream(d + "/notes.txt") << "free text\n";
+  }
+  const auto recs = import_dataset("oxford-steps", d);
+  ASSERT_EQ(recs.size(), 1u);
+  int accel = 0, steps = 0;
+  for (const LogEvent& e : recs[0].events) {
+    accel += e.type == EventType::kAccel;
+    steps += e.type == EventType::kTruthStep;
+  }
+  EXPECT_EQ(accel, 50);
+  EXPECT_EQ(steps, 3);  // 0 -> 1 edges: right at 1.2 and 1.4 s, left at 1.3 s (the first line is no edge)
+  EXPECT_NE(std::find(recs[0].comments.begin(), recs[0].comments.end(), "true_steps 3"), recs[0].comments.end());
+  std::ofstream(d + "/stepcounter.csv") << "1000000000,1,0\n1100000000,2,0\n";
+  try {
+    (void)import_dataset("oxford-steps", d);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("stepcounter.csv:2:"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Importers, PublicStepLogs) {

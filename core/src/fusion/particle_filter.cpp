@@ -204,22 +204,42 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
   } else {
     predict_loop<false, false, true, false>(&rng_, p_, n_, length_m, c0, s0, config_);
   }
-  if (config_.use_bounds) {
-    // Particles that left the site are impossible.
-    bool any_out = false;
-    for (std::size_t i = 0; i < n_; ++i) {
-      const bool out = p_.x_m[i] < config_.bounds_min_m.x || p_.x_m[i] > config_.bounds_max_m.x ||
-                       p_.y_m[i] < config_.bounds_min_m.y || p_.y_m[i] > config_.bounds_max_m.y;
-      if (uniform_) p_.log_weight[i] = 0;
-      if (out) {
-        p_.log_weight[i] = kImpossible;
-        any_out = true;
-      }
-    }
-    uniform_ = false;
-    if (any_out) normalise();
-  }
+  apply_bounds();
   return Status::kOk;
+}
+
+Status ParticleFilter::predict_random_walk(Real sigma_m) {
+  if (!ok_) return Status::kInvalidConfig;
+  if (!is_finite(sigma_m)) return Status::kNonFiniteInput;
+  if (sigma_m < 0) return Status::kInvalidArgument;
+  Rng rng = rng_;
+  for (std::size_t i = 0; i < n_; ++i) {
+    Real nx = 0;
+    Real ny = 0;
+    irwin_hall_pair(rng, &nx, &ny);
+    p_.x_m[i] += nx * sigma_m;
+    p_.y_m[i] += ny * sigma_m;
+  }
+  rng_ = rng;
+  apply_bounds();
+  return Status::kOk;
+}
+
+void ParticleFilter::apply_bounds() {
+  if (!config_.use_bounds) return;
+  // Particles that left the site are impossible.
+  bool any_out = false;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const bool out = p_.x_m[i] < config_.bounds_min_m.x || p_.x_m[i] > config_.bounds_max_m.x ||
+                     p_.y_m[i] < config_.bounds_min_m.y || p_.y_m[i] > config_.bounds_max_m.y;
+    if (uniform_) p_.log_weight[i] = 0;
+    if (out) {
+      p_.log_weight[i] = kImpossible;
+      any_out = true;
+    }
+  }
+  uniform_ = false;
+  if (any_out) normalise();
 }
 
 Status ParticleFilter::update_fix(Vec2 fix, Real sigma_m) {
@@ -280,10 +300,11 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
   if (beacons.empty()) return Status::kTooFewBeacons;
   constexpr std::size_t kMax = 64;
   if (beacons.size() > kMax) return Status::kCapacityExceeded;
-  Real ax[kMax], ay[kMax], p0[kMax], slope[kMax], inv_sigma[kMax], rssi[kMax];
+  Real ax[kMax], ay[kMax], h2[kMax], p0[kMax], slope[kMax], inv_sigma[kMax], rssi[kMax];
   for (std::size_t j = 0; j < beacons.size(); ++j) {
     const BeaconRssi& b = beacons[j];
-    if (!is_finite(b.rssi_dbm) || !is_finite(b.anchor_m.x) || !is_finite(b.anchor_m.y)) {
+    if (!is_finite(b.rssi_dbm) || !is_finite(b.anchor_m.x) || !is_finite(b.anchor_m.y) ||
+        !is_finite(b.height_difference_m)) {
       return Status::kNonFiniteInput;
     }
     if (b.model.validate() != Status::kOk || !(b.model.shadowing_sigma_db > 0)) {
@@ -291,6 +312,7 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
     }
     ax[j] = b.anchor_m.x;
     ay[j] = b.anchor_m.y;
+    h2[j] = b.height_difference_m * b.height_difference_m;
     p0[j] = b.model.rssi_at_1m_dbm;
     slope[j] = b.model.exponent * kTenLog10PerLog2Sq;
     inv_sigma[j] = Real(1) / b.model.shadowing_sigma_db;
@@ -304,7 +326,7 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
     for (std::size_t j = 0; j < m; ++j) {
       const Real dx = p_.x_m[i] - ax[j];
       const Real dy = p_.y_m[i] - ay[j];
-      Real d2 = dx * dx + dy * dy;
+      Real d2 = dx * dx + dy * dy + h2[j];
       if (d2 < Real(0.01)) d2 = Real(0.01);  // the model does not hold inside 10 cm
       const Real predicted = p0[j] - slope[j] * fast_log2(d2);
       const Real r = (rssi[j] - predicted) * inv_sigma[j];

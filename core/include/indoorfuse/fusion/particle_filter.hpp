@@ -116,6 +116,9 @@ struct BeaconRssi {
   Vec2 anchor_m;
   Real rssi_dbm = 0;
   ranging::PathLossModel model;  ///< P0, gamma and sigma (shadowing_sigma_db > 0).
+  /// Height of the anchor above the mobile radio: the model's distance is the slant one,
+  /// sqrt(horizontal^2 + height^2). 0 for a planar site.
+  Real height_difference_m = 0;
 };
 
 struct ParticleEstimate {
@@ -149,6 +152,11 @@ class ParticleFilter {
   /// Step-triggered prediction. kNonFiniteInput / kInvalidArgument (negative length).
   [[nodiscard]] Status predict_step(Real length_m, Real heading_rad);
 
+  /// Time-triggered prediction for a tracker without steps (RSSI-only tracking of a tag):
+  /// x and y each take an independent N(0, sigma_m^2) increment; bounds as for steps.
+  /// kNonFiniteInput / kInvalidArgument (negative sigma).
+  [[nodiscard]] Status predict_random_walk(Real sigma_m);
+
   /// Loose coupling: Gaussian likelihood of a position fix.
   [[nodiscard]] Status update_fix(Vec2 fix_m, Real sigma_m);
 
@@ -180,6 +188,8 @@ class ParticleFilter {
   void resample_from_cumulative();
   Real max_log_weight() const;
   void spread(Vec2 centre_m, Real radius_m, bool keep_states);
+  /// Particles outside the bounds (when used) get zero weight.
+  void apply_bounds();
 
   ParticleFilterConfig config_;
   ParticleBuffers p_;
