@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "indoorfuse/base/error_stats.hpp"
+#include "indoorfuse/base/fast_math.hpp"
 #include "indoorfuse/base/fixed_vector.hpp"
 #include "indoorfuse/base/matrix.hpp"
 #include "indoorfuse/base/rng.hpp"
@@ -79,6 +81,35 @@ TEST(Rng, DeterministicAndWellDistributed) {
   EXPECT_NEAR(sum / n, 0.0, 5.0 / std::sqrt(n));
   EXPECT_NEAR(sum_sq / n, 1.0, 5.0 * std::sqrt(2.0 / n));
   EXPECT_NEAR(usum / n, 0.5, 5.0 * std::sqrt(1.0 / 12 / n));
+}
+
+TEST(FastMath, ExpAndLog2AgainstLibm) {
+  // Relative errors of the particle filter's exp / exp2 / log2 over their working ranges
+  // (float build: polynomial fits; double build: <cmath> itself).
+  double worst_exp = 0, worst_exp_np = 0, worst_exp2 = 0, worst_log2 = 0;
+  for (int i = 0; i <= 20000; ++i) {
+    const double x = -80.0 + 160.0 * i / 20000.0;  // [-80, 80]
+    const double e = std::exp(x);
+    worst_exp = std::max(worst_exp, std::fabs(static_cast<double>(fast_exp(static_cast<Real>(x))) - e) / e);
+    if (x <= 0) {
+      worst_exp_np = std::max(worst_exp_np, std::fabs(static_cast<double>(fast_exp_nonpositive(static_cast<Real>(x))) - e) / e);
+      const double t = x * 1.4426950408889634;  // [-115, 0] in powers of two
+      const double p = std::exp2(t);
+      worst_exp2 = std::max(worst_exp2, std::fabs(static_cast<double>(fast_exp2_nonpositive(static_cast<Real>(t))) - p) / p);
+    }
+    const double y = std::exp2(-20.0 + 60.0 * i / 20000.0);  // 1e-6 .. 1e12
+    worst_log2 = std::max(worst_log2, std::fabs(static_cast<double>(fast_log2(static_cast<Real>(y))) - std::log2(y)));
+  }
+  // Float: the documented fit errors plus float round-off of the argument (|x| up to 80 and
+  // a float ulp of 8e-6 there give up to 5e-6 relative in exp).
+  EXPECT_LT(worst_exp, test::tol(2e-5, 1e-15));
+  EXPECT_LT(worst_exp_np, test::tol(2e-5, 1e-15));
+  EXPECT_LT(worst_exp2, test::tol(1e-5, 1e-15));
+  EXPECT_LT(worst_log2, test::tol(1e-5, 1e-12));
+  if (sizeof(Real) == 4) {  // below the float range: exactly 0, not a wrapped exponent
+    EXPECT_EQ(fast_exp_nonpositive(Real(-200)), Real(0));
+    EXPECT_EQ(fast_exp2_nonpositive(Real(-300)), Real(0));
+  }
 }
 
 TEST(ErrorStats, MatchesHandComputedValues) {

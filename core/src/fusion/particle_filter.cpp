@@ -118,7 +118,7 @@ namespace {
 
 /// The prediction loop, specialised at compile time on which states are estimated so that the
 /// seed preset's loop reads and writes positions only.
-template <bool kBias, bool kScale, bool kDiffuse, bool kSmallAngle>
+template <bool kBias, bool kScale, bool kDiffuse>
 void predict_loop(Rng* rng_state, const ParticleBuffers& p, std::size_t n, Real length_m,
                   Real c0, Real s0, const ParticleFilterConfig& cfg) {
   Rng rng = *rng_state;  // a local copy keeps the generator's state in registers
@@ -153,17 +153,49 @@ void predict_loop(Rng* rng_state, const ParticleBuffers& p, std::size_t n, Real 
     length += n_length * sl;
     Real c = 0;
     Real s = 0;
-    if (kSmallAngle) {
-      const Real d2 = d * d;
-      const Real cd = Real(1) - d2 * (Real(0.5) - d2 * Real(1.0 / 24));
-      const Real sd = d * (Real(1) - d2 * (Real(1.0 / 6) - d2 * Real(1.0 / 120)));
-      c = c0 * cd - s0 * sd;
-      s = s0 * cd + c0 * sd;
-    } else {
-      rotate_small(c0, s0, d, &c, &s);
-    }
+    rotate_small(c0, s0, d, &c, &s);
     x[i] += length * c;
     y[i] += length * s;
+    if (kDiffuse) {
+      Real nx = 0;
+      Real ny = 0;
+      irwin_hall_pair(rng, &nx, &ny);
+      x[i] += nx * sp;
+      y[i] += ny * sp;
+    }
+  }
+  *rng_state = rng;
+}
+
+/// Without bias and scale states the per-step noise takes 61 x 61 discrete values (the nibble
+/// sums of irwin_hall_pair): cos and sin of the perturbed heading and the perturbed length are
+/// tabulated once per step (61 entries each, the same rotation predict_loop evaluates per
+/// particle), so a particle costs one draw, three table loads and two multiply-adds.
+constexpr int kNibbleLevels = 61;
+
+template <bool kDiffuse>
+void predict_loop_tabulated(Rng* rng_state, const ParticleBuffers& p, std::size_t n, Real length_m,
+                            Real c0, Real s0, const ParticleFilterConfig& cfg) {
+  Real cos_at[kNibbleLevels];
+  Real sin_at[kNibbleLevels];
+  Real length_at[kNibbleLevels];
+  for (int q = 0; q < kNibbleLevels; ++q) {
+    const Real level = static_cast<Real>(q - 30) * kNibbleScale;
+    rotate_small(c0, s0, level * cfg.heading_sigma_rad, &cos_at[q], &sin_at[q]);
+    length_at[q] = length_m + level * cfg.step_length_sigma_m;
+  }
+  Rng rng = *rng_state;
+  Real* const x = p.x_m;
+  Real* const y = p.y_m;
+  const Real sp = cfg.position_sigma_m;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t u = rng.next_u32();
+    const std::uint32_t pairs = (u & 0x0F0F0F0Fu) + ((u >> 4) & 0x0F0F0F0Fu);
+    const std::uint32_t quads = (pairs & 0x00FF00FFu) + ((pairs >> 8) & 0x00FF00FFu);
+    const std::uint32_t heading_level = quads & 0xFFFFu;  // the first variate: heading
+    const Real length = length_at[quads >> 16];         // the second: length
+    x[i] += length * cos_at[heading_level];
+    y[i] += length * sin_at[heading_level];
     if (kDiffuse) {
       Real nx = 0;
       Real ny = 0;
@@ -186,23 +218,20 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
   const bool bias = config_.estimate_heading_bias;
   const bool scale = config_.estimate_step_scale;
   const bool diffuse = config_.position_sigma_m > 0;
-  // Without a bias state the heading perturbation is at most 3.25 sigma (the noise's support):
-  // the polynomial rotation is exact enough below 0.6 rad and needs no range check.
-  const bool small = !bias && Real(3.25) * config_.heading_sigma_rad < Real(0.6);
-  if (!bias && !scale && !diffuse && small) {
-    predict_loop<false, false, false, true>(&rng_, p_, n_, length_m, c0, s0, config_);
-  } else if (!bias && !scale && diffuse && small) {
-    predict_loop<false, false, true, true>(&rng_, p_, n_, length_m, c0, s0, config_);
+  if (!bias && !scale) {
+    if (diffuse) {
+      predict_loop_tabulated<true>(&rng_, p_, n_, length_m, c0, s0, config_);
+    } else {
+      predict_loop_tabulated<false>(&rng_, p_, n_, length_m, c0, s0, config_);
+    }
   } else if (bias && scale && diffuse) {
-    predict_loop<true, true, true, false>(&rng_, p_, n_, length_m, c0, s0, config_);
+    predict_loop<true, true, true>(&rng_, p_, n_, length_m, c0, s0, config_);
   } else if (bias && scale) {
-    predict_loop<true, true, false, false>(&rng_, p_, n_, length_m, c0, s0, config_);
+    predict_loop<true, true, false>(&rng_, p_, n_, length_m, c0, s0, config_);
   } else if (bias) {
-    predict_loop<true, false, true, false>(&rng_, p_, n_, length_m, c0, s0, config_);
-  } else if (scale) {
-    predict_loop<false, true, true, false>(&rng_, p_, n_, length_m, c0, s0, config_);
+    predict_loop<true, false, true>(&rng_, p_, n_, length_m, c0, s0, config_);
   } else {
-    predict_loop<false, false, true, false>(&rng_, p_, n_, length_m, c0, s0, config_);
+    predict_loop<false, true, true>(&rng_, p_, n_, length_m, c0, s0, config_);
   }
   apply_bounds();
   return Status::kOk;
@@ -256,11 +285,12 @@ Status ParticleFilter::update_fix(Vec2 fix, Real sigma_m) {
     Real* const cum = p_.log_weight;
     const Real* const px = p_.x_m;
     const Real* const py = p_.y_m;
+    const Real k2 = k * Real(1.44269504088896341);  // e^(k d^2) = 2^(k log2(e) d^2)
     Real cumulative = 0;
     for (std::size_t i = 0; i < n_; ++i) {
       const Real dx = px[i] - fix.x;
       const Real dy = py[i] - fix.y;
-      cumulative += fast_exp_nonpositive(k * (dx * dx + dy * dy));
+      cumulative += fast_exp2_nonpositive(k2 * (dx * dx + dy * dy));
       cum[i] = cumulative;
     }
     ++diag_.updates;

@@ -48,6 +48,18 @@ inline float fast_exp(float x) {
   return detail::bits_to_float(detail::float_to_bits(p) + (static_cast<std::uint32_t>(e) << 23));
 }
 
+/// 2^t for t <= 0 (0 below -125), the core of fast_exp_nonpositive for callers that fold
+/// log2(e) into their own constants: degree-4 polynomial, relative error 3e-6.
+inline float fast_exp2_nonpositive(float t) {
+  if (t < -125.0f) return 0.0f;
+  constexpr float kRound = 12582912.0f;
+  const float rounded = (t + kRound) - kRound;
+  const float f = t - rounded;
+  const auto e = static_cast<std::int32_t>(rounded);
+  const float p = 0.99999919f + f * (0.69312197f + f * (0.24024981f + f * (0.05591704f + f * 0.00956051f)));
+  return detail::bits_to_float(detail::float_to_bits(p) + (static_cast<std::uint32_t>(e) << 23));
+}
+
 /// e^x for x <= 0, for particle weights: no upper clamp and a degree-4 polynomial (relative
 /// error 3e-6, far below what a weight needs).
 inline float fast_exp_nonpositive(float x) {
@@ -75,6 +87,7 @@ inline float fast_log2(float x) {
 
 inline double fast_exp(double x) { return std::exp(x); }
 inline double fast_exp_nonpositive(double x) { return std::exp(x); }
+inline double fast_exp2_nonpositive(double t) { return std::exp2(t); }
 inline double fast_log2(double x) { return std::log2(x); }
 
 }  // namespace indoorfuse
