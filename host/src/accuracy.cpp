@@ -287,8 +287,52 @@ void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
     }
     return false;
   };
-  std::vector<Real> fused, pdr;
+  // Per trial: the log from the first landmark on, the landmarks, and (for the step-length
+  // calibration) the walked landmark-to-landmark length against the sum of the steps' Weinberg
+  // swings (a PDR replay with kappa = 1).
+  auto engine_config = [](fusion::Mode mode, Real kappa) {
+    fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(mode);
+    // Android's rotation vector is referenced to east-north-up; the phone is held with its
+    // top towards the walking direction.
+    cfg.frame.alignment = orientation::FrameAlignment::kReferenceIsEnu;
+    cfg.frame.forward_yaw_offset_rad = kPi / 2;
+    cfg.steps.detector.weinberg_kappa = kappa;
+    return cfg;
+  };
+  std::vector<EventLog> logs(trials.size());
+  std::vector<std::vector<std::array<double, 3>>> marks(trials.size());
+  std::vector<double> truth_length(trials.size(), 0), swing_sum(trials.size(), 0);
+  for (std::size_t j = 0; j < trials.size(); ++j) {
+    for (const LogEvent& e : trials[j].events) {
+      if (e.type == EventType::kTruthPos) marks[j].push_back({e.t_s, e.v[0], e.v[1]});
+    }
+    if (marks[j].size() < 2) continue;
+    logs[j].path = trials[j].source;
+    for (const LogEvent& e : trials[j].events) {
+      if (e.t_s >= marks[j].front()[0]) logs[j].events.push_back(e);
+    }
+    for (std::size_t l = 1; l < marks[j].size(); ++l) {
+      truth_length[j] += std::hypot(marks[j][l][1] - marks[j][l - 1][1], marks[j][l][2] - marks[j][l - 1][2]);
+    }
+    ReplayOptions ro;
+    ro.seed = 1;
+    const ReplayResult r = replay(logs[j], trials[j].site, engine_config(fusion::Mode::kPdr, Real(1)), ro);
+    for (std::size_t k = 1; k < r.track.size(); ++k) {
+      if (r.track[k].t_s > marks[j].back()[0]) break;
+      swing_sum[j] += std::hypot(r.track[k].x_m - r.track[k - 1].x_m, r.track[k].y_m - r.track[k - 1].y_m);
+    }
+  }
+  std::vector<Real> fused, pdr, ble;
   for (std::size_t i = 0; i < trials.size(); ++i) {
+    if (marks[i].size() < 2) continue;
+    // Weinberg kappa from the other trials only: their walked length over their summed swings.
+    double other_length = 0, other_swing = 0;
+    for (std::size_t j = 0; j < trials.size(); ++j) {
+      if (j == i) continue;
+      other_length += truth_length[j];
+      other_swing += swing_sum[j];
+    }
+    const Real kappa = other_swing > 0 ? static_cast<Real>(other_length / other_swing) : Real(0.5309);
     std::vector<ranging::RssiDistanceSample> samples;
     for (std::size_t j = 0; j < trials.size(); ++j) {
       if (j == i) continue;
@@ -309,49 +353,43 @@ void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
       b.path_loss_exponent = calibrated ? static_cast<double>(fit.model.exponent) : 2.0;
       b.shadowing_sigma_db = calibrated ? static_cast<double>(fit.model.shadowing_sigma_db) : 6.0;
     }
-    // From the first landmark on.
-    EventLog log;
-    log.path = trials[i].source;
-    double t_first = -1;
-    std::vector<std::array<double, 3>> landmarks;
-    for (const LogEvent& e : trials[i].events) {
-      if (e.type == EventType::kTruthPos) {
-        if (t_first < 0) t_first = e.t_s;
-        landmarks.push_back({e.t_s, e.v[0], e.v[1]});
+    const EventLog& log = logs[i];
+    const std::vector<std::array<double, 3>>& landmarks = marks[i];
+    // Error at each later landmark: the last estimate at or before its time.
+    auto score_at_landmarks = [&](const std::vector<detail::TrackPoint>& track, std::vector<Real>* errors) {
+      std::size_t k = 0;
+      Vec2 at{static_cast<Real>(landmarks[0][1]), static_cast<Real>(landmarks[0][2])};
+      for (std::size_t l = 1; l < landmarks.size(); ++l) {
+        while (k < track.size() && track[k].t_s <= landmarks[l][0]) at = track[k++].p_m;
+        errors->push_back(static_cast<Real>(std::hypot(static_cast<double>(at.x) - landmarks[l][1],
+                                                       static_cast<double>(at.y) - landmarks[l][2])));
       }
-    }
-    for (const LogEvent& e : trials[i].events) {
-      if (e.t_s >= t_first) log.events.push_back(e);
-    }
+    };
     for (fusion::Mode mode : {fusion::Mode::kBest, fusion::Mode::kPdr}) {
-      fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(mode);
-      // Android's rotation vector is referenced to east-north-up; the phone is held with its
-      // top towards the walking direction.
-      cfg.frame.alignment = orientation::FrameAlignment::kReferenceIsEnu;
-      cfg.frame.forward_yaw_offset_rad = kPi / 2;
       ReplayOptions ro;
       ro.seed = 1;
-      const ReplayResult r = replay(log, site, cfg, ro);
-      std::size_t k = 0;
-      double x = landmarks[0][1], y = landmarks[0][2];
-      for (std::size_t l = 1; l < landmarks.size(); ++l) {
-        while (k < r.track.size() && r.track[k].t_s <= landmarks[l][0]) {
-          x = r.track[k].x_m;
-          y = r.track[k].y_m;
-          ++k;
-        }
-        (mode == fusion::Mode::kBest ? fused : pdr)
-            .push_back(static_cast<Real>(std::hypot(x - landmarks[l][1], y - landmarks[l][2])));
-      }
+      const ReplayResult r = replay(log, site, engine_config(mode, kappa), ro);
+      std::vector<detail::TrackPoint> track;
+      for (const auto& e : r.track) track.push_back({e.t_s, {static_cast<Real>(e.x_m), static_cast<Real>(e.y_m)}});
+      score_at_landmarks(track, mode == fusion::Mode::kBest ? &fused : &pdr);
     }
+    ImportedRecording from_first = trials[i];
+    from_first.events = log.events;
+    score_at_landmarks(detail::rssi_only_track(from_first, site, {static_cast<Real>(landmarks[0][1]),
+                                                                  static_cast<Real>(landmarks[0][2])}, 1),
+                       &ble);
   }
-  const ErrorStats f = summarize(fused), p = summarize(pdr);
+  const ErrorStats f = summarize(fused), p = summarize(pdr), b = summarize(ble);
   const int n = static_cast<int>(f.n);
-  const char* proto = "engine from the first landmark, errors at later landmarks, beacons calibrated leave-one-trial-out";
+  const char* proto =
+      "engine from the first landmark, errors at later landmarks; beacons (one pooled path-loss fit) and Weinberg kappa "
+      "calibrated leave-one-trial-out";
   rows->push_back({"ipin2023-track3", proto, "fused (best) mean error", "m", static_cast<double>(f.mean), std::nullopt, "lower", n});
   rows->push_back({"ipin2023-track3", proto, "fused (best) p75 error", "m", static_cast<double>(f.p75), 5.75, "lower", n});
   rows->push_back({"ipin2023-track3", proto, "PDR alone mean error", "m", static_cast<double>(p.mean), std::nullopt, "lower", n});
   rows->push_back({"ipin2023-track3", proto, "PDR alone p75 error", "m", static_cast<double>(p.p75), std::nullopt, "lower", n});
+  rows->push_back({"ipin2023-track3", proto, "BLE alone (RSSI-only PF) mean error", "m", static_cast<double>(b.mean), std::nullopt, "lower", n});
+  rows->push_back({"ipin2023-track3", proto, "BLE alone (RSSI-only PF) p75 error", "m", static_cast<double>(b.p75), std::nullopt, "lower", n});
 }
 
 std::vector<std::vector<double>> read_number_rows(const std::string& path) {

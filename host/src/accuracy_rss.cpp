@@ -384,6 +384,43 @@ double parse_or(const std::string& s, double fallback) {
 
 }  // namespace
 
+std::vector<TrackPoint> rssi_only_track(const ImportedRecording& r, const Site& site, Vec2 start_m, std::uint64_t seed) {
+  std::vector<Reading> readings;
+  for (const LogEvent& e : r.events) {
+    if (e.type != EventType::kAdvert) continue;
+    const std::size_t a = site.find(e.beacon_id);
+    if (a != Site::npos) readings.push_back({e.t_s, a, e.v[0], {}});
+  }
+  std::vector<Anchor> anchors = anchors_of(site);
+  for (std::size_t a = 0; a < anchors.size(); ++a) {
+    const SiteBeacon& b = site.beacons[a];
+    anchors[a].model.rssi_at_1m_dbm = static_cast<Real>(b.rssi_at_1m_dbm.value_or(-59));
+    anchors[a].model.exponent = static_cast<Real>(b.path_loss_exponent.value_or(2));
+    anchors[a].model.shadowing_sigma_db = static_cast<Real>(b.shadowing_sigma_db.value_or(6));
+  }
+  fusion::ParticleFilterConfig pc;
+  pc.particles = kParticles;
+  pc.seed = seed;
+  auto storage = std::make_unique<fusion::ParticleStorage<kParticles>>();
+  fusion::ParticleFilter pf(pc, storage->buffers());
+  (void)pf.reset(start_m, Real(3));
+  std::vector<TrackPoint> out;
+  double last_t = readings.empty() ? 0 : readings.front().t;
+  for (const Frame& f : frames_of(readings, kWindowS)) {
+    const double dt = std::max(f.t - last_t, kWindowS);
+    last_t = f.t;
+    (void)pf.predict_random_walk(static_cast<Real>(kRandomWalkMPerSqrtS * std::sqrt(dt)));
+    std::vector<fusion::BeaconRssi> heard;
+    for (const FrameObs& o : f.obs) {
+      const Anchor& a = anchors[o.anchor];
+      heard.push_back({a.p, static_cast<Real>(o.rssi), a.model, 0});
+    }
+    (void)pf.update_rssi(Span<const fusion::BeaconRssi>(heard.data(), heard.size()));
+    out.push_back({f.t, pf.estimate().mean_m});
+  }
+  return out;
+}
+
 void kolakowski_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   const std::vector<ImportedRecording> recs = import_dataset("kolakowski", dir);
   std::vector<std::vector<Reading>> calib, test;

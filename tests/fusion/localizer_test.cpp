@@ -113,6 +113,25 @@ TEST(Localizer, BadEventsAreRefusedAndLeaveTheState) {
   EXPECT_FALSE(l.updated());
 }
 
+TEST(Localizer, TightLikelihoodCountsEachReadingOnce) {
+  // One advert, then scan ends with no new adverts: the smoother still holds the beacon (for
+  // stale_after = 5 s), but the particle filter weighs the reading at the first scan end only.
+  auto engine = make(Mode::kBest, {1, 1});
+  Localizer& e = engine->engine();
+  ASSERT_EQ(e.on_advert(Timestamp::from_seconds(0.5), 0, Real(-65)), Status::kOk);
+  ASSERT_EQ(e.on_scan_end(Timestamp::from_seconds(1)), Status::kOk);
+  EXPECT_TRUE(e.updated());
+  EXPECT_EQ(e.particle_filter().diagnostics().updates, 1u);
+  for (int k = 2; k <= 4; ++k) {
+    ASSERT_EQ(e.on_scan_end(Timestamp::from_seconds(k)), Status::kOk);
+    EXPECT_FALSE(e.updated()) << k;
+  }
+  EXPECT_EQ(e.particle_filter().diagnostics().updates, 1u);
+  ASSERT_EQ(e.on_advert(Timestamp::from_seconds(4.5), 0, Real(-66)), Status::kOk);
+  ASSERT_EQ(e.on_scan_end(Timestamp::from_seconds(5)), Status::kOk);
+  EXPECT_EQ(e.particle_filter().diagnostics().updates, 2u);
+}
+
 TEST(Localizer, SeedPresetsAreTheSeedsNumbers) {
   const LocalizerConfig kf = LocalizerConfig::preset(Mode::kSeedKf);
   EXPECT_EQ(kf.kf.process_noise_m2.a, Real(0.01));

@@ -312,6 +312,7 @@ Status Localizer::on_scan_end(Timestamp t) {
 
   trilateration::RangeObservation obs[kMaxBeacons];
   BeaconRssi heard[kMaxBeacons];
+  bool fresh[kMaxBeacons];
   std::size_t n = 0;
   for (std::size_t i = 0; i < site_.beacon_count; ++i) {
     rssi::SmoothedRssi s;
@@ -323,9 +324,19 @@ Status Localizer::on_scan_end(Timestamp t) {
     obs[n] = {b.position_m, range, model.range_variance_m2(range)};
     ranging::PathLossModel likelihood_model = model;
     likelihood_model.shadowing_sigma_db = model.shadowing_sigma_db * config_.rssi_sigma_scale;
+    // The tight likelihood takes only beacons heard since the last scan end: a silent beacon's
+    // smoothed value is evidence the filter has already weighed (the smoother keeps it for
+    // stale_after, several scans), and counting it again at every scan overweights it.
+    fresh[n] = !have_scan_ || s.last_heard > last_scan_t_;
     heard[n] = {b.position_m, s.rssi_dbm, likelihood_model};
     ++n;
   }
+  std::size_t n_fresh = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (fresh[k]) heard[n_fresh++] = heard[k];
+  }
+  last_scan_t_ = t;
+  have_scan_ = true;
   trilateration::TrilaterationResult fix;
   const Status fix_status = trilateration::trilaterate(
       config_.trilateration, Span<const trilateration::RangeObservation>(obs, n), &fix);
@@ -366,7 +377,9 @@ Status Localizer::on_scan_end(Timestamp t) {
     case Mode::kBest: {
       Status u = Status::kNoData;
       if (config_.pf_tight) {
-        if (n > 0) u = pf_.update_rssi(Span<const BeaconRssi>(heard, n), fix_ok ? &fix.position_m : nullptr);
+        if (n_fresh > 0) {
+          u = pf_.update_rssi(Span<const BeaconRssi>(heard, n_fresh), fix_ok ? &fix.position_m : nullptr);
+        }
       } else if (fix_ok) {
         u = pf_.update_fix(fix.position_m, config_.pf_fix_sigma_m);
       }

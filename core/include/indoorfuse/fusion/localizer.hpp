@@ -164,6 +164,8 @@ class Localizer {
   bool have_quaternion_stream_ = false;
   bool started_ = false;
   Timestamp last_t_;
+  Timestamp last_scan_t_;  ///< For the tight likelihood's fresh-readings rule.
+  bool have_scan_ = false;
   bool updated_ = false;
   Estimate estimate_;
   LocalizerDiagnostics diag_;
