@@ -392,24 +392,6 @@ void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
   rows->push_back({"ipin2023-track3", proto, "BLE alone (RSSI-only PF) p75 error", "m", static_cast<double>(b.p75), std::nullopt, "lower", n});
 }
 
-std::vector<std::vector<double>> read_number_rows(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, "cannot open file");
-  std::vector<std::vector<double>> rows;
-  std::string line;
-  std::size_t n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    std::vector<double> row;
-    std::string tok;
-    std::istringstream ls(line);
-    while (std::getline(ls, tok, ',')) row.push_back(parse_finite(tok, path, n, "field " + std::to_string(row.size() + 1)));
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
-
 /// UJI BLE library zone: per phone, per-beacon path loss fitted on campaign 2 (training),
 /// Gauss-Newton trilateration of every campaign-3 fingerprint (test) from its detected beacons.
 void uji(const std::string& dir, std::vector<AccuracyRow>* rows) {
@@ -419,9 +401,9 @@ void uji(const std::string& dir, std::vector<AccuracyRow>* rows) {
     beacons.push_back({static_cast<Real>(parse_finite(r.fields[1], dep.path, r.line, "x")),
                        static_cast<Real>(parse_finite(r.fields[2], dep.path, r.line, "y"))});
   }
-  const auto rss = read_number_rows(dir + "/rss/lib_rss.csv");
-  const auto crd = read_number_rows(dir + "/rss/lib_crd.csv");
-  const auto ids = read_number_rows(dir + "/rss/lib_ids.csv");
+  const auto rss = read_number_table(dir + "/rss/lib_rss.csv");
+  const auto crd = read_number_table(dir + "/rss/lib_crd.csv");
+  const auto ids = read_number_table(dir + "/rss/lib_ids.csv");
   if (rss.size() != crd.size() || rss.size() != ids.size()) {
     throw InputError(dir + "/rss", 0, "lib_rss, lib_crd and lib_ids must have the same number of rows");
   }

@@ -384,7 +384,8 @@ double parse_or(const std::string& s, double fallback) {
 
 }  // namespace
 
-std::vector<TrackPoint> rssi_only_track(const ImportedRecording& r, const Site& site, Vec2 start_m, std::uint64_t seed) {
+std::vector<TrackPoint> rssi_only_track(const ImportedRecording& r, const Site& site, Vec2 start_m,
+                                        std::uint64_t seed) {
   std::vector<Reading> readings;
   for (const LogEvent& e : r.events) {
     if (e.type != EventType::kAdvert) continue;

@@ -29,6 +29,7 @@ struct TrackPoint {
 /// BLE alone: an RSSI-only particle filter over 1 s windows of the recording's adverts
 /// (random walk 0.7 m/sqrt(s), tight likelihood with the site's calibrated models, 5000
 /// particles), started in a 3 m disc around start_m. One point per window with adverts.
-std::vector<TrackPoint> rssi_only_track(const ImportedRecording& r, const Site& site, Vec2 start_m, std::uint64_t seed);
+std::vector<TrackPoint> rssi_only_track(const ImportedRecording& r, const Site& site, Vec2 start_m,
+                                        std::uint64_t seed);
 
 }  // namespace indoorfuse::host::detail

@@ -113,4 +113,30 @@ double parse_finite(const std::string& text, const std::string& path, std::size_
   return value;
 }
 
+std::vector<std::vector<double>> read_number_table(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "cannot open file");
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  std::size_t n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::vector<double> row;
+    std::string field;
+    std::istringstream fields(line);
+    while (std::getline(fields, field, ',')) {
+      const auto a = field.find_first_not_of(" \t\r");
+      const auto b = field.find_last_not_of(" \t\r");
+      row.push_back(parse_finite(a == std::string::npos ? std::string() : field.substr(a, b - a + 1), path, n,
+                                 "field " + std::to_string(row.size() + 1)));
+    }
+    if (!rows.empty() && row.size() != rows.front().size()) {
+      throw InputError(path, n, "expected " + std::to_string(rows.front().size()) + " fields like the first line");
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
 }  // namespace indoorfuse::host

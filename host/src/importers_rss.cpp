@@ -64,6 +64,20 @@ std::vector<std::string> roots_of(const std::string& path) {
           parent.has_parent_path() ? parent.parent_path().string() : std::string()};
 }
 
+/// The side files of a dataset (anchor lists, map parameters) by content: for each test, the
+/// files passing it under the first root (roots_of) where the first test finds any.
+std::vector<std::vector<std::string>> side_files(
+    const std::string& path, std::initializer_list<bool (*)(const std::string&)> tests) {
+  std::vector<std::vector<std::string>> out(tests.size());
+  for (const std::string& root : roots_of(path)) {
+    if (root.empty()) continue;
+    std::size_t k = 0;
+    for (auto test : tests) out[k++] = files_where(root, test);
+    if (!out[0].empty()) break;
+  }
+  return out;
+}
+
 LogEvent event(double t, EventType type, double a = 0, double b = 0) {
   LogEvent e;
   e.t_s = t;
@@ -118,12 +132,9 @@ bool is_layout_table(const std::string& l) { return l == "x,y"; }
 }  // namespace
 
 std::vector<ImportedRecording> import_kolakowski(const std::string& path) {
-  std::vector<std::string> anchor_files, layout_files;
-  for (const std::string& root : roots_of(path)) {
-    if (root.empty() || !anchor_files.empty()) continue;
-    anchor_files = files_where(root, is_anchor_table);
-    layout_files = files_where(root, is_layout_table);
-  }
+  const auto side = side_files(path, {is_anchor_table, is_layout_table});
+  const std::vector<std::string>& anchor_files = side[0];
+  const std::vector<std::string>& layout_files = side[1];
   if (anchor_files.size() != 1) {
     throw InputError(path, 0,
                      anchor_files.empty() ? "no anchor table (header 'id,x,y,z') found"
@@ -282,12 +293,9 @@ bool static_position(const std::string& stem, double xyz[3]) {
 }  // namespace
 
 std::vector<ImportedRecording> import_position_annotated(const std::string& path) {
-  std::vector<std::string> devs, pars;
-  for (const std::string& root : roots_of(path)) {
-    if (root.empty() || !devs.empty()) continue;
-    devs = files_where(root, is_dev_file);
-    pars = files_where(root, is_par_file);
-  }
+  const auto side = side_files(path, {is_dev_file, is_par_file});
+  const std::vector<std::string>& devs = side[0];
+  const std::vector<std::string>& pars = side[1];
   if (devs.size() != 1)
     throw InputError(path, 0,
                      devs.empty() ? "no receiver list ('Dongles:' file) found"
@@ -436,27 +444,6 @@ bool is_uji_rss(const std::string& l) {
          });
 }
 
-std::vector<std::vector<double>> number_rows(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file, 0, "cannot open file");
-  std::vector<std::vector<double>> rows;
-  std::string l;
-  std::size_t n = 0;
-  while (std::getline(in, l)) {
-    ++n;
-    if (blank(l)) continue;
-    std::vector<double> row;
-    for (const std::string& f : split(l, ','))
-      row.push_back(parse_finite(f, file, n, "field " + std::to_string(row.size() + 1)));
-    if (!rows.empty() && row.size() != rows.front().size()) {
-      throw InputError(file, n,
-                       "expected " + std::to_string(rows.front().size()) + " fields like line 1");
-    }
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
-
 }  // namespace
 
 std::vector<ImportedRecording> import_uji_ble(const std::string& path) {
@@ -493,8 +480,8 @@ std::vector<ImportedRecording> import_uji_ble(const std::string& path) {
         throw InputError(dep.path, row.line, "duplicate beacon id " + b.id);
       site.beacons.push_back(b);
     }
-    const auto rss = number_rows(rss_file), crd = number_rows(crd_file),
-               ids = number_rows(ids_file);
+    const auto rss = read_number_table(rss_file), crd = read_number_table(crd_file),
+               ids = read_number_table(ids_file);
     if (rss.size() != crd.size() || rss.size() != ids.size()) {
       throw InputError(rss_file, 0,
                        "the _rss, _crd and _ids tables must have the same number of rows");

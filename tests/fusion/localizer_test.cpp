@@ -73,7 +73,8 @@ TEST(Localizer, PdrFollowsTheWalkFromTheStart) {
 TEST(Localizer, FiltersTrackANoisyWalk) {
   for (Mode mode : {Mode::kKf, Mode::kPf, Mode::kSeedKf, Mode::kSeedPf, Mode::kBest}) {
     const Errors e = run(mode, 4);
-    std::printf("%-8s mean %.2f m max %.2f m over %d estimates\n", to_string(mode), e.mean, e.max, e.n);
+    std::printf("%-8s mean %.2f m max %.2f m over %d estimates\n", to_string(mode), e.mean, e.max,
+                e.n);
     EXPECT_GT(e.n, 100) << to_string(mode);
     EXPECT_LT(e.mean, 2.5) << to_string(mode);
   }
@@ -106,7 +107,8 @@ TEST(Localizer, BadEventsAreRefusedAndLeaveTheState) {
   EXPECT_EQ(l.on_advert(Timestamp::from_seconds(1.2), 0, nan), Status::kNonFiniteInput);
   EXPECT_EQ(l.on_advert(Timestamp::from_seconds(0.5), 0, -60), Status::kTimeNotMonotonic);
   EXPECT_EQ(l.on_scan_end(Timestamp::from_seconds(0.9)), Status::kTimeNotMonotonic);
-  EXPECT_EQ(l.on_orientation(Timestamp::from_seconds(1.3), Quaternion{nan, 0, 0, 0}), Status::kNonFiniteInput);
+  EXPECT_EQ(l.on_orientation(Timestamp::from_seconds(1.3), Quaternion{nan, 0, 0, 0}),
+            Status::kNonFiniteInput);
   EXPECT_EQ(l.diagnostics().refused_events, refused + 7);
   EXPECT_EQ(l.estimate().x_m, before.x_m);
   EXPECT_EQ(l.estimate().t, before.t);
@@ -168,9 +170,10 @@ TEST(Localizer, SeedKfFollowsEquations38And39TermByTerm) {
   const Vec2 at{Real(1.5), 1};
   const SiteInfo site = test::fc132_site();
   for (std::size_t b = 0; b < 3; ++b) {
-    ASSERT_EQ(l.on_advert(Timestamp::from_seconds(0.1 * static_cast<double>(b + 1)), b,
-                          site.beacons[b].model.rssi_at_dbm((at - site.beacons[b].position_m).norm())),
-              Status::kOk);
+    ASSERT_EQ(
+        l.on_advert(Timestamp::from_seconds(0.1 * static_cast<double>(b + 1)), b,
+                    site.beacons[b].model.rssi_at_dbm((at - site.beacons[b].position_m).norm())),
+        Status::kOk);
   }
   ASSERT_EQ(l.on_scan_end(Timestamp::from_seconds(1)), Status::kOk);
   ASSERT_TRUE(l.updated());

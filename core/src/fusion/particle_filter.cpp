@@ -50,6 +50,15 @@ inline void irwin_hall_pair(Rng& rng, Real* a, Real* b) {
   *b = static_cast<Real>(static_cast<std::int32_t>(quads >> 16) - 30) * kNibbleScale;
 }
 
+/// Position diffusion: independent N(0, sigma^2) increments of x and y from one draw.
+inline void diffuse(Rng& rng, Real* x, Real* y, Real sigma) {
+  Real nx = 0;
+  Real ny = 0;
+  irwin_hall_pair(rng, &nx, &ny);
+  *x += nx * sigma;
+  *y += ny * sigma;
+}
+
 }  // namespace
 
 Status ParticleFilterConfig::validate(std::size_t capacity) const {
@@ -156,13 +165,7 @@ void predict_loop(Rng* rng_state, const ParticleBuffers& p, std::size_t n, Real 
     rotate_small(c0, s0, d, &c, &s);
     x[i] += length * c;
     y[i] += length * s;
-    if (kDiffuse) {
-      Real nx = 0;
-      Real ny = 0;
-      irwin_hall_pair(rng, &nx, &ny);
-      x[i] += nx * sp;
-      y[i] += ny * sp;
-    }
+    if (kDiffuse) diffuse(rng, &x[i], &y[i], sp);
   }
   *rng_state = rng;
 }
@@ -196,13 +199,7 @@ void predict_loop_tabulated(Rng* rng_state, const ParticleBuffers& p, std::size_
     const Real length = length_at[quads >> 16];         // the second: length
     x[i] += length * cos_at[heading_level];
     y[i] += length * sin_at[heading_level];
-    if (kDiffuse) {
-      Real nx = 0;
-      Real ny = 0;
-      irwin_hall_pair(rng, &nx, &ny);
-      x[i] += nx * sp;
-      y[i] += ny * sp;
-    }
+    if (kDiffuse) diffuse(rng, &x[i], &y[i], sp);
   }
   *rng_state = rng;
 }
@@ -242,13 +239,7 @@ Status ParticleFilter::predict_random_walk(Real sigma_m) {
   if (!is_finite(sigma_m)) return Status::kNonFiniteInput;
   if (sigma_m < 0) return Status::kInvalidArgument;
   Rng rng = rng_;
-  for (std::size_t i = 0; i < n_; ++i) {
-    Real nx = 0;
-    Real ny = 0;
-    irwin_hall_pair(rng, &nx, &ny);
-    p_.x_m[i] += nx * sigma_m;
-    p_.y_m[i] += ny * sigma_m;
-  }
+  for (std::size_t i = 0; i < n_; ++i) diffuse(rng, &p_.x_m[i], &p_.y_m[i], sigma_m);
   rng_ = rng;
   apply_bounds();
   return Status::kOk;

@@ -48,29 +48,26 @@ inline float fast_exp(float x) {
   return detail::bits_to_float(detail::float_to_bits(p) + (static_cast<std::uint32_t>(e) << 23));
 }
 
-/// 2^t for t <= 0 (0 below -125), the core of fast_exp_nonpositive for callers that fold
-/// log2(e) into their own constants: degree-4 polynomial, relative error 3e-6.
-inline float fast_exp2_nonpositive(float t) {
-  if (t < -125.0f) return 0.0f;
-  constexpr float kRound = 12582912.0f;
+namespace detail {
+/// 2^t for t in [-125, 0]: the nearest integer of t into the exponent, the fraction in
+/// [-0.5, 0.5] through a degree-4 fit (relative error 3e-6).
+inline float exp2_nonpositive_unguarded(float t) {
+  constexpr float kRound = 12582912.0f;  // 1.5 * 2^23: adding it rounds to an integer
   const float rounded = (t + kRound) - kRound;
   const float f = t - rounded;
   const auto e = static_cast<std::int32_t>(rounded);
   const float p = 0.99999919f + f * (0.69312197f + f * (0.24024981f + f * (0.05591704f + f * 0.00956051f)));
-  return detail::bits_to_float(detail::float_to_bits(p) + (static_cast<std::uint32_t>(e) << 23));
+  return bits_to_float(float_to_bits(p) + (static_cast<std::uint32_t>(e) << 23));
 }
+}  // namespace detail
+
+/// 2^t for t <= 0 (0 below -125), for callers that fold log2(e) into their own constants.
+inline float fast_exp2_nonpositive(float t) { return t < -125.0f ? 0.0f : detail::exp2_nonpositive_unguarded(t); }
 
 /// e^x for x <= 0, for particle weights: no upper clamp and a degree-4 polynomial (relative
 /// error 3e-6, far below what a weight needs).
 inline float fast_exp_nonpositive(float x) {
-  if (x < -87.0f) return 0.0f;
-  const float t = x * 1.44269504088896341f;
-  constexpr float kRound = 12582912.0f;
-  const float rounded = (t + kRound) - kRound;
-  const float f = t - rounded;
-  const auto e = static_cast<std::int32_t>(rounded);
-  const float p = 0.99999919f + f * (0.69312197f + f * (0.24024981f + f * (0.05591704f + f * 0.00956051f)));
-  return detail::bits_to_float(detail::float_to_bits(p) + (static_cast<std::uint32_t>(e) << 23));
+  return x < -87.0f ? 0.0f : detail::exp2_nonpositive_unguarded(x * 1.44269504088896341f);
 }
 
 /// log2(x) for normal positive x.

@@ -32,6 +32,10 @@ struct CsvTable {
 CsvTable read_csv(const std::string& path, const std::vector<std::string>& required,
                   const std::vector<std::string>& optional = {});
 
+/// A headerless table of numbers (comma separated, blank lines skipped): one vector per line,
+/// every line as long as the first. Throws InputError with file:line otherwise.
+std::vector<std::vector<double>> read_number_table(const std::string& path);
+
 /// Parses a finite decimal number; throws InputError naming `column` otherwise.
 double parse_finite(const std::string& text, const std::string& path, std::size_t line,
                     const std::string& column);
