@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -285,3 +286,41 @@ TEST(Cli, StepsRejectsBadLogs) {
 }
 
 }  // namespace
+
+TEST(Cli, ImportRssDatasetThenReplayIt) {
+  // Fixed receivers and a moving tag: import, then replay the imported log and site.
+  namespace fs = std::filesystem;
+  const std::string d = ::testing::TempDir() + "indoorfuse_cli_pa";
+  fs::remove_all(d);
+  fs::create_directories(d + "/cnf");
+  fs::create_directories(d + "/trk");
+  std::ofstream(d + "/cnf/x.dev") << "Dongles:{\"aa\": [[0.0, 0.0, 1.8], 1, \"r1\"], \"bb\": [[8.0, 0.0, 1.8], 2, \"r2\"], "
+                                     "\"cc\": [[0.0, 8.0, 1.8], 3, \"r3\"]}\n";
+  {
+    std::ofstream t(d + "/trk/walk.mbd");
+    for (int k = 0; k < 60; ++k) {
+      const double x = 1 + 0.1 * k, y = 2.0, ts = 100 + 0.25 * k;
+      const char* rx[] = {"aa", "bb", "cc"};
+      const double ax[] = {0, 8, 0}, ay[] = {0, 0, 8};
+      const int i = k % 3;
+      const double rssi = -59 - 20 * std::log10(std::hypot(x - ax[i], y - ay[i]));
+      t << ts << "," << rx[i] << ",ee," << std::lround(rssi) << "," << x << "," << y << ",1.8,1,0,0,0,1,0,0,0,1\n";
+    }
+  }
+  const std::string out = ::testing::TempDir() + "indoorfuse_cli_pa_out";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const Result imp = run_cli("import position-annotated --input " + d + " --out " + out + "/walk.log --site-out " + out +
+                             "/walk.site.json");
+  ASSERT_EQ(imp.exit_code, 0) << imp.out;
+  const Result r = run_cli_stdout("run --site " + out + "/walk.site.json --log " + out + "/walk.log --mode pf --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["n"].get<int>(), 0);
+  EXPECT_LT(j["mean_m"].get<double>(), 5.0);  // the receivers, not a fixed guess, drive it
+  // Malformed input: exit 2 naming file and line.
+  std::ofstream(d + "/trk/walk.mbd", std::ios::app) << "101.0,aa,ee\n";
+  const Result bad = run_cli("import position-annotated --input " + d + " --out " + out + "/bad.log");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.out.find("walk.mbd:61:"), std::string::npos) << bad.out;
+}
