@@ -204,6 +204,7 @@ void apply_config_json(const json& j, const std::string& source, fusion::Localiz
     r.real("fix_sigma_m", &c->pf_fix_sigma_m);
     r.boolean("tight", &c->pf_tight);
     r.boolean("site_bounds", &c->pf_use_site_bounds);
+    r.real("no_imu_walk_m_per_sqrt_s", &c->pf_no_imu_walk_m_per_sqrt_s);
     r.finish();
   }
   root.finish();
@@ -274,7 +275,8 @@ json config_to_json(const fusion::LocalizerConfig& c) {
              {"recovery_radius_m", p.recovery_radius_m},
              {"fix_sigma_m", c.pf_fix_sigma_m},
              {"tight", c.pf_tight},
-             {"site_bounds", c.pf_use_site_bounds}};
+             {"site_bounds", c.pf_use_site_bounds},
+             {"no_imu_walk_m_per_sqrt_s", c.pf_no_imu_walk_m_per_sqrt_s}};
   return j;
 }
 

@@ -134,6 +134,38 @@ TEST(Localizer, TightLikelihoodCountsEachReadingOnce) {
   EXPECT_EQ(e.particle_filter().diagnostics().updates, 2u);
 }
 
+TEST(Localizer, WithoutAnImuThePfFollowsARandomWalk) {
+  // A BLE tag with no accelerometer walks slowly round the room; the filters only hear RSSI.
+  // With the no-IMU random walk the cloud follows it; without, it never predicts and stays put.
+  auto track = [](Real walk) {
+    LocalizerConfig cfg = LocalizerConfig::preset(Mode::kBest);
+    cfg.start_m = {0, 0};
+    cfg.pf_no_imu_walk_m_per_sqrt_s = walk;
+    auto engine = std::make_unique<Engine>(cfg, test::fc132_site());
+    Localizer& e = engine->engine();
+    const ranging::PathLossModel model{-59, 2, 4};
+    double sum = 0;
+    int n = 0;
+    for (int k = 1; k <= 60; ++k) {
+      Real heading = 0;
+      const Vec2 p = test::rect_point(Real(0.25) * static_cast<Real>(k), &heading);  // 0.25 m/s
+      for (std::size_t b = 0; b < 3; ++b) {
+        const Real d = (p - test::fc132_site().beacons[b].position_m).norm();
+        EXPECT_EQ(e.on_advert(Timestamp::from_seconds(k - 0.5), b, model.rssi_at_dbm(d < Real(0.2) ? Real(0.2) : d)),
+                  Status::kOk);
+      }
+      EXPECT_EQ(e.on_scan_end(Timestamp::from_seconds(k)), Status::kOk);
+      if (k > 20) {
+        sum += static_cast<double>((Vec2{e.estimate().x_m, e.estimate().y_m} - p).norm());
+        ++n;
+      }
+    }
+    return sum / n;
+  };
+  EXPECT_LT(track(Real(0.7)), 1.0);  // the EWMA lag and the 4 dB likelihood: not exact
+  EXPECT_GT(track(0), 1.5);
+}
+
 TEST(Localizer, SeedPresetsAreTheSeedsNumbers) {
   const LocalizerConfig kf = LocalizerConfig::preset(Mode::kSeedKf);
   EXPECT_EQ(kf.kf.process_noise_m2.a, Real(0.01));

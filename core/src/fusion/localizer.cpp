@@ -133,7 +133,7 @@ Status LocalizerConfig::validate(std::size_t particle_capacity) const {
   if (!is_finite(start_m.x) || !is_finite(start_m.y)) return Status::kInvalidConfig;
   if (!(magnitude_min_swing_mps2 > 0) || !(kf_fix_covariance_scale > 0) ||
       !(kf_min_fix_var_m2 > 0) || !(pf_fix_sigma_m > 0) || !(rssi_sigma_db > 0) ||
-      !(rssi_sigma_scale > 0)) {
+      !(rssi_sigma_scale > 0) || !(pf_no_imu_walk_m_per_sqrt_s >= 0) || !is_finite(pf_no_imu_walk_m_per_sqrt_s)) {
     return Status::kInvalidConfig;
   }
   const bool pf_mode = mode == Mode::kPf || mode == Mode::kSeedPf || mode == Mode::kBest;
@@ -206,6 +206,7 @@ Status Localizer::on_accel(Timestamp t, const Vec3& accel) {
   }
   started_ = true;
   last_t_ = t;
+  have_accel_ = true;
   bool step = false;
   Real length = 0;
   if (!have_quaternion_stream_ && have_gyro_) {
@@ -334,6 +335,11 @@ Status Localizer::on_scan_end(Timestamp t) {
   std::size_t n_fresh = 0;
   for (std::size_t k = 0; k < n; ++k) {
     if (fresh[k]) heard[n_fresh++] = heard[k];
+  }
+  if (uses_pf() && !have_accel_ && have_scan_ && config_.pf_no_imu_walk_m_per_sqrt_s > 0) {
+    // No steps will come: the tag's motion between scans is a random walk.
+    const Real dt = static_cast<Real>((t - last_scan_t_).seconds());
+    (void)pf_.predict_random_walk(config_.pf_no_imu_walk_m_per_sqrt_s * std::sqrt(dt > 0 ? dt : Real(0)));
   }
   last_scan_t_ = t;
   have_scan_ = true;

@@ -84,6 +84,11 @@ struct LocalizerConfig {
   bool pf_use_site_bounds = false;  ///< Take the PF bounds from the site when it has them.
   Real pf_fix_sigma_m = Real(20);  ///< Loose coupling (seed: 20 m).
   bool pf_tight = false;           ///< Likelihood on per-beacon RSSI instead of fixes.
+  /// Motion model of the particle filter for a tag without an accelerometer (RSSI-only
+  /// tracking, e.g. a server following BLE tags): until the first accelerometer event, each
+  /// scan end first spreads the particles by a random walk of this many metres per sqrt(s).
+  /// Without it a filter with no steps never predicts and its cloud collapses.
+  Real pf_no_imu_walk_m_per_sqrt_s = Real(0.7);
   /// Shadowing sigma used by the tight likelihood when the site gives none.
   Real rssi_sigma_db = Real(4);
   /// The tight likelihood's sigma is the beacon's sigma times this: shadowing is correlated in
@@ -166,6 +171,7 @@ class Localizer {
   Timestamp last_t_;
   Timestamp last_scan_t_;  ///< For the tight likelihood's fresh-readings rule.
   bool have_scan_ = false;
+  bool have_accel_ = false;
   bool updated_ = false;
   Estimate estimate_;
   LocalizerDiagnostics diag_;
