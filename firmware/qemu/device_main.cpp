@@ -137,6 +137,33 @@ double pf_instructions_per_particle() {
   return static_cast<double>(ticks) * 40.0 / 4.0 / 5000.0;
 }
 
+/// Instructions per particle of one step of `best`'s filter: predict with heading-bias and
+/// step-scale states and diffusion, then the tight likelihood on three beacons' RSSI (ESS
+/// resampling when due, counted in the average over the steps).
+double pf_best_instructions_per_particle() {
+  fusion::ParticleFilterConfig pc = fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf;
+  pc.particles = 5000;
+  fusion::ParticleFilter pf(pc, g_particles.buffers());
+  (void)pf.reset({1, 1});
+  const ranging::PathLossModel model{-59, Real(1.6), 4};
+  const Vec2 anchors[3] = {{0, 0}, {Real(3.5), 0}, {Real(1.75), Real(4.6)}};
+  Vec2 truth{1, 1};
+  Real heading = 0;
+  std::uint32_t ticks = 0;
+  for (int k = 0; k < 10; ++k) {
+    heading += Real(0.05);
+    truth += Vec2{std::cos(heading), std::sin(heading)} * Real(0.7);
+    fusion::BeaconRssi heard[3];
+    for (int b = 0; b < 3; ++b) heard[b] = {anchors[b], model.rssi_at_dbm((truth - anchors[b]).norm() + Real(0.3)), model, 0};
+    const std::uint32_t t0 = systick_now();
+    (void)pf.predict_step(Real(0.7), heading);
+    (void)pf.update_rssi(Span<const fusion::BeaconRssi>(heard, 3));
+    const std::uint32_t t1 = systick_now();
+    if (k >= 2) ticks += (t0 - t1) & 0x00FFFFFF;
+  }
+  return static_cast<double>(ticks) * 40.0 / 8.0 / 5000.0;
+}
+
 /// Replays the embedded log; returns the largest distance from the host's track.
 double replay_embedded(std::size_t* points) {
   fusion::SiteInfo site;
@@ -206,6 +233,7 @@ int main() {
   systick_start();
   unit_checks();
   const double insn = pf_instructions_per_particle();
+  const double best_insn = pf_best_instructions_per_particle();
   std::size_t points = 0;
   const double diff = replay_embedded(&points);
   // Tolerance 5 cm (docs/embedded.md): both FPUs are IEEE binary32, but picolibc's and glibc's
@@ -216,11 +244,12 @@ int main() {
   std::printf("device-report {\"checks_passed\": %d, \"checks_failed\": %d, \"stack_bytes\": %u, "
               "\"localizer_bytes\": %u, \"pf_bytes_per_particle\": %u, \"pf_insn_per_particle\": %.1f, "
               "\"pf_step_insn\": %.0f, \"pf_step_ms_at_240mhz\": %.3f, \"host_track_points\": %u, "
-              "\"host_track_max_diff_m\": %.6f}\n",
+              "\"host_track_max_diff_m\": %.6f, \"pf_best_insn_per_particle\": %.1f, "
+              "\"pf_best_step_ms_at_240mhz\": %.3f}\n",
               g_passed, g_failed, static_cast<unsigned>(stack),
               static_cast<unsigned>(sizeof(fusion::LocalizerWithStorage<5000>)),
               static_cast<unsigned>(fusion::kParticleBytes), insn, insn * 5000, insn * 5000 / 240e6 * 1e3,
-              static_cast<unsigned>(points), diff);
+              static_cast<unsigned>(points), diff, best_insn, best_insn * 5000 / 240e6 * 1e3);
   std::printf("%d passed, %d failed\n", g_passed, g_failed);
   return g_failed;
 }

@@ -384,7 +384,7 @@ Status ParticleFilter::finish_update(Real max_ll, Real max_lw, Vec2 recovery_cen
     resample_from_log_weights(max_lw);  // one exp per particle: no separate normalisation
     return Status::kOk;
   }
-  normalise();
+  normalise(max_lw);  // the update found the maximum: no pass to look for it again
   if (diag_.last_ess < config_.ess_threshold * static_cast<Real>(n_)) {
     resample_from_log_weights(0);  // normalised: max_lw no longer needed
   }
@@ -400,8 +400,11 @@ Real ParticleFilter::max_log_weight() const {
 }
 
 void ParticleFilter::normalise() {
+  if (!uniform_) normalise(max_log_weight());
+}
+
+void ParticleFilter::normalise(Real max_lw) {
   if (uniform_) return;
-  const Real max_lw = max_log_weight();
   Real sum = 0;
   Real sum_sq = 0;
   for (std::size_t i = 0; i < n_; ++i) {

@@ -182,6 +182,8 @@ class ParticleFilter {
   Status finish_update(Real max_log_likelihood, Real max_log_weight, Vec2 recovery_centre);
   /// Log-weights -> normalised log-weights (one exp per particle); sets last_ess.
   void normalise();
+  /// The same when the largest log-weight is already known.
+  void normalise(Real max_lw);
   /// Systematic resampling from unnormalised linear weights exp(lw_i - max_lw).
   void resample_from_log_weights(Real max_lw);
   /// Systematic resampling when log_weight[] already holds the cumulative linear weights.
