@@ -468,6 +468,7 @@ void position_annotated_protocol(const std::string& dir, std::vector<AccuracyRow
   const std::vector<ImportedRecording> recs = import_dataset("position-annotated", dir);
   std::vector<std::vector<Reading>> stat, trk;
   std::vector<double> stat_z, trk_z;
+  std::vector<std::pair<double, double>> stat_xy;  // sets at the same spot are left out together
   const ImportedRecording* any = &recs.front();
   for (const ImportedRecording& r : recs) {
     std::vector<Reading> rd = readings_of(r);
@@ -478,6 +479,7 @@ void position_annotated_protocol(const std::string& dir, std::vector<AccuracyRow
       p >> x >> y >> z;
       stat.push_back(std::move(rd));
       stat_z.push_back(z);
+      stat_xy.push_back({x, y});
     } else {
       trk.push_back(std::move(rd));
       trk_z.push_back(parse_or(comment_value(r, "truth_median_z_m"), 1.8));
@@ -503,8 +505,9 @@ void position_annotated_protocol(const std::string& dir, std::vector<AccuracyRow
       anchors = anchors_of(site);
       std::vector<const std::vector<Reading>*> sets;
       for (std::size_t j = 0; j < stat.size(); ++j) {
-        if (j != i) sets.push_back(&stat[j]);
+        if (stat_xy[j] != stat_xy[i]) sets.push_back(&stat[j]);
       }
+      if (sets.empty()) continue;
       const double tag_z = mean_of(stat_z, i);
       pooled = calibrate(sets, tag_z, &anchors);
       score(frames_of(stat[i], kWindowS), anchors, tag_z, site, false, 1, &s);

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "indoorfuse/host/csv.hpp"
@@ -337,9 +338,12 @@ std::vector<ImportedRecording> import_position_annotated(const std::string& path
   std::map<std::string, std::vector<Line>> groups;
   std::map<std::string, std::array<double, 3>> static_at;
   std::map<std::string, std::string> source_of, part_of;
+  std::map<std::string, bool> from_parts;
   for (const std::string& file : files_where(path, is_mbd_line)) {
     const fs::path fp(file);
-    const std::string folder = fp.parent_path().filename().string();
+    // Static sets are named by their two folders (hst/set_1 and fpt/set_1 are different sets).
+    const std::string folder = fp.parent_path().parent_path().filename().string() + "_" +
+                               fp.parent_path().filename().string();
     std::ifstream in(file);
     std::string l;
     std::size_t n = 0;
@@ -376,12 +380,17 @@ std::vector<ImportedRecording> import_position_annotated(const std::string& path
         line.y = parse_finite(f[5], file, n, "y");
         line.z = parse_finite(f[6], file, n, "z");
       }
+      // A track file named like a receiver's part (`<receiver>_<x>_<y>_<z>`) is one receiver's
+      // share of the track its folder names; the parts of one folder make one recording.
+      double unused[3];
+      const bool part = !is_static && static_position(fp.stem().string(), unused);
       std::string key = is_static
                             ? folder + "_" + fmt(xyz[0]) + "_" + fmt(xyz[1]) + "_" + fmt(xyz[2])
-                            : fp.stem().string();
+                            : (part ? fp.parent_path().filename().string() : fp.stem().string());
       key += "@" + f[2];
       if (!source_of.count(key)) {
-        source_of[key] = is_static ? fp.parent_path().string() : file;
+        source_of[key] = is_static || part ? fp.parent_path().string() : file;
+        from_parts[key] = part;
         part_of[key] = is_static ? "static" : "track";
         if (is_static) static_at[key] = {xyz[0], xyz[1], xyz[2]};
       }
@@ -389,6 +398,26 @@ std::vector<ImportedRecording> import_position_annotated(const std::string& path
     }
   }
   if (groups.empty()) throw InputError(path, 0, "no .mbd track or static files found");
+  // The public layout has each track twice: receiver-wise parts in a folder and their merge
+  // beside it. A track whose readings all appear in another is dropped (the parts, when equal).
+  std::map<std::string, std::set<std::pair<double, std::string>>> readings_of;
+  for (const auto& [key, lines] : groups) {
+    if (part_of[key] != "track") continue;
+    for (const Line& l : lines) readings_of[key].insert({l.t, l.receiver});
+  }
+  for (const auto& [a, ra] : readings_of) {
+    for (const auto& [b, rb] : readings_of) {
+      if (a == b || !groups.count(b) || ra.size() > rb.size() ||
+          !std::includes(rb.begin(), rb.end(), ra.begin(), ra.end())) {
+        continue;
+      }
+      const bool equal = ra.size() == rb.size();
+      if (!equal || from_parts[a] > from_parts[b] || (from_parts[a] == from_parts[b] && a > b)) {
+        groups.erase(a);
+        break;
+      }
+    }
+  }
   std::map<std::string, int> beacons_per_name;
   for (const auto& [key, lines] : groups) ++beacons_per_name[key.substr(0, key.find('@'))];
   std::vector<ImportedRecording> out;

@@ -2,6 +2,7 @@
 // from the formats' descriptions, malformed input, and the public files when present.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -118,7 +119,7 @@ TEST(RssImporters, PositionAnnotatedTracksAndStaticSets) {
   const ImportedRecording* merged = nullptr;
   for (const auto& r : recs) {
     if (r.name == "walk_all_sensors") track = &r;
-    if (r.name == "set_1_5_4_1.85") merged = &r;
+    if (r.name == "hst_set_1_5_4_1.85") merged = &r;
   }
   ASSERT_NE(track, nullptr);
   ASSERT_NE(merged, nullptr) << recs[0].name << " " << recs[1].name << " " << recs[2].name;
@@ -131,6 +132,33 @@ TEST(RssImporters, PositionAnnotatedTracksAndStaticSets) {
       merged->comments.end());
   for (const LogEvent& e : track->events) {
     if (e.type == EventType::kAdvert && e.t_s > 1.0) EXPECT_EQ(e.beacon_id, "sensor3");
+  }
+}
+
+TEST(RssImporters, PositionAnnotatedFullLayout) {
+  // The public tree has each track twice (receiver-wise parts in a folder, their merge beside
+  // it) and static sets in two folders with the same set names: one recording each.
+  const char* l1 = "100.0,aa,ee,-60,1.0,2.0,1.8,1,0,0,0,1,0,0,0,1\n";
+  const char* l2 = "100.5,bb,ee,-70,1.0,2.0,1.8,1,0,0,0,1,0,0,0,1\n";
+  const std::string both = std::string(l1) + l2;
+  const std::string d =
+      tree("pa_full",
+           {{"cnf/x.dev", kDev},
+            {"trk/walk_all_sensors.mbd", both.c_str()},
+            {"trk/walk/sensor1_0.00_0.00_0.00.mbd", l1},
+            {"trk/walk/sensor2_0.00_0.00_0.00.mbd", l2},
+            {"trk/other/sensor1_0.00_0.00_0.00.mbd", "200.0,aa,ee,-61,3,3,1.8,1,0,0,0,1,0,0,0,1\n"},
+            {"hst/set_1/sensor1_5.00_4.00_1.85.mbd", "50.0,aa,ee,-61\n"},
+            {"fpt/set_1/sensor1_5.00_4.00_1.85.mbd", "70.0,aa,ee,-63\n"}});
+  const auto recs = import_dataset("position-annotated", d);
+  std::vector<std::string> names;
+  for (const auto& r : recs) names.push_back(r.name);
+  std::sort(names.begin(), names.end());
+  const std::vector<std::string> expected = {"fpt_set_1_5_4_1.85", "hst_set_1_5_4_1.85", "other",
+                                             "walk_all_sensors"};
+  EXPECT_EQ(names, expected);
+  for (const auto& r : recs) {
+    if (r.name == "walk_all_sensors") EXPECT_EQ(count(r, EventType::kAdvert), 2);
   }
 }
 
