@@ -172,6 +172,7 @@ std::vector<ImportedRecording> import_kolakowski(const std::string& path) {
   if (tables.empty())
     throw InputError(path, 0, "no RSS frame tables (header with 'ts' and 'rssi_<id>') found");
   std::vector<ImportedRecording> out;
+  std::vector<std::set<long long>> frame_times;  // ns, per table: to find tables repeated in others
   for (const std::string& file : tables) {
     const auto header = split(first_line(file), ',');
     std::vector<std::string> rssi_cols;
@@ -196,8 +197,11 @@ std::vector<ImportedRecording> import_kolakowski(const std::string& path) {
     r.source = file;
     r.site = site;
     double t0 = 0, last = -1e300;
+    frame_times.emplace_back();
     for (const CsvRow& row : t.rows) {
-      const double ts_s = parse_finite(row.fields[0], file, row.line, "ts") * 1e-9;
+      const double ts_ns = parse_finite(row.fields[0], file, row.line, "ts");
+      frame_times.back().insert(std::llround(ts_ns / 1e3));  // to the microsecond
+      const double ts_s = ts_ns * 1e-9;
       if (&row == &t.rows.front()) t0 = ts_s;
       const double tr = ts_s - t0;
       if (tr < last) throw InputError(file, row.line, "ts goes backwards");
@@ -223,7 +227,22 @@ std::vector<ImportedRecording> import_kolakowski(const std::string& path) {
     r.comments.push_back("t0_unix_s " + fmt(t0));
     out.push_back(std::move(r));
   }
-  return out;
+  // The public tree also has the calibration runs one by one beside their merge: a table whose
+  // frames all appear in another table is dropped (of two equal ones, the later path).
+  std::vector<bool> drop(out.size(), false);
+  for (std::size_t a = 0; a < out.size(); ++a) {
+    for (std::size_t b = 0; b < out.size() && !drop[a]; ++b) {
+      if (a == b || drop[b] || frame_times[a].size() > frame_times[b].size()) continue;
+      const bool inside = std::includes(frame_times[b].begin(), frame_times[b].end(),
+                                        frame_times[a].begin(), frame_times[a].end());
+      if (inside && (frame_times[a].size() < frame_times[b].size() || a > b)) drop[a] = true;
+    }
+  }
+  std::vector<ImportedRecording> kept;
+  for (std::size_t a = 0; a < out.size(); ++a) {
+    if (!drop[a]) kept.push_back(std::move(out[a]));
+  }
+  return kept;
 }
 
 // ---------------------------------------------------------------------------------------------

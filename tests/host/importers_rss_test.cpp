@@ -73,6 +73,20 @@ TEST(RssImporters, KolakowskiTablesByHeader) {
   EXPECT_EQ(count(recs[1], EventType::kAdvert), 3);
 }
 
+TEST(RssImporters, KolakowskiRunsBesideTheirMerge) {
+  // calib1 and calib2 one by one and merged: the merge stands for both.
+  const std::string d = tree(
+      "kol_merge", {{"anchors.csv", "id,x,y,z\n1,0,0,2\n"},
+                    {"calibration/calib1_df.csv", ",ts,x,y,rssi_1\n0,1e18,0,0,-60\n"},
+                    {"calibration/calib2_df.csv", ",ts,x,y,rssi_1\n0,2e18,1,0,-61\n"},
+                    {"calibration/all_df.csv", ",ts,x,y,rssi_1\n0,1e18,0,0,-60\n1,2e18,1,0,-61\n"},
+                    {"tests/robot_df.csv", ",ts,x,y,rssi_1\n0,3e18,2,0,-62\n"}});
+  const auto recs = import_dataset("kolakowski", d);
+  ASSERT_EQ(recs.size(), 2u);
+  EXPECT_EQ(recs[0].name, "all_df");
+  EXPECT_EQ(recs[1].name, "robot_df");
+}
+
 TEST(RssImporters, KolakowskiRefusesBadInput) {
   const std::string unknown =
       tree("kol_unknown", {{"anchors.csv", "id,x,y,z\n1,0,0,2\n"},
