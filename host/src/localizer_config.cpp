@@ -102,6 +102,12 @@ void apply_config_json(const json& j, const std::string& source, fusion::Localiz
   }
   root.vec2("start_m", &c->start_m);
   root.real("initial_heading_rad", &c->frame.initial_heading_rad);
+  if (root.has("heights")) {
+    Reader h(root.at("heights"), source, "heights");
+    h.boolean("use", &c->use_heights);
+    h.real("device_m", &c->device_height_m);
+    h.finish();
+  }
   if (root.has("rssi")) {
     Reader r(root.at("rssi"), source, "rssi");
     r.real("eta", &c->rssi.eta);
@@ -235,6 +241,7 @@ json config_to_json(const fusion::LocalizerConfig& c) {
   j["mode"] = fusion::to_string(c.mode);
   j["start_m"] = {c.start_m.x, c.start_m.y};
   j["initial_heading_rad"] = c.frame.initial_heading_rad;
+  j["heights"] = {{"use", c.use_heights}, {"device_m", c.device_height_m}};
   j["rssi"] = {{"eta", c.rssi.eta}, {"stale_after_s", c.rssi.stale_after.seconds()}, {"sigma_db", c.rssi_sigma_db}, {"sigma_scale", c.rssi_sigma_scale}};
   j["trilateration"] = {
       {"max_condition_number", c.trilateration.max_condition_number},

@@ -59,6 +59,7 @@ fusion::SiteInfo to_site_info(const Site& site, bool* uncalibrated) {
     info.beacons[i].model = {static_cast<Real>(b.rssi_at_1m_dbm.value_or(-59)),
                              static_cast<Real>(b.path_loss_exponent.value_or(2)),
                              static_cast<Real>(b.shadowing_sigma_db.value_or(0))};
+    info.beacons[i].height_m = static_cast<Real>(b.z_m.value_or(0));
   }
   if (site.bounds) {
     info.has_bounds = true;

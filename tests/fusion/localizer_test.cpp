@@ -166,6 +166,38 @@ TEST(Localizer, WithoutAnImuThePfFollowsARandomWalk) {
   EXPECT_GT(track(0), 1.5);
 }
 
+TEST(Localizer, CeilingBeaconsNeedHeights) {
+  // Beacons 2.2-3 m up, the device at 1.2 m: RSSI follows the slant distance. With heights the
+  // LSQ fix and the tight PF land on the device; a planar site reads every range too long (the
+  // linear LSQ cancels a height common to all beacons, not different ones).
+  SiteInfo site = test::fc132_site();
+  const Real beacon_z[3] = {Real(2.2), Real(3.0), Real(2.6)};
+  for (std::size_t b = 0; b < 3; ++b) site.beacons[b].height_m = beacon_z[b];
+  const Vec2 device{Real(1.4), Real(2.1)};
+  auto fix_error = [&](Mode mode, bool heights) {
+    LocalizerConfig cfg = LocalizerConfig::preset(mode);
+    cfg.start_m = device;
+    cfg.use_heights = heights;
+    cfg.device_height_m = Real(1.2);
+    cfg.trilateration.check_intersections = false;
+    auto engine = std::make_unique<Engine>(cfg, site);
+    Localizer& e = engine->engine();
+    for (int k = 1; k <= 5; ++k) {
+      for (std::size_t b = 0; b < 3; ++b) {
+        const Real dh = (device - site.beacons[b].position_m).norm();
+        const Real dz = beacon_z[b] - Real(1.2);
+        const Real slant = std::sqrt(dh * dh + dz * dz);
+        EXPECT_EQ(e.on_advert(Timestamp::from_seconds(k - 0.5), b, site.beacons[b].model.rssi_at_dbm(slant)), Status::kOk);
+      }
+      EXPECT_EQ(e.on_scan_end(Timestamp::from_seconds(k)), Status::kOk);
+    }
+    return static_cast<double>((Vec2{e.estimate().x_m, e.estimate().y_m} - device).norm());
+  };
+  EXPECT_LT(fix_error(Mode::kLsq, true), test::tol(2e-3, 1e-6));
+  EXPECT_GT(fix_error(Mode::kLsq, false), 0.2);
+  EXPECT_LT(fix_error(Mode::kBest, true), 0.3);
+}
+
 TEST(Localizer, SeedPresetsAreTheSeedsNumbers) {
   const LocalizerConfig kf = LocalizerConfig::preset(Mode::kSeedKf);
   EXPECT_EQ(kf.kf.process_noise_m2.a, Real(0.01));

@@ -133,7 +133,7 @@ Status LocalizerConfig::validate(std::size_t particle_capacity) const {
   if (!is_finite(start_m.x) || !is_finite(start_m.y)) return Status::kInvalidConfig;
   if (!(magnitude_min_swing_mps2 > 0) || !(kf_fix_covariance_scale > 0) ||
       !(kf_min_fix_var_m2 > 0) || !(pf_fix_sigma_m > 0) || !(rssi_sigma_db > 0) ||
-      !(rssi_sigma_scale > 0) || !(pf_no_imu_walk_m_per_sqrt_s >= 0) || !is_finite(pf_no_imu_walk_m_per_sqrt_s)) {
+      !(rssi_sigma_scale > 0) || !is_finite(device_height_m) || !(pf_no_imu_walk_m_per_sqrt_s >= 0) || !is_finite(pf_no_imu_walk_m_per_sqrt_s)) {
     return Status::kInvalidConfig;
   }
   const bool pf_mode = mode == Mode::kPf || mode == Mode::kSeedPf || mode == Mode::kBest;
@@ -322,14 +322,24 @@ Status Localizer::on_scan_end(Timestamp t) {
     ranging::PathLossModel model = b.model;
     if (!(model.shadowing_sigma_db > 0)) model.shadowing_sigma_db = config_.rssi_sigma_db;
     const Real range = model.range_m(s.rssi_dbm);
+    const Real dz = config_.use_heights ? b.height_m - config_.device_height_m : Real(0);
     obs[n] = {b.position_m, range, model.range_variance_m2(range)};
+    if (dz != 0) {
+      // Slant to horizontal; the variance follows d(horizontal) / d(slant) = slant / horizontal
+      // (capped: near the foot of a beacon the horizontal range says little).
+      const Real h2 = range * range - dz * dz;
+      const Real horizontal = h2 > Real(0.01) ? std::sqrt(h2) : Real(0.1);
+      const Real gain = range / horizontal < Real(10) ? range / horizontal : Real(10);
+      obs[n].range_m = horizontal;
+      obs[n].range_var_m2 *= gain * gain;
+    }
     ranging::PathLossModel likelihood_model = model;
     likelihood_model.shadowing_sigma_db = model.shadowing_sigma_db * config_.rssi_sigma_scale;
     // The tight likelihood takes only beacons heard since the last scan end: a silent beacon's
     // smoothed value is evidence the filter has already weighed (the smoother keeps it for
     // stale_after, several scans), and counting it again at every scan overweights it.
     fresh[n] = !have_scan_ || s.last_heard > last_scan_t_;
-    heard[n] = {b.position_m, s.rssi_dbm, likelihood_model};
+    heard[n] = {b.position_m, s.rssi_dbm, likelihood_model, dz};
     ++n;
   }
   std::size_t n_fresh = 0;

@@ -56,6 +56,7 @@ const char* to_string(EstimateSource source);
 struct BeaconInfo {
   Vec2 position_m;
   ranging::PathLossModel model;
+  Real height_m = 0;  ///< Above the floor; used when LocalizerConfig::use_heights is set.
 };
 
 struct SiteInfo {
@@ -89,6 +90,12 @@ struct LocalizerConfig {
   /// scan end first spreads the particles by a random walk of this many metres per sqrt(s).
   /// Without it a filter with no steps never predicts and its cloud collapses.
   Real pf_no_imu_walk_m_per_sqrt_s = Real(0.7);
+  /// Beacons mounted high (ceilings, walls) and a device carried at hand height: with
+  /// use_heights the path-loss ranges are slant ranges; LSQ fixes take the horizontal range
+  /// sqrt(r^2 - dz^2) (at least 0.1 m) and the tight likelihood the slant distance, with
+  /// dz = beacon height - device_height_m. Off: the site is planar.
+  bool use_heights = false;
+  Real device_height_m = Real(1.2);
   /// Shadowing sigma used by the tight likelihood when the site gives none.
   Real rssi_sigma_db = Real(4);
   /// The tight likelihood's sigma is the beacon's sigma times this: shadowing is correlated in
