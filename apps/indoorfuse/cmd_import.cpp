@@ -18,7 +18,14 @@ struct ImportOptions {
   std::string site_out;
 };
 
+/// Makes the folder a file will go into (a missing output folder is not an input error).
+void make_parent(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+}
+
 void write_one(const host::ImportedRecording& r, const std::string& path) {
+  make_parent(path);
   if (!r.csv.empty()) {
     std::ofstream out(path);
     if (!out) throw host::InputError(path, 0, "cannot write file");
@@ -33,15 +40,16 @@ int run_import(const ImportOptions& opt) {
     const auto recs = host::import_dataset(opt.format, opt.input);
     if (recs.size() == 1) {
       write_one(recs[0], opt.out);
-      std::printf("%s: %s -> %s (%zu events)\n", opt.format.c_str(), recs[0].source.c_str(), opt.out.c_str(),
-                  recs[0].events.size());
+      std::printf("%s: %s -> %s (%zu events)\n", opt.format.c_str(), recs[0].source.c_str(),
+                  opt.out.c_str(), recs[0].events.size());
     } else {
       // Several recordings: --out is a folder, one file per recording.
       std::filesystem::create_directories(opt.out);
       for (const auto& r : recs) {
         const std::string path = opt.out + "/" + r.name + (r.csv.empty() ? ".log" : ".csv");
         write_one(r, path);
-        std::printf("%s: %s -> %s (%zu events)\n", opt.format.c_str(), r.source.c_str(), path.c_str(), r.events.size());
+        std::printf("%s: %s -> %s (%zu events)\n", opt.format.c_str(), r.source.c_str(),
+                    path.c_str(), r.events.size());
         if (!r.site.beacons.empty()) host::save_site(opt.out + "/" + r.name + ".site.json", r.site);
       }
     }
@@ -49,6 +57,7 @@ int run_import(const ImportOptions& opt) {
       if (recs.empty() || recs[0].site.beacons.empty()) {
         throw host::InputError(opt.input, 0, "this format has no beacons: no site to write");
       }
+      make_parent(opt.site_out);
       host::save_site(opt.site_out, recs[0].site);
       std::printf("site -> %s\n", opt.site_out.c_str());
     }
@@ -64,15 +73,20 @@ int run_import(const ImportOptions& opt) {
 void add_import_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<ImportOptions>();
   std::string formats;
-  for (const std::string& f : host::importer_formats()) formats += (formats.empty() ? "" : ", ") + f;
+  for (const std::string& f : host::importer_formats())
+    formats += (formats.empty() ? "" : ", ") + f;
   CLI::App* cmd = app.add_subcommand(
-      "import", "Convert a public dataset into the event log (and a site file).\nFormats: " + formats +
-                    ".\nA folder input writes one file per recording into the --out folder.");
-  cmd->add_option("format", opt->format, "Dataset format")->required()->check(CLI::IsMember(host::importer_formats()));
+      "import",
+      "Convert a public dataset into the event log (and a site file).\nFormats: " + formats +
+          ".\nA folder input writes one file per recording into the --out folder.");
+  cmd->add_option("format", opt->format, "Dataset format")
+      ->required()
+      ->check(CLI::IsMember(host::importer_formats()));
   cmd->add_option("--input", opt->input, "File or folder of the dataset")->required();
   cmd->add_option("--out", opt->out, "Event log (or folder of logs) to write")->required();
   cmd->add_option("--site-out", opt->site_out,
-                  "Site file to write (formats with beacons; a folder input writes NAME.site.json beside each log)");
+                  "Site file to write (formats with beacons; a folder input writes NAME.site.json "
+                  "beside each log)");
   cmd->callback([opt, &exit_code] { exit_code = run_import(*opt); });
 }
 

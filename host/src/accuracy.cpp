@@ -1,31 +1,29 @@
 #include "indoorfuse/host/accuracy.hpp"
 
-#include "accuracy_rss.hpp"
-
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <array>
-#include <map>
-
-#include "indoorfuse/steps/step_detector.hpp"
-#include "indoorfuse/steps/weinberg_calibration.hpp"
-
-#include "indoorfuse/host/imu_calibration.hpp"
-#include "indoorfuse/host/importers.hpp"
-#include "indoorfuse/host/imu_logs.hpp"
-#include "indoorfuse/host/replay.hpp"
-#include "indoorfuse/host/csv.hpp"
-#include "indoorfuse/host/input_error.hpp"
-#include "indoorfuse/trilateration/trilaterator.hpp"
 #include <fstream>
+#include <map>
 #include <sstream>
+
+#include "accuracy_rss.hpp"
 #include "indoorfuse/fusion/localizer.hpp"
+#include "indoorfuse/host/csv.hpp"
+#include "indoorfuse/host/importers.hpp"
+#include "indoorfuse/host/imu_calibration.hpp"
+#include "indoorfuse/host/imu_logs.hpp"
+#include "indoorfuse/host/input_error.hpp"
+#include "indoorfuse/host/replay.hpp"
 #include "indoorfuse/host/report.hpp"
 #include "indoorfuse/host/step_counting.hpp"
 #include "indoorfuse/orientation/mahony_ahrs.hpp"
 #include "indoorfuse/ranging/path_loss_fit.hpp"
+#include "indoorfuse/steps/step_detector.hpp"
+#include "indoorfuse/steps/weinberg_calibration.hpp"
+#include "indoorfuse/trilateration/trilaterator.hpp"
 
 namespace indoorfuse::host {
 namespace {
@@ -41,12 +39,14 @@ void navigine(const std::string& dir, std::vector<AccuracyRow>* rows) {
   int summed = 0, n = 0;
   for (const ImportedRecording& r : import_dataset("navigine-steps", dir)) {
     const ImuLog log = read_imu_log(r.source, ImuLogFormat::kNavigine);
-    const int detected = static_cast<int>(count_steps(log, default_step_count_options()).steps.size());
+    const int detected =
+        static_cast<int>(count_steps(log, default_step_count_options()).steps.size());
     summed += std::abs(detected - *log.true_steps);
     ++n;
   }
-  rows->push_back({"navigine-pedometer-logs", "steps per log vs line-1 truth, default magnitude detector",
-                   "summed absolute step error", "steps", static_cast<double>(summed), 2.0, "lower", n});
+  rows->push_back(
+      {"navigine-pedometer-logs", "steps per log vs line-1 truth, default magnitude detector",
+       "summed absolute step error", "steps", static_cast<double>(summed), 2.0, "lower", n});
 }
 
 void oxford(const std::string& dir, std::vector<AccuracyRow>* rows) {
@@ -60,17 +60,20 @@ void oxford(const std::string& dir, std::vector<AccuracyRow>* rows) {
     std::string first;
     std::getline(probe, first);
     const int set = std::count(first.begin(), first.end(), ',') == 4 ? 1 : 0;
-    const double detected = static_cast<double>(count_steps(log, default_step_count_options()).steps.size());
+    const double detected =
+        static_cast<double>(count_steps(log, default_step_count_options()).steps.size());
     acc[set] += 100.0 * (1.0 - std::fabs(detected - *log.true_steps) / *log.true_steps);
     ++n[set];
   }
   if (n[0] > 0 || n[1] == 0) {
-    rows->push_back({"oxford-step-counter", "step count per file vs foot-sensor truth", "mean step-count accuracy", "%",
-                     n[0] ? acc[0] / n[0] : 0, 95.0, "higher", n[0]});
+    rows->push_back({"oxford-step-counter", "step count per file vs foot-sensor truth",
+                     "mean step-count accuracy", "%", n[0] ? acc[0] / n[0] : 0, 95.0, "higher",
+                     n[0]});
   }
   if (n[1] > 0) {
     rows->push_back({"oxford-step-counter", "step count per optimisation trial vs its foot sensors",
-                     "mean step-count accuracy, optimisation set", "%", acc[1] / n[1], std::nullopt, "higher", n[1]});
+                     "mean step-count accuracy, optimisation set", "%", acc[1] / n[1], std::nullopt,
+                     "higher", n[1]});
   }
 }
 
@@ -84,11 +87,15 @@ void ng(const std::string& dir, std::vector<AccuracyRow>* rows) {
     }
   }
   ranging::PathLossFit fit;
-  if (ranging::fit_joint(Span<const ranging::RssiDistanceSample>(samples.data(), samples.size()), &fit) != Status::kOk) return;
+  if (ranging::fit_joint(Span<const ranging::RssiDistanceSample>(samples.data(), samples.size()),
+                         &fit) != Status::kOk)
+    return;
   const int n = static_cast<int>(fit.n);
   char protocol[160];
-  std::snprintf(protocol, sizeof protocol, "joint log-distance fit of all readings: gamma %.3f, RSSI(1 m) %.2f dBm",
-                static_cast<double>(fit.model.exponent), static_cast<double>(fit.model.rssi_at_1m_dbm));
+  std::snprintf(protocol, sizeof protocol,
+                "joint log-distance fit of all readings: gamma %.3f, RSSI(1 m) %.2f dBm",
+                static_cast<double>(fit.model.exponent),
+                static_cast<double>(fit.model.rssi_at_1m_dbm));
   rows->push_back({"ng-ble-rss-distance", protocol, "residual sigma", "dB",
                    static_cast<double>(fit.model.shadowing_sigma_db), std::nullopt, "lower", n});
   rows->push_back({"ng-ble-rss-distance", protocol, "exponent standard error", "",
@@ -104,20 +111,22 @@ void mpu(const std::string& dir, std::vector<AccuracyRow>* rows) {
     (segments.size() > 1 ? poses : still) = r.source;
   }
   if (poses.empty() || still.empty()) return;
-  const AccelCalibrationReport cal = calibrate_accelerometer(read_imu_log(poses, ImuLogFormat::kMpu6050),
-                                                            AccelFitMethod::kAuto, StillOptions{});
+  const AccelCalibrationReport cal = calibrate_accelerometer(
+      read_imu_log(poses, ImuLogFormat::kMpu6050), AccelFitMethod::kAuto, StillOptions{});
   const ImuLog s = read_imu_log(still, ImuLogFormat::kMpu6050);
   std::vector<Real> raw, after;
   for (const ImuSample& x : s.samples) {
     raw.push_back(imu::linear_acceleration_mps2(x.accel_mps2, imu::kStandardGravityMps2));
-    after.push_back(imu::linear_acceleration_mps2(cal.calibration.apply(x.accel_mps2), imu::kStandardGravityMps2));
+    after.push_back(imu::linear_acceleration_mps2(cal.calibration.apply(x.accel_mps2),
+                                                  imu::kStandardGravityMps2));
   }
   const int n = static_cast<int>(raw.size());
   char protocol[160];
-  std::snprintf(protocol, sizeof protocol, "calibrate on the pose log, verify on the static log (raw RMSE %.4f m/s^2)",
+  std::snprintf(protocol, sizeof protocol,
+                "calibrate on the pose log, verify on the static log (raw RMSE %.4f m/s^2)",
                 static_cast<double>(summarize(raw).rmse));
-  rows->push_back({"mpu6050-imu-calibration", protocol, "norm(a) - g RMSE after calibration", "m/s^2",
-                   static_cast<double>(summarize(after).rmse), std::nullopt, "lower", n});
+  rows->push_back({"mpu6050-imu-calibration", protocol, "norm(a) - g RMSE after calibration",
+                   "m/s^2", static_cast<double>(summarize(after).rmse), std::nullopt, "lower", n});
   const GyroCalibrationReport g = calibrate_gyroscope(s, StillOptions{0.5, 1.0, 0.01});
   rows->push_back({"mpu6050-imu-calibration", "gyro bias from still periods of the static log",
                    "gyro RMSE after bias removal (mean of axes)", "rad/s",
@@ -141,7 +150,8 @@ void xio(const std::string& dir, std::vector<AccuracyRow>* rows) {
       const Vec3 a{static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]), static_cast<Real>(e.v[2])};
       if (ahrs.update(gyro, a, Timestamp::from_seconds(e.t_s)) != Status::kOk) continue;
       ++n;
-      max_norm_error = std::max(max_norm_error, std::fabs(static_cast<double>(ahrs.ref_q_body().norm()) - 1));
+      max_norm_error =
+          std::max(max_norm_error, std::fabs(static_cast<double>(ahrs.ref_q_body().norm()) - 1));
       // The file starts still: heading drift over its first 5 s.
       if (e.t_s >= 0.5 && !have0) {
         still_yaw0 = static_cast<double>(ahrs.ref_q_body().yaw_rad());
@@ -149,11 +159,12 @@ void xio(const std::string& dir, std::vector<AccuracyRow>* rows) {
       }
       if (e.t_s <= 5.0) still_yaw1 = static_cast<double>(ahrs.ref_q_body().yaw_rad());
     }
-    rows->push_back({"xio-fusion-sample", "Mahony AHRS over the whole log", "max abs(norm(q) - 1)", "", max_norm_error,
-                     std::nullopt, "lower", n});
-    rows->push_back({"xio-fusion-sample", "Mahony AHRS, still start (0.5-5 s)", "heading drift", "deg/s",
-                     std::fabs(std::remainder(still_yaw1 - still_yaw0, 2 * M_PI)) * 180 / M_PI / 4.5, std::nullopt,
-                     "lower", n});
+    rows->push_back({"xio-fusion-sample", "Mahony AHRS over the whole log", "max abs(norm(q) - 1)",
+                     "", max_norm_error, std::nullopt, "lower", n});
+    rows->push_back(
+        {"xio-fusion-sample", "Mahony AHRS, still start (0.5-5 s)", "heading drift", "deg/s",
+         std::fabs(std::remainder(still_yaw1 - still_yaw0, 2 * M_PI)) * 180 / M_PI / 4.5,
+         std::nullopt, "lower", n});
   }
 }
 
@@ -188,20 +199,23 @@ void ilc(const std::string& dir, std::vector<AccuracyRow>* rows) {
     for (const LogEvent& e : r.events) {
       if (e.type == EventType::kTruthPos) tr.waypoints.push_back({e.t_s, e.v[0], e.v[1]});
       if (e.type == EventType::kQuat) {
-        q = Quaternion{static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]), static_cast<Real>(e.v[2]),
-                       static_cast<Real>(e.v[3])}.normalized();
+        q = Quaternion{static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]),
+                       static_cast<Real>(e.v[2]), static_cast<Real>(e.v[3])}
+                .normalized();
         have_q = true;
       }
       if (e.type != EventType::kAccel || !have_q) continue;
-      const Vec3 a = q.rotate({static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]), static_cast<Real>(e.v[2])});
+      const Vec3 a = q.rotate(
+          {static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]), static_cast<Real>(e.v[2])});
       bool step = false;
       (void)detector.update(a.z - imu::kStandardGravityMps2, Timestamp::from_seconds(e.t_s), &step);
       if (!step) continue;
       // The phone is held flat, its top towards the walking direction: heading of body +y.
       const Vec3 forward = q.rotate({0, 1, 0});
       const steps::StepEvent& s = detector.last_step();
-      tr.steps.push_back({s.t.seconds(), static_cast<double>(s.peak_mps2 - s.trough_mps2),
-                          std::atan2(static_cast<double>(forward.y), static_cast<double>(forward.x))});
+      tr.steps.push_back(
+          {s.t.seconds(), static_cast<double>(s.peak_mps2 - s.trough_mps2),
+           std::atan2(static_cast<double>(forward.y), static_cast<double>(forward.x))});
     }
     if (tr.waypoints.size() >= 2) traces.push_back(std::move(tr));
   }
@@ -215,20 +229,23 @@ void ilc(const std::string& dir, std::vector<AccuracyRow>* rows) {
       const Trace& o = traces[j];
       double length = 0;
       for (std::size_t k = 1; k < o.waypoints.size(); ++k) {
-        length += std::hypot(o.waypoints[k][1] - o.waypoints[k - 1][1], o.waypoints[k][2] - o.waypoints[k - 1][2]);
+        length += std::hypot(o.waypoints[k][1] - o.waypoints[k - 1][1],
+                             o.waypoints[k][2] - o.waypoints[k - 1][2]);
       }
       std::vector<const StepRec*> inside;
       for (const StepRec& s : o.steps) {
         if (s.t >= o.waypoints.front()[0] && s.t <= o.waypoints.back()[0]) inside.push_back(&s);
       }
       for (const StepRec* s : inside) {
-        samples.push_back({static_cast<Real>(length / static_cast<double>(inside.size())), static_cast<Real>(s->swing)});
+        samples.push_back({static_cast<Real>(length / static_cast<double>(inside.size())),
+                           static_cast<Real>(s->swing)});
       }
     }
     std::vector<steps::KappaCandidate> scratch(samples.size());
     Real kappa = Real(0.5309);
-    (void)steps::fit_weinberg_kappa(Span<const steps::WeinbergSample>(samples.data(), samples.size()),
-                                    Span<steps::KappaCandidate>(scratch.data(), scratch.size()), &kappa);
+    (void)steps::fit_weinberg_kappa(
+        Span<const steps::WeinbergSample>(samples.data(), samples.size()),
+        Span<steps::KappaCandidate>(scratch.data(), scratch.size()), &kappa);
     const Trace& tr = traces[i];
     // Open-loop PDR from the first waypoint; position at each later waypoint's time.
     double x = tr.waypoints[0][1], y = tr.waypoints[0][2];
@@ -237,13 +254,15 @@ void ilc(const std::string& dir, std::vector<AccuracyRow>* rows) {
     for (std::size_t k = 1; k < tr.waypoints.size(); ++k) {
       while (s < tr.steps.size() && tr.steps[s].t <= tr.waypoints[k][0]) {
         if (tr.steps[s].t > tr.waypoints[0][0]) {
-          const double len = static_cast<double>(steps::weinberg_length_m(static_cast<Real>(tr.steps[s].swing), kappa));
+          const double len = static_cast<double>(
+              steps::weinberg_length_m(static_cast<Real>(tr.steps[s].swing), kappa));
           x += len * std::cos(tr.steps[s].heading);
           y += len * std::sin(tr.steps[s].heading);
         }
         ++s;
       }
-      pairs.push_back({x - tr.waypoints[0][1], y - tr.waypoints[0][2], tr.waypoints[k][1] - tr.waypoints[0][1],
+      pairs.push_back({x - tr.waypoints[0][1], y - tr.waypoints[0][2],
+                       tr.waypoints[k][1] - tr.waypoints[0][1],
                        tr.waypoints[k][2] - tr.waypoints[0][2]});
     }
     double cross = 0, dot = 0;
@@ -255,16 +274,22 @@ void ilc(const std::string& dir, std::vector<AccuracyRow>* rows) {
     // The best constant rotation of this trace about its start (an oracle: it uses the truth).
     const double th = std::atan2(cross, dot), c = std::cos(th), sn = std::sin(th);
     for (const auto& p : pairs) {
-      rotated_errors.push_back(static_cast<Real>(std::hypot(c * p[0] - sn * p[1] - p[2], sn * p[0] + c * p[1] - p[3])));
+      rotated_errors.push_back(
+          static_cast<Real>(std::hypot(c * p[0] - sn * p[1] - p[2], sn * p[0] + c * p[1] - p[3])));
     }
   }
   const ErrorStats raw = summarize(raw_errors), rot = summarize(rotated_errors);
   const int n = static_cast<int>(raw.n);
-  const char* proto = "open-loop PDR from the first waypoint, rotation-vector heading, kappa leave-one-trace-out";
-  rows->push_back({"ilc2020-sample", proto, "mean error at later waypoints, raw heading", "m", static_cast<double>(raw.mean), 6.84, "lower", n});
-  rows->push_back({"ilc2020-sample", proto, "p75 error at later waypoints, raw heading", "m", static_cast<double>(raw.p75), 9.79, "lower", n});
-  rows->push_back({"ilc2020-sample", proto, "mean error, best constant rotation per trace (oracle)", "m", static_cast<double>(rot.mean), 5.76, "lower", n});
-  rows->push_back({"ilc2020-sample", proto, "p75 error, best constant rotation per trace (oracle)", "m", static_cast<double>(rot.p75), 8.97, "lower", n});
+  const char* proto =
+      "open-loop PDR from the first waypoint, rotation-vector heading, kappa leave-one-trace-out";
+  rows->push_back({"ilc2020-sample", proto, "mean error at later waypoints, raw heading", "m",
+                   static_cast<double>(raw.mean), 6.84, "lower", n});
+  rows->push_back({"ilc2020-sample", proto, "p75 error at later waypoints, raw heading", "m",
+                   static_cast<double>(raw.p75), 9.79, "lower", n});
+  rows->push_back({"ilc2020-sample", proto, "mean error, best constant rotation per trace (oracle)",
+                   "m", static_cast<double>(rot.mean), 5.76, "lower", n});
+  rows->push_back({"ilc2020-sample", proto, "p75 error, best constant rotation per trace (oracle)",
+                   "m", static_cast<double>(rot.p75), 8.97, "lower", n});
 }
 
 /// IPIN 2023 Track 3 protocol: the engine from the first landmark, errors at every later
@@ -312,14 +337,17 @@ void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
       if (e.t_s >= marks[j].front()[0]) logs[j].events.push_back(e);
     }
     for (std::size_t l = 1; l < marks[j].size(); ++l) {
-      truth_length[j] += std::hypot(marks[j][l][1] - marks[j][l - 1][1], marks[j][l][2] - marks[j][l - 1][2]);
+      truth_length[j] +=
+          std::hypot(marks[j][l][1] - marks[j][l - 1][1], marks[j][l][2] - marks[j][l - 1][2]);
     }
     ReplayOptions ro;
     ro.seed = 1;
-    const ReplayResult r = replay(logs[j], trials[j].site, engine_config(fusion::Mode::kPdr, Real(1)), ro);
+    const ReplayResult r =
+        replay(logs[j], trials[j].site, engine_config(fusion::Mode::kPdr, Real(1)), ro);
     for (std::size_t k = 1; k < r.track.size(); ++k) {
       if (r.track[k].t_s > marks[j].back()[0]) break;
-      swing_sum[j] += std::hypot(r.track[k].x_m - r.track[k - 1].x_m, r.track[k].y_m - r.track[k - 1].y_m);
+      swing_sum[j] +=
+          std::hypot(r.track[k].x_m - r.track[k - 1].x_m, r.track[k].y_m - r.track[k - 1].y_m);
     }
   }
   std::vector<Real> fused, pdr, ble;
@@ -332,7 +360,8 @@ void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
       other_length += truth_length[j];
       other_swing += swing_sum[j];
     }
-    const Real kappa = other_swing > 0 ? static_cast<Real>(other_length / other_swing) : Real(0.5309);
+    const Real kappa =
+        other_swing > 0 ? static_cast<Real>(other_length / other_swing) : Real(0.5309);
     std::vector<ranging::RssiDistanceSample> samples;
     for (std::size_t j = 0; j < trials.size(); ++j) {
       if (j == i) continue;
@@ -341,12 +370,14 @@ void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
         double x = 0, y = 0;
         if (!truth_at(trials[j], e.t_s, &x, &y)) continue;
         const SiteBeacon& b = trials[j].site.beacons[trials[j].site.find(e.beacon_id)];
-        samples.push_back({static_cast<Real>(std::max(0.5, std::hypot(x - b.x_m, y - b.y_m))), static_cast<Real>(e.v[0])});
+        samples.push_back({static_cast<Real>(std::max(0.5, std::hypot(x - b.x_m, y - b.y_m))),
+                           static_cast<Real>(e.v[0])});
       }
     }
     ranging::PathLossFit fit;
     const bool calibrated =
-        ranging::fit_joint(Span<const ranging::RssiDistanceSample>(samples.data(), samples.size()), &fit) == Status::kOk;
+        ranging::fit_joint(Span<const ranging::RssiDistanceSample>(samples.data(), samples.size()),
+                           &fit) == Status::kOk;
     Site site = trials[i].site;
     for (SiteBeacon& b : site.beacons) {
       b.rssi_at_1m_dbm = calibrated ? static_cast<double>(fit.model.rssi_at_1m_dbm) : -59.0;
@@ -356,13 +387,15 @@ void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
     const EventLog& log = logs[i];
     const std::vector<std::array<double, 3>>& landmarks = marks[i];
     // Error at each later landmark: the last estimate at or before its time.
-    auto score_at_landmarks = [&](const std::vector<detail::TrackPoint>& track, std::vector<Real>* errors) {
+    auto score_at_landmarks = [&](const std::vector<detail::TrackPoint>& track,
+                                  std::vector<Real>* errors) {
       std::size_t k = 0;
       Vec2 at{static_cast<Real>(landmarks[0][1]), static_cast<Real>(landmarks[0][2])};
       for (std::size_t l = 1; l < landmarks.size(); ++l) {
         while (k < track.size() && track[k].t_s <= landmarks[l][0]) at = track[k++].p_m;
-        errors->push_back(static_cast<Real>(std::hypot(static_cast<double>(at.x) - landmarks[l][1],
-                                                       static_cast<double>(at.y) - landmarks[l][2])));
+        errors->push_back(
+            static_cast<Real>(std::hypot(static_cast<double>(at.x) - landmarks[l][1],
+                                         static_cast<double>(at.y) - landmarks[l][2])));
       }
     };
     for (fusion::Mode mode : {fusion::Mode::kBest, fusion::Mode::kPdr}) {
@@ -370,26 +403,36 @@ void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
       ro.seed = 1;
       const ReplayResult r = replay(log, site, engine_config(mode, kappa), ro);
       std::vector<detail::TrackPoint> track;
-      for (const auto& e : r.track) track.push_back({e.t_s, {static_cast<Real>(e.x_m), static_cast<Real>(e.y_m)}});
+      for (const auto& e : r.track)
+        track.push_back({e.t_s, {static_cast<Real>(e.x_m), static_cast<Real>(e.y_m)}});
       score_at_landmarks(track, mode == fusion::Mode::kBest ? &fused : &pdr);
     }
     ImportedRecording from_first = trials[i];
     from_first.events = log.events;
-    score_at_landmarks(detail::rssi_only_track(from_first, site, {static_cast<Real>(landmarks[0][1]),
-                                                                  static_cast<Real>(landmarks[0][2])}, 1),
-                       &ble);
+    score_at_landmarks(
+        detail::rssi_only_track(
+            from_first, site,
+            {static_cast<Real>(landmarks[0][1]), static_cast<Real>(landmarks[0][2])}, 1),
+        &ble);
   }
   const ErrorStats f = summarize(fused), p = summarize(pdr), b = summarize(ble);
   const int n = static_cast<int>(f.n);
   const char* proto =
-      "engine from the first landmark, errors at later landmarks; beacons (one pooled path-loss fit) and Weinberg kappa "
+      "engine from the first landmark, errors at later landmarks; beacons (one pooled path-loss "
+      "fit) and Weinberg kappa "
       "calibrated leave-one-trial-out";
-  rows->push_back({"ipin2023-track3", proto, "fused (best) mean error", "m", static_cast<double>(f.mean), std::nullopt, "lower", n});
-  rows->push_back({"ipin2023-track3", proto, "fused (best) p75 error", "m", static_cast<double>(f.p75), 5.75, "lower", n});
-  rows->push_back({"ipin2023-track3", proto, "PDR alone mean error", "m", static_cast<double>(p.mean), std::nullopt, "lower", n});
-  rows->push_back({"ipin2023-track3", proto, "PDR alone p75 error", "m", static_cast<double>(p.p75), std::nullopt, "lower", n});
-  rows->push_back({"ipin2023-track3", proto, "BLE alone (RSSI-only PF) mean error", "m", static_cast<double>(b.mean), std::nullopt, "lower", n});
-  rows->push_back({"ipin2023-track3", proto, "BLE alone (RSSI-only PF) p75 error", "m", static_cast<double>(b.p75), std::nullopt, "lower", n});
+  rows->push_back({"ipin2023-track3", proto, "fused (best) mean error", "m",
+                   static_cast<double>(f.mean), std::nullopt, "lower", n});
+  rows->push_back({"ipin2023-track3", proto, "fused (best) p75 error", "m",
+                   static_cast<double>(f.p75), 5.75, "lower", n});
+  rows->push_back({"ipin2023-track3", proto, "PDR alone mean error", "m",
+                   static_cast<double>(p.mean), std::nullopt, "lower", n});
+  rows->push_back({"ipin2023-track3", proto, "PDR alone p75 error", "m", static_cast<double>(p.p75),
+                   std::nullopt, "lower", n});
+  rows->push_back({"ipin2023-track3", proto, "BLE alone (RSSI-only PF) mean error", "m",
+                   static_cast<double>(b.mean), std::nullopt, "lower", n});
+  rows->push_back({"ipin2023-track3", proto, "BLE alone (RSSI-only PF) p75 error", "m",
+                   static_cast<double>(b.p75), std::nullopt, "lower", n});
 }
 
 /// UJI BLE library zone: per phone, per-beacon path loss fitted on campaign 2 (training),
@@ -405,7 +448,8 @@ void uji(const std::string& dir, std::vector<AccuracyRow>* rows) {
   const auto crd = read_number_table(dir + "/rss/lib_crd.csv");
   const auto ids = read_number_table(dir + "/rss/lib_ids.csv");
   if (rss.size() != crd.size() || rss.size() != ids.size()) {
-    throw InputError(dir + "/rss", 0, "lib_rss, lib_crd and lib_ids must have the same number of rows");
+    throw InputError(dir + "/rss", 0,
+                     "lib_rss, lib_crd and lib_ids must have the same number of rows");
   }
   const char* phones[] = {"", "Samsung A5", "BQ", "Samsung S6"};
   const double peer_p75[] = {0, 3.53, 1.96, 1.99};
@@ -420,19 +464,23 @@ void uji(const std::string& dir, std::vector<AccuracyRow>* rows) {
       const Vec2 p{static_cast<Real>(crd[i][0]), static_cast<Real>(crd[i][1])};
       for (std::size_t b = 0; b < beacons.size() && b < rss[i].size(); ++b) {
         if (rss[i][b] >= 100) continue;  // not detected
-        const ranging::RssiDistanceSample smp{std::max(Real(0.5), (p - beacons[b]).norm()), static_cast<Real>(rss[i][b])};
+        const ranging::RssiDistanceSample smp{std::max(Real(0.5), (p - beacons[b]).norm()),
+                                              static_cast<Real>(rss[i][b])};
         per[b].push_back(smp);
         pooled.push_back(smp);
       }
     }
     ranging::PathLossFit pooled_fit;
-    const bool have_pooled = ranging::fit_joint(Span<const ranging::RssiDistanceSample>(pooled.data(), pooled.size()),
-                                                &pooled_fit) == Status::kOk;
+    const bool have_pooled =
+        ranging::fit_joint(Span<const ranging::RssiDistanceSample>(pooled.data(), pooled.size()),
+                           &pooled_fit) == Status::kOk;
     for (std::size_t b = 0; b < beacons.size(); ++b) {
       ranging::PathLossFit f;
-      const bool own = per[b].size() >= 30 &&
-                       ranging::fit_joint(Span<const ranging::RssiDistanceSample>(per[b].data(), per[b].size()), &f) == Status::kOk &&
-                       f.model.exponent > Real(0.5) && f.model.exponent < Real(6);
+      const bool own =
+          per[b].size() >= 30 &&
+          ranging::fit_joint(Span<const ranging::RssiDistanceSample>(per[b].data(), per[b].size()),
+                             &f) == Status::kOk &&
+          f.model.exponent > Real(0.5) && f.model.exponent < Real(6);
       models[b] = own ? f.model : (have_pooled ? pooled_fit.model : ranging::PathLossModel{});
     }
     std::vector<Real> errors;
@@ -456,33 +504,43 @@ void uji(const std::string& dir, std::vector<AccuracyRow>* rows) {
       if (obs.empty()) continue;  // nothing heard: no estimate (as the peer)
       trilateration::TrilaterationResult res;
       Vec2 estimate = centroid * (Real(1) / weight);
-      if (trilateration::trilaterate(tc, Span<const trilateration::RangeObservation>(obs.data(), obs.size()), &res) ==
+      if (trilateration::trilaterate(
+              tc, Span<const trilateration::RangeObservation>(obs.data(), obs.size()), &res) ==
           Status::kOk) {
         estimate = res.position_m;
       }
       errors.push_back((estimate - truth).norm());
     }
     const ErrorStats st = summarize(errors);
-    const std::string proto = std::string("phone ") + phones[phone] +
-                              ": per-beacon path loss fitted on campaign 2, Gauss-Newton on campaign 3 "
-                              "(weighted centroid below 3 beacons)";
-    rows->push_back({"uji-ble-rss", proto, std::string("mean error, ") + phones[phone], "m", static_cast<double>(st.mean),
-                     std::nullopt, "lower", static_cast<int>(st.n)});
-    rows->push_back({"uji-ble-rss", proto, std::string("p75 error, ") + phones[phone], "m", static_cast<double>(st.p75),
-                     peer_p75[phone], "lower", static_cast<int>(st.n)});
+    const std::string proto =
+        std::string("phone ") + phones[phone] +
+        ": per-beacon path loss fitted on campaign 2, Gauss-Newton on campaign 3 "
+        "(weighted centroid below 3 beacons)";
+    rows->push_back({"uji-ble-rss", proto, std::string("mean error, ") + phones[phone], "m",
+                     static_cast<double>(st.mean), std::nullopt, "lower", static_cast<int>(st.n)});
+    rows->push_back({"uji-ble-rss", proto, std::string("p75 error, ") + phones[phone], "m",
+                     static_cast<double>(st.p75), peer_p75[phone], "lower",
+                     static_cast<int>(st.n)});
   }
 }
 
 }  // namespace
 
-std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<std::string>* missing) {
+std::vector<AccuracyRow> run_accuracy(const std::string& data_dir,
+                                      std::vector<std::string>* missing,
+                                      std::vector<std::string>* failures) {
   std::vector<AccuracyRow> rows;
   const struct {
     const char* folder;
     void (*run)(const std::string&, std::vector<AccuracyRow>*);
-  } protocols[] = {{"navigine-pedometer-logs", navigine}, {"oxford-step-counter", oxford}, {"ng-ble-rss-distance", ng},
-                   {"mpu6050-imu-calibration", mpu}, {"xio-fusion-sample", xio}, {"ilc2020-sample", ilc},
-                   {"ipin2023-track3", ipin}, {"uji-ble-rss", uji},
+  } protocols[] = {{"navigine-pedometer-logs", navigine},
+                   {"oxford-step-counter", oxford},
+                   {"ng-ble-rss-distance", ng},
+                   {"mpu6050-imu-calibration", mpu},
+                   {"xio-fusion-sample", xio},
+                   {"ilc2020-sample", ilc},
+                   {"ipin2023-track3", ipin},
+                   {"uji-ble-rss", uji},
                    {"kolakowski-ble-rss-flat", detail::kolakowski_protocol},
                    {"position-annotated-ble-rssi", detail::position_annotated_protocol}};
   for (const auto& p : protocols) {
@@ -491,7 +549,18 @@ std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<s
       if (missing) missing->push_back(p.folder);
       continue;
     }
-    p.run(dir, &rows);
+    if (!failures) {
+      p.run(dir, &rows);
+      continue;
+    }
+    std::vector<AccuracyRow> these;
+    try {
+      p.run(dir, &these);
+    } catch (const InputError& e) {
+      failures->push_back(std::string(p.folder) + ": " + e.what());
+      continue;  // none of a failed dataset's rows: a partial protocol would mislead
+    }
+    rows.insert(rows.end(), these.begin(), these.end());
   }
   return rows;
 }
@@ -499,15 +568,22 @@ std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<s
 nlohmann::json rows_to_json(const std::vector<AccuracyRow>& rows) {
   nlohmann::json out = nlohmann::json::array();
   for (const AccuracyRow& r : rows) {
-    out.push_back({{"dataset", r.dataset}, {"protocol", r.protocol}, {"metric", r.metric}, {"unit", r.unit},
-                   {"value", r.value}, {"peer", r.peer ? nlohmann::json(*r.peer) : nlohmann::json(nullptr)},
-                   {"better", r.better}, {"n", r.n}});
+    out.push_back({{"dataset", r.dataset},
+                   {"protocol", r.protocol},
+                   {"metric", r.metric},
+                   {"unit", r.unit},
+                   {"value", r.value},
+                   {"peer", r.peer ? nlohmann::json(*r.peer) : nlohmann::json(nullptr)},
+                   {"better", r.better},
+                   {"n", r.n}});
   }
   return out;
 }
 
 std::string rows_to_markdown(const std::vector<AccuracyRow>& rows) {
-  std::string md = "| dataset | protocol | metric | indoorfuse | peer | ratio | n |\n| --- | --- | --- | --- | --- | --- | --- |\n";
+  std::string md =
+      "| dataset | protocol | metric | indoorfuse | peer | ratio | n |\n| --- | --- | --- | --- | "
+      "--- | --- | --- |\n";
   char buf[512];
   for (const AccuracyRow& r : rows) {
     char peer[32] = "-", ratio[32] = "-";
@@ -515,8 +591,8 @@ std::string rows_to_markdown(const std::vector<AccuracyRow>& rows) {
       std::snprintf(peer, sizeof peer, "%.4g", *r.peer);
       if (*r.peer != 0) std::snprintf(ratio, sizeof ratio, "%.2f", r.value / *r.peer);
     }
-    std::snprintf(buf, sizeof buf, "| %s | %s | %s | %.4g %s | %s | %s | %d |\n", r.dataset.c_str(), r.protocol.c_str(),
-                  r.metric.c_str(), r.value, r.unit.c_str(), peer, ratio, r.n);
+    std::snprintf(buf, sizeof buf, "| %s | %s | %s | %.4g %s | %s | %s | %d |\n", r.dataset.c_str(),
+                  r.protocol.c_str(), r.metric.c_str(), r.value, r.unit.c_str(), peer, ratio, r.n);
     md += buf;
   }
   return md;

@@ -153,7 +153,8 @@ TEST(Cli, DemoRunsAndPrintsJson) {
   }
   EXPECT_TRUE(j["fc132"]["best"].contains("config"));
   // Same seed, same numbers (timings aside).
-  auto again = nlohmann::json::parse(run_cli_stdout("demo --json --seed 3 --runs 2 --scenario fc132").out);
+  auto again =
+      nlohmann::json::parse(run_cli_stdout("demo --json --seed 3 --runs 2 --scenario fc132").out);
   for (auto* doc : {&j, &again}) {
     for (auto& [method, stats] : (*doc)["fc132"].items()) stats.erase("compute_us_per_update");
   }
@@ -165,7 +166,8 @@ TEST(Cli, DemoRunsAndPrintsJson) {
 namespace {
 
 TEST(Cli, DesignButterworthJson) {
-  const Result r = run_cli_stdout("design butterworth --order 4 --cutoff-hz 3 --rate-hz 128 --prewarp --json");
+  const Result r =
+      run_cli_stdout("design butterworth --order 4 --cutoff-hz 3 --rate-hz 128 --prewarp --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["b"].size(), 5u);
@@ -182,7 +184,8 @@ TEST(Cli, DesignButterworthJson) {
 }
 
 std::string synthetic_walk_csv(int seconds, double cadence_hz, double amplitude, bool with_q) {
-  std::string csv = with_q ? "t_s,ax_mps2,ay_mps2,az_mps2,qw,qx,qy,qz\n" : "t_s,ax_mps2,ay_mps2,az_mps2\n";
+  std::string csv =
+      with_q ? "t_s,ax_mps2,ay_mps2,az_mps2,qw,qx,qy,qz\n" : "t_s,ax_mps2,ay_mps2,az_mps2\n";
   char line[160];
   for (int k = 0; k < seconds * 100; ++k) {
     const double t = k / 100.0;
@@ -199,8 +202,8 @@ std::string synthetic_walk_csv(int seconds, double cadence_hz, double amplitude,
 
 TEST(Cli, StepsJsonOnSyntheticWalks) {
   for (bool with_q : {false, true}) {
-    const std::string p = write_temp(with_q ? "walk_q.csv" : "walk.csv",
-                                     synthetic_walk_csv(20, 1.8, 3.0, with_q));
+    const std::string p =
+        write_temp(with_q ? "walk_q.csv" : "walk.csv", synthetic_walk_csv(20, 1.8, 3.0, with_q));
     const Result r = run_cli_stdout("steps --input " + p + " --json");
     ASSERT_EQ(r.exit_code, 0) << r.out;
     const auto j = nlohmann::json::parse(r.out);
@@ -217,7 +220,8 @@ TEST(Cli, CalibrateWeinbergRecoversTheStride) {
   const Result r = run_cli_stdout("calibrate weinberg --input " + p + " --distance-m 25 --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   // Every step has swing 6 m/s^2, so kappa = (25 / n) / 6^(1/4).
-  EXPECT_NEAR(nlohmann::json::parse(r.out)["kappa"].get<double>(), 25.0 / n / std::pow(6.0, 0.25), 0.01);
+  EXPECT_NEAR(nlohmann::json::parse(r.out)["kappa"].get<double>(), 25.0 / n / std::pow(6.0, 0.25),
+              0.01);
   EXPECT_EQ(run_cli("calibrate weinberg --input " + p).exit_code, 2);
   EXPECT_EQ(run_cli("calibrate weinberg --input " + p + " --distance-m -3").exit_code, 2);
 }
@@ -239,8 +243,9 @@ TEST(Cli, CalibrateAccelAndGyroJson) {
                     1.02 * (p[0] + shake) + 0.2 + noise, 0.98 * (p[1] - shake) - 0.1 - noise,
                     1.01 * (p[2] + shake) + 0.3 + noise);
       acc += line;
-      std::snprintf(line, sizeof line, "%.2f,%.6f,%.6f,%.6f\n", k / 100.0, 0.01 + (i >= 200 ? shake : 0) + noise * 0.1,
-                    -0.02 + noise * 0.1, 0.005 - noise * 0.1);
+      std::snprintf(line, sizeof line, "%.2f,%.6f,%.6f,%.6f\n", k / 100.0,
+                    0.01 + (i >= 200 ? shake : 0) + noise * 0.1, -0.02 + noise * 0.1,
+                    0.005 - noise * 0.1);
       gyr += line;
     }
   }
@@ -271,15 +276,18 @@ TEST(Cli, CalibrateAccelAndGyroJson) {
 }
 
 TEST(Cli, StepsRejectsBadLogs) {
-  const std::string nav = write_temp("bad.log", "33 0.9\n1533316797050 -0.9 1.6 8.8\n1533316797060 x 1 2\n");
+  const std::string nav =
+      write_temp("bad.log", "33 0.9\n1533316797050 -0.9 1.6 8.8\n1533316797060 x 1 2\n");
   const Result r = run_cli("steps --input " + nav + " --format navigine");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find(nav + ":3:"), std::string::npos) << r.out;
   const std::string empty = write_temp("empty.log", "");
   EXPECT_EQ(run_cli("steps --input " + empty + " --format navigine").exit_code, 2);
-  const std::string nanrow = write_temp("nan_walk.csv", "t_s,ax_mps2,ay_mps2,az_mps2\n0,0,0,9.8\n0.01,nan,0,9.8\n");
+  const std::string nanrow =
+      write_temp("nan_walk.csv", "t_s,ax_mps2,ay_mps2,az_mps2\n0,0,0,9.8\n0.01,nan,0,9.8\n");
   EXPECT_EQ(run_cli("steps --input " + nanrow).exit_code, 2);
-  const std::string back = write_temp("back.csv", "t_s,ax_mps2,ay_mps2,az_mps2\n1,0,0,9.8\n0.5,0,0,9.8\n");
+  const std::string back =
+      write_temp("back.csv", "t_s,ax_mps2,ay_mps2,az_mps2\n1,0,0,9.8\n0.5,0,0,9.8\n");
   const Result rb = run_cli("steps --input " + back);
   EXPECT_EQ(rb.exit_code, 2);
   EXPECT_NE(rb.out.find("time goes backwards"), std::string::npos);
@@ -294,8 +302,9 @@ TEST(Cli, ImportRssDatasetThenReplayIt) {
   fs::remove_all(d);
   fs::create_directories(d + "/cnf");
   fs::create_directories(d + "/trk");
-  std::ofstream(d + "/cnf/x.dev") << "Dongles:{\"aa\": [[0.0, 0.0, 1.8], 1, \"r1\"], \"bb\": [[8.0, 0.0, 1.8], 2, \"r2\"], "
-                                     "\"cc\": [[0.0, 8.0, 1.8], 3, \"r3\"]}\n";
+  std::ofstream(d + "/cnf/x.dev")
+      << "Dongles:{\"aa\": [[0.0, 0.0, 1.8], 1, \"r1\"], \"bb\": [[8.0, 0.0, 1.8], 2, \"r2\"], "
+         "\"cc\": [[0.0, 8.0, 1.8], 3, \"r3\"]}\n";
   {
     std::ofstream t(d + "/trk/walk.mbd");
     for (int k = 0; k < 60; ++k) {
@@ -304,23 +313,52 @@ TEST(Cli, ImportRssDatasetThenReplayIt) {
       const double ax[] = {0, 8, 0}, ay[] = {0, 0, 8};
       const int i = k % 3;
       const double rssi = -59 - 20 * std::log10(std::hypot(x - ax[i], y - ay[i]));
-      t << ts << "," << rx[i] << ",ee," << std::lround(rssi) << "," << x << "," << y << ",1.8,1,0,0,0,1,0,0,0,1\n";
+      t << ts << "," << rx[i] << ",ee," << std::lround(rssi) << "," << x << "," << y
+        << ",1.8,1,0,0,0,1,0,0,0,1\n";
     }
   }
   const std::string out = ::testing::TempDir() + "indoorfuse_cli_pa_out";
-  fs::remove_all(out);
-  fs::create_directories(out);
-  const Result imp = run_cli("import position-annotated --input " + d + " --out " + out + "/walk.log --site-out " + out +
-                             "/walk.site.json");
+  fs::remove_all(out);  // the importer makes the output folder
+  const Result imp = run_cli("import position-annotated --input " + d + " --out " + out +
+                             "/walk.log --site-out " + out + "/walk.site.json");
   ASSERT_EQ(imp.exit_code, 0) << imp.out;
-  const Result r = run_cli_stdout("run --site " + out + "/walk.site.json --log " + out + "/walk.log --mode pf --json");
+  const Result r = run_cli_stdout("run --site " + out + "/walk.site.json --log " + out +
+                                  "/walk.log --mode pf --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_GT(j["n"].get<int>(), 0);
   EXPECT_LT(j["mean_m"].get<double>(), 5.0);  // the receivers, not a fixed guess, drive it
   // Malformed input: exit 2 naming file and line.
   std::ofstream(d + "/trk/walk.mbd", std::ios::app) << "101.0,aa,ee\n";
-  const Result bad = run_cli("import position-annotated --input " + d + " --out " + out + "/bad.log");
+  const Result bad =
+      run_cli("import position-annotated --input " + d + " --out " + out + "/bad.log");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.out.find("walk.mbd:61:"), std::string::npos) << bad.out;
+}
+
+TEST(Cli, BenchAccuracyGoesOnPastABrokenDataset) {
+  // One good dataset and one malformed one: the good one's rows are printed, the broken one is
+  // named with file:line on stderr, and the exit status says something was skipped.
+  namespace fs = std::filesystem;
+  const std::string d = ::testing::TempDir() + "indoorfuse_cli_acc";
+  fs::remove_all(d);
+  fs::create_directories(d + "/ng-ble-rss-distance");
+  fs::create_directories(d + "/uji-ble-rss/rss");
+  fs::create_directories(d + "/uji-ble-rss/dep");
+  {
+    std::ofstream t(d + "/ng-ble-rss-distance/t.csv");
+    t << "device,elapsed,rss,dist\n";
+    for (int k = 1; k <= 20; ++k)
+      t << "a," << k << "," << -59 - 20 * std::log10(0.5 * k) + (k % 3 - 1) << "," << 50 * k
+        << "\n";
+  }
+  std::ofstream(d + "/uji-ble-rss/dep/lib.csv") << "id,x,y\n1,0,0\n";
+  std::ofstream(d + "/uji-ble-rss/rss/lib_rss.csv") << "-70\nnope\n";
+  std::ofstream(d + "/uji-ble-rss/rss/lib_crd.csv") << "1,1\n2,2\n";
+  std::ofstream(d + "/uji-ble-rss/rss/lib_ids.csv") << "12200101\n12200102\n";
+  const Result r = run_cli("bench accuracy --data " + d);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("| ng-ble-rss-distance |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("lib_rss.csv:2:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("DATA MISSING"), std::string::npos);  // the datasets not present at all
 }

@@ -17,9 +17,10 @@ TEST(AccuracyRegression, NoMetricWorseThanCommitted) {
   std::ifstream in(std::string(INDOORFUSE_SOURCE_DIR) + "/docs/accuracy.json");
   ASSERT_TRUE(in) << "docs/accuracy.json missing";
   const nlohmann::json committed = nlohmann::json::parse(in);
-  std::vector<std::string> missing;
-  const nlohmann::json now = rows_to_json(run_accuracy(test::data_dir(), &missing));
+  std::vector<std::string> missing, failures;
+  const nlohmann::json now = rows_to_json(run_accuracy(test::data_dir(), &missing, &failures));
   for (const std::string& m : missing) std::printf("DATA MISSING: %s (not checked)\n", m.c_str());
+  EXPECT_TRUE(failures.empty()) << (failures.empty() ? std::string() : failures.front());
   int compared = 0;
   for (const auto& old : committed) {
     for (const auto& cur : now) {
@@ -31,7 +32,8 @@ TEST(AccuracyRegression, NoMetricWorseThanCommitted) {
       } else {
         EXPECT_GE(b, a - slack) << old["dataset"] << " " << old["metric"];
       }
-      std::printf("%-26s %-45s committed %.6g now %.6g\n", old["dataset"].get<std::string>().c_str(),
+      std::printf("%-26s %-45s committed %.6g now %.6g\n",
+                  old["dataset"].get<std::string>().c_str(),
                   old["metric"].get<std::string>().c_str(), a, b);
       ++compared;
     }
@@ -44,7 +46,8 @@ TEST(AccuracyRegression, RowsHaveTheDocumentedKeys) {
   const nlohmann::json rows = rows_to_json(run_accuracy(test::data_dir(), nullptr));
   ASSERT_FALSE(rows.empty());
   for (const auto& r : rows) {
-    for (const char* k : {"dataset", "protocol", "metric", "unit", "value", "peer", "better", "n"}) {
+    for (const char* k :
+         {"dataset", "protocol", "metric", "unit", "value", "peer", "better", "n"}) {
       EXPECT_TRUE(r.contains(k)) << k;
     }
     EXPECT_TRUE(r["better"] == "lower" || r["better"] == "higher");

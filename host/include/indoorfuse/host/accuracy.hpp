@@ -21,8 +21,11 @@ struct AccuracyRow {
 };
 
 /// Runs every protocol whose dataset folder exists under `data_dir`; `missing` lists those
-/// that do not.
-std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<std::string>* missing);
+/// that do not. A dataset whose files are malformed does not stop the others: with `failures`
+/// given, each such dataset adds "folder: file:line: reason" there and the run goes on;
+/// without it the first InputError propagates.
+std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<std::string>* missing,
+                                      std::vector<std::string>* failures = nullptr);
 
 nlohmann::json rows_to_json(const std::vector<AccuracyRow>& rows);
 std::string rows_to_markdown(const std::vector<AccuracyRow>& rows);
