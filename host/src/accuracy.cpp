@@ -387,33 +387,34 @@ void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
     const EventLog& log = logs[i];
     const std::vector<std::array<double, 3>>& landmarks = marks[i];
     // Error at each later landmark: the last estimate at or before its time.
-    auto score_at_landmarks = [&](const std::vector<detail::TrackPoint>& track,
-                                  std::vector<Real>* errors) {
+    auto score_at_landmarks = [&](const std::vector<TrackPoint>& track, std::vector<Real>* errors) {
       std::size_t k = 0;
-      Vec2 at{static_cast<Real>(landmarks[0][1]), static_cast<Real>(landmarks[0][2])};
+      double x = landmarks[0][1], y = landmarks[0][2];
       for (std::size_t l = 1; l < landmarks.size(); ++l) {
-        while (k < track.size() && track[k].t_s <= landmarks[l][0]) at = track[k++].p_m;
-        errors->push_back(
-            static_cast<Real>(std::hypot(static_cast<double>(at.x) - landmarks[l][1],
-                                         static_cast<double>(at.y) - landmarks[l][2])));
+        for (; k < track.size() && track[k].t_s <= landmarks[l][0]; ++k) {
+          x = track[k].x_m;
+          y = track[k].y_m;
+        }
+        errors->push_back(static_cast<Real>(std::hypot(x - landmarks[l][1], y - landmarks[l][2])));
       }
     };
+    ReplayOptions ro;
+    ro.seed = 1;
     for (fusion::Mode mode : {fusion::Mode::kBest, fusion::Mode::kPdr}) {
-      ReplayOptions ro;
-      ro.seed = 1;
       const ReplayResult r = replay(log, site, engine_config(mode, kappa), ro);
-      std::vector<detail::TrackPoint> track;
-      for (const auto& e : r.track)
-        track.push_back({e.t_s, {static_cast<Real>(e.x_m), static_cast<Real>(e.y_m)}});
-      score_at_landmarks(track, mode == fusion::Mode::kBest ? &fused : &pdr);
+      score_at_landmarks(r.track, mode == fusion::Mode::kBest ? &fused : &pdr);
     }
-    ImportedRecording from_first = trials[i];
-    from_first.events = log.events;
-    score_at_landmarks(
-        detail::rssi_only_track(
-            from_first, site,
-            {static_cast<Real>(landmarks[0][1]), static_cast<Real>(landmarks[0][2])}, 1),
-        &ble);
+    // BLE alone: the same engine with the inertial events taken out (its IMU-less motion
+    // model: a random walk between scans).
+    EventLog ble_log;
+    for (const LogEvent& e : log.events) {
+      if (e.type == EventType::kAdvert || e.type == EventType::kScanEnd ||
+          e.type == EventType::kTruthPos) {
+        ble_log.events.push_back(e);
+      }
+    }
+    score_at_landmarks(replay(ble_log, site, engine_config(fusion::Mode::kBest, kappa), ro).track,
+                       &ble);
   }
   const ErrorStats f = summarize(fused), p = summarize(pdr), b = summarize(ble);
   const int n = static_cast<int>(f.n);
@@ -429,9 +430,9 @@ void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
                    static_cast<double>(p.mean), std::nullopt, "lower", n});
   rows->push_back({"ipin2023-track3", proto, "PDR alone p75 error", "m", static_cast<double>(p.p75),
                    std::nullopt, "lower", n});
-  rows->push_back({"ipin2023-track3", proto, "BLE alone (RSSI-only PF) mean error", "m",
+  rows->push_back({"ipin2023-track3", proto, "BLE alone (engine, no IMU) mean error", "m",
                    static_cast<double>(b.mean), std::nullopt, "lower", n});
-  rows->push_back({"ipin2023-track3", proto, "BLE alone (RSSI-only PF) p75 error", "m",
+  rows->push_back({"ipin2023-track3", proto, "BLE alone (engine, no IMU) p75 error", "m",
                    static_cast<double>(b.p75), std::nullopt, "lower", n});
 }
 

@@ -27,6 +27,7 @@
 #include "indoorfuse/fusion/kalman_filter.hpp"
 #include "indoorfuse/fusion/particle_filter.hpp"
 #include "indoorfuse/host/importers.hpp"
+#include "indoorfuse/host/replay.hpp"
 #include "indoorfuse/host/report.hpp"
 #include "indoorfuse/ranging/path_loss_fit.hpp"
 #include "indoorfuse/trilateration/trilaterator.hpp"
@@ -180,7 +181,7 @@ ranging::PathLossFit calibrate(const std::vector<const std::vector<Reading>*>& s
 }
 
 struct Scores {
-  std::vector<Real> lsq, gn, kf, pf, crlb;
+  std::vector<Real> lsq, gn, kf, pf, engine, crlb;
 };
 
 /// Weighted centroid of the heard anchors (weights 1 / range).
@@ -335,6 +336,55 @@ void score(const std::vector<Frame>& frames, const std::vector<Anchor>& anchors,
   }
 }
 
+/// The shipped engine on the same readings: `best` with no IMU (its random-walk motion model)
+/// and heights, each receiver's fitted model in the site, started at the first truth position
+/// (as `indoorfuse run` does); errors of every estimate against the interpolated truth.
+void engine_errors(const std::vector<Reading>& readings, const std::vector<Anchor>& anchors,
+                   const Site& site, double tag_z, std::uint64_t seed, std::vector<Real>* errors) {
+  if (readings.empty()) return;
+  EventLog log;
+  std::vector<double> ends;
+  for (const Reading& r : readings) {
+    LogEvent a;
+    a.t_s = r.t;
+    a.type = EventType::kAdvert;
+    a.v[0] = r.rssi;
+    a.beacon_id = site.beacons[r.anchor].id;
+    log.events.push_back(a);
+    LogEvent t;
+    t.t_s = r.t;
+    t.type = EventType::kTruthPos;
+    t.v[0] = static_cast<double>(r.truth.x);
+    t.v[1] = static_cast<double>(r.truth.y);
+    log.events.push_back(t);
+    if (ends.empty() || ends.back() != std::floor(r.t / kWindowS + 1) * kWindowS) {
+      ends.push_back(std::floor(r.t / kWindowS + 1) * kWindowS);
+    }
+  }
+  for (double t : ends) {
+    LogEvent e;
+    e.t_s = t;
+    e.type = EventType::kScanEnd;
+    log.events.push_back(e);
+  }
+  std::stable_sort(log.events.begin(), log.events.end(),
+                   [](const LogEvent& a, const LogEvent& b) { return a.t_s < b.t_s; });
+  Site calibrated = site;
+  for (std::size_t i = 0; i < anchors.size(); ++i) {
+    calibrated.beacons[i].rssi_at_1m_dbm = static_cast<double>(anchors[i].model.rssi_at_1m_dbm);
+    calibrated.beacons[i].path_loss_exponent = static_cast<double>(anchors[i].model.exponent);
+    calibrated.beacons[i].shadowing_sigma_db =
+        static_cast<double>(anchors[i].model.shadowing_sigma_db);
+  }
+  fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+  cfg.use_heights = true;
+  cfg.device_height_m = static_cast<Real>(tag_z);
+  ReplayOptions ro;
+  ro.seed = seed;
+  for (double e : score_track(replay(log, calibrated, cfg, ro).track, log).sorted)
+    errors->push_back(static_cast<Real>(e));
+}
+
 void add_rows(const std::string& dataset, const std::string& proto, const std::string& what,
               const Scores& s, bool tracking, std::vector<AccuracyRow>* rows) {
   auto add = [&](const std::string& method, const std::vector<Real>& v) {
@@ -351,6 +401,7 @@ void add_rows(const std::string& dataset, const std::string& proto, const std::s
   if (tracking) {
     add("RSSI-only KF", s.kf);
     add("RSSI-only PF", s.pf);
+    add("engine (best, no IMU)", s.engine);
   }
   if (!s.crlb.empty()) {
     const ErrorStats st = summarize(s.crlb);
@@ -383,44 +434,6 @@ double parse_or(const std::string& s, double fallback) {
 }
 
 }  // namespace
-
-std::vector<TrackPoint> rssi_only_track(const ImportedRecording& r, const Site& site, Vec2 start_m,
-                                        std::uint64_t seed) {
-  std::vector<Reading> readings;
-  for (const LogEvent& e : r.events) {
-    if (e.type != EventType::kAdvert) continue;
-    const std::size_t a = site.find(e.beacon_id);
-    if (a != Site::npos) readings.push_back({e.t_s, a, e.v[0], {}});
-  }
-  std::vector<Anchor> anchors = anchors_of(site);
-  for (std::size_t a = 0; a < anchors.size(); ++a) {
-    const SiteBeacon& b = site.beacons[a];
-    anchors[a].model.rssi_at_1m_dbm = static_cast<Real>(b.rssi_at_1m_dbm.value_or(-59));
-    anchors[a].model.exponent = static_cast<Real>(b.path_loss_exponent.value_or(2));
-    anchors[a].model.shadowing_sigma_db = static_cast<Real>(b.shadowing_sigma_db.value_or(6));
-  }
-  fusion::ParticleFilterConfig pc;
-  pc.particles = kParticles;
-  pc.seed = seed;
-  auto storage = std::make_unique<fusion::ParticleStorage<kParticles>>();
-  fusion::ParticleFilter pf(pc, storage->buffers());
-  (void)pf.reset(start_m, Real(3));
-  std::vector<TrackPoint> out;
-  double last_t = readings.empty() ? 0 : readings.front().t;
-  for (const Frame& f : frames_of(readings, kWindowS)) {
-    const double dt = std::max(f.t - last_t, kWindowS);
-    last_t = f.t;
-    (void)pf.predict_random_walk(static_cast<Real>(kRandomWalkMPerSqrtS * std::sqrt(dt)));
-    std::vector<fusion::BeaconRssi> heard;
-    for (const FrameObs& o : f.obs) {
-      const Anchor& a = anchors[o.anchor];
-      heard.push_back({a.p, static_cast<Real>(o.rssi), a.model, 0});
-    }
-    (void)pf.update_rssi(Span<const fusion::BeaconRssi>(heard.data(), heard.size()));
-    out.push_back({f.t, pf.estimate().mean_m});
-  }
-  return out;
-}
 
 void kolakowski_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   const std::vector<ImportedRecording> recs = import_dataset("kolakowski", dir);
@@ -457,7 +470,8 @@ void kolakowski_protocol(const std::string& dir, std::vector<AccuracyRow>* rows)
   std::uint64_t seed = 1;
   for (const auto& t : test) {
     score(frames_of(t, 0), anchors, tag_z, recs.front().site, false, seed, &points);
-    score(frames_of(t, kWindowS), anchors, tag_z, recs.front().site, true, seed++, &tracks);
+    score(frames_of(t, kWindowS), anchors, tag_z, recs.front().site, true, seed, &tracks);
+    engine_errors(t, anchors, recs.front().site, tag_z, seed++, &tracks.engine);
   }
   const std::string proto = split + "; " + model_summary(pooled, anchors);
   add_rows("kolakowski-ble-rss-flat", proto, "points (one frame each)", points, false, rows);
@@ -543,6 +557,7 @@ void position_annotated_protocol(const std::string& dir, std::vector<AccuracyRow
               ", 1 s windows; " + model_summary(pooled, anchors);
     }
     score(frames_of(trk[i], kWindowS), anchors, tag_z, site, true, i + 1, &s);
+    engine_errors(trk[i], anchors, site, tag_z, i + 1, &s.engine);
   }
   add_rows("position-annotated-ble-rssi", proto, "tracks", s, true, rows);
 }

@@ -256,6 +256,7 @@ TEST(RssProtocols, EstimatorsBeatTheirFallbacksOnRealData) {
     EXPECT_LT(gn, lsq) << ds;
     EXPECT_LT(kf, gn) << ds;
     EXPECT_LT(pf, gn) << ds;
+    EXPECT_LT(v[ds + ", engine (best, no IMU) mean error"], gn) << ds;  // the shipped engine too
   }
 }
 
