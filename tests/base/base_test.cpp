@@ -86,7 +86,7 @@ TEST(Rng, DeterministicAndWellDistributed) {
 TEST(FastMath, ExpAndLog2AgainstLibm) {
   // Relative errors of the particle filter's exp / exp2 / log2 over their working ranges
   // (float build: polynomial fits; double build: <cmath> itself).
-  double worst_exp = 0, worst_exp_np = 0, worst_exp2 = 0, worst_log2 = 0;
+  double worst_exp = 0, worst_exp_np = 0, worst_exp2 = 0, worst_log2 = 0, worst_log2_coarse = 0;
   for (int i = 0; i <= 20000; ++i) {
     const double x = -80.0 + 160.0 * i / 20000.0;  // [-80, 80]
     const double e = std::exp(x);
@@ -99,6 +99,8 @@ TEST(FastMath, ExpAndLog2AgainstLibm) {
     }
     const double y = std::exp2(-20.0 + 60.0 * i / 20000.0);  // 1e-6 .. 1e12
     worst_log2 = std::max(worst_log2, std::fabs(static_cast<double>(fast_log2(static_cast<Real>(y))) - std::log2(y)));
+    worst_log2_coarse =
+        std::max(worst_log2_coarse, std::fabs(static_cast<double>(fast_log2_coarse(static_cast<Real>(y))) - std::log2(y)));
   }
   // Float: the documented fit errors plus float round-off of the argument (|x| up to 80 and
   // a float ulp of 8e-6 there give up to 5e-6 relative in exp).
@@ -106,6 +108,7 @@ TEST(FastMath, ExpAndLog2AgainstLibm) {
   EXPECT_LT(worst_exp_np, test::tol(2e-5, 1e-15));
   EXPECT_LT(worst_exp2, test::tol(1e-5, 1e-15));
   EXPECT_LT(worst_log2, test::tol(1e-5, 1e-12));
+  EXPECT_LT(worst_log2_coarse, test::tol(1.5e-4, 1e-12));
   if (sizeof(Real) == 4) {  // below the float range: exactly 0, not a wrapped exponent
     EXPECT_EQ(fast_exp_nonpositive(Real(-200)), Real(0));
     EXPECT_EQ(fast_exp2_nonpositive(Real(-300)), Real(0));

@@ -336,7 +336,7 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
     h2[j] = b.height_difference_m * b.height_difference_m;
     p0[j] = b.model.rssi_at_1m_dbm;
     slope[j] = b.model.exponent * kTenLog10PerLog2Sq;
-    inv_sigma[j] = Real(1) / b.model.shadowing_sigma_db;
+    inv_sigma[j] = Real(0.70710678118654752) / b.model.shadowing_sigma_db;  // sqrt(1/2) / sigma
     rssi[j] = b.rssi_dbm;
   }
   const std::size_t m = beacons.size();
@@ -349,9 +349,9 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
       const Real dy = p_.y_m[i] - ay[j];
       Real d2 = dx * dx + dy * dy + h2[j];
       if (d2 < Real(0.01)) d2 = Real(0.01);  // the model does not hold inside 10 cm
-      const Real predicted = p0[j] - slope[j] * fast_log2(d2);
-      const Real r = (rssi[j] - predicted) * inv_sigma[j];
-      ll -= Real(0.5) * r * r;
+      const Real predicted = p0[j] - slope[j] * fast_log2_coarse(d2);
+      const Real r = (rssi[j] - predicted) * inv_sigma[j];  // residual / (sqrt(2) sigma)
+      ll -= r * r;
     }
     const Real prior = uniform_ ? Real(0) : p_.log_weight[i];
     const Real w = prior + ll;
@@ -408,7 +408,7 @@ void ParticleFilter::normalise(Real max_lw) {
   Real sum = 0;
   Real sum_sq = 0;
   for (std::size_t i = 0; i < n_; ++i) {
-    const Real w = fast_exp(p_.log_weight[i] - max_lw);
+    const Real w = fast_exp_nonpositive(p_.log_weight[i] - max_lw);
     sum += w;
     sum_sq += w * w;
   }

@@ -3,7 +3,7 @@
 // exp(x) = 2^(x log2 e): the nearest integer goes into the float exponent, the remaining
 // fraction through a degree-5 least-squares fit of 2^f on [-0.5, 0.5] (relative error ~1e-7
 // before float round-off).
-// log2(x) = exponent + log2(mantissa), the mantissa through a degree-6 fit of log2(1 + m)
+// log2(x) = exponent + log2(mantissa), the mantissa through a degree-6 (or, coarse, degree-4) fit of log2(1 + m)
 // (absolute error ~3e-6). Coefficients: numpy lstsq on 2000 Chebyshev nodes. Both are for float; a double build uses <cmath>.
 // These replace libm calls that cost 20-40 instructions each on a Cortex-M4F.
 #pragma once
@@ -82,9 +82,21 @@ inline float fast_log2(float x) {
   return exponent + p;
 }
 
+/// log2(x) for normal positive x to 1.2e-4 (degree-4 fit of log2(1 + m)): for the RSSI
+/// likelihood, where 1.2e-4 in log2 is under 1e-3 dB of predicted RSSI against metres of
+/// shadowing.
+inline float fast_log2_coarse(float x) {
+  const std::uint32_t u = detail::float_to_bits(x);
+  const auto exponent = static_cast<float>(static_cast<std::int32_t>((u >> 23) & 0xFF) - 127);
+  const float m = detail::bits_to_float((u & 0x007FFFFFu) | 0x3F800000u) - 1.0f;  // in [0, 1)
+  const float p = m * (1.43863745f + m * (-0.67773913f + m * (0.32187144f + m * -0.0828558f)));
+  return exponent + p;
+}
+
 inline double fast_exp(double x) { return std::exp(x); }
 inline double fast_exp_nonpositive(double x) { return std::exp(x); }
 inline double fast_exp2_nonpositive(double t) { return std::exp2(t); }
 inline double fast_log2(double x) { return std::log2(x); }
+inline double fast_log2_coarse(double x) { return std::log2(x); }
 
 }  // namespace indoorfuse
