@@ -133,7 +133,8 @@ Status LocalizerConfig::validate(std::size_t particle_capacity) const {
   if (!is_finite(start_m.x) || !is_finite(start_m.y)) return Status::kInvalidConfig;
   if (!(magnitude_min_swing_mps2 > 0) || !(kf_fix_covariance_scale > 0) ||
       !(kf_min_fix_var_m2 > 0) || !(pf_fix_sigma_m > 0) || !(rssi_sigma_db > 0) ||
-      !(rssi_sigma_scale > 0) || !is_finite(device_height_m) || !(pf_no_imu_walk_m_per_sqrt_s >= 0) || !is_finite(pf_no_imu_walk_m_per_sqrt_s)) {
+      !(rssi_sigma_scale > 0) || !is_finite(device_height_m) ||
+      !(pf_no_imu_walk_m_per_sqrt_s >= 0) || !is_finite(pf_no_imu_walk_m_per_sqrt_s)) {
     return Status::kInvalidConfig;
   }
   const bool pf_mode = mode == Mode::kPf || mode == Mode::kSeedPf || mode == Mode::kBest;
