@@ -67,14 +67,18 @@ void unit_checks() {
   trilateration::TrilaterationConfig tc;
   trilateration::TrilaterationResult res;
   CHECK(trilaterate(tc, Span<const trilateration::RangeObservation>(obs, 4), &res) == Status::kOk);
-  CHECK(std::fabs(res.position_m.x - truth.x) < 1e-3f && std::fabs(res.position_m.y - truth.y) < 1e-3f);
-  const trilateration::RangeObservation collinear[3] = {{{0, 0}, 1, 0}, {{1, 0}, 1, 0}, {{2, 0}, 1, 0}};
-  CHECK(trilaterate(tc, Span<const trilateration::RangeObservation>(collinear, 3), &res) == Status::kIllConditioned);
+  CHECK(std::fabs(res.position_m.x - truth.x) < 1e-3f &&
+        std::fabs(res.position_m.y - truth.y) < 1e-3f);
+  const trilateration::RangeObservation collinear[3] = {
+      {{0, 0}, 1, 0}, {{1, 0}, 1, 0}, {{2, 0}, 1, 0}};
+  CHECK(trilaterate(tc, Span<const trilateration::RangeObservation>(collinear, 3), &res) ==
+        Status::kIllConditioned);
 
   // EWMA step response (seed eq. 2): the gap closes by (1 - eta)^k.
   rssi::RssiSmoother smoother;
   CHECK(smoother.update(0, -70, Timestamp::from_us(0)) == Status::kOk);
-  for (int k = 1; k <= 5; ++k) CHECK(smoother.update(0, -60, Timestamp::from_us(k * 100000)) == Status::kOk);
+  for (int k = 1; k <= 5; ++k)
+    CHECK(smoother.update(0, -60, Timestamp::from_us(k * 100000)) == Status::kOk);
   rssi::SmoothedRssi s;
   CHECK(smoother.smoothed(0, Timestamp::from_us(500000), &s) == Status::kOk);
   CHECK(std::fabs(s.rssi_dbm - (-60.0f - 10.0f * std::pow(0.8f, 5.0f))) < 1e-4f);
@@ -116,52 +120,51 @@ void unit_checks() {
   CHECK(std::fabs(sum - 1) < 1e-4f);
 }
 
-/// Instructions per particle of one PF step (predict + fix weight + resample, seed preset).
-double pf_instructions_per_particle() {
-  fusion::ParticleFilterConfig pc = fusion::ParticleFilterConfig::seed_preset();
-  fusion::ParticleFilter pf(pc, g_particles.buffers());
-  (void)pf.reset({1, 1});
-  Vec2 truth{1, 1};
-  Real heading = 0;
-  // Warm up, then time 4 steps.
-  std::uint32_t ticks = 0;
-  for (int k = 0; k < 6; ++k) {
-    heading += Real(0.05);
-    truth += Vec2{std::cos(heading), std::sin(heading)} * Real(0.7);
-    const std::uint32_t t0 = systick_now();
-    (void)pf.predict_step(Real(0.7), heading);
-    (void)pf.update_fix(truth, Real(2));
-    const std::uint32_t t1 = systick_now();
-    if (k >= 2) ticks += (t0 - t1) & 0x00FFFFFF;
-  }
-  return static_cast<double>(ticks) * 40.0 / 4.0 / 5000.0;
-}
-
-/// Instructions per particle of one step of `best`'s filter: predict with heading-bias and
-/// step-scale states and diffusion, then the tight likelihood on three beacons' RSSI (ESS
-/// resampling when due, counted in the average over the steps).
-double pf_best_instructions_per_particle() {
-  fusion::ParticleFilterConfig pc = fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf;
+/// Instructions per particle of a PF step at N = 5000 on a gentle curve: `steps` steps of
+/// 0.7 m, each a prediction then `update(pf, truth)`, the first two as warm-up (SysTick counts
+/// down, 24 bits, one tick = 40 instructions under -icount shift=0).
+template <class Update>
+double instructions_per_particle(fusion::ParticleFilterConfig pc, int steps, Update update) {
   pc.particles = 5000;
   fusion::ParticleFilter pf(pc, g_particles.buffers());
   (void)pf.reset({1, 1});
-  const ranging::PathLossModel model{-59, Real(1.6), 4};
-  const Vec2 anchors[3] = {{0, 0}, {Real(3.5), 0}, {Real(1.75), Real(4.6)}};
   Vec2 truth{1, 1};
   Real heading = 0;
   std::uint32_t ticks = 0;
-  for (int k = 0; k < 10; ++k) {
+  for (int k = 0; k < steps; ++k) {
     heading += Real(0.05);
     truth += Vec2{std::cos(heading), std::sin(heading)} * Real(0.7);
-    fusion::BeaconRssi heard[3];
-    for (int b = 0; b < 3; ++b) heard[b] = {anchors[b], model.rssi_at_dbm((truth - anchors[b]).norm() + Real(0.3)), model, 0};
     const std::uint32_t t0 = systick_now();
     (void)pf.predict_step(Real(0.7), heading);
-    (void)pf.update_rssi(Span<const fusion::BeaconRssi>(heard, 3));
+    update(pf, truth);
     const std::uint32_t t1 = systick_now();
     if (k >= 2) ticks += (t0 - t1) & 0x00FFFFFF;
   }
-  return static_cast<double>(ticks) * 40.0 / 8.0 / 5000.0;
+  return static_cast<double>(ticks) * 40.0 / (steps - 2) / 5000.0;
+}
+
+/// The seed preset: predict, fix weight and systematic resampling after every update.
+double pf_instructions_per_particle() {
+  return instructions_per_particle(
+      fusion::ParticleFilterConfig::seed_preset(), 6,
+      [](fusion::ParticleFilter& pf, Vec2 truth) { (void)pf.update_fix(truth, Real(2)); });
+}
+
+/// `best`'s filter: predict with heading-bias and step-scale states and diffusion, then the
+/// tight likelihood on three beacons' RSSI (ESS resampling when due, averaged over the steps).
+double pf_best_instructions_per_particle() {
+  const ranging::PathLossModel model{-59, Real(1.6), 4};
+  return instructions_per_particle(
+      fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf, 10,
+      [&](fusion::ParticleFilter& pf, Vec2 truth) {
+        const Vec2 anchors[3] = {{0, 0}, {Real(3.5), 0}, {Real(1.75), Real(4.6)}};
+        fusion::BeaconRssi heard[3];
+        for (int b = 0; b < 3; ++b) {
+          heard[b] = {anchors[b], model.rssi_at_dbm((truth - anchors[b]).norm() + Real(0.3)), model,
+                      0};
+        }
+        (void)pf.update_rssi(Span<const fusion::BeaconRssi>(heard, 3));
+      });
 }
 
 /// Replays the embedded log; returns the largest distance from the host's track.
@@ -191,11 +194,21 @@ double replay_embedded(std::size_t* points) {
     const Timestamp t = Timestamp::from_us(ev.t_us);
     Status st = Status::kOk;
     switch (ev.kind) {
-      case 0: st = e.on_accel(t, {ev.v[0], ev.v[1], ev.v[2]}); break;
-      case 1: st = e.on_gyro(t, {ev.v[0], ev.v[1], ev.v[2]}); break;
-      case 2: st = e.on_orientation(t, {ev.v[0], ev.v[1], ev.v[2], ev.v[3]}); break;
-      case 3: st = e.on_advert(t, static_cast<std::size_t>(ev.v[0]), ev.v[1]); break;
-      default: st = e.on_scan_end(t); break;
+      case 0:
+        st = e.on_accel(t, {ev.v[0], ev.v[1], ev.v[2]});
+        break;
+      case 1:
+        st = e.on_gyro(t, {ev.v[0], ev.v[1], ev.v[2]});
+        break;
+      case 2:
+        st = e.on_orientation(t, {ev.v[0], ev.v[1], ev.v[2], ev.v[3]});
+        break;
+      case 3:
+        st = e.on_advert(t, static_cast<std::size_t>(ev.v[0]), ev.v[1]);
+        break;
+      default:
+        st = e.on_scan_end(t);
+        break;
     }
     if (st != Status::kOk || !e.updated()) continue;
     if (k < device::kHostTrackCount) {
@@ -241,15 +254,16 @@ int main() {
   // on the M4F; the particle filter's resampling can amplify such differences.
   CHECK(diff < 0.05);
   const std::size_t stack = stack_used(low);
-  std::printf("device-report {\"checks_passed\": %d, \"checks_failed\": %d, \"stack_bytes\": %u, "
-              "\"localizer_bytes\": %u, \"pf_bytes_per_particle\": %u, \"pf_insn_per_particle\": %.1f, "
-              "\"pf_step_insn\": %.0f, \"pf_step_ms_at_240mhz\": %.3f, \"host_track_points\": %u, "
-              "\"host_track_max_diff_m\": %.6f, \"pf_best_insn_per_particle\": %.1f, "
-              "\"pf_best_step_ms_at_240mhz\": %.3f}\n",
-              g_passed, g_failed, static_cast<unsigned>(stack),
-              static_cast<unsigned>(sizeof(fusion::LocalizerWithStorage<5000>)),
-              static_cast<unsigned>(fusion::kParticleBytes), insn, insn * 5000, insn * 5000 / 240e6 * 1e3,
-              static_cast<unsigned>(points), diff, best_insn, best_insn * 5000 / 240e6 * 1e3);
+  std::printf(
+      "device-report {\"checks_passed\": %d, \"checks_failed\": %d, \"stack_bytes\": %u, "
+      "\"localizer_bytes\": %u, \"pf_bytes_per_particle\": %u, \"pf_insn_per_particle\": %.1f, "
+      "\"pf_step_insn\": %.0f, \"pf_step_ms_at_240mhz\": %.3f, \"host_track_points\": %u, "
+      "\"host_track_max_diff_m\": %.6f, \"pf_best_insn_per_particle\": %.1f, "
+      "\"pf_best_step_ms_at_240mhz\": %.3f}\n",
+      g_passed, g_failed, static_cast<unsigned>(stack),
+      static_cast<unsigned>(sizeof(fusion::LocalizerWithStorage<5000>)),
+      static_cast<unsigned>(fusion::kParticleBytes), insn, insn * 5000, insn * 5000 / 240e6 * 1e3,
+      static_cast<unsigned>(points), diff, best_insn, best_insn * 5000 / 240e6 * 1e3);
   std::printf("%d passed, %d failed\n", g_passed, g_failed);
   return g_failed;
 }
