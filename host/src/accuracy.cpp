@@ -56,10 +56,7 @@ void oxford(const std::string& dir, std::vector<AccuracyRow>* rows) {
   for (const ImportedRecording& r : import_dataset("oxford-steps", dir)) {
     const ImuLog log = read_imu_log(r.source, ImuLogFormat::kOxford);
     if (!log.true_steps || *log.true_steps <= 0) continue;
-    std::ifstream probe(r.source);
-    std::string first;
-    std::getline(probe, first);
-    const int set = std::count(first.begin(), first.end(), ',') == 4 ? 1 : 0;
+    const int set = log.layout == "optimisation" ? 1 : 0;
     const double detected =
         static_cast<double>(count_steps(log, default_step_count_options()).steps.size());
     acc[set] += 100.0 * (1.0 - std::fabs(detected - *log.true_steps) / *log.true_steps);

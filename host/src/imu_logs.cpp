@@ -160,6 +160,7 @@ ImuLog read_oxford_optimisation(const std::string& accel_path) {
   ImuLog log;
   log.path = accel_path;
   log.has_accel = true;
+  log.layout = "optimisation";
   std::ifstream in(accel_path);
   if (!in) throw InputError(accel_path, 0, "cannot open file");
   std::string line;
@@ -214,6 +215,7 @@ ImuLog read_oxford_log(const std::string& path) {
   ImuLog log;
   log.path = path;
   log.has_accel = true;
+  log.layout = "validation";
   std::string line;
   std::size_t line_no = 0;
   double last_truth = -1;

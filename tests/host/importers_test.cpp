@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "indoorfuse/host/imu_logs.hpp"
 #include "indoorfuse/host/input_error.hpp"
 #include "test_support.hpp"
 
@@ -73,7 +74,8 @@ TEST(Importers, OxfordOptimisationLayout) {
     steps += e.type == EventType::kTruthStep;
   }
   EXPECT_EQ(accel, 50);
-  EXPECT_EQ(steps, 3);  // 0 -> 1 edges: right at 1.2 and 1.4 s, left at 1.3 s (the first line is no edge)
+  EXPECT_EQ(steps, 3);
+  EXPECT_EQ(read_imu_log(recs[0].source, ImuLogFormat::kOxford).layout, "optimisation");  // 0 -> 1 edges: right at 1.2 and 1.4 s, left at 1.3 s (the first line is no edge)
   EXPECT_NE(std::find(recs[0].comments.begin(), recs[0].comments.end(), "true_steps 3"), recs[0].comments.end());
   std::ofstream(d + "/stepcounter.csv") << "1000000000,1,0\n1100000000,2,0\n";
   try {

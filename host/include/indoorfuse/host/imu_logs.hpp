@@ -40,6 +40,7 @@ struct ImuLog {
   std::optional<double> nominal_step_length_m;
   std::vector<double> true_step_times_s;       ///< Per-step ground truth, if the format has it.
   std::size_t skipped_samples = 0;             ///< Replayed samples dropped by the reader.
+  std::string layout;  ///< Which layout of the format, where it has several (oxford: validation, optimisation).
 
   /// Mean sample rate: (n - 1) / (t_last - t_first). Throws InputError if it cannot be told.
   double rate_hz() const;
