@@ -345,28 +345,14 @@ void engine_errors(const std::vector<Reading>& readings, const std::vector<Ancho
   EventLog log;
   std::vector<double> ends;
   for (const Reading& r : readings) {
-    LogEvent a;
-    a.t_s = r.t;
-    a.type = EventType::kAdvert;
-    a.v[0] = r.rssi;
-    a.beacon_id = site.beacons[r.anchor].id;
-    log.events.push_back(a);
-    LogEvent t;
-    t.t_s = r.t;
-    t.type = EventType::kTruthPos;
-    t.v[0] = static_cast<double>(r.truth.x);
-    t.v[1] = static_cast<double>(r.truth.y);
-    log.events.push_back(t);
+    log.events.push_back(make_advert(r.t, site.beacons[r.anchor].id, r.rssi));
+    log.events.push_back(make_event(r.t, EventType::kTruthPos, static_cast<double>(r.truth.x),
+                                    static_cast<double>(r.truth.y)));
     if (ends.empty() || ends.back() != std::floor(r.t / kWindowS + 1) * kWindowS) {
       ends.push_back(std::floor(r.t / kWindowS + 1) * kWindowS);
     }
   }
-  for (double t : ends) {
-    LogEvent e;
-    e.t_s = t;
-    e.type = EventType::kScanEnd;
-    log.events.push_back(e);
-  }
+  for (double t : ends) log.events.push_back(make_event(t, EventType::kScanEnd));
   std::stable_sort(log.events.begin(), log.events.end(),
                    [](const LogEvent& a, const LogEvent& b) { return a.t_s < b.t_s; });
   Site calibrated = site;

@@ -146,4 +146,21 @@ void write_event_log_file(const std::string& path, const std::vector<LogEvent>& 
   write_event_log(out, events);
 }
 
+LogEvent make_event(double t_s, EventType type, double v1, double v2, double v3, double v4) {
+  LogEvent e;
+  e.t_s = t_s;
+  e.type = type;
+  e.v[0] = v1;
+  e.v[1] = v2;
+  e.v[2] = v3;
+  e.v[3] = v4;
+  return e;
+}
+
+LogEvent make_advert(double t_s, const std::string& beacon_id, double rssi_dbm) {
+  LogEvent e = make_event(t_s, EventType::kAdvert, rssi_dbm);
+  e.beacon_id = beacon_id;
+  return e;
+}
+
 }  // namespace indoorfuse::host

@@ -40,14 +40,7 @@ std::vector<std::string> find_files(const std::string& path, bool (*looks_right)
 std::string stem(const std::string& path) { return fs::path(path).stem().string(); }
 
 LogEvent ev(double t, EventType type, double a = 0, double b = 0, double c = 0, double d = 0) {
-  LogEvent e;
-  e.t_s = t;
-  e.type = type;
-  e.v[0] = a;
-  e.v[1] = b;
-  e.v[2] = c;
-  e.v[3] = d;
-  return e;
+  return make_event(t, type, a, b, c, d);
 }
 
 ImportedRecording from_imu_log(const ImuLog& log) {

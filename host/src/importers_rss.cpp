@@ -79,21 +79,6 @@ std::vector<std::vector<std::string>> side_files(
   return out;
 }
 
-LogEvent event(double t, EventType type, double a = 0, double b = 0) {
-  LogEvent e;
-  e.t_s = t;
-  e.type = type;
-  e.v[0] = a;
-  e.v[1] = b;
-  return e;
-}
-
-LogEvent advert(double t, const std::string& id, double rssi) {
-  LogEvent e = event(t, EventType::kAdvert, rssi);
-  e.beacon_id = id;
-  return e;
-}
-
 /// Closes every 1 s window that holds an advert with a scan end at its end (gaps without
 /// adverts get none), then sorts by time (stable, so same-time events keep their order).
 void finish(ImportedRecording* r) {
@@ -103,7 +88,7 @@ void finish(ImportedRecording* r) {
   }
   std::sort(ends.begin(), ends.end());
   ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
-  for (double t : ends) r->events.push_back(event(t, EventType::kScanEnd));
+  for (double t : ends) r->events.push_back(make_event(t, EventType::kScanEnd));
   std::stable_sort(r->events.begin(), r->events.end(),
                    [](const LogEvent& a, const LogEvent& b) { return a.t_s < b.t_s; });
 }
@@ -210,13 +195,13 @@ std::vector<ImportedRecording> import_kolakowski(const std::string& path) {
         const std::string& v = row.fields[1 + k];
         if (v.empty()) continue;  // not received
         r.events.push_back(
-            advert(tr, rssi_cols[k].substr(5), parse_finite(v, file, row.line, rssi_cols[k])));
+            make_advert(tr, rssi_cols[k].substr(5), parse_finite(v, file, row.line, rssi_cols[k])));
       }
       if (has_xy) {
         const std::size_t xi = 1 + rssi_cols.size();
-        r.events.push_back(event(tr, EventType::kTruthPos,
-                                 parse_finite(row.fields[xi], file, row.line, "x"),
-                                 parse_finite(row.fields[xi + 1], file, row.line, "y")));
+        r.events.push_back(make_event(tr, EventType::kTruthPos,
+                                      parse_finite(row.fields[xi], file, row.line, "x"),
+                                      parse_finite(row.fields[xi + 1], file, row.line, "y")));
       }
     }
     if (t.rows.empty()) throw InputError(file, 0, "no data rows");
@@ -452,9 +437,9 @@ std::vector<ImportedRecording> import_position_annotated(const std::string& path
     double last_x = 1e300, last_y = 1e300;
     std::vector<double> zs;
     for (const Line& l : lines) {
-      r.events.push_back(advert(l.t - t0, l.receiver, l.rssi));
+      r.events.push_back(make_advert(l.t - t0, l.receiver, l.rssi));
       if (l.has_truth && (l.x != last_x || l.y != last_y)) {
-        r.events.push_back(event(l.t - t0, EventType::kTruthPos, l.x, l.y));
+        r.events.push_back(make_event(l.t - t0, EventType::kTruthPos, l.x, l.y));
         last_x = l.x;
         last_y = l.y;
         zs.push_back(l.z);
@@ -463,8 +448,8 @@ std::vector<ImportedRecording> import_position_annotated(const std::string& path
     r.comments.push_back("part " + part_of[key]);
     if (part_of[key] == "static") {
       const auto& p = static_at[key];
-      r.events.push_back(event(0, EventType::kTruthPos, p[0], p[1]));
-      r.events.push_back(event(lines.back().t - t0, EventType::kTruthPos, p[0], p[1]));
+      r.events.push_back(make_event(0, EventType::kTruthPos, p[0], p[1]));
+      r.events.push_back(make_event(lines.back().t - t0, EventType::kTruthPos, p[0], p[1]));
       r.comments.push_back("static_position_m " + fmt(p[0]) + " " + fmt(p[1]) + " " + fmt(p[2]));
     } else if (!zs.empty()) {
       std::nth_element(zs.begin(), zs.begin() + static_cast<long>(zs.size() / 2), zs.end());
@@ -560,12 +545,12 @@ std::vector<ImportedRecording> import_uji_ble(const std::string& path) {
         r.comments.push_back("fingerprint_spacing_s 1 (synthetic: one fingerprint per second)");
       }
       const double t = fingerprints[{phone, campaign}]++;
-      r.events.push_back(event(t, EventType::kTruthPos, crd[i][0], crd[i][1]));
+      r.events.push_back(make_event(t, EventType::kTruthPos, crd[i][0], crd[i][1]));
       for (std::size_t b = 0; b < rss[i].size(); ++b) {
         if (rss[i][b] >= 100) continue;  // 100: not detected
-        r.events.push_back(advert(t, site.beacons[b].id, rss[i][b]));
+        r.events.push_back(make_advert(t, site.beacons[b].id, rss[i][b]));
       }
-      r.events.push_back(event(t + 0.5, EventType::kScanEnd));
+      r.events.push_back(make_event(t + 0.5, EventType::kScanEnd));
     }
     for (auto& [key, r] : recs) out.push_back(std::move(r));
   }

@@ -38,6 +38,11 @@ struct LogEvent {
   std::size_t line = 0;        ///< where it was read (0 when made in memory)
 };
 
+/// An event made in memory (line 0): values in v1..v4 order.
+LogEvent make_event(double t_s, EventType type, double v1 = 0, double v2 = 0, double v3 = 0, double v4 = 0);
+/// An advert from `beacon_id` at t_s.
+LogEvent make_advert(double t_s, const std::string& beacon_id, double rssi_dbm);
+
 struct EventLog {
   std::string path;
   std::vector<LogEvent> events;
