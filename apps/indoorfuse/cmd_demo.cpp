@@ -37,7 +37,8 @@ int run_demo_cli(const DemoCliOptions& opt) {
     if (!opt.json) {
       std::printf("indoorfuse demo: the seed report's experiments in simulation, %d seeded runs per\n"
                   "scenario (seeds %llu..%llu); errors pooled over the runs; the seed's published mean\n"
-                  "error range beside ours. See docs/simulation.md for the simulator and its realism check.\n",
+                  "error range beside ours over the seed's own protocol (each test's first 200 estimates).\n"
+                  "See docs/simulation.md for the simulator and its realism check.\n",
                   opt.runs, static_cast<unsigned long long>(opt.seed),
                   static_cast<unsigned long long>(opt.seed + static_cast<std::uint64_t>(opt.runs) - 1));
     }
@@ -48,8 +49,8 @@ int run_demo_cli(const DemoCliOptions& opt) {
     }
     if (d.progress) std::fprintf(stderr, "\r%60s\r", "");
     for (const auto& [scenario, methods] : j.items()) {
-      std::printf("\n%s\n  %-10s %6s %7s %7s %7s %7s %7s   %-15s %-12s %s\n", scenario.c_str(), "method", "n",
-                  "mean", "std", "p50", "p75", "p90", "run means", "seed mean", "us/update");
+      std::printf("\n%s\n  %-10s %6s %7s %7s %7s %7s %7s   %-15s %9s  %-12s %s\n", scenario.c_str(), "method",
+                  "n", "mean", "std", "p50", "p75", "p90", "run means", "first 200", "seed mean", "us/update");
       for (const char* m : {"lsq", "lsq-omega", "pdr", "seed-kf", "seed-pf", "best"}) {
         const auto& s = methods[m];
         char seed_range[32] = "-";
@@ -59,9 +60,10 @@ int run_demo_cli(const DemoCliOptions& opt) {
         }
         char runs[32];
         std::snprintf(runs, sizeof runs, "%.2f-%.2f", s["run_mean_min_m"].get<double>(), s["run_mean_max_m"].get<double>());
-        std::printf("  %-10s %6d %7.2f %7.2f %7.2f %7.2f %7.2f   %-15s %-12s %.1f\n", m, s["n"].get<int>(),
-                    s["mean_m"].get<double>(), s["std_m"].get<double>(), s["p50_m"].get<double>(),
-                    s["p75_m"].get<double>(), s["p90_m"].get<double>(), runs, seed_range,
+        std::printf("  %-10s %6d %7.2f %7.2f %7.2f %7.2f %7.2f   %-15s %9.2f  %-12s %.1f\n", m,
+                    s["n"].get<int>(), s["mean_m"].get<double>(), s["std_m"].get<double>(),
+                    s["p50_m"].get<double>(), s["p75_m"].get<double>(), s["p90_m"].get<double>(), runs,
+                    s["seed_protocol"]["mean_m"].get<double>(), seed_range,
                     s["compute_us_per_update"].get<double>());
       }
     }

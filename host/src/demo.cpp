@@ -42,6 +42,11 @@ nlohmann::json seed_reference(const std::string& scenario, const std::string& me
   return nlohmann::json::object();
 }
 
+/// Each of the seed's error tables is computed over one test's first 200 paired measurements:
+/// LSQ fixes (section 3.3.1), PDR steps (section 4.5), filter estimates, predictions included
+/// (section 5.2). The demo scores every run that way too, beside the whole walk.
+constexpr std::size_t kSeedMeasurementsPerTest = 200;
+
 EventLog as_log(const sim::SimulationOutput& sim, const std::string& name) {
   EventLog log;
   log.path = name;
@@ -88,6 +93,8 @@ nlohmann::json run_demo(const DemoOptions& opt) {
     const sim::Scenario sc = sim::load_scenario(name, opt.scenario_dir);
     std::map<std::string, std::vector<Real>> pooled;
     std::map<std::string, std::vector<double>> run_means;
+    std::map<std::string, std::vector<Real>> seed_protocol;
+    std::map<std::string, std::vector<double>> seed_protocol_run_means;
     std::map<std::string, double> compute;
     std::string best_config;
     // Seed eq. 17: Omega from the experiments without rejection, the floor of the largest upper
@@ -139,6 +146,9 @@ nlohmann::json run_demo(const DemoOptions& opt) {
         const TrackErrors e = score_track(r.track, log);
         for (double v : e.sorted) pooled[key].push_back(static_cast<Real>(v));
         run_means[key].push_back(static_cast<double>(e.stats.mean));
+        const TrackErrors first = score_track(r.track, log, kSeedMeasurementsPerTest);
+        for (double v : first.sorted) seed_protocol[key].push_back(static_cast<Real>(v));
+        seed_protocol_run_means[key].push_back(static_cast<double>(first.stats.mean));
         compute[key] += r.compute_us_per_update / opt.runs;
         if (key == "best") best_config = "tight-coupled PF on per-beacon RSSI, heading-bias and step-scale states, site bounds, ESS resampling; beacons calibrated by a simulated sweep";
       }
@@ -151,6 +161,12 @@ nlohmann::json run_demo(const DemoOptions& opt) {
       j["runs"] = opt.runs;
       j["run_mean_min_m"] = *std::min_element(run_means[key].begin(), run_means[key].end());
       j["run_mean_max_m"] = *std::max_element(run_means[key].begin(), run_means[key].end());
+      nlohmann::json first = stats_to_json(summarize(seed_protocol[key]), "m");
+      first["measurements_per_run"] = kSeedMeasurementsPerTest;
+      const auto& fm = seed_protocol_run_means[key];
+      first["run_mean_min_m"] = *std::min_element(fm.begin(), fm.end());
+      first["run_mean_max_m"] = *std::max_element(fm.begin(), fm.end());
+      j["seed_protocol"] = first;
       j.update(seed_reference(name, key));
       if (key == "best") j["config"] = best_config;
       if (key == "lsq-omega") j["omega_m"] = {omega.x, omega.y};

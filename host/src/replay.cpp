@@ -166,11 +166,13 @@ ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConf
   return result;
 }
 
-TrackErrors score_track(const std::vector<TrackPoint>& track, const EventLog& truth_log) {
+TrackErrors score_track(const std::vector<TrackPoint>& track, const EventLog& truth_log,
+                        std::size_t max_points) {
   const TruthTrack truth = truth_of(truth_log);
   TrackErrors out;
   std::vector<Real> errors;
   for (const TrackPoint& p : track) {
+    if (errors.size() >= max_points) break;
     if (p.status != Status::kOk) continue;
     double x = 0, y = 0;
     if (!truth.at(p.t_s, &x, &y)) continue;

@@ -152,6 +152,16 @@ TEST(Cli, DemoRunsAndPrintsJson) {
     }
   }
   EXPECT_TRUE(j["fc132"]["best"].contains("config"));
+  // The seed's protocol: each run scored over its first 200 estimates, so at most 2 x 200
+  // errors; the whole walk (about 200 s) has more for every method that publishes per step.
+  for (const char* m : {"pdr", "seed-kf", "seed-pf", "best"}) {
+    const auto& first = j["fc132"][m]["seed_protocol"];
+    EXPECT_EQ(first["measurements_per_run"].get<int>(), 200) << m;
+    EXPECT_EQ(first["n"].get<int>(), 400) << m;
+    EXPECT_GT(j["fc132"][m]["n"].get<int>(), 400) << m;
+    EXPECT_LE(first["run_mean_min_m"].get<double>(), first["mean_m"].get<double>()) << m;
+    EXPECT_GE(first["run_mean_max_m"].get<double>(), first["mean_m"].get<double>()) << m;
+  }
   // Same seed, same numbers (timings aside).
   auto again =
       nlohmann::json::parse(run_cli_stdout("demo --json --seed 3 --runs 2 --scenario fc132").out);

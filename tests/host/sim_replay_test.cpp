@@ -192,6 +192,28 @@ TEST(Simulator, RotationVectorDriftsAtTheConfiguredRate) {
   EXPECT_NEAR(drift, 0.5 * M_PI / 180 / 60 * last_t, 2e-3);
 }
 
+TEST(ScoreTrack, ScoresOkPointsAgainstInterpolatedTruthAndCapsTheCount) {
+  EventLog truth;
+  truth.events = {make_event(0, EventType::kTruthPos, 0, 0), make_event(10, EventType::kTruthPos, 10, 0)};
+  std::vector<TrackPoint> track;
+  for (int k = 0; k <= 12; ++k) {
+    TrackPoint p;
+    p.t_s = k;
+    p.x_m = k;      // on the truth, which moves 1 m/s along x
+    p.y_m = k + 1;  // error k + 1 metres
+    track.push_back(p);
+  }
+  track[2].status = Status::kNoData;  // not an estimate: skipped, not counted
+  const TrackErrors all = score_track(track, truth);
+  ASSERT_EQ(all.stats.n, 10u);  // t = 0..10 without t = 2; t = 11, 12 lie past the truth
+  EXPECT_DOUBLE_EQ(all.sorted.front(), 1.0);
+  EXPECT_DOUBLE_EQ(all.sorted.back(), 11.0);
+  const TrackErrors first = score_track(track, truth, 3);
+  ASSERT_EQ(first.stats.n, 3u);  // t = 0, 1, 3
+  EXPECT_DOUBLE_EQ(first.sorted.back(), 4.0);
+  EXPECT_NEAR(static_cast<double>(first.stats.mean), (1.0 + 2.0 + 4.0) / 3, 1e-6);
+}
+
 TEST(GoldenReplay, TracksMatchTheCommittedFiles) {
   const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
   const EventLog log = read_event_log(dir + "golden.log");

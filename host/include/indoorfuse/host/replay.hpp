@@ -61,8 +61,10 @@ struct TrackErrors {
 
 /// Errors of the track's points with status ok against the log's truth_pos, linearly
 /// interpolated at each point's time; points outside the truth's time span are skipped.
-/// `sources` filters by estimate source when non-empty.
-TrackErrors score_track(const std::vector<TrackPoint>& track, const EventLog& truth);
+/// At most the first `max_points` scorable points count (the seed report scores each test over
+/// its first 200 paired measurements).
+TrackErrors score_track(const std::vector<TrackPoint>& track, const EventLog& truth,
+                        std::size_t max_points = static_cast<std::size_t>(-1));
 
 /// The CDF as [[error_m, fraction], ...] at 21 evenly spaced fractions (0, 0.05, ..., 1).
 nlohmann::json cdf_json(const std::vector<double>& sorted);
