@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -308,25 +309,39 @@ bool ipin_first_line(const std::string& l) { return l.rfind("%", 0) == 0 || l.rf
 /// (bleID,Lat,Lon,floor) found beside them. Beacons are named by the minor of their MAC
 /// (BE:AC:20:23:00:0N -> BLEN); positions and landmarks (POSI lat/lon) are projected to a local
 /// east/north frame, equirectangular about the beacons' centroid. The site holds the beacons
-/// on the trial's floor (from its first landmark); scan windows end every second.
+/// on the floors the trial's landmarks are on (every beacon when the log has no landmark, as a
+/// blind scoring trial may not); scan windows end every second.
 std::vector<ImportedRecording> import_ipin(const std::string& path) {
   std::error_code ec;
   const fs::path root = fs::is_directory(path, ec) ? fs::path(path) : fs::path(path).parent_path();
+  // The locations file: in the input folder, else in one of the two folders above it (the
+  // public package keeps it two levels above its logfiles), found by its header. Each folder is
+  // searched to a bounded number of entries, and never a filesystem root.
+  constexpr int kLevelsUp = 2;
+  constexpr int kMaxEntries = 20000;
   std::string locations;
-  for (fs::path dir = root; !dir.empty() && locations.empty(); dir = dir.parent_path()) {
-    for (const auto& entry : fs::recursive_directory_iterator(dir, ec)) {
-      if (!entry.is_regular_file()) continue;
-      std::ifstream in(entry.path());
+  fs::path dir = root;
+  for (int level = 0; level <= kLevelsUp && locations.empty(); ++level, dir = dir.parent_path()) {
+    if (dir.empty() || (level > 0 && dir == dir.parent_path())) break;
+    int entries = 0;
+    for (auto it = fs::recursive_directory_iterator(dir, fs::directory_options::skip_permission_denied, ec);
+         it != fs::recursive_directory_iterator() && ++entries <= kMaxEntries; it.increment(ec)) {
+      if (ec) break;
+      if (!it->is_regular_file(ec)) continue;
+      std::ifstream in(it->path());
       std::string first;
       std::getline(in, first);
       if (first.rfind("bleID,Lat,Lon,floor", 0) == 0) {
-        locations = entry.path().string();
+        locations = it->path().string();
         break;
       }
     }
-    if (dir == dir.parent_path()) break;
   }
-  if (locations.empty()) throw InputError(path, 0, "no BLE locations file ('bleID,Lat,Lon,floor') found near the logs");
+  if (locations.empty()) {
+    throw InputError(path, 0,
+                     "no BLE locations file ('bleID,Lat,Lon,floor') in this folder or the two above it; "
+                     "point --input at a folder that holds both the logfiles and BLE_Locations.csv");
+  }
   struct Ble {
     std::string id;
     double lat, lon;
@@ -363,7 +378,7 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
     r.source = file;
     std::string line;
     std::size_t n = 0;
-    int floor = 1000;
+    std::set<int> floors;
     double next_scan = 1.0, last_t = 0;
     std::vector<LogEvent> adverts;
     while (std::getline(in, line)) {
@@ -392,7 +407,7 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
         adverts.push_back(a);
       } else if (type == "POSI") {
         const double lat = num(3, "latitude"), lon = num(4, "longitude");
-        if (floor == 1000) floor = static_cast<int>(num(5, "floor"));
+        floors.insert(static_cast<int>(num(5, "floor")));
         r.events.push_back(ev(num(1, "AppTimestamp"), EventType::kTruthPos, east(lon), north(lat)));
       } else {
         continue;
@@ -400,7 +415,7 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
       last_t = std::max(last_t, r.events.empty() ? 0.0 : r.events.back().t_s);
     }
     for (const Ble& b : bles) {
-      if (b.floor != floor) continue;
+      if (!floors.empty() && floors.count(b.floor) == 0) continue;
       SiteBeacon sb;
       sb.id = b.id;
       sb.x_m = east(b.lon);
@@ -413,7 +428,9 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
     for (; next_scan <= last_t; next_scan += 1.0) r.events.push_back(ev(next_scan, EventType::kScanEnd));
     std::stable_sort(r.events.begin(), r.events.end(), [](const LogEvent& x, const LogEvent& y) { return x.t_s < y.t_s; });
     if (r.events.empty()) throw InputError(file, n, "no sensor lines");
-    r.comments.push_back("floor " + std::to_string(floor));
+    std::string floor_note = floors.empty() ? "floor unknown (no landmark): every beacon kept" : "floor";
+    for (int f : floors) floor_note += " " + std::to_string(f);
+    r.comments.push_back(floor_note);
     out.push_back(std::move(r));
   }
   return out;

@@ -97,5 +97,143 @@ TEST(Importers, PublicStepLogs) {
   }
 }
 
+int count(const ImportedRecording& r, EventType type) {
+  return static_cast<int>(std::count_if(r.events.begin(), r.events.end(),
+                                        [type](const LogEvent& e) { return e.type == type; }));
+}
+
+std::string expect_input_error(const std::string& format, const std::string& path) {
+  try {
+    (void)import_dataset(format, path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << format << " accepted " << path;
+  return "";
+}
+
+constexpr const char* kIpinLocations =
+    "bleID,Lat,Lon,floor\n"
+    "\"BLE1\",49.4610000,11.1110000,00\n"
+    "\"BLE2\",49.4610000,11.1111000,00\n"
+    "\"BLE3\",49.4611000,11.1110000,-2\n";
+
+TEST(Importers, Ipin2023LogfileWithLandmarks) {
+  const std::string d = dir_with("ipin", {{"locations.csv", kIpinLocations},
+                                          {"trial.txt",
+                                           "% ACCE;AppTimestamp(s);SensorTimestamp(s);Acc_X;Acc_Y;Acc_Z;Accuracy\n"
+                                           "ACCE;0.10;100.10;0.1;0.2;9.8;3\n"
+                                           "GYRO;0.12;100.12;0.01;0.02;0.03;3\n"
+                                           "AHRS;0.15;100.15;1;2;3;0;0;0.6;3\n"
+                                           "POSI;0.20;1;49.4610000;11.1110000;0;100\n"
+                                           "BLE4;0.50;iBeacon;BE:AC:20:23:00:01;-70;0;1;1;UUID\n"
+                                           "BLE4;0.60;iBeacon;BE:AC:20:23:00:03;-90;0;1;3;UUID\n"
+                                           "WIFI;0.70;0;ssid;mac;2412;-60\n"
+                                           "BLE4;1.50;iBeacon;BE:AC:20:23:00:02;-75;0;1;2;UUID\n"
+                                           "POSI;2.40;2;49.4610000;11.1111000;0;100\n"
+                                           "ACCE;2.50;102.50;0.1;0.2;9.8;3\n"}});
+  const auto recs = import_dataset("ipin2023", d);  // the locations file is found beside the log
+  ASSERT_EQ(recs.size(), 1u);
+  const ImportedRecording& r = recs[0];
+  // Floor 0 only: BLE3 (floor -2) is not in the site and its advert is dropped.
+  ASSERT_EQ(r.site.beacons.size(), 2u);
+  EXPECT_EQ(r.site.find("BLE3"), Site::npos);
+  EXPECT_EQ(count(r, EventType::kAdvert), 2);
+  EXPECT_EQ(count(r, EventType::kAccel), 2);
+  EXPECT_EQ(count(r, EventType::kGyro), 1);
+  EXPECT_EQ(count(r, EventType::kTruthPos), 2);
+  EXPECT_EQ(count(r, EventType::kScanEnd), 2);  // at 1 s and 2 s
+  // 0.0001 degree of longitude at 49.461 degrees north is about 7.23 m east; the landmarks
+  // stand on the two beacons.
+  const SiteBeacon& b1 = r.site.beacons[r.site.find("BLE1")];
+  const SiteBeacon& b2 = r.site.beacons[r.site.find("BLE2")];
+  EXPECT_NEAR(b2.x_m - b1.x_m, 7.232, 0.01);
+  EXPECT_NEAR(b2.y_m - b1.y_m, 0.0, 1e-9);
+  std::vector<const LogEvent*> truth;
+  for (const LogEvent& e : r.events) {
+    if (e.type == EventType::kTruthPos) truth.push_back(&e);
+    if (e.type == EventType::kQuat) {
+      EXPECT_NEAR(e.v[0], 0.8, 1e-12);  // w from the unit norm of (0, 0, 0.6)
+      EXPECT_EQ(e.v[3], 0.6);
+    }
+  }
+  EXPECT_NEAR(truth[0]->v[0], b1.x_m, 1e-9);
+  EXPECT_NEAR(truth[1]->v[0], b2.x_m, 1e-9);
+  EXPECT_TRUE(std::is_sorted(r.events.begin(), r.events.end(),
+                             [](const LogEvent& a, const LogEvent& b) { return a.t_s < b.t_s; }));
+  EXPECT_NE(std::find(r.comments.begin(), r.comments.end(), "floor 0"), r.comments.end());
+}
+
+TEST(Importers, Ipin2023WithoutLandmarksKeepsEveryBeacon) {
+  const std::string d = dir_with("ipin_blind", {{"BLE_Locations.csv", kIpinLocations},
+                                                {"blind.txt",
+                                                 "ACCE;0.10;100.10;0.1;0.2;9.8;3\n"
+                                                 "BLE4;0.50;iBeacon;BE:AC:20:23:00:03;-80;0;1;3;UUID\n"
+                                                 "ACCE;1.20;101.20;0.1;0.2;9.8;3\n"}});
+  const auto recs = import_dataset("ipin2023", d);
+  ASSERT_EQ(recs.size(), 1u);
+  EXPECT_EQ(recs[0].site.beacons.size(), 3u);
+  EXPECT_EQ(count(recs[0], EventType::kAdvert), 1);
+  EXPECT_EQ(recs[0].comments.back(), "floor unknown (no landmark): every beacon kept");
+}
+
+TEST(Importers, Ipin2023RefusesMalformedLines) {
+  const std::string short_ble = dir_with("ipin_bad1", {{"loc.csv", kIpinLocations},
+                                                       {"t.txt",
+                                                        "ACCE;0.10;100.10;0.1;0.2;9.8;3\n"
+                                                        "BLE4;0.50;iBeacon;BE:AC:20:23:00:01;-70\n"}});
+  EXPECT_NE(expect_input_error("ipin2023", short_ble).find("t.txt:2:"), std::string::npos);
+  const std::string bad_number = dir_with("ipin_bad2", {{"loc.csv", kIpinLocations},
+                                                        {"t.txt", "ACCE;0.10;100.10;0.1;abc;9.8;3\n"}});
+  EXPECT_NE(expect_input_error("ipin2023", bad_number).find("t.txt:1:"), std::string::npos);
+  const std::string truncated = dir_with("ipin_bad3", {{"loc.csv", kIpinLocations},
+                                                       {"t.txt", "ACCE;0.10;100.10;0.1\n"}});
+  EXPECT_NE(expect_input_error("ipin2023", truncated).find("t.txt:1:"), std::string::npos);
+  // Three levels down from the other cases' folders, so that none of them is in reach.
+  const std::string no_locations =
+      dir_with("ipin_bad4/a/b/c", {{"t.txt", "ACCE;0.10;100.10;0.1;0.2;9.8;3\n"}});
+  EXPECT_NE(expect_input_error("ipin2023", no_locations).find("no BLE locations file"), std::string::npos);
+}
+
+TEST(Importers, Ilc2020PathFile) {
+  const std::string d = dir_with("ilc", {{"path_1.txt",
+                                          "#\tstartTime:1000\n"
+                                          "#\tSiteID:x\tFloorId:y\n"
+                                          "1000\tTYPE_WAYPOINT\t10.0\t20.0\n"
+                                          "1004\tTYPE_ACCELEROMETER\t0.1\t0.2\t9.8\t3\n"
+                                          "1004\tTYPE_ACCELEROMETER_UNCALIBRATED\t0.1\t0.2\t9.8\t0\t0\t0\t3\n"
+                                          "1006\tTYPE_GYROSCOPE\t0.01\t0.02\t0.03\t3\n"
+                                          "1008\tTYPE_ROTATION_VECTOR\t0.0\t0.0\t0.6\t3\n"
+                                          "1010\tTYPE_WIFI\tssid\tbssid\t-60\t2412\t1000\n"
+                                          "1010\tTYPE_BEACON\tuuid\t1\t2\t-59\t-70\t1.5\tmac\t1000\n"
+                                          "3000\tTYPE_WAYPOINT\t12.0\t20.0\n"
+                                          "#\tendTime:3000\n"},
+                                         {"notes.txt", "not a path file\n"}});
+  const auto recs = import_dataset("ilc2020", d);
+  ASSERT_EQ(recs.size(), 1u);  // files found by their first line
+  const ImportedRecording& r = recs[0];
+  EXPECT_TRUE(r.site.beacons.empty());  // the dataset gives no beacon positions
+  EXPECT_EQ(count(r, EventType::kAccel), 1);
+  EXPECT_EQ(count(r, EventType::kGyro), 1);
+  EXPECT_EQ(count(r, EventType::kQuat), 1);
+  EXPECT_EQ(count(r, EventType::kAdvert), 0);
+  ASSERT_EQ(count(r, EventType::kTruthPos), 2);
+  EXPECT_EQ(r.events.front().t_s, 0.0);  // time from the first data line
+  EXPECT_NEAR(r.events.back().t_s, 2.0, 1e-12);
+  EXPECT_EQ(r.events.back().v[0], 12.0);
+  for (const LogEvent& e : r.events) {
+    if (e.type == EventType::kQuat) EXPECT_NEAR(e.v[0], 0.8, 1e-12);
+  }
+  const std::string bad = dir_with("ilc_bad", {{"p.txt",
+                                                "#\tstartTime:1000\n"
+                                                "1000\tTYPE_WAYPOINT\t10.0\t20.0\n"
+                                                "1004\tTYPE_ACCELEROMETER\t0.1\t0.2\n"}});
+  EXPECT_NE(expect_input_error("ilc2020", bad).find("p.txt:3:"), std::string::npos);
+  const std::string nan = dir_with("ilc_nan", {{"p.txt",
+                                                "#\tstartTime:1000\n"
+                                                "1000\tTYPE_WAYPOINT\tnan\t20.0\n"}});
+  EXPECT_NE(expect_input_error("ilc2020", nan).find("p.txt:2:"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace indoorfuse::host
