@@ -235,5 +235,47 @@ TEST(Importers, Ilc2020PathFile) {
   EXPECT_NE(expect_input_error("ilc2020", nan).find("p.txt:2:"), std::string::npos);
 }
 
+TEST(Importers, XioFusionLog) {
+  const std::string header =
+      "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),"
+      "Accelerometer Y (g),Accelerometer Z (g),Magnetometer X (uT),Magnetometer Y (uT),Magnetometer Z (uT)\n";
+  const std::string d = dir_with("xio", {{"sensor_data.csv", (header + "0,0,0,90,0,0,1,15,0,-41\n"
+                                                                        "0.01,0,0,90,0,0,1,15,0,-41\n")
+                                                                 .c_str()}});
+  const auto recs = import_dataset("xio-fusion", d);
+  ASSERT_EQ(recs.size(), 1u);
+  ASSERT_EQ(count(recs[0], EventType::kGyro), 2);
+  ASSERT_EQ(count(recs[0], EventType::kAccel), 2);
+  for (const LogEvent& e : recs[0].events) {
+    if (e.type == EventType::kGyro) EXPECT_NEAR(e.v[2], 3.14159265358979 / 2, 1e-9);  // deg/s -> rad/s
+    if (e.type == EventType::kAccel) EXPECT_NEAR(e.v[2], 9.80665, 1e-9);              // g -> m/s^2
+  }
+  const std::string bad = dir_with("xio_bad", {{"s.csv", (header + "0,0,0,90,0,0,1,15,0,-41\n"
+                                                                   "0.01,0,0,90,0,0,1\n")
+                                                            .c_str()}});
+  EXPECT_NE(expect_input_error("xio-fusion", bad).find("s.csv:3:"), std::string::npos);
+  const std::string back = dir_with("xio_back", {{"s.csv", (header + "0.5,0,0,90,0,0,1,15,0,-41\n"
+                                                                     "0.25,0,0,90,0,0,1,15,0,-41\n")
+                                                              .c_str()}});
+  EXPECT_NE(expect_input_error("xio-fusion", back).find("time goes backwards"), std::string::npos);
+}
+
+TEST(Importers, NgRssDistanceTable) {
+  const std::string d = dir_with("ng", {{"RSS_x.csv",
+                                         "device,elapsed,rss,mRSS10,mRSS100,dist,label\n"
+                                         "phone,1.0,-53,-53.4,-56.2,20,1\n"
+                                         "phone,1.2,-60,-55.0,-56.3,150,1\n"}});
+  const auto recs = import_dataset("ng-rss-distance", d);
+  ASSERT_EQ(recs.size(), 1u);
+  ASSERT_EQ(recs[0].csv.size(), 3u);
+  EXPECT_EQ(recs[0].csv[0], "beacon_id,distance_m,rssi_dbm");
+  EXPECT_EQ(recs[0].csv[1], "phone,0.2,-53");  // centimetres -> metres
+  EXPECT_EQ(recs[0].csv[2], "phone,1.5,-60");
+  const std::string bad = dir_with("ng_bad", {{"RSS_y.csv",
+                                               "device,elapsed,rss,mRSS10,mRSS100,dist,label\n"
+                                               "phone,1.0,-53,-53.4,-56.2,0,1\n"}});
+  EXPECT_NE(expect_input_error("ng-rss-distance", bad).find("RSS_y.csv:2:"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace indoorfuse::host
