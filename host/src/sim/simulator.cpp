@@ -149,8 +149,10 @@ SimulationOutput simulate_sweep(const Scenario& sc, std::uint64_t seed) {
       const double spot = r.gaussian(sc.radio.shadowing_sigma_db);
       rssi::RssiSmoother smoother;
       for (int k = 0; k < sc.sweep_readings; ++k) {
-        double rssi = p0 - 10 * n * std::log10(d) + spot + r.gaussian(sc.radio.channel_sigma_db) +
-                      r.gaussian(sc.radio.fading_sigma_db);
+        // Drawn in a fixed order, not in an expression's unspecified one.
+        const double channel = r.gaussian(sc.radio.channel_sigma_db);
+        const double fading = r.gaussian(sc.radio.fading_sigma_db);
+        double rssi = p0 - 10 * n * std::log10(d) + spot + channel + fading;
         rssi = std::round(rssi);
         (void)smoother.update(0, static_cast<Real>(rssi), Timestamp::from_us(k * 1000000LL));
         rssi::SmoothedRssi s;
@@ -225,6 +227,18 @@ SimulationOutput simulate(const Scenario& sc, std::uint64_t seed) {
     *walking = true;
   };
 
+  // The walker's pose at time t: gait state and where on the route it is.
+  struct Pose {
+    double arc = 0, a_z = 0, a_fwd = 0, x = 0, y = 0, heading = 0;
+    bool walking = false;
+  };
+  auto pose_at = [&](double tt) {
+    Pose p;
+    walker_at(tt, &p.arc, &p.a_z, &p.a_fwd, &p.walking);
+    route.at(p.arc, &p.x, &p.y, &p.heading, w.turn_blend_m);
+    return p;
+  };
+
   double start_x = 0, start_y = 0, start_heading = 0;
   route.at(0, &start_x, &start_y, &start_heading, w.turn_blend_m);
   out.initial_heading_rad = start_heading;
@@ -248,31 +262,21 @@ SimulationOutput simulate(const Scenario& sc, std::uint64_t seed) {
 
   std::vector<LogEvent>& ev = out.events;
   auto push = [&](double tt, EventType type, double a, double b, double c, double d) {
-    LogEvent e;
-    e.t_s = tt;
-    e.type = type;
-    e.v[0] = a;
-    e.v[1] = b;
-    e.v[2] = c;
-    e.v[3] = d;
-    ev.push_back(e);
+    ev.push_back(make_event(tt, type, a, b, c, d));
   };
 
   // Accelerometer and quaternion at their rates.
   const int n_accel = static_cast<int>(duration * imu.accel_rate_hz);
   for (int k = 0; k < n_accel; ++k) {
     const double tt = k / imu.accel_rate_hz;
-    double arc = 0, az = 0, afwd = 0, x = 0, y = 0, heading = 0;
-    bool walking = false;
-    walker_at(tt, &arc, &az, &afwd, &walking);
-    route.at(arc, &x, &y, &heading, w.turn_blend_m);
-    const double yaw = device_yaw(tt, heading);
-    const double alat = walking ? w.sway_mps2 * std::sin(kPiD * tt / step_period) : 0;
+    const Pose p = pose_at(tt);
+    const double yaw = device_yaw(tt, p.heading);
+    const double alat = p.walking ? w.sway_mps2 * std::sin(kPiD * tt / step_period) : 0;
     // World-frame acceleration (forward along the walking direction) plus the gravity reaction.
-    const double ax_w = afwd * std::cos(heading) - alat * std::sin(heading);
-    const double ay_w = afwd * std::sin(heading) + alat * std::cos(heading);
+    const double ax_w = p.a_fwd * std::cos(p.heading) - alat * std::sin(p.heading);
+    const double ay_w = p.a_fwd * std::sin(p.heading) + alat * std::cos(p.heading);
     const Quaternion enu_q_body = Quaternion::from_yaw(static_cast<Real>(yaw));
-    const Vec3 f_body = enu_q_body.conjugate().rotate({static_cast<Real>(ax_w), static_cast<Real>(ay_w), static_cast<Real>(az + kG)});
+    const Vec3 f_body = enu_q_body.conjugate().rotate({static_cast<Real>(ax_w), static_cast<Real>(ay_w), static_cast<Real>(p.a_z + kG)});
     const double meas[3] = {scale[0] * static_cast<double>(f_body.x) + static_cast<double>(accel_bias.x) + r.gaussian(imu.accel_noise_mps2),
                             scale[1] * static_cast<double>(f_body.y) + static_cast<double>(accel_bias.y) + r.gaussian(imu.accel_noise_mps2),
                             scale[2] * static_cast<double>(f_body.z) + static_cast<double>(accel_bias.z) + r.gaussian(imu.accel_noise_mps2)};
@@ -283,12 +287,8 @@ SimulationOutput simulate(const Scenario& sc, std::uint64_t seed) {
   double unwrapped = 0, prev_q_yaw = 0;
   for (int k = 0; k < n_quat; ++k) {
     const double tt = k / imu.quat_rate_hz;
-    double arc = 0, az = 0, afwd = 0, x = 0, y = 0, heading = 0;
-    bool walking = false;
-    walker_at(tt, &arc, &az, &afwd, &walking);
-    route.at(arc, &x, &y, &heading, w.turn_blend_m);
     // The fused yaw integrates the gyro, so a gyro scale error scales every turn.
-    const double yaw_now = device_yaw(tt, heading);
+    const double yaw_now = device_yaw(tt, pose_at(tt).heading);
     unwrapped = k == 0 ? yaw_now : unwrapped + std::remainder(yaw_now - prev_q_yaw, 2 * kPiD);
     prev_q_yaw = yaw_now;
     const double reported = ref_yaw + yaw_now + (yaw_scale - 1) * (unwrapped - start_heading) +
@@ -302,25 +302,22 @@ SimulationOutput simulate(const Scenario& sc, std::uint64_t seed) {
   double prev_yaw = 0;
   for (int k = 0; k < n_gyro; ++k) {
     const double tt = k / imu.gyro_rate_hz;
-    double arc = 0, az = 0, afwd = 0, x = 0, y = 0, heading = 0;
-    bool walking = false;
-    walker_at(tt, &arc, &az, &afwd, &walking);
-    route.at(arc, &x, &y, &heading, w.turn_blend_m);
-    const double yaw = device_yaw(tt, heading);
+    const double yaw = device_yaw(tt, pose_at(tt).heading);
     const double rate = k == 0 ? 0 : std::remainder(yaw - prev_yaw, 2 * kPiD) * imu.gyro_rate_hz;
     prev_yaw = yaw;
-    push(tt, EventType::kGyro, r.gaussian(imu.gyro_noise_rps), r.gaussian(imu.gyro_noise_rps),
-         rate * yaw_scale + gyro_bias_z + r.gaussian(imu.gyro_noise_rps), 0);
+    // Noise drawn in a fixed order (z, y, x), not in an argument list's unspecified one, so
+    // that every compiler simulates the same log.
+    const double noise_z = r.gaussian(imu.gyro_noise_rps);
+    const double noise_y = r.gaussian(imu.gyro_noise_rps);
+    const double noise_x = r.gaussian(imu.gyro_noise_rps);
+    push(tt, EventType::kGyro, noise_x, noise_y, rate * yaw_scale + gyro_bias_z + noise_z, 0);
   }
   // Ground truth: position at 10 Hz, each step at its end.
   cursor = 0;
   for (int k = 0; k <= static_cast<int>(duration * 10); ++k) {
     const double tt = k / 10.0;
-    double arc = 0, az = 0, afwd = 0, x = 0, y = 0, heading = 0;
-    bool walking = false;
-    walker_at(tt, &arc, &az, &afwd, &walking);
-    route.at(arc, &x, &y, &heading, w.turn_blend_m);
-    push(tt, EventType::kTruthPos, x, y, 0, 0);
+    const Pose p = pose_at(tt);
+    push(tt, EventType::kTruthPos, p.x, p.y, 0, 0);
   }
   for (const Step& st : steps) push(st.t1, EventType::kTruthStep, st.length, 0, 0, 0);
 
@@ -352,10 +349,8 @@ SimulationOutput simulate(const Scenario& sc, std::uint64_t seed) {
         const bool in_window = tp - static_cast<double>(interval) * rad.scan_interval_s < rad.scan_window_s;
         if (!in_window || interval % 3 != ch) continue;
         if (r.uniform() < rad.miss_probability) continue;
-        double arc = 0, az = 0, afwd = 0, x = 0, y = 0, heading = 0;
-        bool walking = false;
-        walker_at(tp, &arc, &az, &afwd, &walking);
-        route.at(arc, &x, &y, &heading, w.turn_blend_m);
+        const Pose p = pose_at(tp);
+        const double x = p.x, y = p.y, heading = p.heading;
         const double dx = beacon.x_m - x, dy = beacon.y_m - y;
         const double d = std::max(0.1, std::sqrt(dx * dx + dy * dy + rad.height_difference_m * rad.height_difference_m));
         double rssi = p0 - 10 * n * std::log10(d) + shadow[b].at(x, y) + channel[b][static_cast<std::size_t>(ch)].at(x, y) +
@@ -371,14 +366,7 @@ SimulationOutput simulate(const Scenario& sc, std::uint64_t seed) {
       }
     }
   }
-  for (const Rx& rx : received) {
-    LogEvent e;
-    e.t_s = rx.t;
-    e.type = EventType::kAdvert;
-    e.beacon_id = sc.site.beacons[rx.beacon].id;
-    e.v[0] = rx.rssi;
-    ev.push_back(e);
-  }
+  for (const Rx& rx : received) ev.push_back(make_advert(rx.t, sc.site.beacons[rx.beacon].id, rx.rssi));
   for (double ts = rad.scan_duration_s; ts < duration; ts += rad.scan_duration_s) {
     push(ts, EventType::kScanEnd, 0, 0, 0, 0);
   }
