@@ -154,8 +154,23 @@ std::vector<ImportedRecording> import_ng(const std::string& path) {
   return out;
 }
 
-/// Navigine's position_estimation logs: a folder with transmitters.txt, measurements.log and
-/// (optionally) benchmarks.log, found by content.
+/// Calls fn(line_no, tokens) for each non-blank line of `file`, the tokens split at white space.
+template <typename Fn>
+void for_each_token_line(const std::string& file, Fn fn) {
+  std::ifstream in(file);
+  std::string l;
+  std::size_t n = 0;
+  while (std::getline(in, l)) {
+    ++n;
+    if (l.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::istringstream tokens(l);
+    fn(n, tokens);
+  }
+}
+
+/// Navigine's position_estimation logs: a folder with one transmitters file and measurement
+/// logs, each with (optionally) its benchmarks file in the same folder, all found by content;
+/// one recording per measurement log.
 std::vector<ImportedRecording> import_navigine_ble(const std::string& path) {
   std::error_code ec;
   if (!fs::is_directory(path, ec)) throw InputError(path, 0, "navigine-ble expects a folder with transmitters, measurements and benchmarks files");
@@ -177,40 +192,26 @@ std::vector<ImportedRecording> import_navigine_ble(const std::string& path) {
     throw InputError(path, 0, "expected one transmitters file ('(major,minor,UUID) x y BEACON') and measurement logs");
   }
   ImportedRecording base;
-  {
-    std::ifstream in(tx_files[0]);
-    std::string l;
-    std::size_t n = 0;
-    while (std::getline(in, l)) {
-      ++n;
-      if (l.find_first_not_of(" \t\r") == std::string::npos) continue;
-      std::istringstream ls(l);
-      std::string id, x, y, kind;
-      if (!(ls >> id >> x >> y >> kind) || kind != "BEACON") {
-        throw InputError(tx_files[0], n, "expected '(major,minor,UUID) x_m y_m BEACON'");
-      }
-      SiteBeacon b;
-      b.id = id;
-      b.x_m = parse_finite(x, tx_files[0], n, "x_m");
-      b.y_m = parse_finite(y, tx_files[0], n, "y_m");
-      if (base.site.find(id) != Site::npos) throw InputError(tx_files[0], n, "duplicate transmitter " + id);
-      base.site.beacons.push_back(b);
+  for_each_token_line(tx_files[0], [&](std::size_t n, std::istringstream& ls) {
+    std::string id, x, y, kind;
+    if (!(ls >> id >> x >> y >> kind) || kind != "BEACON") {
+      throw InputError(tx_files[0], n, "expected '(major,minor,UUID) x_m y_m BEACON'");
     }
-  }
+    SiteBeacon b;
+    b.id = id;
+    b.x_m = parse_finite(x, tx_files[0], n, "x_m");
+    b.y_m = parse_finite(y, tx_files[0], n, "y_m");
+    if (base.site.find(id) != Site::npos) throw InputError(tx_files[0], n, "duplicate transmitter " + id);
+    base.site.beacons.push_back(b);
+  });
   std::vector<ImportedRecording> out;
   std::sort(meas_files.begin(), meas_files.end());
   for (const std::string& mf : meas_files) {
     ImportedRecording r = base;
     r.name = stem(mf);
     r.source = mf;
-    std::ifstream in(mf);
-    std::string l;
-    std::size_t n = 0;
     double t0 = -1, last = -1e300, next_scan = 1.0;
-    while (std::getline(in, l)) {
-      ++n;
-      if (l.find_first_not_of(" \t\r") == std::string::npos) continue;
-      std::istringstream ls(l);
+    for_each_token_line(mf, [&](std::size_t n, std::istringstream& ls) {
       std::string ts, id, rssi, kind;
       if (!(ls >> ts >> id >> rssi >> kind) || kind != "BEACON") {
         throw InputError(mf, n, "expected 'ts_ms (major,minor,UUID) rssi_dbm BEACON'");
@@ -220,28 +221,21 @@ std::vector<ImportedRecording> import_navigine_ble(const std::string& path) {
       const double t = (t_ms - t0) / 1000.0;
       if (t < last) throw InputError(mf, n, "time goes backwards");
       last = t;
-      if (r.site.find(id) == Site::npos) continue;  // a transmitter not on the map
-      while (t >= next_scan) {
-        r.events.push_back(ev(next_scan, EventType::kScanEnd));
-        next_scan += 1.0;
-      }
-      LogEvent a = ev(t, EventType::kAdvert, parse_finite(rssi, mf, n, "rssi_dbm"));
-      a.beacon_id = id;
-      r.events.push_back(a);
-    }
+      if (r.site.find(id) == Site::npos) return;  // a transmitter not on the map
+      for (; t >= next_scan; next_scan += 1.0) r.events.push_back(ev(next_scan, EventType::kScanEnd));
+      r.events.push_back(make_advert(t, id, parse_finite(rssi, mf, n, "rssi_dbm")));
+    });
     r.events.push_back(ev(next_scan, EventType::kScanEnd));
+    // Ground truth: the benchmarks files beside this measurement log (one track per folder).
+    const fs::path folder = fs::path(mf).parent_path();
     for (const std::string& bf : bench_files) {
-      std::ifstream bin(bf);
-      std::size_t bn = 0;
-      while (std::getline(bin, l)) {
-        ++bn;
-        if (l.find_first_not_of(" \t\r") == std::string::npos) continue;
-        std::istringstream ls(l);
+      if (fs::path(bf).parent_path() != folder) continue;
+      for_each_token_line(bf, [&](std::size_t n, std::istringstream& ls) {
         std::string x, y, t;
-        if (!(ls >> x >> y >> t)) throw InputError(bf, bn, "expected 'x_m y_m t_s orientation sublocation'");
-        r.events.push_back(ev(parse_finite(t, bf, bn, "t_s"), EventType::kTruthPos, parse_finite(x, bf, bn, "x_m"),
-                              parse_finite(y, bf, bn, "y_m")));
-      }
+        if (!(ls >> x >> y >> t)) throw InputError(bf, n, "expected 'x_m y_m t_s orientation sublocation'");
+        r.events.push_back(ev(parse_finite(t, bf, n, "t_s"), EventType::kTruthPos, parse_finite(x, bf, n, "x_m"),
+                              parse_finite(y, bf, n, "y_m")));
+      });
     }
     std::stable_sort(r.events.begin(), r.events.end(), [](const LogEvent& a, const LogEvent& b) { return a.t_s < b.t_s; });
     out.push_back(std::move(r));

@@ -20,6 +20,11 @@ std::string dir_with(const std::string& name, std::initializer_list<std::pair<co
   return d;
 }
 
+int count(const ImportedRecording& r, EventType type) {
+  return static_cast<int>(std::count_if(r.events.begin(), r.events.end(),
+                                        [type](const LogEvent& e) { return e.type == type; }));
+}
+
 TEST(Importers, NavigineBleFromItsDescription) {
   // Files named freely: the importer recognises them by content.
   const std::string d = dir_with("nav", {{"tx.txt", "(1,2,AAAA) 0.0 0.0 BEACON\n(1,3,AAAA) 4.0 0.0 BEACON\n"},
@@ -40,6 +45,25 @@ TEST(Importers, NavigineBleFromItsDescription) {
   EXPECT_EQ(scans, 2);
   EXPECT_EQ(truth, 2);
   EXPECT_EQ(recs[0].events.front().t_s, 0.0);  // time counted from the first measurement
+}
+
+TEST(Importers, NavigineBleTracksInFoldersTakeTheirOwnTruth) {
+  const std::string d = dir_with("nav_tracks", {{"transmitters.txt", "(1,2,AAAA) 0.0 0.0 BEACON\n"}});
+  for (const char* track : {"a", "b"}) {
+    const std::string t = d + "/" + track;
+    std::filesystem::create_directories(t);
+    std::ofstream(t + "/measurements.log") << "1000 (1,2,AAAA) -60 BEACON\n";
+    std::ofstream(t + "/benchmarks.log") << (track[0] == 'a' ? "1.0 2.0 0.0 0 0\n" : "5.0 6.0 0.0 0 0\n");
+  }
+  const auto recs = import_dataset("navigine-ble", d);
+  ASSERT_EQ(recs.size(), 2u);
+  for (const ImportedRecording& r : recs) {
+    ASSERT_EQ(count(r, EventType::kTruthPos), 1) << r.source;
+    const bool a = r.source.find("/a/") != std::string::npos;
+    for (const LogEvent& e : r.events) {
+      if (e.type == EventType::kTruthPos) EXPECT_EQ(e.v[0], a ? 1.0 : 5.0) << r.source;
+    }
+  }
 }
 
 TEST(Importers, RefusesMalformedInput) {
@@ -95,11 +119,6 @@ TEST(Importers, PublicStepLogs) {
     ASSERT_FALSE(r.events.empty());
     EXPECT_EQ(r.events.front().type, EventType::kAccel);
   }
-}
-
-int count(const ImportedRecording& r, EventType type) {
-  return static_cast<int>(std::count_if(r.events.begin(), r.events.end(),
-                                        [type](const LogEvent& e) { return e.type == type; }));
 }
 
 std::string expect_input_error(const std::string& format, const std::string& path) {
