@@ -49,18 +49,21 @@ int run_demo_cli(const DemoCliOptions& opt) {
     }
     if (d.progress) std::fprintf(stderr, "\r%60s\r", "");
     for (const auto& [scenario, methods] : j.items()) {
-      std::printf("\n%s\n  %-10s %6s %7s %7s %7s %7s %7s   %-15s %9s  %-12s %s\n", scenario.c_str(), "method",
+      std::printf("\n%s\n  %-10s %6s %7s %7s %7s %7s %7s   %-15s %9s  %-16s %s\n", scenario.c_str(), "method",
                   "n", "mean", "std", "p50", "p75", "p90", "run means", "first 200", "seed mean", "us/update");
       for (const char* m : {"lsq", "lsq-omega", "pdr", "seed-kf", "seed-pf", "best"}) {
         const auto& s = methods[m];
         char seed_range[32] = "-";
         if (s.contains("seed_mean_range_m")) {
-          std::snprintf(seed_range, sizeof seed_range, "%.2f-%.2f", s["seed_mean_range_m"][0].get<double>(),
-                        s["seed_mean_range_m"][1].get<double>());
+          // The realism check: our first-200 mean against the seed's range.
+          const double lo = s["seed_mean_range_m"][0].get<double>(), hi = s["seed_mean_range_m"][1].get<double>();
+          const double ours = s["seed_protocol"]["mean_m"].get<double>();
+          std::snprintf(seed_range, sizeof seed_range, "%.2f-%.2f %s", lo, hi,
+                        ours < lo ? "below" : ours > hi ? "above" : "in");
         }
         char runs[32];
         std::snprintf(runs, sizeof runs, "%.2f-%.2f", s["run_mean_min_m"].get<double>(), s["run_mean_max_m"].get<double>());
-        std::printf("  %-10s %6d %7.2f %7.2f %7.2f %7.2f %7.2f   %-15s %9.2f  %-12s %.1f\n", m,
+        std::printf("  %-10s %6d %7.2f %7.2f %7.2f %7.2f %7.2f   %-15s %9.2f  %-16s %.1f\n", m,
                     s["n"].get<int>(), s["mean_m"].get<double>(), s["std_m"].get<double>(),
                     s["p50_m"].get<double>(), s["p75_m"].get<double>(), s["p90_m"].get<double>(), runs,
                     s["seed_protocol"]["mean_m"].get<double>(), seed_range,
