@@ -71,6 +71,12 @@ int run_accuracy_cli(const AccuracyOptions& opt) {
     }
     for (const std::string& f : failures)
       std::fprintf(stderr, "indoorfuse bench accuracy: %s (skipped)\n", f.c_str());
+    if (rows.empty()) {
+      // Nothing measured: say so, and leave --out as it was rather than write an empty table.
+      std::fprintf(stderr, "indoorfuse bench accuracy: no dataset could be run under %s%s\n",
+                   opt.data.c_str(), opt.out.empty() ? "" : (" (" + opt.out + " not written)").c_str());
+      return kExitBadInput;
+    }
     if (!opt.out.empty()) {
       std::ofstream out(opt.out);
       if (!out) throw std::runtime_error("cannot write " + opt.out);

@@ -86,7 +86,9 @@ void add_demo_command(CLI::App& app, int& exit_code) {
       "demo", "Run the seed's experiments in simulation and print the seed's figures beside ours");
   cmd->add_flag("--json", opt->json, "Print JSON keyed by scenario, then method");
   cmd->add_option("--seed", opt->seed, "First seed")->capture_default_str();
-  cmd->add_option("--runs", opt->runs, "Seeded runs per scenario")->capture_default_str();
+  cmd->add_option("--runs", opt->runs, "Seeded runs per scenario")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   cmd->add_option("--scenario", opt->scenarios, "Scenarios to run (default: fc132 fc112 hall-12x12 multi-room)");
   cmd->add_option("--scenario-dir", opt->dir, "Where scenario names are looked up");
   cmd->add_option("--best-config", opt->best_config, "Engine config JSON to run as `best`");

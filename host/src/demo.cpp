@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <stdexcept>
 
 #include "indoorfuse/trilateration/trilaterator.hpp"
 
@@ -85,6 +86,7 @@ Site calibrate_site_by_sweep(const sim::Scenario& scenario, const Site& engine_s
 }
 
 nlohmann::json run_demo(const DemoOptions& opt) {
+  if (opt.runs < 1) throw std::invalid_argument("demo: runs must be at least 1");
   const Method methods[] = {{"lsq", fusion::Mode::kLsq, false},         {"lsq-omega", fusion::Mode::kLsq, false},
                             {"pdr", fusion::Mode::kPdr, false},         {"seed-kf", fusion::Mode::kSeedKf, false},
                             {"seed-pf", fusion::Mode::kSeedPf, false},  {"best", fusion::Mode::kBest, true}};

@@ -140,6 +140,14 @@ TEST(Cli, BadInputExitsTwoWithFileAndLine) {
   }
 }
 
+TEST(Cli, DemoRefusesAnEmptyRunCount) {
+  for (const char* runs : {"0", "-2"}) {
+    const Result r = run_cli_stdout(std::string("demo --json --scenario fc132 --runs ") + runs);
+    EXPECT_NE(r.exit_code, 0) << runs;
+    EXPECT_LT(r.exit_code, 128) << runs;  // an error, not a crash
+  }
+}
+
 TEST(Cli, DemoRunsAndPrintsJson) {
   const Result r = run_cli_stdout("demo --json --seed 3 --runs 2 --scenario fc132");
   ASSERT_EQ(r.exit_code, 0);
@@ -371,4 +379,18 @@ TEST(Cli, BenchAccuracyGoesOnPastABrokenDataset) {
   EXPECT_NE(r.out.find("| ng-ble-rss-distance |"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("lib_rss.csv:2:"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("DATA MISSING"), std::string::npos);  // the datasets not present at all
+}
+
+TEST(Cli, BenchAccuracyWithNoDatasetFailsAndKeepsItsOutFile) {
+  const std::string d = ::testing::TempDir() + "indoorfuse_cli_acc_empty";
+  std::filesystem::create_directories(d);
+  const std::string out = d + "/accuracy.md";
+  std::ofstream(out) << "kept\n";
+  const Result r = run_cli("bench accuracy --data " + d + " --out " + out);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("no dataset could be run"), std::string::npos) << r.out;
+  std::ifstream in(out);
+  std::string first;
+  std::getline(in, first);
+  EXPECT_EQ(first, "kept");
 }
