@@ -307,7 +307,8 @@ bool ipin_first_line(const std::string& l) { return l.rfind("%", 0) == 0 || l.rf
 /// blind scoring trial may not); scan windows end every second.
 std::vector<ImportedRecording> import_ipin(const std::string& path) {
   std::error_code ec;
-  const fs::path root = fs::is_directory(path, ec) ? fs::path(path) : fs::path(path).parent_path();
+  fs::path root = fs::is_directory(path, ec) ? fs::path(path) : fs::path(path).parent_path();
+  root = fs::absolute(root.empty() ? fs::path(".") : root, ec);  // so that its parents are known
   // The locations file: in the input folder, else in one of the two folders above it (the
   // public package keeps it two levels above its logfiles), found by its header. Each folder is
   // searched to a bounded number of entries, and never a filesystem root.
