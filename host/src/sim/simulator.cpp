@@ -305,8 +305,8 @@ SimulationOutput simulate(const Scenario& sc, std::uint64_t seed) {
     const double yaw = device_yaw(tt, pose_at(tt).heading);
     const double rate = k == 0 ? 0 : std::remainder(yaw - prev_yaw, 2 * kPiD) * imu.gyro_rate_hz;
     prev_yaw = yaw;
-    // Noise drawn in a fixed order (z, y, x), not in an argument list's unspecified one, so
-    // that every compiler simulates the same log.
+    // Noise drawn in a fixed order, not in an argument list's unspecified one, so that every
+    // compiler simulates the same log (z, y, x: the order the committed logs were made in).
     const double noise_z = r.gaussian(imu.gyro_noise_rps);
     const double noise_y = r.gaussian(imu.gyro_noise_rps);
     const double noise_x = r.gaussian(imu.gyro_noise_rps);
