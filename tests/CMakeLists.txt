@@ -43,7 +43,8 @@ target_link_libraries(host_tests PRIVATE indoorfuse_host GTest::gtest_main)
 gtest_discover_tests(host_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(cli_tests apps/cli_test.cpp)
-target_compile_definitions(cli_tests PRIVATE INDOORFUSE_CLI_PATH="$<TARGET_FILE:indoorfuse>")
+target_compile_definitions(cli_tests PRIVATE INDOORFUSE_CLI_PATH="$<TARGET_FILE:indoorfuse>"
+                           INDOORFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
 add_dependencies(cli_tests indoorfuse)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)

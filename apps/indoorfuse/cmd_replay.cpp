@@ -105,13 +105,15 @@ int run_run(const RunOptions& opt) {
     if (!opt.out.empty()) host::write_track_csv(opt.out, r.track);
     const bool truth = log.has_truth();
     const host::TrackErrors err = truth ? host::score_track(r.track, log) : host::TrackErrors{};
+    // Statistics only when there is something to score: zeros would read as a perfect track.
+    const bool scored = err.stats.n > 0;
     if (opt.json) {
-      nlohmann::json j = truth ? host::stats_to_json(err.stats, "m") : nlohmann::json::object();
+      nlohmann::json j = scored ? host::stats_to_json(err.stats, "m") : nlohmann::json::object();
       j["mode"] = fusion::to_string(r.config.mode);
       j["compute_us_per_update"] = r.compute_us_per_update;
       j["updates"] = r.updates;
       j["refused_events"] = r.refused_events;
-      j["cdf"] = truth ? host::cdf_json(err.sorted) : nlohmann::json::array();
+      j["cdf"] = host::cdf_json(err.sorted);
       j["config"] = host::config_to_json(r.config);
       std::cout << j.dump(2) << "\n";
       return 0;
@@ -120,9 +122,11 @@ int run_run(const RunOptions& opt) {
                 opt.log.c_str(), r.updates, r.compute_us_per_update,
                 opt.out.empty() ? "" : (", track -> " + opt.out).c_str());
     if (r.refused_events) std::printf("  %zu events refused by the engine\n", r.refused_events);
-    if (truth) {
+    if (scored) {
       std::printf("position error [m] against the log's ground truth\n%s\n%s\n", host::stats_table_header().c_str(),
                   host::stats_table_row(fusion::to_string(r.config.mode), err.stats).c_str());
+    } else if (truth) {
+      std::printf("  (no estimate falls within the ground truth's time span: no error statistics)\n");
     } else {
       std::printf("  (the log has no ground truth: no error statistics)\n");
     }
@@ -145,6 +149,10 @@ int run_eval(const EvalOptions& opt) {
     const host::EventLog log = host::read_event_log(opt.truth);
     if (!log.has_truth()) throw host::InputError(opt.truth, 0, "the log has no truth_pos events");
     const host::TrackErrors err = host::score_track(track, log);
+    if (err.stats.n == 0) {
+      throw host::InputError(opt.track, 0,
+                             "no point with status ok falls within the truth's time span: nothing to score");
+    }
     if (opt.json) {
       nlohmann::json j = host::stats_to_json(err.stats, "m");
       j["cdf"] = host::cdf_json(err.sorted);

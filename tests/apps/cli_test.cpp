@@ -140,11 +140,42 @@ TEST(Cli, BadInputExitsTwoWithFileAndLine) {
   }
 }
 
+TEST(Cli, EvalScoresATrackAsRunDoes) {
+  const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  const std::string args = "--site " + data + "golden.site.json --log " + data +
+                           "golden.log --mode best --particles 500 --seed 1 --json";
+  const auto ran = nlohmann::json::parse(run_cli_stdout("run " + args).out);
+  const Result r = run_cli_stdout("eval --track " + data + "golden.best.track.csv --truth " + data +
+                                  "golden.log --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* k : {"n", "mean_m", "std_m", "min_m", "max_m", "range_m", "p25_m", "p50_m", "p75_m",
+                        "p90_m", "iqr_m"}) {
+    ASSERT_TRUE(j.contains(k)) << k;
+    // The committed track is the one `run` makes (to 6 decimals in the CSV).
+    EXPECT_NEAR(j[k].get<double>(), ran[k].get<double>(), 1e-5) << k;
+  }
+  EXPECT_EQ(j["cdf"].size(), 21u);
+}
+
+TEST(Cli, EvalRefusesWhatItCannotScore) {
+  const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  // A track after the truth's end: nothing to score, not a perfect score.
+  const std::string late = write_temp("late.csv", "t_s,x_m,y_m\n1000,0,0\n");
+  Result r = run_cli("eval --track " + late + " --truth " + data + "golden.log");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("nothing to score"), std::string::npos) << r.out;
+  // A log without truth.
+  const std::string bare = write_temp("bare.log", "# indoorfuse event log v1\nt_s,type,v1,v2,v3,v4\n0,scan_end,,,,\n");
+  r = run_cli("eval --track " + data + "golden.best.track.csv --truth " + bare);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("no truth_pos"), std::string::npos) << r.out;
+}
+
 TEST(Cli, DemoRefusesAnEmptyRunCount) {
   for (const char* runs : {"0", "-2"}) {
     const Result r = run_cli_stdout(std::string("demo --json --scenario fc132 --runs ") + runs);
-    EXPECT_NE(r.exit_code, 0) << runs;
-    EXPECT_LT(r.exit_code, 128) << runs;  // an error, not a crash
+    EXPECT_EQ(r.exit_code, 2) << runs << r.out;  // a refusal (a crash reads as -1)
   }
 }
 
