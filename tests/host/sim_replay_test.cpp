@@ -192,6 +192,37 @@ TEST(Simulator, RotationVectorDriftsAtTheConfiguredRate) {
   EXPECT_NEAR(drift, 0.5 * M_PI / 180 / 60 * last_t, 2e-3);
 }
 
+TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
+  const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios";
+  for (const char* name : {"fc132", "fc112", "hall-12x12", "multi-room", "tp-b08-sweep"}) {
+    EXPECT_NO_THROW((void)sim::load_scenario(name, dir)) << name;
+  }
+  const std::string walk =
+      R"("kind": "walk", "site": {"beacons": [{"id": "a", "x_m": 0, "y_m": 0, "rssi_at_1m_dbm": -59, "path_loss_exponent": 2}]}, "path": [[0, 0], [4, 0]])";
+  const struct {
+    const char* extra;
+    const char* named;
+  } cases[] = {{R"("walker": {"cadence_spm": 1e-9})", "walker.cadence_spm"},
+               {R"("imu": {"gyro_rate_hz": 1e9})", "imu rates"},
+               {R"("radio": {"shadowing_corr_m": 0})", "correlation lengths"},
+               {R"("radio": {"miss_probability": 1.5})", "miss_probability"},
+               {R"("imu": {"accel_noise_mps2": -1})", "imu noise"},
+               {R"("loops": 100000)", "20 km"}};
+  const std::string good = ::testing::TempDir() + "indoorfuse_good_scenario.json";
+  std::ofstream(good) << "{" << walk << "}";
+  EXPECT_NO_THROW((void)sim::load_scenario(good, dir));  // so each case below fails by its extra
+  for (const auto& c : cases) {
+    const std::string path = ::testing::TempDir() + "indoorfuse_bad_scenario.json";
+    std::ofstream(path) << "{" << walk << ", " << c.extra << "}";
+    try {
+      (void)sim::load_scenario(path, dir);
+      ADD_FAILURE() << "accepted " << c.extra;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.named), std::string::npos) << c.extra << ": " << e.what();
+    }
+  }
+}
+
 TEST(ScoreTrack, ScoresOkPointsAgainstInterpolatedTruthAndCapsTheCount) {
   EventLog truth;
   truth.events = {make_event(0, EventType::kTruthPos, 0, 0), make_event(10, EventType::kTruthPos, 10, 0)};

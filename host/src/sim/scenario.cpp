@@ -127,10 +127,43 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
                   {"initial_yaw_error_deg", &m.initial_yaw_error_deg}, {"quat_noise_rad", &m.quat_noise_rad},
                   {"yaw_scale_error", &m.yaw_scale_error}});
   }
-  if (!(r.scan_window_s > 0 && r.scan_window_s <= r.scan_interval_s) || !(r.adv_interval_s > 0) ||
-      !(r.scan_duration_s > 0) || !(w.cadence_spm > 0) || !(w.kappa_true > 0) || !(m.accel_rate_hz > 0) ||
-      !(m.gyro_rate_hz > 0) || !(m.quat_rate_hz > 0)) {
-    throw InputError(path, 0, "scenario parameters out of range (rates, cadence, kappa, scan window <= interval)");
+  // Each bound names the parameter, so that a user sees which one to mend. The upper bounds
+  // keep a simulation to a size a host can hold (at most 20 km walked: ~5 million events).
+  auto need = [&](bool ok, const char* what) {
+    if (!ok) throw InputError(path, 0, std::string("scenario parameter out of range: ") + what);
+  };
+  auto within = [](double v, double lo, double hi) { return v >= lo && v <= hi; };  // false for NaN
+  need(within(r.scan_interval_s, 1e-3, 10.24) && r.scan_window_s > 0 && r.scan_window_s <= r.scan_interval_s,
+       "radio.scan_interval_s in [0.001, 10.24] s and 0 < scan_window_s <= scan_interval_s");
+  need(within(r.adv_interval_s, 0.02, 10.24) && within(r.adv_delay_max_s, 0, 1),
+       "radio.adv_interval_s in [0.02, 10.24] s, adv_delay_max_s in [0, 1] s");
+  need(within(r.scan_duration_s, 0.01, 60), "radio.scan_duration_s in [0.01, 60] s");
+  need(r.shadowing_sigma_db >= 0 && r.channel_sigma_db >= 0 && r.fading_sigma_db >= 0 && r.body_loss_db >= 0,
+       "radio sigmas and body_loss_db >= 0");
+  need(r.shadowing_corr_m > 0 && r.channel_corr_m > 0, "radio correlation lengths > 0");
+  need(within(r.miss_probability, 0, 1), "radio.miss_probability in [0, 1]");
+  need(within(w.cadence_spm, 20, 300), "walker.cadence_spm in [20, 300]");
+  need(within(w.step_length_m, 0.05, 3) && w.step_length_sd_m >= 0, "walker.step_length_m in [0.05, 3] m, sd >= 0");
+  need(w.kappa_true > 0 && w.sway_mps2 >= 0 && w.turn_blend_m >= 0, "walker.kappa_true > 0, sway and turn blend >= 0");
+  for (double rate : {m.accel_rate_hz, m.gyro_rate_hz, m.quat_rate_hz}) {
+    need(within(rate, 1, 10000), "imu rates in [1, 10000] Hz");
+  }
+  need(m.accel_noise_mps2 >= 0 && m.accel_bias_mps2 >= 0 && m.accel_scale_error >= 0 && m.gyro_noise_rps >= 0 &&
+           m.gyro_bias_rps >= 0 && m.yaw_drift_deg_per_min >= 0 && m.initial_yaw_error_deg >= 0 &&
+           m.quat_noise_rad >= 0 && m.yaw_scale_error >= 0,
+       "imu noise, bias and error sigmas >= 0");
+  if (sc.kind == "walk") {
+    double length = 0, pause = 0;
+    for (std::size_t k = 0; k < sc.path.size(); ++k) {
+      need(std::isfinite(sc.path[k].x_m) && std::isfinite(sc.path[k].y_m) && within(sc.path[k].pause_s, 0, 3600),
+           "path points finite, pauses in [0, 3600] s");
+      pause += sc.path[k].pause_s;
+      if (k > 0) length += std::hypot(sc.path[k].x_m - sc.path[k - 1].x_m, sc.path[k].y_m - sc.path[k - 1].y_m);
+    }
+    need(length * sc.loops <= 20000 && pause * sc.loops <= 86400, "path length x loops <= 20 km, pauses <= 24 h");
+  } else {
+    need(sc.sweep_readings >= 1 && sc.sweep_readings <= 100000, "sweep.readings in [1, 100000]");
+    need(sc.sweep_distances_m.size() <= 10000, "at most 10000 sweep distances");
   }
   return sc;
 }
