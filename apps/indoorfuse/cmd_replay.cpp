@@ -90,6 +90,13 @@ int run_run(const RunOptions& opt) {
     const host::EventLog log = host::read_event_log(opt.log);
     fusion::LocalizerConfig cfg = opt.config.empty() ? fusion::LocalizerConfig::preset(mode)
                                                      : host::load_localizer_config(opt.config, mode);
+    fusion::LocalizerConfig as_run = cfg;  // replay takes the particle count from --particles
+    as_run.pf.particles = opt.particles;
+    if (!opt.config.empty() && as_run.validate(host::kMaxReplayParticles) != Status::kOk) {
+      throw host::InputError(opt.config, 0,
+                             "the engine refuses this configuration: a value is out of its range "
+                             "(see docs/fusion.md for each key)");
+    }
     host::ReplayOptions ro;
     ro.particles = opt.particles;
     ro.seed = opt.seed;
