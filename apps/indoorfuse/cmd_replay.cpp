@@ -66,6 +66,19 @@ int run_simulate(const SimulateOptions& opt) {
   }
 }
 
+/// The error CDF as text: the error at each twentieth of the points (the JSON's `cdf`).
+std::string cdf_lines(const std::vector<double>& sorted) {
+  std::string out = "error CDF [m] at fractions 0, 0.05, ..., 1:\n ";
+  int k = 0;
+  for (const auto& point : host::cdf_json(sorted)) {
+    char v[32];
+    std::snprintf(v, sizeof v, " %.3f", point[0].get<double>());
+    out += v;
+    if (++k == 11) out += "\n ";
+  }
+  return out + "\n";
+}
+
 struct RunOptions {
   std::string site;
   std::string log;
@@ -130,8 +143,9 @@ int run_run(const RunOptions& opt) {
                 opt.out.empty() ? "" : (", track -> " + opt.out).c_str());
     if (r.refused_events) std::printf("  %zu events refused by the engine\n", r.refused_events);
     if (scored) {
-      std::printf("position error [m] against the log's ground truth\n%s\n%s\n", host::stats_table_header().c_str(),
-                  host::stats_table_row(fusion::to_string(r.config.mode), err.stats).c_str());
+      std::printf("position error [m] against the log's ground truth\n%s\n%s\n%s", host::stats_table_header().c_str(),
+                  host::stats_table_row(fusion::to_string(r.config.mode), err.stats).c_str(),
+                  cdf_lines(err.sorted).c_str());
     } else if (truth) {
       std::printf("  (no estimate falls within the ground truth's time span: no error statistics)\n");
     } else {
@@ -166,8 +180,8 @@ int run_eval(const EvalOptions& opt) {
       std::cout << j.dump(2) << "\n";
       return 0;
     }
-    std::printf("%s against %s\n%s\n%s\n", opt.track.c_str(), opt.truth.c_str(), host::stats_table_header().c_str(),
-                host::stats_table_row("error [m]", err.stats).c_str());
+    std::printf("%s against %s\n%s\n%s\n%s", opt.track.c_str(), opt.truth.c_str(), host::stats_table_header().c_str(),
+                host::stats_table_row("error [m]", err.stats).c_str(), cdf_lines(err.sorted).c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "indoorfuse eval: %s\n", e.what());

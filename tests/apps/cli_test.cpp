@@ -156,6 +156,10 @@ TEST(Cli, EvalScoresATrackAsRunDoes) {
     EXPECT_NEAR(j[k].get<double>(), ran[k].get<double>(), 1e-5) << k;
   }
   EXPECT_EQ(j["cdf"].size(), 21u);
+  // The text form has the table and the CDF as data too.
+  const Result text = run_cli_stdout("eval --track " + data + "golden.best.track.csv --truth " + data + "golden.log");
+  EXPECT_NE(text.out.find("error CDF [m]"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("p75"), std::string::npos) << text.out;
 }
 
 TEST(Cli, EvalRefusesWhatItCannotScore) {
