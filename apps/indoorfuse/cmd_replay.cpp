@@ -147,7 +147,7 @@ int run_run(const RunOptions& opt) {
                   host::stats_table_row(fusion::to_string(r.config.mode), err.stats).c_str(),
                   cdf_lines(err.sorted).c_str());
     } else if (truth) {
-      std::printf("  (no estimate falls within the ground truth's time span: no error statistics)\n");
+      std::printf("  (no estimate with status ok falls within the ground truth's time span: no error statistics)\n");
     } else {
       std::printf("  (the log has no ground truth: no error statistics)\n");
     }
