@@ -108,7 +108,7 @@ int run_run(const RunOptions& opt) {
     if (!opt.config.empty() && as_run.validate(host::kMaxReplayParticles) != Status::kOk) {
       throw host::InputError(opt.config, 0,
                              "the engine refuses this configuration: a value is out of its range "
-                             "(see docs/fusion.md for each key)");
+                             "(each component's ranges: core/include/indoorfuse/*/; `run --json` prints every key)");
     }
     host::ReplayOptions ro;
     ro.particles = opt.particles;
