@@ -17,14 +17,6 @@ std::string trim(const std::string& s) {
   return s.substr(begin, end - begin + 1);
 }
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) out.push_back(trim(field));
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
 
 bool skippable(const std::string& line) {
   const std::string t = trim(line);
@@ -39,6 +31,15 @@ std::string join(const std::vector<std::string>& names) {
 
 }  // namespace
 
+std::vector<std::string> split_fields(const std::string& line, char sep) {
+  std::vector<std::string> out;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, sep)) out.push_back(trim(field));
+  if (!line.empty() && line.back() == sep) out.emplace_back();
+  return out;
+}
+
 CsvTable read_csv(const std::string& path, const std::vector<std::string>& required,
                   const std::vector<std::string>& optional) {
   std::ifstream in(path);
@@ -52,7 +53,7 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
   while (std::getline(in, line)) {
     ++line_no;
     if (skippable(line)) continue;
-    header = split(line);
+    header = split_fields(line);
     break;
   }
   if (header.empty()) {
@@ -81,7 +82,7 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
   while (std::getline(in, line)) {
     ++line_no;
     if (skippable(line)) continue;
-    const std::vector<std::string> fields = split(line);
+    const std::vector<std::string> fields = split_fields(line);
     if (fields.size() != header.size()) {
       throw InputError(path, line_no,
                        "expected " + std::to_string(header.size()) + " fields, found " +

@@ -22,18 +22,6 @@ constexpr TypeInfo kTypes[] = {{EventType::kAccel, "accel", 3},       {EventType
                                {EventType::kScanEnd, "scan_end", 0},  {EventType::kTruthPos, "truth_pos", 2},
                                {EventType::kTruthStep, "truth_step", 1}};
 
-std::vector<std::string> split_fields(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) {
-    const auto b = field.find_first_not_of(" \t\r");
-    const auto e = field.find_last_not_of(" \t\r");
-    out.push_back(b == std::string::npos ? std::string() : field.substr(b, e - b + 1));
-  }
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
 
 std::string format_number(double v) {
   char buf[40];

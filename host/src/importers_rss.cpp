@@ -18,18 +18,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<std::string> split(const std::string& line, char sep) {
-  std::vector<std::string> out;
-  std::string tok;
-  std::istringstream in(line);
-  while (std::getline(in, tok, sep)) {
-    const auto a = tok.find_first_not_of(" \t\r");
-    const auto b = tok.find_last_not_of(" \t\r");
-    out.push_back(a == std::string::npos ? std::string() : tok.substr(a, b - a + 1));
-  }
-  if (!line.empty() && line.back() == sep) out.emplace_back();
-  return out;
-}
 
 bool blank(const std::string& l) { return l.find_first_not_of(" \t\r") == std::string::npos; }
 
@@ -106,7 +94,7 @@ std::string fmt(double v) {
 bool is_anchor_table(const std::string& l) { return l == "id,x,y,z"; }
 
 bool is_rss_frame_table(const std::string& l) {
-  const auto f = split(l, ',');
+  const auto f = split_fields(l);
   const bool ts = std::find(f.begin(), f.end(), "ts") != f.end();
   const bool rssi = std::any_of(f.begin(), f.end(),
                                 [](const std::string& s) { return s.rfind("rssi_", 0) == 0; });
@@ -159,7 +147,7 @@ std::vector<ImportedRecording> import_kolakowski(const std::string& path) {
   std::vector<ImportedRecording> out;
   std::vector<std::set<long long>> frame_times;  // ns, per table: to find tables repeated in others
   for (const std::string& file : tables) {
-    const auto header = split(first_line(file), ',');
+    const auto header = split_fields(first_line(file));
     std::vector<std::string> rssi_cols;
     for (const std::string& h : header) {
       if (h.rfind("rssi_", 0) != 0) continue;
@@ -237,7 +225,7 @@ namespace {
 
 bool is_dev_file(const std::string& l) { return l.rfind("Dongles:", 0) == 0; }
 bool is_mbd_line(const std::string& l) {
-  const auto f = split(l, ',');
+  const auto f = split_fields(l);
   return (f.size() == 4 || f.size() == 16) && !f[0].empty() &&
          std::isdigit(static_cast<unsigned char>(f[0][0]));
 }
@@ -284,7 +272,7 @@ std::map<std::string, Receiver> read_dev(const std::string& file) {
 
 /// `<receiver>_<x>_<y>_<z>` -> x, y, z.
 bool static_position(const std::string& stem, double xyz[3]) {
-  const auto f = split(stem, '_');
+  const auto f = split_fields(stem, '_');
   if (f.size() < 4) return false;
   for (int k = 0; k < 3; ++k) {
     const std::string& s = f[f.size() - 3 + static_cast<std::size_t>(k)];
@@ -356,7 +344,7 @@ std::vector<ImportedRecording> import_position_annotated(const std::string& path
     while (std::getline(in, l)) {
       ++n;
       if (blank(l)) continue;
-      const auto f = split(l, ',');
+      const auto f = split_fields(l);
       if (n == 1) {
         is_static = f.size() == 4;
         if (is_static && !static_position(fp.stem().string(), xyz)) {
@@ -469,7 +457,7 @@ std::vector<ImportedRecording> import_position_annotated(const std::string& path
 namespace {
 
 bool is_uji_rss(const std::string& l) {
-  const auto f = split(l, ',');
+  const auto f = split_fields(l);
   return f.size() >= 3 && std::all_of(f.begin(), f.end(), [](const std::string& s) {
            char* end = nullptr;
            std::strtod(s.c_str(), &end);

@@ -32,6 +32,10 @@ struct CsvTable {
 CsvTable read_csv(const std::string& path, const std::vector<std::string>& required,
                   const std::vector<std::string>& optional = {});
 
+/// The fields of one line split at `sep`, each trimmed of spaces, tabs and '\r'; a trailing
+/// separator gives a trailing empty field.
+std::vector<std::string> split_fields(const std::string& line, char sep = ',');
+
 /// A headerless table of numbers (comma separated, blank lines skipped): one vector per line,
 /// every line as long as the first. Throws InputError with file:line otherwise.
 std::vector<std::vector<double>> read_number_table(const std::string& path);
