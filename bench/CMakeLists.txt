@@ -1,3 +1,3 @@
 add_executable(indoorfuse_bench bench_main.cpp trilateration_bench.cpp imu_bench.cpp
-    particle_filter_bench.cpp)
+    particle_filter_bench.cpp localizer_bench.cpp)
 target_link_libraries(indoorfuse_bench PRIVATE indoorfuse_core benchmark::benchmark)

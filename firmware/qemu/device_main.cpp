@@ -169,12 +169,16 @@ double pf_best_instructions_per_particle() {
 
 /// Replays the embedded log; returns the largest distance from the host's track.
 double replay_embedded(std::size_t* points) {
-  fusion::SiteInfo site;
-  site.beacon_count = device::kBeaconCount;
+  // The embedded site's table (its size is only known at link time: a fixed capacity here).
+  constexpr std::size_t kSiteCapacity = 16;
+  static fusion::BeaconInfo beacons[kSiteCapacity];
+  if (device::kBeaconCount > kSiteCapacity) return 1e9;
   for (std::size_t i = 0; i < device::kBeaconCount; ++i) {
     const device::EmbeddedBeacon& b = device::kBeacons[i];
-    site.beacons[i] = {{b.x_m, b.y_m}, {b.rssi_at_1m_dbm, b.path_loss_exponent, 0}};
+    beacons[i] = {{b.x_m, b.y_m}, {b.rssi_at_1m_dbm, b.path_loss_exponent, 0}};
   }
+  fusion::SiteInfo site;
+  site.beacons = Span<const fusion::BeaconInfo>(beacons, device::kBeaconCount);
   site.has_bounds = true;
   site.bounds_min_m = {device::kBounds[0], device::kBounds[1]};
   site.bounds_max_m = {device::kBounds[2], device::kBounds[3]};

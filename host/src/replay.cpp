@@ -48,26 +48,22 @@ TruthTrack truth_of(const EventLog& log) {
 
 }  // namespace
 
-fusion::SiteInfo to_site_info(const Site& site, bool* uncalibrated) {
-  fusion::SiteInfo info;
-  info.beacon_count = site.beacons.size();
-  bool missing = false;
-  for (std::size_t i = 0; i < site.beacons.size() && i < kMaxBeacons; ++i) {
+EngineSite::EngineSite(const Site& site) : beacons_(site.beacons.size()) {
+  for (std::size_t i = 0; i < site.beacons.size(); ++i) {
     const SiteBeacon& b = site.beacons[i];
-    info.beacons[i].position_m = {static_cast<Real>(b.x_m), static_cast<Real>(b.y_m)};
-    missing = missing || !b.rssi_at_1m_dbm || !b.path_loss_exponent;
-    info.beacons[i].model = {static_cast<Real>(b.rssi_at_1m_dbm.value_or(-59)),
-                             static_cast<Real>(b.path_loss_exponent.value_or(2)),
-                             static_cast<Real>(b.shadowing_sigma_db.value_or(0))};
-    info.beacons[i].height_m = static_cast<Real>(b.z_m.value_or(0));
+    beacons_[i].position_m = {static_cast<Real>(b.x_m), static_cast<Real>(b.y_m)};
+    uncalibrated_ = uncalibrated_ || !b.rssi_at_1m_dbm || !b.path_loss_exponent;
+    beacons_[i].model = {static_cast<Real>(b.rssi_at_1m_dbm.value_or(-59)),
+                         static_cast<Real>(b.path_loss_exponent.value_or(2)),
+                         static_cast<Real>(b.shadowing_sigma_db.value_or(0))};
+    beacons_[i].height_m = static_cast<Real>(b.z_m.value_or(0));
   }
+  info_.beacons = Span<const fusion::BeaconInfo>(beacons_.data(), beacons_.size());
   if (site.bounds) {
-    info.has_bounds = true;
-    info.bounds_min_m = {static_cast<Real>(site.bounds->min_x_m), static_cast<Real>(site.bounds->min_y_m)};
-    info.bounds_max_m = {static_cast<Real>(site.bounds->max_x_m), static_cast<Real>(site.bounds->max_y_m)};
+    info_.has_bounds = true;
+    info_.bounds_min_m = {static_cast<Real>(site.bounds->min_x_m), static_cast<Real>(site.bounds->min_y_m)};
+    info_.bounds_max_m = {static_cast<Real>(site.bounds->max_x_m), static_cast<Real>(site.bounds->max_y_m)};
   }
-  if (uncalibrated) *uncalibrated = missing;
-  return info;
 }
 
 ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConfig config,
@@ -106,8 +102,8 @@ ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConf
   result.config = config;
 
   auto storage = std::make_unique<fusion::ParticleStorage<kMaxReplayParticles>>();
-  const fusion::SiteInfo info = to_site_info(site);
-  auto engine = std::make_unique<fusion::Localizer>(config, info, storage->buffers());
+  const EngineSite engine_site(site);
+  auto engine = std::make_unique<fusion::Localizer>(config, engine_site.info(), storage->buffers());
   if (engine->init_status() != Status::kOk) {
     throw InputError(log.path, 0, std::string("the engine refuses this configuration: ") +
                                       to_string(engine->init_status()));

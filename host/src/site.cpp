@@ -6,7 +6,6 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "indoorfuse/base/capacity.hpp"
 #include "indoorfuse/host/input_error.hpp"
 
 namespace indoorfuse::host {
@@ -62,9 +61,6 @@ class SiteParser {
       site.beacons.push_back(beacon);
     }
     if (site.beacons.empty()) fail(1, "the \"beacons\" array is empty");
-    if (site.beacons.size() > kMaxBeacons) {
-      fail(1, "more than " + std::to_string(kMaxBeacons) + " beacons (the core's capacity)");
-    }
     if (doc.contains("bounds")) {
       const json& b = doc["bounds"];
       const std::size_t line = line_near("\"bounds\"", 0);
@@ -100,7 +96,16 @@ class SiteParser {
     const std::size_t pos = text_.find(needle, from);
     if (pos == std::string::npos) return 1;
     search_from_ = pos + needle.size();
-    return line_of_offset(text_, pos);
+    // Beacons are looked up in file order: count newlines from the last answer on, so a site
+    // of n beacons costs O(size of the text), not O(n * size).
+    if (pos < counted_to_) {
+      counted_to_ = 0;
+      counted_line_ = 1;
+    }
+    for (; counted_to_ < pos; ++counted_to_) {
+      if (text_[counted_to_] == '\n') ++counted_line_;
+    }
+    return counted_line_;
   }
 
   std::string id_of(const json& b, std::size_t line) {
@@ -131,6 +136,8 @@ class SiteParser {
   std::string path_;
   std::string text_;
   std::size_t search_from_ = 0;
+  std::size_t counted_to_ = 0;    ///< line_near: text_[0, counted_to_) has been counted,
+  std::size_t counted_line_ = 1;  ///< and this is the line at counted_to_.
 };
 
 }  // namespace

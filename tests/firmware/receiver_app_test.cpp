@@ -86,12 +86,13 @@ class StringStorage : public Storage {
   std::string text;
 };
 
+const char* const kIds[3] = {"uuid-a", "uuid-b", "uuid-c"};
+
 fusion::SiteInfo site3() {
+  static const fusion::BeaconInfo beacons[3] = {
+      {{0, 0}, {-59, 2, 4}}, {{3.5f, 0}, {-59, 2, 4}}, {{1.75f, 4.6f}, {-59, 2, 4}}};
   fusion::SiteInfo s;
-  s.beacon_count = 3;
-  s.beacons[0] = {{0, 0}, {-59, 2, 4}};
-  s.beacons[1] = {{3.5f, 0}, {-59, 2, 4}};
-  s.beacons[2] = {{1.75f, 4.6f}, {-59, 2, 4}};
+  s.beacons = beacons;
   return s;
 }
 
@@ -103,9 +104,7 @@ TEST(ReceiverApp, TasksFeedTheEngineAndTheLogReplaysToTheSameEstimate) {
   MutexLock lock;
   StringStorage sd;
   ReceiverConfig rc;
-  rc.beacon_ids[0] = "uuid-a";
-  rc.beacon_ids[1] = "uuid-b";
-  rc.beacon_ids[2] = "uuid-c";
+  rc.beacon_ids = kIds;
   rc.beacon_count = 3;
   ReceiverApp app(rc, *engine, lock, clock, &sd);
   FakeScanner scanner;
@@ -150,9 +149,7 @@ TEST(ReceiverApp, TwoTasksOnTwoThreads) {
   FakeClock clock;
   MutexLock lock;
   ReceiverConfig rc;
-  rc.beacon_ids[0] = "uuid-a";
-  rc.beacon_ids[1] = "uuid-b";
-  rc.beacon_ids[2] = "uuid-c";
+  rc.beacon_ids = kIds;
   rc.beacon_count = 3;
   ReceiverApp app(rc, engine, lock, clock, nullptr);
   std::thread ble([&] {

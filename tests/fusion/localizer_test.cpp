@@ -172,7 +172,12 @@ TEST(Localizer, CeilingBeaconsNeedHeights) {
   // linear LSQ cancels a height common to all beacons, not different ones).
   SiteInfo site = test::fc132_site();
   const Real beacon_z[3] = {Real(2.2), Real(3.0), Real(2.6)};
-  for (std::size_t b = 0; b < 3; ++b) site.beacons[b].height_m = beacon_z[b];
+  BeaconInfo raised[3];
+  for (std::size_t b = 0; b < 3; ++b) {
+    raised[b] = site.beacons[b];
+    raised[b].height_m = beacon_z[b];
+  }
+  site.beacons = raised;
   const Vec2 device{Real(1.4), Real(2.1)};
   auto fix_error = [&](Mode mode, bool heights) {
     LocalizerConfig cfg = LocalizerConfig::preset(mode);

@@ -13,10 +13,10 @@ namespace indoorfuse::host {
 namespace {
 
 fusion::SiteInfo site3() {
+  static const fusion::BeaconInfo beacons[3] = {
+      {{0, 0}, {-59, 2, 4}}, {{Real(3.5), 0}, {-59, 2, 4}}, {{Real(1.75), Real(4.6)}, {-59, 2, 4}}};
   fusion::SiteInfo site;
-  site.beacon_count = 3;
-  const Vec2 pos[3] = {{0, 0}, {Real(3.5), 0}, {Real(1.75), Real(4.6)}};
-  for (int i = 0; i < 3; ++i) site.beacons[i] = {pos[i], {-59, 2, 4}};
+  site.beacons = beacons;
   return site;
 }
 

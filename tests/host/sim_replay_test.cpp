@@ -266,5 +266,45 @@ TEST(GoldenReplay, TracksMatchTheCommittedFiles) {
   }
 }
 
+TEST(GoldenReplay, ASiteOfThousandsOfBeaconsGivesTheSameTrack) {
+  // The golden site's beacons after 5000 decoys a kilometre away that are never heard: the
+  // engine's working set holds the heard ones only, so the track is the committed one.
+  const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  const EventLog log = read_event_log(dir + "golden.log");
+  const Site small = load_site(dir + "golden.site.json");
+  std::ostringstream json;
+  json.precision(17);
+  json << "{\"beacons\": [\n";
+  for (int k = 0; k < 5000; ++k) {
+    json << "  {\"id\": \"decoy" << k << "\", \"x_m\": " << 1000 + k % 70 << ", \"y_m\": " << k / 70
+         << ", \"rssi_at_1m_dbm\": -59, \"path_loss_exponent\": 2},\n";
+  }
+  for (std::size_t b = 0; b < small.beacons.size(); ++b) {
+    const SiteBeacon& sb = small.beacons[b];
+    json << "  {\"id\": \"" << sb.id << "\", \"x_m\": " << sb.x_m << ", \"y_m\": " << sb.y_m
+         << ", \"rssi_at_1m_dbm\": " << *sb.rssi_at_1m_dbm << ", \"path_loss_exponent\": " << *sb.path_loss_exponent;
+    if (sb.shadowing_sigma_db) json << ", \"shadowing_sigma_db\": " << *sb.shadowing_sigma_db;
+    json << "}" << (b + 1 < small.beacons.size() ? "," : "") << "\n";
+  }
+  json << "]";
+  if (small.bounds) {
+    json << ", \"bounds\": {\"min_x_m\": " << small.bounds->min_x_m << ", \"min_y_m\": " << small.bounds->min_y_m
+         << ", \"max_x_m\": " << small.bounds->max_x_m << ", \"max_y_m\": " << small.bounds->max_y_m << "}";
+  }
+  json << "}\n";
+  const Site big = load_site(temp("big.site.json", json.str()));
+  ASSERT_EQ(big.beacons.size(), 5000 + small.beacons.size());
+  ReplayOptions ro;
+  ro.particles = 500;
+  ro.seed = 1;
+  const ReplayResult r = replay(log, big, fusion::LocalizerConfig::preset(fusion::Mode::kBest), ro);
+  const std::vector<TrackPoint> golden = read_track_csv(dir + "golden.best.track.csv");
+  ASSERT_EQ(r.track.size(), golden.size());
+  for (std::size_t i = 0; i < golden.size(); ++i) {
+    ASSERT_NEAR(r.track[i].x_m, golden[i].x_m, 1e-4) << "point " << i;
+    ASSERT_NEAR(r.track[i].y_m, golden[i].y_m, 1e-4) << "point " << i;
+  }
+}
+
 }  // namespace
 }  // namespace indoorfuse::host

@@ -71,7 +71,6 @@ TEST(RssiSmoother, RefusesBadInputAndKeepsState) {
   EXPECT_EQ(f.update(0, std::numeric_limits<Real>::infinity(), at_s(6)), Status::kNonFiniteInput);
   EXPECT_EQ(f.update(0, -60, at_s(4)), Status::kTimeNotMonotonic);
   EXPECT_EQ(f.update(0, 50, at_s(6)), Status::kInvalidArgument);
-  EXPECT_EQ(f.update(kMaxBeacons, -60, at_s(6)), Status::kUnknownBeacon);
   SmoothedRssi s;
   ASSERT_EQ(f.smoothed(0, at_s(6), &s), Status::kOk);
   EXPECT_EQ(s.rssi_dbm, -70);
@@ -84,6 +83,37 @@ TEST(RssiSmoother, InvalidConfigIsReported) {
   EXPECT_EQ(cfg.validate(), Status::kInvalidConfig);
   RssiSmoother f(cfg);
   EXPECT_EQ(f.update(0, -70, at_s(0)), Status::kInvalidConfig);
+}
+
+TEST(RssiSmoother, AnyBeaconIndexAndAWorkingSetOfTheRecentlyHeard) {
+  // Indices are site positions of any size; the slots hold the kMaxHeardBeacons heard last.
+  RssiSmoother f;
+  const std::size_t base = 100000;
+  for (std::size_t k = 0; k < kMaxHeardBeacons; ++k) {
+    ASSERT_EQ(f.update(base + k, -60 - static_cast<Real>(k % 20), at_s(static_cast<double>(k) * 0.01)), Status::kOk);
+  }
+  EXPECT_EQ(f.fresh_count(at_s(1)), kMaxHeardBeacons);
+  EXPECT_EQ(f.evictions(), 0u);
+  // One more beacon takes the slot of the one heard longest ago (base + 0), a fresh one.
+  ASSERT_EQ(f.update(7, -50, at_s(1)), Status::kOk);
+  EXPECT_EQ(f.evictions(), 1u);
+  SmoothedRssi s;
+  EXPECT_EQ(f.smoothed(base, at_s(1), &s), Status::kNoData);
+  ASSERT_EQ(f.smoothed(7, at_s(1), &s), Status::kOk);
+  EXPECT_EQ(s.rssi_dbm, -50);
+  ASSERT_EQ(f.smoothed(base + 1, at_s(1), &s), Status::kOk);
+  EXPECT_EQ(s.rssi_dbm, -61);
+  // fresh() lists the working set in ascending beacon index.
+  HeardBeacon heard[kMaxHeardBeacons];
+  const std::size_t n = f.fresh(at_s(1), heard, kMaxHeardBeacons);
+  ASSERT_EQ(n, kMaxHeardBeacons);
+  EXPECT_EQ(heard[0].beacon_index, 7u);
+  for (std::size_t k = 1; k < n; ++k) EXPECT_LT(heard[k - 1].beacon_index, heard[k].beacon_index);
+  // A stale slot is reused without counting an eviction.
+  ASSERT_EQ(f.update(8, -55, at_s(60)), Status::kOk);
+  EXPECT_EQ(f.evictions(), 1u);
+  EXPECT_EQ(f.fresh_count(at_s(60)), 1u);
+  EXPECT_EQ(f.fresh(at_s(60), heard, 0), 0u);
 }
 
 }  // namespace

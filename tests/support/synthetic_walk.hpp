@@ -22,11 +22,17 @@ struct WalkEvent {
   Vec2 truth;
 };
 
+/// The three FC-132 beacons (constant data: SiteInfo points at its table).
+inline const fusion::BeaconInfo* fc132_beacons() {
+  static const fusion::BeaconInfo beacons[3] = {{{0, 0}, {Real(-59), Real(2), Real(4)}},
+                                                {{Real(3.5), 0}, {Real(-59), Real(2), Real(4)}},
+                                                {{Real(1.75), Real(4.6)}, {Real(-59), Real(2), Real(4)}}};
+  return beacons;
+}
+
 inline fusion::SiteInfo fc132_site() {
   fusion::SiteInfo site;
-  site.beacon_count = 3;
-  const Vec2 pos[3] = {{0, 0}, {Real(3.5), 0}, {Real(1.75), Real(4.6)}};
-  for (int i = 0; i < 3; ++i) site.beacons[i] = {pos[i], {Real(-59), Real(2), Real(4)}};
+  site.beacons = Span<const fusion::BeaconInfo>(fc132_beacons(), 3);
   site.has_bounds = true;
   site.bounds_min_m = {-1, -1};
   site.bounds_max_m = {Real(4.5), Real(5.6)};

@@ -131,7 +131,7 @@ TEST(Trilaterate, RefusesBadInput) {
   Obs negative = exact_ranges(anchors, {1, 1});
   negative[2].range_m = -1;
   EXPECT_EQ(trilaterate(cfg, span_of(negative), &res), Status::kInvalidArgument);
-  Obs too_many(kMaxBeacons + 1, RangeObservation{{0, 0}, 1, 0});
+  Obs too_many(kMaxHeardBeacons + 1, RangeObservation{{0, 0}, 1, 0});
   for (std::size_t i = 0; i < too_many.size(); ++i) {
     too_many[i].anchor_m = {static_cast<Real>(i % 7), static_cast<Real>(i / 7)};
   }

@@ -155,8 +155,8 @@ Localizer::Localizer(const LocalizerConfig& config, const SiteInfo& site, Partic
       pdr_position_m_(config.start_m) {
   init_status_ = config.validate(particles.capacity);
   if (uses_pf() && particles.capacity == 0) init_status_ = Status::kInvalidConfig;
-  if (site.beacon_count > kMaxBeacons) init_status_ = Status::kCapacityExceeded;
-  for (std::size_t i = 0; i < site.beacon_count && i < kMaxBeacons; ++i) {
+  if (site.beacons.size() > 0 && site.beacons.data() == nullptr) init_status_ = Status::kInvalidConfig;
+  for (std::size_t i = 0; init_status_ == Status::kOk && i < site.beacons.size(); ++i) {
     if (!is_finite(site.beacons[i].position_m.x) || !is_finite(site.beacons[i].position_m.y) ||
         site.beacons[i].model.validate() != Status::kOk) {
       init_status_ = Status::kInvalidConfig;
@@ -260,7 +260,7 @@ Status Localizer::on_orientation(Timestamp t, const Quaternion& q) {
 Status Localizer::on_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm) {
   Status st = admit(t);
   if (st != Status::kOk) return st;
-  if (beacon_index >= site_.beacon_count) {
+  if (beacon_index >= site_.beacons.size()) {
     ++diag_.refused_events;
     return Status::kUnknownBeacon;
   }
@@ -312,14 +312,15 @@ Status Localizer::on_scan_end(Timestamp t) {
   ++diag_.scans;
   if (config_.mode == Mode::kPdr) return Status::kOk;
 
-  trilateration::RangeObservation obs[kMaxBeacons];
-  BeaconRssi heard[kMaxBeacons];
-  bool fresh[kMaxBeacons];
+  trilateration::RangeObservation obs[kMaxHeardBeacons];
+  BeaconRssi heard[kMaxHeardBeacons];
+  bool fresh[kMaxHeardBeacons];
+  rssi::HeardBeacon working_set[kMaxHeardBeacons];
+  const std::size_t n_heard = smoother_.fresh(t, working_set, kMaxHeardBeacons);
   std::size_t n = 0;
-  for (std::size_t i = 0; i < site_.beacon_count; ++i) {
-    rssi::SmoothedRssi s;
-    if (smoother_.smoothed(i, t, &s) != Status::kOk) continue;
-    const BeaconInfo& b = site_.beacons[i];
+  for (std::size_t k = 0; k < n_heard; ++k) {
+    const rssi::SmoothedRssi& s = working_set[k].value;
+    const BeaconInfo& b = site_.beacons[working_set[k].beacon_index];
     ranging::PathLossModel model = b.model;
     if (!(model.shadowing_sigma_db > 0)) model.shadowing_sigma_db = config_.rssi_sigma_db;
     const Real range = model.range_m(s.rssi_dbm);

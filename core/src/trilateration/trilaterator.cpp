@@ -164,7 +164,7 @@ Status trilaterate(const TrilaterationConfig& config, Span<const RangeObservatio
     if (o.range_m < Real(0)) return finish(Status::kInvalidArgument);
   }
   if (obs.size() < 3) return finish(Status::kTooFewBeacons);
-  if (obs.size() > kMaxBeacons) return finish(Status::kCapacityExceeded);
+  if (obs.size() > kMaxHeardBeacons) return finish(Status::kCapacityExceeded);
 
   const LinearSystem sys = build_system(config, obs);
   out.condition_number = spd_condition_number(sys.normal);

@@ -120,11 +120,12 @@ void imu_task(void*) {
 
 void setup() {
   Serial.begin(115200);
+  // From `indoorfuse calibrate pathloss`; constant data, which the engine points at.
+  static const fusion::BeaconInfo kSiteBeacons[3] = {{{0.0f, 0.0f}, {-59.0f, 1.6f, 4.0f}},
+                                                     {{3.5f, 0.0f}, {-61.0f, 1.6f, 4.0f}},
+                                                     {{1.75f, 4.6f}, {-58.0f, 1.6f, 4.0f}}};
   fusion::SiteInfo site;
-  site.beacon_count = 3;
-  site.beacons[0] = {{0.0f, 0.0f}, {-59.0f, 1.6f, 4.0f}};  // from `indoorfuse calibrate pathloss`
-  site.beacons[1] = {{3.5f, 0.0f}, {-61.0f, 1.6f, 4.0f}};
-  site.beacons[2] = {{1.75f, 4.6f}, {-58.0f, 1.6f, 4.0f}};
+  site.beacons = kSiteBeacons;
   fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
   static fusion::LocalizerWithStorage<kParticles> engine(cfg, site);
   g_engine = &engine;
@@ -134,7 +135,7 @@ void setup() {
   g_scanner = &scanner;
   g_imu.begin();
   firmware::ReceiverConfig rc;
-  for (std::size_t i = 0; i < 3; ++i) rc.beacon_ids[i] = kBeaconUuids[i];
+  rc.beacon_ids = kBeaconUuids;
   rc.beacon_count = 3;
   static firmware::ReceiverApp app(rc, engine.engine(), lock, g_clock, g_sd.begin() ? &g_sd : nullptr);
   g_app = &app;

@@ -28,7 +28,7 @@ ReceiverApp::ReceiverApp(const ReceiverConfig& config, fusion::Localizer& engine
 
 int ReceiverApp::beacon_index(const char* id) const {
   for (std::size_t i = 0; i < config_.beacon_count; ++i) {
-    if (config_.beacon_ids[i] && std::strcmp(config_.beacon_ids[i], id) == 0) return static_cast<int>(i);
+    if (config_.beacon_ids && config_.beacon_ids[i] && std::strcmp(config_.beacon_ids[i], id) == 0) return static_cast<int>(i);
   }
   return -1;
 }

@@ -70,8 +70,9 @@ class Storage {
 // --- the application ---
 
 struct ReceiverConfig {
-  /// Identifiers of the beacons, in the order of the engine's site (index = position).
-  const char* beacon_ids[kMaxBeacons] = {};
+  /// Identifiers of the beacons, in the order of the engine's site (index = position): the
+  /// caller's table (constant data), as long as the site's.
+  const char* const* beacon_ids = nullptr;
   std::size_t beacon_count = 0;
   std::size_t max_results_per_window = 128;
 };

@@ -28,6 +28,7 @@
 #include "indoorfuse/base/matrix.hpp"
 #include "indoorfuse/base/quaternion.hpp"
 #include "indoorfuse/base/real.hpp"
+#include "indoorfuse/base/span.hpp"
 #include "indoorfuse/base/status.hpp"
 #include "indoorfuse/base/time.hpp"
 #include "indoorfuse/base/vec3.hpp"
@@ -59,9 +60,11 @@ struct BeaconInfo {
   Real height_m = 0;  ///< Above the floor; used when LocalizerConfig::use_heights is set.
 };
 
+/// The site as the engine sees it. The beacon table belongs to the caller (constant data on a
+/// microcontroller, a vector on a host) and must outlive the engine: a site of any size costs
+/// the engine nothing until its beacons are heard (the working set is kMaxHeardBeacons).
 struct SiteInfo {
-  std::size_t beacon_count = 0;
-  BeaconInfo beacons[kMaxBeacons];
+  Span<const BeaconInfo> beacons;
   bool has_bounds = false;
   Vec2 bounds_min_m;
   Vec2 bounds_max_m;
@@ -131,7 +134,8 @@ struct LocalizerDiagnostics {
 
 class Localizer {
  public:
-  /// `site` is copied. particles may be empty for modes without a particle filter.
+  /// `site` is copied, its beacon table is not (it must outlive the engine). particles may be
+  /// empty for modes without a particle filter.
   Localizer(const LocalizerConfig& config, const SiteInfo& site, ParticleBuffers particles);
 
   /// kOk when the config, site and buffers are usable; otherwise every event is refused

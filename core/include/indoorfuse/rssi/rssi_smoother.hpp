@@ -10,6 +10,12 @@
 // Staleness: a beacon not heard for longer than `stale_after` drops out (smoothed() reports
 // Status::kStale), and its next reading re-initialises the filter instead of being averaged
 // with a value from another place in the room.
+//
+// Working set: the smoother has kMaxHeardBeacons slots, not one per mapped beacon, so a site of
+// thousands of beacons costs what the beacons heard together cost. A beacon takes a free slot
+// on its first reading, else the slot of the beacon heard longest ago (evictions() counts the
+// slots taken from a beacon that was still fresh). Lookups scan the slots: O(kMaxHeardBeacons)
+// per advert, whatever the site's size.
 #pragma once
 
 #include <cstddef>
@@ -38,16 +44,22 @@ struct SmoothedRssi {
   std::uint32_t readings = 0;  ///< Readings averaged since the last (re-)initialisation.
 };
 
+/// A beacon of the working set and its smoothed value.
+struct HeardBeacon {
+  std::size_t beacon_index = 0;
+  SmoothedRssi value;
+};
+
 class RssiSmoother {
  public:
   /// The config must pass validate(); an invalid one makes every update() fail with
   /// kInvalidConfig.
   explicit RssiSmoother(const RssiSmootherConfig& config = {});
 
-  /// Feeds one advert of beacon `beacon_index` (an index into the site's beacon table).
-  /// Refuses, leaving the state untouched: kUnknownBeacon (index >= kMaxBeacons),
-  /// kNonFiniteInput, kInvalidArgument (RSSI outside the configured range) and
-  /// kTimeNotMonotonic (older than this beacon's last reading).
+  /// Feeds one advert of beacon `beacon_index` (an index into the site's beacon table, any
+  /// value). Refuses, leaving the state untouched: kNonFiniteInput, kInvalidArgument (RSSI
+  /// outside the configured range) and kTimeNotMonotonic (older than this beacon's last
+  /// reading).
   [[nodiscard]] Status update(std::size_t beacon_index, Real rssi_dbm, Timestamp t);
 
   /// The smoothed RSSI of a beacon as seen at time `now`: kNoData if never heard, kStale if
@@ -57,6 +69,13 @@ class RssiSmoother {
   /// Number of beacons with a fresh smoothed value at `now`.
   std::size_t fresh_count(Timestamp now) const;
 
+  /// The beacons with a fresh smoothed value at `now`, in ascending beacon index (so results do
+  /// not depend on slot order): fills up to `capacity` entries, returns how many.
+  std::size_t fresh(Timestamp now, HeardBeacon* out, std::size_t capacity) const;
+
+  /// Slots taken from a beacon that was still fresh (more beacons heard than the capacity).
+  std::uint32_t evictions() const { return evictions_; }
+
   /// Forgets every beacon.
   void reset();
 
@@ -64,13 +83,17 @@ class RssiSmoother {
 
  private:
   struct Channel {
+    std::size_t beacon_index = 0;
     SmoothedRssi value;
     bool initialised = false;
   };
+  /// The slot holding beacon_index, or kMaxHeardBeacons.
+  std::size_t find(std::size_t beacon_index) const;
 
   RssiSmootherConfig config_;
   bool config_ok_;
-  Channel channels_[kMaxBeacons];
+  std::uint32_t evictions_ = 0;
+  Channel channels_[kMaxHeardBeacons];
 };
 
 }  // namespace indoorfuse::rssi

@@ -59,13 +59,13 @@ struct TrilaterationResult {
   Mat2 covariance_m2;
   Real condition_number = 0;                   ///< cond(A^T A) of the linear system.
   int iterations = 0;                          ///< Gauss-Newton iterations taken.
-  FixedVector<Real, kMaxBeacons> residuals_m;  ///< |p - anchor_i| - range_i, input order.
+  FixedVector<Real, kMaxHeardBeacons> residuals_m;  ///< |p - anchor_i| - range_i, input order.
   Real rms_residual_m = 0;
 };
 
 /// Solves for the position. Refusals, in the order they are checked: kInvalidConfig,
 /// kNonFiniteInput, kInvalidArgument (negative range), kTooFewBeacons (< 3),
-/// kCapacityExceeded (> kMaxBeacons), kIllConditioned, kNoIntersection, and, after the solve,
+/// kCapacityExceeded (> kMaxHeardBeacons), kIllConditioned, kNoIntersection, and, after the solve,
 /// kOutsideOmega. Only kOk and kOutsideOmega fill position_m.
 [[nodiscard]] Status trilaterate(const TrilaterationConfig& config,
                                  Span<const RangeObservation> observations,

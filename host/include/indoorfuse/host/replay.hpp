@@ -14,9 +14,22 @@
 
 namespace indoorfuse::host {
 
-/// The engine's view of a site: beacon index = position in Site::beacons. Beacons without a
-/// calibration get RSSI(1 m) = -59 dBm and gamma = 2 (and `uncalibrated` is set).
-fusion::SiteInfo to_site_info(const Site& site, bool* uncalibrated = nullptr);
+/// The engine's view of a site, owning the beacon table that fusion::SiteInfo points at:
+/// beacon index = position in Site::beacons. Beacons without a calibration get RSSI(1 m) =
+/// -59 dBm and gamma = 2 (and uncalibrated() is true). Not copyable: info() points into it.
+class EngineSite {
+ public:
+  explicit EngineSite(const Site& site);
+  EngineSite(const EngineSite&) = delete;
+  EngineSite& operator=(const EngineSite&) = delete;
+  const fusion::SiteInfo& info() const { return info_; }
+  bool uncalibrated() const { return uncalibrated_; }
+
+ private:
+  std::vector<fusion::BeaconInfo> beacons_;
+  fusion::SiteInfo info_;
+  bool uncalibrated_ = false;
+};
 
 struct TrackPoint {
   double t_s = 0;
