@@ -147,7 +147,7 @@ int run_run(const RunOptions& opt) {
                   host::stats_table_row(fusion::to_string(r.config.mode), err.stats).c_str(),
                   cdf_lines(err.sorted).c_str());
     } else if (truth) {
-      std::printf("  (no estimate with status ok falls within the ground truth's time span: no error statistics)\n");
+      std::printf("  (no position estimate falls within the ground truth's time span: no error statistics)\n");
     } else {
       std::printf("  (the log has no ground truth: no error statistics)\n");
     }
@@ -172,7 +172,7 @@ int run_eval(const EvalOptions& opt) {
     const host::TrackErrors err = host::score_track(track, log);
     if (err.stats.n == 0) {
       throw host::InputError(opt.track, 0,
-                             "no point with status ok falls within the truth's time span: nothing to score");
+                             "no position estimate falls within the truth's time span: nothing to score");
     }
     if (opt.json) {
       nlohmann::json j = host::stats_to_json(err.stats, "m");

@@ -348,6 +348,8 @@ void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
     }
   }
   std::vector<Real> fused, pdr, ble;
+  std::vector<double> fused_m2;
+  std::size_t ok_outside_bounds = 0;
   for (std::size_t i = 0; i < trials.size(); ++i) {
     if (marks[i].size() < 2) continue;
     // Weinberg kappa from the other trials only: their walked length over their summed swings.
@@ -384,22 +386,34 @@ void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
     const EventLog& log = logs[i];
     const std::vector<std::array<double, 3>>& landmarks = marks[i];
     // Error at each later landmark: the last estimate at or before its time.
-    auto score_at_landmarks = [&](const std::vector<TrackPoint>& track, std::vector<Real>* errors) {
-      std::size_t k = 0;
-      double x = landmarks[0][1], y = landmarks[0][2];
-      for (std::size_t l = 1; l < landmarks.size(); ++l) {
-        for (; k < track.size() && track[k].t_s <= landmarks[l][0]; ++k) {
-          x = track[k].x_m;
-          y = track[k].y_m;
+    // With `mahalanobis`, also each error's squared Mahalanobis distance under the estimate's
+    // own covariance (the coverage rows); every track point is checked against the bounds.
+    auto score_at_landmarks = [&](const std::vector<TrackPoint>& track, std::vector<Real>* errors,
+                                  std::vector<double>* mahalanobis = nullptr) {
+      for (const TrackPoint& tp : track) {
+        if (tp.status == Status::kOk && site.bounds &&
+            (tp.x_m < site.bounds->min_x_m || tp.x_m > site.bounds->max_x_m ||
+             tp.y_m < site.bounds->min_y_m || tp.y_m > site.bounds->max_y_m)) {
+          ++ok_outside_bounds;
         }
-        errors->push_back(static_cast<Real>(std::hypot(x - landmarks[l][1], y - landmarks[l][2])));
+      }
+      std::size_t k = 0;
+      TrackPoint at;
+      at.x_m = landmarks[0][1];
+      at.y_m = landmarks[0][2];
+      for (std::size_t l = 1; l < landmarks.size(); ++l) {
+        for (; k < track.size() && track[k].t_s <= landmarks[l][0]; ++k) at = track[k];
+        const double ex = at.x_m - landmarks[l][1], ey = at.y_m - landmarks[l][2];
+        errors->push_back(static_cast<Real>(std::hypot(ex, ey)));
+        if (mahalanobis) mahalanobis->push_back(mahalanobis2(ex, ey, at.cov_xx, at.cov_xy, at.cov_yy));
       }
     };
     ReplayOptions ro;
     ro.seed = 1;
     for (fusion::Mode mode : {fusion::Mode::kBest, fusion::Mode::kPdr}) {
       const ReplayResult r = replay(log, site, engine_config(mode, kappa), ro);
-      score_at_landmarks(r.track, mode == fusion::Mode::kBest ? &fused : &pdr);
+      score_at_landmarks(r.track, mode == fusion::Mode::kBest ? &fused : &pdr,
+                         mode == fusion::Mode::kBest ? &fused_m2 : nullptr);
     }
     // BLE alone: the same engine with the inertial events taken out (its IMU-less motion
     // model: a random walk between scans).
@@ -431,6 +445,16 @@ void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
                    static_cast<double>(b.mean), std::nullopt, "lower", n});
   rows->push_back({"ipin2023-track3", proto, "BLE alone (engine, no IMU) p75 error", "m",
                    static_cast<double>(b.p75), std::nullopt, "lower", n});
+  const double better_single = std::min(static_cast<double>(p.p75), static_cast<double>(b.p75));
+  rows->push_back({"ipin2023-track3", proto, "fusion gain: fused p75 / better single source's p75", "",
+                   better_single > 0 ? static_cast<double>(f.p75) / better_single : 0.0, 1.0, "lower", n});
+  const Coverage cov = coverage(fused_m2);
+  rows->push_back({"ipin2023-track3", proto, "fused errors inside the estimate's 1-sigma ellipse", "%",
+                   cov.one_sigma_pct, 39.35, "higher", n});
+  rows->push_back({"ipin2023-track3", proto, "fused errors inside the estimate's 2-sigma ellipse", "%",
+                   cov.two_sigma_pct, 86.47, "higher", n});
+  rows->push_back({"ipin2023-track3", proto, "estimates with status ok outside the site bounds", "",
+                   static_cast<double>(ok_outside_bounds), 0.0, "lower", n});
 }
 
 /// UJI BLE library zone: per phone, per-beacon path loss fitted on campaign 2 (training),

@@ -112,7 +112,7 @@ nlohmann::json run_demo(const DemoOptions& opt) {
       const ReplayResult r = replay(as_log(simulated, name), simulated.engine_site, cfg, ro);
       std::vector<Vec2> fixes;
       for (const TrackPoint& p : r.track) {
-        if (p.status == Status::kOk) fixes.push_back({static_cast<Real>(p.x_m), static_cast<Real>(p.y_m)});
+        if (is_position_estimate(p.status)) fixes.push_back({static_cast<Real>(p.x_m), static_cast<Real>(p.y_m)});
       }
       std::vector<Real> scratch(fixes.size());
       Vec2 p75;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -304,7 +305,9 @@ bool ipin_first_line(const std::string& l) { return l.rfind("%", 0) == 0 || l.rf
 /// (BE:AC:20:23:00:0N -> BLEN); positions and landmarks (POSI lat/lon) are projected to a local
 /// east/north frame, equirectangular about the beacons' centroid. The site holds the beacons
 /// on the floors the trial's landmarks are on (every beacon when the log has no landmark, as a
-/// blind scoring trial may not); scan windows end every second.
+/// blind scoring trial may not); scan windows end every second. The site's bounds are the
+/// bounding box of the floor maps' reference points (`pointID,Lat,Lon`, the package's
+/// references.csv) when that file is beside the locations file.
 std::vector<ImportedRecording> import_ipin(const std::string& path) {
   std::error_code ec;
   fs::path root = fs::is_directory(path, ec) ? fs::path(path) : fs::path(path).parent_path();
@@ -363,6 +366,31 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
   auto east = [&](double lon) { return (lon - lon0) * kDeg * kEarthRadiusM * std::cos(lat0 * kDeg); };
   auto north = [&](double lat) { return (lat - lat0) * kDeg * kEarthRadiusM; };
+  // The building's extent: the floor maps' surveyed reference points (pointID,Lat,Lon), when
+  // their file sits beside the locations file. Their bounding box becomes the site's bounds.
+  std::optional<SiteBounds> bounds;
+  for (const auto& entry : fs::directory_iterator(fs::path(locations).parent_path(), ec)) {
+    if (!entry.is_regular_file(ec)) continue;
+    std::ifstream in(entry.path());
+    std::string first;
+    std::getline(in, first);
+    if (first.rfind("pointID,Lat,Lon", 0) != 0) continue;
+    const std::string refs = entry.path().string();
+    const CsvTable t = read_csv(refs, {"pointID", "Lat", "Lon"});
+    for (const CsvRow& row : t.rows) {
+      const double x = east(parse_finite(row.fields[2], refs, row.line, "Lon"));
+      const double y = north(parse_finite(row.fields[1], refs, row.line, "Lat"));
+      if (!bounds) bounds = SiteBounds{x, y, x, y};
+      bounds->min_x_m = std::min(bounds->min_x_m, x);
+      bounds->min_y_m = std::min(bounds->min_y_m, y);
+      bounds->max_x_m = std::max(bounds->max_x_m, x);
+      bounds->max_y_m = std::max(bounds->max_y_m, y);
+    }
+    if (bounds && !(bounds->min_x_m < bounds->max_x_m && bounds->min_y_m < bounds->max_y_m)) {
+      throw InputError(refs, 0, "the floor-map reference points span no area");
+    }
+    break;
+  }
 
   std::vector<ImportedRecording> out;
   for (const std::string& file : find_files(path, ipin_first_line, "IPIN 2023 logfiles")) {
@@ -409,6 +437,7 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
       }
       last_t = std::max(last_t, r.events.empty() ? 0.0 : r.events.back().t_s);
     }
+    r.site.bounds = bounds;
     for (const Ble& b : bles) {
       if (!floors.empty() && floors.count(b.floor) == 0) continue;
       SiteBeacon sb;

@@ -211,6 +211,15 @@ void apply_config_json(const json& j, const std::string& source, fusion::Localiz
     r.boolean("tight", &c->pf_tight);
     r.boolean("site_bounds", &c->pf_use_site_bounds);
     r.real("no_imu_walk_m_per_sqrt_s", &c->pf_no_imu_walk_m_per_sqrt_s);
+    r.real("rssi_outlier_cap_sigma", &p.rssi_outlier_cap_sigma);
+    r.finish();
+  }
+  if (root.has("radio")) {
+    Reader r(root.at("radio"), source, "radio");
+    r.boolean("monitor", &c->radio.enabled);
+    r.real("bias_prior_sigma_db", &c->radio.bias_prior_sigma_db);
+    r.real("bias_walk_db_per_sqrt_s", &c->radio.bias_walk_db_per_sqrt_s);
+    r.real("gate_z", &c->radio.gate_z);
     r.finish();
   }
   root.finish();
@@ -283,7 +292,12 @@ json config_to_json(const fusion::LocalizerConfig& c) {
              {"fix_sigma_m", c.pf_fix_sigma_m},
              {"tight", c.pf_tight},
              {"site_bounds", c.pf_use_site_bounds},
-             {"no_imu_walk_m_per_sqrt_s", c.pf_no_imu_walk_m_per_sqrt_s}};
+             {"no_imu_walk_m_per_sqrt_s", c.pf_no_imu_walk_m_per_sqrt_s},
+             {"rssi_outlier_cap_sigma", p.rssi_outlier_cap_sigma}};
+  j["radio"] = {{"monitor", c.radio.enabled},
+                {"bias_prior_sigma_db", c.radio.bias_prior_sigma_db},
+                {"bias_walk_db_per_sqrt_s", c.radio.bias_walk_db_per_sqrt_s},
+                {"gate_z", c.radio.gate_z}};
   return j;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -169,7 +170,7 @@ TrackErrors score_track(const std::vector<TrackPoint>& track, const EventLog& tr
   std::vector<Real> errors;
   for (const TrackPoint& p : track) {
     if (errors.size() >= max_points) break;
-    if (p.status != Status::kOk) continue;
+    if (!is_position_estimate(p.status)) continue;
     double x = 0, y = 0;
     if (!truth.at(p.t_s, &x, &y)) continue;
     const double e = std::hypot(p.x_m - x, p.y_m - y);
@@ -179,6 +180,26 @@ TrackErrors score_track(const std::vector<TrackPoint>& track, const EventLog& tr
   std::sort(out.sorted.begin(), out.sorted.end());
   out.stats = summarize(errors);
   return out;
+}
+
+double mahalanobis2(double ex, double ey, double cov_xx, double cov_xy, double cov_yy) {
+  const double det = cov_xx * cov_yy - cov_xy * cov_xy;
+  if (!(det > 0) || !(cov_xx > 0)) return std::numeric_limits<double>::infinity();
+  return (cov_yy * ex * ex - 2 * cov_xy * ex * ey + cov_xx * ey * ey) / det;
+}
+
+Coverage coverage(const std::vector<double>& m2) {
+  Coverage c;
+  c.n = m2.size();
+  if (m2.empty()) return c;
+  std::size_t one = 0, two = 0;
+  for (double v : m2) {
+    one += v <= 1;
+    two += v <= 4;
+  }
+  c.one_sigma_pct = 100.0 * static_cast<double>(one) / static_cast<double>(m2.size());
+  c.two_sigma_pct = 100.0 * static_cast<double>(two) / static_cast<double>(m2.size());
+  return c;
 }
 
 nlohmann::json cdf_json(const std::vector<double>& sorted) {
@@ -215,7 +236,13 @@ std::vector<TrackPoint> read_track_csv(const std::string& path) {
     p.t_s = parse_finite(row.fields[0], path, row.line, "t_s");
     p.x_m = parse_finite(row.fields[1], path, row.line, "x_m");
     p.y_m = parse_finite(row.fields[2], path, row.line, "y_m");
-    if (table.present[3] && !row.fields[3].empty() && row.fields[3] != "ok") p.status = Status::kNoData;
+    if (table.present[3] && !row.fields[3].empty()) {
+      // The statuses of a position estimate are kept; any other word is a refused fix.
+      p.status = Status::kNoData;
+      for (Status s : {Status::kOk, Status::kDeadReckoning, Status::kOutsideBounds}) {
+        if (row.fields[3] == to_string(s)) p.status = s;
+      }
+    }
     track.push_back(p);
   }
   if (track.empty()) throw InputError(path, 0, "no track rows after the header");

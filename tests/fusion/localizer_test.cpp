@@ -34,7 +34,7 @@ Errors run(Mode mode, Real rssi_sigma, double seconds = 60, std::uint64_t seed =
   double sum = 0;
   test::replay(engine->engine(), test::synthetic_walk(seconds, rssi_sigma, seed),
                [&](Vec2 truth, const Estimate& est) {
-                 if (est.status != Status::kOk) return;
+                 if (!is_position_estimate(est.status)) return;
                  const double err = static_cast<double>((Vec2{est.x_m, est.y_m} - truth).norm());
                  sum += err;
                  e.max = std::max(e.max, err);

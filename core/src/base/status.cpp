@@ -38,6 +38,10 @@ const char* to_string(Status status) {
       return "rejected_by_gate";
     case Status::kDegenerate:
       return "degenerate";
+    case Status::kDeadReckoning:
+      return "dead_reckoning";
+    case Status::kOutsideBounds:
+      return "outside_bounds";
   }
   return "unknown_status";
 }

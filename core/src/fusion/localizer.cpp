@@ -118,6 +118,10 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
       // The particle filter does the smoothing; the EWMA's lag (about a metre at walking speed
       // with eta = 0.2) costs more than its noise reduction gains.
       c.rssi.eta = Real(0.5);
+      // Radio that disagrees with the steps: offsets, fades, the scan gate, capped residuals
+      // (docs/decisions/0003-radio-consistency.md).
+      c.radio.enabled = true;
+      c.pf.rssi_outlier_cap_sigma = Real(4);
       break;
   }
   c.steps.filter.prewarp = mode != Mode::kSeedKf && mode != Mode::kSeedPf;
@@ -127,6 +131,7 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
 Status LocalizerConfig::validate(std::size_t particle_capacity) const {
   if (rssi.validate() != Status::kOk || trilateration.validate() != Status::kOk ||
       frame.validate() != Status::kOk || ahrs.validate() != Status::kOk ||
+      radio.validate() != Status::kOk ||
       steps.validate() != Status::kOk || kf.validate() != Status::kOk) {
     return Status::kInvalidConfig;
   }
@@ -152,6 +157,7 @@ Localizer::Localizer(const LocalizerConfig& config, const SiteInfo& site, Partic
       magnitude_steps_(magnitude_config(config)),
       kf_(config.kf),
       pf_(pf_config(config, site), particles),
+      radio_(config.radio),
       pdr_position_m_(config.start_m) {
   init_status_ = config.validate(particles.capacity);
   if (uses_pf() && particles.capacity == 0) init_status_ = Status::kInvalidConfig;
@@ -164,13 +170,22 @@ Localizer::Localizer(const LocalizerConfig& config, const SiteInfo& site, Partic
   }
   if (init_status_ != Status::kOk) return;
   kf_.reset(config.start_m);
-  if (uses_pf()) (void)pf_.reset(config.start_m);
+  if (uses_pf()) {
+    (void)pf_.reset(config.start_m);
+    (void)refresh_pf_estimate();
+  }
   diag_.heading_rad = config.frame.initial_heading_rad;
   estimate_.x_m = config.start_m.x;
   estimate_.y_m = config.start_m.y;
   estimate_.covariance_m2 = kf_.covariance_m2();
   estimate_.status = Status::kOk;
   estimate_.source = EstimateSource::kStart;
+}
+
+const ParticleEstimate& Localizer::refresh_pf_estimate() {
+  pf_estimate_ = pf_.estimate();
+  pf_estimate_fresh_ = true;
+  return pf_estimate_;
 }
 
 bool Localizer::uses_pf() const {
@@ -194,6 +209,13 @@ Status Localizer::admit(Timestamp t) {
 
 void Localizer::publish(Timestamp t, Vec2 position, const Mat2& cov, Status status,
                         EstimateSource source) {
+  if (status == Status::kOk && !radio_consistent_) status = Status::kDeadReckoning;
+  if (site_.has_bounds &&
+      (position.x < site_.bounds_min_m.x || position.x > site_.bounds_max_m.x ||
+       position.y < site_.bounds_min_m.y || position.y > site_.bounds_max_m.y)) {
+    ++diag_.outside_bounds;
+    if (status == Status::kOk || status == Status::kDeadReckoning) status = Status::kOutsideBounds;
+  }
   estimate_ = Estimate{t, position.x, position.y, cov, status, source};
   updated_ = true;
 }
@@ -297,7 +319,7 @@ void Localizer::on_step(Timestamp t, Real length_m) {
     case Mode::kSeedPf:
     case Mode::kBest:
       if (pf_.predict_step(length_m, heading) == Status::kOk) {
-        const ParticleEstimate e = pf_.estimate();
+        const ParticleEstimate& e = refresh_pf_estimate();
         publish(t, e.mean_m, e.covariance_m2, Status::kOk, EstimateSource::kFilterPredict);
       }
       return;
@@ -345,13 +367,17 @@ Status Localizer::on_scan_end(Timestamp t) {
     ++n;
   }
   std::size_t n_fresh = 0;
+  std::size_t fresh_index[kMaxHeardBeacons];
   for (std::size_t k = 0; k < n; ++k) {
-    if (fresh[k]) heard[n_fresh++] = heard[k];
+    if (!fresh[k]) continue;
+    fresh_index[n_fresh] = working_set[k].beacon_index;
+    heard[n_fresh++] = heard[k];
   }
   if (uses_pf() && !have_accel_ && have_scan_ && config_.pf_no_imu_walk_m_per_sqrt_s > 0) {
     // No steps will come: the tag's motion between scans is a random walk.
     const Real dt = static_cast<Real>((t - last_scan_t_).seconds());
     (void)pf_.predict_random_walk(config_.pf_no_imu_walk_m_per_sqrt_s * std::sqrt(dt > 0 ? dt : Real(0)));
+    pf_estimate_fresh_ = false;
   }
   last_scan_t_ = t;
   have_scan_ = true;
@@ -396,13 +422,30 @@ Status Localizer::on_scan_end(Timestamp t) {
       Status u = Status::kNoData;
       if (config_.pf_tight) {
         if (n_fresh > 0) {
-          u = pf_.update_rssi(Span<const BeaconRssi>(heard, n_fresh), fix_ok ? &fix.position_m : nullptr);
+          BeaconRssi adjusted[kMaxHeardBeacons];
+          RadioAssessment ra;
+          // The cloud as the last step or update left it (a pass over the particles only when it
+          // moved since without a published estimate).
+          const ParticleEstimate prior = pf_estimate_fresh_ ? pf_estimate_ : refresh_pf_estimate();
+          if (radio_.assess(t, Span<const BeaconRssi>(heard, n_fresh), fresh_index, prior.mean_m,
+                            prior.covariance_m2, have_accel_, adjusted, &ra) != Status::kOk) {
+            ra.consistent = true;  // cannot happen for a finite cloud; the readings as they are
+            for (std::size_t k = 0; k < n_fresh; ++k) adjusted[k] = heard[k];
+          }
+          radio_consistent_ = ra.consistent;
+          if (ra.consistent) {
+            u = pf_.update_rssi(Span<const BeaconRssi>(adjusted, n_fresh), fix_ok ? &fix.position_m : nullptr);
+          } else {
+            ++diag_.scans_gated;
+            publish(t, prior.mean_m, prior.covariance_m2, Status::kDeadReckoning,
+                    EstimateSource::kFilterPredict);
+          }
         }
       } else if (fix_ok) {
         u = pf_.update_fix(fix.position_m, config_.pf_fix_sigma_m);
       }
       if (u == Status::kOk) {
-        const ParticleEstimate e = pf_.estimate();
+        const ParticleEstimate& e = refresh_pf_estimate();
         publish(t, e.mean_m, e.covariance_m2, Status::kOk, EstimateSource::kFilterUpdate);
       }
       return Status::kOk;

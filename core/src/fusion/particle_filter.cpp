@@ -65,7 +65,7 @@ Status ParticleFilterConfig::validate(std::size_t capacity) const {
   if (particles < 1 || particles > capacity) return Status::kInvalidConfig;
   const Real values[] = {init_radius_m, step_length_sigma_m, heading_sigma_rad, position_sigma_m,
                          heading_bias_init_sigma_rad, heading_bias_walk_rad, step_scale_init_sigma,
-                         step_scale_walk, recovery_radius_m};
+                         step_scale_walk, recovery_radius_m, rssi_outlier_cap_sigma};
   for (Real v : values) {
     if (!is_finite(v) || v < 0) return Status::kInvalidConfig;
   }
@@ -340,6 +340,11 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
     rssi[j] = b.rssi_dbm;
   }
   const std::size_t m = beacons.size();
+  // In residual / (sqrt(2) sigma) units the cap at c sigma is c^2 / 2; "off" is a cap no
+  // residual reaches.
+  const Real cap = config_.rssi_outlier_cap_sigma > 0
+                       ? Real(0.5) * config_.rssi_outlier_cap_sigma * config_.rssi_outlier_cap_sigma
+                       : Real(1e30);
   Real max_ll = kImpossible;
   Real max_lw = kImpossible;
   for (std::size_t i = 0; i < n_; ++i) {
@@ -351,7 +356,8 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
       if (d2 < Real(0.01)) d2 = Real(0.01);  // the model does not hold inside 10 cm
       const Real predicted = p0[j] - slope[j] * fast_log2_coarse(d2);
       const Real r = (rssi[j] - predicted) * inv_sigma[j];  // residual / (sqrt(2) sigma)
-      ll -= r * r;
+      const Real r2 = r * r;
+      ll -= r2 < cap ? r2 : cap;
     }
     const Real prior = uniform_ ? Real(0) : p_.log_weight[i];
     const Real w = prior + ll;

@@ -21,10 +21,19 @@ enum class Status : unsigned char {
   kNoData,           ///< Nothing received yet.
   kRejectedByGate,   ///< A measurement failed its innovation / plausibility gate.
   kDegenerate,       ///< A filter lost all its weight (recovered by re-spreading).
+  kDeadReckoning,    ///< An estimate from the steps alone: the radio disagrees with them.
+  kOutsideBounds,    ///< An estimate outside the site's bounds.
 };
 
 /// A lowercase snake_case word for the status, stable for scripts (`ok`, `ill_conditioned`,
 /// `no_intersection`, `too_few_beacons`, `outside_omega`, ...).
 const char* to_string(Status status);
+
+/// True for the statuses of an estimate that is the engine's position, whatever its quality
+/// (ok, dead_reckoning, outside_bounds); false for a refused fix whose previous position was
+/// kept. Scoring counts exactly these.
+constexpr bool is_position_estimate(Status status) {
+  return status == Status::kOk || status == Status::kDeadReckoning || status == Status::kOutsideBounds;
+}
 
 }  // namespace indoorfuse

@@ -34,6 +34,7 @@
 #include "indoorfuse/base/vec3.hpp"
 #include "indoorfuse/fusion/kalman_filter.hpp"
 #include "indoorfuse/fusion/particle_filter.hpp"
+#include "indoorfuse/fusion/radio_monitor.hpp"
 #include "indoorfuse/orientation/enu_frame.hpp"
 #include "indoorfuse/orientation/mahony_ahrs.hpp"
 #include "indoorfuse/ranging/path_loss.hpp"
@@ -105,6 +106,9 @@ struct LocalizerConfig {
   /// space, so successive scans are not independent evidence and the nominal sigma overweights
   /// them.
   Real rssi_sigma_scale = Real(1);
+  /// Tight PF: per-beacon offsets, fades and the scan gate (radio_monitor.hpp). Off unless the
+  /// preset turns it on (`best`).
+  RadioMonitorConfig radio{false};
 
   [[nodiscard]] Status validate(std::size_t particle_capacity) const;
 
@@ -117,7 +121,10 @@ struct Estimate {
   Real x_m = 0;
   Real y_m = 0;
   Mat2 covariance_m2;
-  Status status = Status::kNoData;  ///< kOk, or why the last fix was refused (position kept).
+  /// kOk; kDeadReckoning when the radio disagrees with the steps and the estimate follows the
+  /// steps alone; kOutsideBounds when it lies outside the site's bounds; else why the last fix
+  /// was refused (position kept).
+  Status status = Status::kNoData;
   EstimateSource source = EstimateSource::kNone;
 };
 
@@ -128,6 +135,8 @@ struct LocalizerDiagnostics {
   std::uint32_t scans = 0;
   std::uint32_t fixes_ok = 0;
   std::uint32_t fixes_refused = 0;
+  std::uint32_t scans_gated = 0;      ///< Tight PF scans the radio monitor refused.
+  std::uint32_t outside_bounds = 0;   ///< Estimates published outside the site's bounds.
   Status last_fix_status = Status::kNoData;
   Real heading_rad = 0;
 };
@@ -156,12 +165,15 @@ class Localizer {
   const LocalizerDiagnostics& diagnostics() const { return diag_; }
   const LocalizerConfig& config() const { return config_; }
   const ParticleFilter& particle_filter() const { return pf_; }
+  const RadioMonitor& radio_monitor() const { return radio_; }
 
  private:
   Status admit(Timestamp t);
   void on_step(Timestamp t, Real length_m);
   void publish(Timestamp t, Vec2 position, const Mat2& cov, Status status, EstimateSource source);
   bool uses_pf() const;
+  /// pf_.estimate(), kept for the radio monitor's prior.
+  const ParticleEstimate& refresh_pf_estimate();
   bool uses_kf() const;
 
   LocalizerConfig config_;
@@ -174,6 +186,10 @@ class Localizer {
   steps::MagnitudeStepDetector magnitude_steps_;
   KalmanFilter kf_;
   ParticleFilter pf_;
+  RadioMonitor radio_;
+  ParticleEstimate pf_estimate_;  ///< The cloud's estimate after its last change, when fresh.
+  bool pf_estimate_fresh_ = false;
+  bool radio_consistent_ = true;
   Vec2 pdr_position_m_;
   Vec3 last_gyro_rps_;
   bool have_gyro_ = false;

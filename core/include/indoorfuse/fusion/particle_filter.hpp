@@ -101,6 +101,10 @@ struct ParticleFilterConfig {
 
   /// Degeneracy: best per-particle log-likelihood of an update below this triggers recovery.
   Real degeneracy_log_likelihood = Real(-40);
+  /// Tight update: a beacon's residual beyond this many sigma weighs as if it were this many
+  /// sigma (the log of a Gaussian plus a uniform outlier floor: 3 sigma matches 5 % outliers
+  /// spread over 60 dB at sigma 6 dB). 0: pure Gaussian.
+  Real rssi_outlier_cap_sigma = 0;
   Real recovery_radius_m = Real(1.5);
 
   [[nodiscard]] Status validate(std::size_t capacity) const;

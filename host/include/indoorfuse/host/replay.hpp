@@ -72,20 +72,36 @@ struct TrackErrors {
   std::vector<double> sorted;  ///< The errors, ascending (the empirical CDF).
 };
 
-/// Errors of the track's points with status ok against the log's truth_pos, linearly
+/// Errors of the track's position estimates (is_position_estimate: ok, dead_reckoning,
+/// outside_bounds) against the log's truth_pos, linearly
 /// interpolated at each point's time; points outside the truth's time span are skipped.
 /// At most the first `max_points` scorable points count (the seed report scores each test over
 /// its first 200 paired measurements).
 TrackErrors score_track(const std::vector<TrackPoint>& track, const EventLog& truth,
                         std::size_t max_points = static_cast<std::size_t>(-1));
 
+/// Squared Mahalanobis distance of an error (ex, ey) under a covariance [[xx, xy], [xy, yy]];
+/// infinity for a covariance that is not positive definite (an estimate that claims no
+/// uncertainty covers nothing).
+double mahalanobis2(double ex, double ey, double cov_xx, double cov_xy, double cov_yy);
+
+/// How well estimates' covariances cover their errors: the share of errors inside the 1-sigma
+/// and 2-sigma ellipses (squared Mahalanobis distance <= 1, <= 4). A calibrated 2-D Gaussian
+/// gives 39.35 % and 86.47 % (1 - exp(-k^2 / 2)); less means overconfident.
+struct Coverage {
+  double one_sigma_pct = 0;
+  double two_sigma_pct = 0;
+  std::size_t n = 0;
+};
+Coverage coverage(const std::vector<double>& mahalanobis2_values);
+
 /// The CDF as [[error_m, fraction], ...] at 21 evenly spaced fractions (0, 0.05, ..., 1).
 nlohmann::json cdf_json(const std::vector<double>& sorted);
 
 /// Track CSV: `t_s,x_m,y_m,status,source,cov_xx_m2,cov_xy_m2,cov_yy_m2`.
 void write_track_csv(const std::string& path, const std::vector<TrackPoint>& track);
-/// Reads `t_s,x_m,y_m` and, optionally, `status` (rows whose status is not "ok" are kept with
-/// that status and not scored).
+/// Reads `t_s,x_m,y_m` and, optionally, `status` (rows whose status is not a position estimate's
+/// are kept with status no_data and not scored).
 std::vector<TrackPoint> read_track_csv(const std::string& path);
 
 }  // namespace indoorfuse::host

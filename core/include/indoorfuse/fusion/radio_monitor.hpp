@@ -1,0 +1,107 @@
+// Radio consistency for the tight particle filter: per-beacon RSSI offsets learned online while
+// the steps carry the position, and a scan gate that falls back to dead reckoning while the
+// radio as a whole contradicts the motion.
+//
+// Every scan, before the likelihood update, each heard beacon's reading is compared with what
+// the motion-predicted cloud expects. Linearising the path-loss model at the cloud's mean mu
+// (covariance P):
+//   h(mu) = P0 - 10 gamma log10 d(mu),   g = dh/dx = -(10 gamma / ln 10) (mu - a) / d^2,
+//   innovation  e = rssi - b - h(mu),    S = g' P g + sigma^2 + p_b,    nis = e^2 / S,
+// with b the beacon's learned offset and p_b its variance. For a beacon that agrees with the
+// motion, nis ~ chi2(1).
+//  * Offset: b is a scalar Kalman state per beacon, N(0, bias_prior_sigma_db^2) when first heard,
+//    random walk bias_walk_db_per_sqrt_s; each scan updates it with e clipped to 3 sqrt(S) (an
+//    outlier moves it no more than a 3-sigma reading). A phone differs from the calibration
+//    phone by a few dB, a body or a shelf adds its own loss: the offset absorbs what is constant.
+//    Offsets are learned only with inertial motion (learn_offsets): without steps the cloud comes
+//    from these same readings, and an offset would absorb the tag's movement instead.
+//  * Gate: the summed nis of the scan against the chi-square quantile for as many degrees of
+//    freedom as beacons heard (Wilson-Hilferty, gate_z standard deviations, 99.9 % by default):
+//    a scan beyond it is not used, and the engine reports its estimate as dead reckoning
+//    (Status::kDeadReckoning) until a scan passes again. The cloud widens with every step while
+//    the radio is refused, so S grows and a radio that was right (the steps drifted) passes
+//    again: the gate cannot lock the filter out for good.
+// The adjusted readings carry rssi - b and sigma sqrt(sigma^2 + p_b); the particle filter caps
+// each beacon's squared residual (ParticleFilterConfig::rssi_outlier_cap_sigma), the log of a
+// Gaussian-plus-uniform mixture, so one wild reading cannot empty the cloud.
+//
+// Memory: kMaxHeardBeacons slots keyed by beacon index, the one updated longest ago reused when
+// a new beacon is heard. No heap; O(beacons heard) per scan.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "indoorfuse/base/capacity.hpp"
+#include "indoorfuse/base/matrix.hpp"
+#include "indoorfuse/base/real.hpp"
+#include "indoorfuse/base/span.hpp"
+#include "indoorfuse/base/status.hpp"
+#include "indoorfuse/base/time.hpp"
+#include "indoorfuse/fusion/particle_filter.hpp"
+
+namespace indoorfuse::fusion {
+
+struct RadioMonitorConfig {
+  bool enabled = true;
+  Real bias_prior_sigma_db = Real(6);         ///< Offset prior of a newly heard beacon.
+  Real bias_walk_db_per_sqrt_s = Real(0.05);  ///< Random walk of each offset.
+  Real gate_z = Real(3.09);                   ///< Scan gate: chi-square quantile at this z (99.9 %).
+
+  [[nodiscard]] Status validate() const;
+};
+
+/// What the monitor concluded about one scan.
+struct RadioAssessment {
+  Real scan_nis = 0;       ///< Summed normalised innovation squared of the scan.
+  Real gate = 0;           ///< The chi-square bound it was held against.
+  std::size_t beacons = 0;
+  bool consistent = true;  ///< scan_nis <= gate: the scan may update the filter.
+};
+
+struct RadioMonitorDiagnostics {
+  std::uint32_t scans = 0;
+  std::uint32_t gated_scans = 0;  ///< Scans refused by the gate.
+};
+
+class RadioMonitor {
+ public:
+  explicit RadioMonitor(const RadioMonitorConfig& config = {});
+
+  /// Assesses the readings `heard` (beacon indices in `beacon_index`, same order) against the
+  /// predicted cloud (mean, covariance) at time t, learns the offsets when learn_offsets, and
+  /// writes the adjusted readings to `adjusted` (same size); a scan the gate refuses teaches the
+  /// offsets nothing. kInvalidConfig, kNonFiniteInput, kCapacityExceeded (> kMaxHeardBeacons).
+  [[nodiscard]] Status assess(Timestamp t, Span<const BeaconRssi> heard, const std::size_t* beacon_index,
+                              Vec2 mean_m, const Mat2& covariance_m2, bool learn_offsets,
+                              BeaconRssi* adjusted, RadioAssessment* out);
+
+  /// A beacon's learned offset and its standard deviation; false if the monitor holds nothing
+  /// for it.
+  bool beacon_offset(std::size_t beacon_index, Real* bias_db, Real* bias_sigma_db) const;
+
+  const RadioMonitorDiagnostics& diagnostics() const { return diag_; }
+  void reset();
+
+ private:
+  struct Slot {
+    std::size_t beacon_index = 0;
+    bool used = false;
+    Timestamp last_t;
+    Real bias_db = 0;
+    Real bias_var_db2 = 0;
+  };
+  Slot& slot_for(std::size_t beacon_index, Timestamp t);
+
+  RadioMonitorConfig config_;
+  bool config_ok_;
+  Slot slots_[kMaxHeardBeacons];
+  RadioMonitorDiagnostics diag_;
+};
+
+/// Upper quantile of the chi-square distribution with k degrees of freedom at z standard normal
+/// deviations (Wilson-Hilferty: k (1 - 2/(9k) + z sqrt(2/(9k)))^3; at z = 3.09 it errs 3 % high
+/// for k = 1, 2 % for k = 2, less above).
+Real chi_square_quantile(std::size_t k, Real z);
+
+}  // namespace indoorfuse::fusion

@@ -1,0 +1,126 @@
+#include "indoorfuse/fusion/radio_monitor.hpp"
+
+#include <cmath>
+
+namespace indoorfuse::fusion {
+namespace {
+
+constexpr Real kTenOverLn10 = Real(4.3429448190325182);  // 10 / ln 10
+
+Real clamp(Real v, Real lo, Real hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+}  // namespace
+
+Status RadioMonitorConfig::validate() const {
+  if (!is_finite(bias_prior_sigma_db) || !(bias_prior_sigma_db >= 0)) return Status::kInvalidConfig;
+  if (!is_finite(bias_walk_db_per_sqrt_s) || !(bias_walk_db_per_sqrt_s >= 0)) return Status::kInvalidConfig;
+  if (!is_finite(gate_z) || !(gate_z > 0)) return Status::kInvalidConfig;
+  return Status::kOk;
+}
+
+Real chi_square_quantile(std::size_t k, Real z) {
+  if (k == 0) return 0;
+  const Real kk = static_cast<Real>(k);
+  const Real a = Real(2) / (Real(9) * kk);
+  const Real c = Real(1) - a + z * std::sqrt(a);
+  return kk * c * c * c;
+}
+
+RadioMonitor::RadioMonitor(const RadioMonitorConfig& config)
+    : config_(config), config_ok_(config.validate() == Status::kOk) {}
+
+void RadioMonitor::reset() {
+  for (Slot& s : slots_) s = Slot{};
+  diag_ = RadioMonitorDiagnostics{};
+}
+
+RadioMonitor::Slot& RadioMonitor::slot_for(std::size_t beacon_index, Timestamp t) {
+  Slot* reuse = nullptr;  // a free slot, else the one updated longest ago
+  for (Slot& s : slots_) {
+    if (s.used && s.beacon_index == beacon_index) return s;
+    if (!reuse || (reuse->used && (!s.used || s.last_t < reuse->last_t))) reuse = &s;
+  }
+  Slot& s = *reuse;
+  s = Slot{};
+  s.used = true;
+  s.beacon_index = beacon_index;
+  s.last_t = t;
+  s.bias_var_db2 = config_.bias_prior_sigma_db * config_.bias_prior_sigma_db;
+  return s;
+}
+
+bool RadioMonitor::beacon_offset(std::size_t beacon_index, Real* bias_db, Real* bias_sigma_db) const {
+  for (const Slot& s : slots_) {
+    if (!s.used || s.beacon_index != beacon_index) continue;
+    if (bias_db) *bias_db = s.bias_db;
+    if (bias_sigma_db) *bias_sigma_db = std::sqrt(s.bias_var_db2);
+    return true;
+  }
+  return false;
+}
+
+Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std::size_t* beacon_index,
+                            Vec2 mean_m, const Mat2& cov, bool learn_offsets, BeaconRssi* adjusted,
+                            RadioAssessment* out) {
+  if (!config_ok_) return Status::kInvalidConfig;
+  if (heard.size() > kMaxHeardBeacons) return Status::kCapacityExceeded;
+  if (!is_finite(mean_m.x) || !is_finite(mean_m.y) || !is_finite(cov.a) || !is_finite(cov.b) ||
+      !is_finite(cov.c) || !is_finite(cov.d)) {
+    return Status::kNonFiniteInput;
+  }
+  RadioAssessment a;
+  const Real walk2 = config_.bias_walk_db_per_sqrt_s * config_.bias_walk_db_per_sqrt_s;
+  Slot* slot[kMaxHeardBeacons];
+  Real innovation[kMaxHeardBeacons], variance[kMaxHeardBeacons];
+  const std::size_t m = heard.size();
+  for (std::size_t j = 0; j < m; ++j) {
+    const BeaconRssi& b = heard[j];
+    adjusted[j] = b;
+    if (!config_.enabled) continue;
+    Slot& s = slot_for(beacon_index[j], t);
+    slot[j] = &s;
+    const Real dt = static_cast<Real>((t - s.last_t).seconds());
+    s.bias_var_db2 += walk2 * (dt > 0 ? dt : Real(0));
+    s.last_t = t;
+    // The calibrated model at the predicted cloud: h(mu) and the linearised spread g' P g.
+    const Real dx = mean_m.x - b.anchor_m.x, dy = mean_m.y - b.anchor_m.y;
+    Real d2 = dx * dx + dy * dy + b.height_difference_m * b.height_difference_m;
+    if (d2 < Real(0.01)) d2 = Real(0.01);
+    const Real predicted =
+        b.model.rssi_at_1m_dbm - b.model.exponent * kTenOverLn10 * Real(0.5) * std::log(d2);
+    const Real k = -b.model.exponent * kTenOverLn10 / d2;
+    const Real gx = k * dx, gy = k * dy;
+    const Real position_var = gx * gx * cov.a + gx * gy * (cov.b + cov.c) + gy * gy * cov.d;
+    const Real sigma2 = b.model.shadowing_sigma_db * b.model.shadowing_sigma_db;
+    // Without inertial motion the cloud comes from these same readings: an offset would absorb
+    // the tag's movement, so the model is taken as calibrated (offset 0, no offset variance).
+    const Real offset_var = learn_offsets ? s.bias_var_db2 : Real(0);
+    const Real offset = learn_offsets ? s.bias_db : Real(0);
+    innovation[j] = b.rssi_dbm - offset - predicted;
+    variance[j] = position_var + sigma2 + offset_var;
+    a.scan_nis += innovation[j] * innovation[j] / variance[j];
+    ++a.beacons;
+  }
+  ++diag_.scans;
+  a.gate = chi_square_quantile(a.beacons, config_.gate_z);
+  a.consistent = !config_.enabled || a.beacons == 0 || a.scan_nis <= a.gate;
+  if (!a.consistent) ++diag_.gated_scans;
+  // A refused scan is no evidence about the offsets either.
+  if (config_.enabled && learn_offsets && a.consistent) {
+    for (std::size_t j = 0; j < m; ++j) {
+      // The offset's Kalman update, the innovation clipped at 3 sigma.
+      Slot& s = *slot[j];
+      const Real limit = Real(3) * std::sqrt(variance[j]);
+      const Real gain = s.bias_var_db2 / variance[j];
+      s.bias_db += gain * clamp(innovation[j], -limit, limit);
+      s.bias_var_db2 *= Real(1) - gain;
+      const Real sigma = heard[j].model.shadowing_sigma_db;
+      adjusted[j].rssi_dbm = heard[j].rssi_dbm - s.bias_db;
+      adjusted[j].model.shadowing_sigma_db = std::sqrt(sigma * sigma + s.bias_var_db2);
+    }
+  }
+  *out = a;
+  return Status::kOk;
+}
+
+}  // namespace indoorfuse::fusion

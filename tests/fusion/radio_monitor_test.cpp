@@ -1,0 +1,167 @@
+#include "indoorfuse/fusion/radio_monitor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "indoorfuse/base/rng.hpp"
+#include "indoorfuse/fusion/localizer.hpp"
+#include "support/synthetic_walk.hpp"
+#include "test_support.hpp"
+
+namespace indoorfuse::fusion {
+namespace {
+
+Timestamp at_s(double s) { return Timestamp::from_seconds(s); }
+
+TEST(ChiSquareQuantile, WilsonHilfertyIsCloseToTheTable) {
+  // 99.9 % quantiles (any statistics table): k = 1, 2, 4, 10, 30.
+  const double table[][2] = {{1, 10.828}, {2, 13.816}, {4, 18.467}, {10, 29.588}, {30, 59.703}};
+  for (const auto& row : table) {
+    const double q = static_cast<double>(chi_square_quantile(static_cast<std::size_t>(row[0]), Real(3.0902)));
+    EXPECT_NEAR(q / row[1], 1.0, 0.035) << "k = " << row[0];
+  }
+  EXPECT_EQ(chi_square_quantile(0, 3), 0);
+}
+
+BeaconRssi beacon_at(Vec2 anchor, Real rssi) { return {anchor, rssi, {Real(-59), Real(2), Real(4)}, 0}; }
+
+TEST(RadioMonitor, LearnsAConstantOffsetWhileTheStepsCarryThePosition) {
+  RadioMonitorConfig cfg;
+  RadioMonitor m(cfg);
+  const Vec2 anchor{0, 0}, at{5, 0};
+  const ranging::PathLossModel model{Real(-59), Real(2), Real(4)};
+  Rng rng(3);
+  const std::size_t index[1] = {41};
+  BeaconRssi adjusted[1];
+  for (int k = 0; k < 200; ++k) {
+    const Real rssi = model.rssi_at_dbm(5) - 8 + rng.gaussian(0, 4);
+    const BeaconRssi heard[1] = {beacon_at(anchor, rssi)};
+    RadioAssessment a;
+    ASSERT_EQ(m.assess(at_s(k), heard, index, at, Mat2::diagonal(Real(0.01), Real(0.01)), true, adjusted, &a),
+              Status::kOk);
+    if (a.consistent) {
+      Real b = 0;
+      ASSERT_TRUE(m.beacon_offset(41, &b, nullptr));
+      EXPECT_NEAR(static_cast<double>(adjusted[0].rssi_dbm), static_cast<double>(rssi - b), 1e-4);
+    }
+  }
+  Real bias = 0, sigma = 0;
+  ASSERT_TRUE(m.beacon_offset(41, &bias, &sigma));
+  // 200 readings of sigma 4 dB: the offset to within about 3 standard errors (0.3 dB each).
+  EXPECT_NEAR(static_cast<double>(bias), -8.0, 1.0);
+  EXPECT_LT(static_cast<double>(sigma), 1.0);
+  EXPECT_FALSE(m.beacon_offset(7, &bias, &sigma));
+}
+
+TEST(RadioMonitor, WithoutStepsTheModelIsTakenAsCalibrated) {
+  RadioMonitor m;
+  const std::size_t index[1] = {0};
+  BeaconRssi adjusted[1];
+  for (int k = 0; k < 50; ++k) {
+    const BeaconRssi heard[1] = {beacon_at({0, 0}, -80)};
+    RadioAssessment a;
+    ASSERT_EQ(m.assess(at_s(k), heard, index, {5, 0}, Mat2::diagonal(1, 1), false, adjusted, &a), Status::kOk);
+    EXPECT_EQ(adjusted[0].rssi_dbm, -80);
+    EXPECT_EQ(adjusted[0].model.shadowing_sigma_db, 4);
+  }
+  Real bias = 1;
+  ASSERT_TRUE(m.beacon_offset(0, &bias, nullptr));
+  EXPECT_EQ(bias, 0);
+}
+
+TEST(RadioMonitor, GateRefusesARadioThatContradictsTheCloud) {
+  RadioMonitor m;
+  const std::size_t index[3] = {0, 1, 2};
+  // The cloud is tight at (1, 1); the three beacons read as if the device were 30 m away.
+  const BeaconRssi far[3] = {beacon_at({0, 0}, -95), beacon_at({3, 0}, -95), beacon_at({0, 3}, -95)};
+  BeaconRssi adjusted[3];
+  RadioAssessment a;
+  ASSERT_EQ(m.assess(at_s(0), far, index, {1, 1}, Mat2::diagonal(Real(0.04), Real(0.04)), true, adjusted, &a),
+            Status::kOk);
+  EXPECT_FALSE(a.consistent);
+  EXPECT_GT(a.scan_nis, a.gate);
+  EXPECT_EQ(a.beacons, 3u);
+  EXPECT_EQ(m.diagnostics().gated_scans, 1u);
+  // The same readings against a cloud that has lost its position (sd 30 m) pass.
+  ASSERT_EQ(m.assess(at_s(1), far, index, {1, 1}, Mat2::diagonal(900, 900), true, adjusted, &a), Status::kOk);
+  EXPECT_TRUE(a.consistent);
+  // Off: everything passes unchanged.
+  RadioMonitorConfig off;
+  off.enabled = false;
+  RadioMonitor m_off(off);
+  ASSERT_EQ(m_off.assess(at_s(0), far, index, {1, 1}, Mat2::diagonal(Real(0.04), Real(0.04)), true, adjusted, &a),
+            Status::kOk);
+  EXPECT_TRUE(a.consistent);
+  EXPECT_EQ(adjusted[1].rssi_dbm, -95);
+  // Bad input and config.
+  EXPECT_EQ(m.assess(at_s(2), far, index, {std::nan(""), 1}, Mat2::diagonal(1, 1), true, adjusted, &a),
+            Status::kNonFiniteInput);
+  RadioMonitorConfig bad;
+  bad.gate_z = 0;
+  EXPECT_EQ(bad.validate(), Status::kInvalidConfig);
+}
+
+TEST(RadioMonitor, WorkingSetReusesTheSlotHeardLongestAgo) {
+  RadioMonitor m;
+  BeaconRssi adjusted[1];
+  RadioAssessment a;
+  for (std::size_t b = 0; b <= kMaxHeardBeacons; ++b) {
+    const std::size_t index[1] = {1000 + b};
+    const BeaconRssi heard[1] = {beacon_at({0, 0}, -70)};
+    ASSERT_EQ(m.assess(at_s(static_cast<double>(b)), heard, index, {5, 0}, Mat2::diagonal(1, 1), true, adjusted, &a),
+              Status::kOk);
+  }
+  EXPECT_FALSE(m.beacon_offset(1000, nullptr, nullptr));  // the oldest gave up its slot
+  EXPECT_TRUE(m.beacon_offset(1001, nullptr, nullptr));
+  EXPECT_TRUE(m.beacon_offset(1000 + kMaxHeardBeacons, nullptr, nullptr));
+}
+
+TEST(Localizer, BestFallsBackToDeadReckoningWhileTheRadioLiesAndRecovers) {
+  // The synthetic FC-132 walk; from 20 s to 35 s every beacon reads 25 dB too strong (a jammer,
+  // a wrong calibration file). best must not follow it: estimates are dead reckoning then, stay
+  // in the room, and are ok again once the radio agrees.
+  LocalizerConfig cfg = LocalizerConfig::preset(Mode::kBest);
+  auto engine = std::make_unique<LocalizerWithStorage<5000>>(cfg, test::fc132_site());
+  ASSERT_EQ(engine->engine().init_status(), Status::kOk);
+  std::vector<test::WalkEvent> events = test::synthetic_walk(60, 4, 5);
+  for (test::WalkEvent& e : events) {
+    const double t = e.t.seconds();
+    if (e.kind == test::WalkEvent::kAdvert && t > 20 && t < 35) e.rssi += 25;
+  }
+  int dead_reckoning = 0, ok_late = 0, n_late = 0;
+  double worst_during = 0, sum_late = 0;
+  const SiteInfo site = test::fc132_site();
+  test::replay(engine->engine(), events, [&](Vec2 truth, const Estimate& est) {
+    ASSERT_TRUE(std::isfinite(static_cast<double>(est.x_m)) && std::isfinite(static_cast<double>(est.y_m)));
+    const double t = est.t.seconds();
+    const double err = static_cast<double>((Vec2{est.x_m, est.y_m} - truth).norm());
+    if (est.status == Status::kOk) {
+      EXPECT_GE(est.x_m, site.bounds_min_m.x);
+      EXPECT_LE(est.x_m, site.bounds_max_m.x);
+      EXPECT_GE(est.y_m, site.bounds_min_m.y);
+      EXPECT_LE(est.y_m, site.bounds_max_m.y);
+    }
+    if (est.status == Status::kDeadReckoning) ++dead_reckoning;
+    if (t > 20 && t < 35) worst_during = std::max(worst_during, err);
+    if (t > 50) {
+      ++n_late;
+      ok_late += est.status == Status::kOk;
+      sum_late += err;
+    }
+  });
+  EXPECT_GT(dead_reckoning, 10);
+  EXPECT_GT(engine->engine().diagnostics().scans_gated, 5u);
+  // 15 s of dead reckoning from a good fix (the walk's heading is exact, its steps are not).
+  EXPECT_LT(worst_during, 2.0);
+  ASSERT_GT(n_late, 10);
+  EXPECT_GT(ok_late, n_late * 9 / 10);
+  // Without the fault the engine errs 0.37 m over this stretch; with it 0.46 m (offsets are not
+  // learned from refused scans, so nothing of the fault is left to unlearn).
+  EXPECT_LT(sum_late / n_late, 0.6);
+}
+
+}  // namespace
+}  // namespace indoorfuse::fusion
