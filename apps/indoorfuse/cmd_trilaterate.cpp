@@ -26,6 +26,8 @@ struct TrilaterateOptions {
   bool gauss_newton = false;
   double max_condition = 1e3;
   bool no_intersection_check = false;
+  bool strict = false;
+  double range_sd_m = 1;
   std::optional<double> receiver_z_m;
 };
 
@@ -38,6 +40,11 @@ int run_trilaterate(const TrilaterateOptions& opt) {
     config.max_condition_number = static_cast<Real>(opt.max_condition);
     config.check_intersections = !opt.no_intersection_check;
     config.gauss_newton = opt.gauss_newton;
+    config.default_range_var_m2 = static_cast<Real>(opt.range_sd_m * opt.range_sd_m);
+    if (opt.strict) {
+      config.intersection_sigmas = 0;
+      config.residual_gate_z = 0;
+    }
     config.reference = opt.reference == "last" ? trilateration::LinearReference::kLastBeacon
                                                : trilateration::LinearReference::kMean;
     if (!opt.omega.empty()) {
@@ -47,7 +54,7 @@ int run_trilaterate(const TrilaterateOptions& opt) {
     if (config.validate() != Status::kOk) {
       std::fprintf(stderr,
                    "indoorfuse trilaterate: invalid options (--omega needs two values > 0, "
-                   "--max-cond >= 1)\n");
+                   "--max-cond >= 1, --range-sd-m > 0)\n");
       return kExitBadInput;
     }
 
@@ -67,13 +74,14 @@ int run_trilaterate(const TrilaterateOptions& opt) {
           const double dz = *b.z_m - *opt.receiver_z_m;
           range = std::sqrt(std::max(0.0, range * range - dz * dz));
         }
-        obs.push_back(
-            {{static_cast<Real>(b.x_m), static_cast<Real>(b.y_m)}, static_cast<Real>(range), 0});
+        obs.push_back({{static_cast<Real>(b.x_m), static_cast<Real>(b.y_m)}, static_cast<Real>(range),
+                       static_cast<Real>(r.range_sd_m * r.range_sd_m)});  // 0: --range-sd-m
       }
       trilateration::TrilaterationResult res;
       const Status st = trilateration::trilaterate(
           config, Span<const trilateration::RangeObservation>(obs.data(), obs.size()), &res);
-      const bool has_position = st == Status::kOk || st == Status::kOutsideOmega;
+      const bool has_position =
+          st == Status::kOk || st == Status::kOutsideOmega || st == Status::kInconsistentRanges;
       if (opt.json) {
         nlohmann::json j;
         j["t_s"] = fix.t_s;
@@ -86,6 +94,7 @@ int run_trilaterate(const TrilaterateOptions& opt) {
         }
         if (has_position) {
           j["rms_residual_m"] = res.rms_residual_m;
+          j["weighted_residual_sq"] = res.weighted_residual_sq;
           j["covariance_m2"] = {res.covariance_m2.a, res.covariance_m2.b, res.covariance_m2.d};
         }
         out.push_back(j);
@@ -114,8 +123,11 @@ void add_trilaterate_command(CLI::App& app, int& exit_code) {
       "trilaterate",
       "Least-squares position fixes from beacon ranges.\n"
       "Site JSON: {\"beacons\": [{\"id\", \"x_m\", \"y_m\", optional \"z_m\"}, ...]}.\n"
-      "Ranges CSV: t_s,beacon_id,range_m; one fix per distinct t_s.\n"
-      "Status words: ok, ill_conditioned, no_intersection, too_few_beacons, outside_omega.");
+      "Ranges CSV: t_s,beacon_id,range_m[,range_sd_m]; one fix per distinct t_s.\n"
+      "Checks: seed eq. 15-16 with each pair's slack at 3 standard deviations of its two ranges,\n"
+      "and a 99.9 % chi-square gate on the weighted residuals (--strict: eq. 16 as written, no gate).\n"
+      "Status words: ok, ill_conditioned, no_intersection, too_few_beacons, outside_omega,\n"
+      "inconsistent_ranges.");
   cmd->add_option("--site", opt->site, "Site JSON file")->required();
   cmd->add_option("--ranges", opt->ranges, "Ranges CSV file")->required();
   cmd->add_flag("--json", opt->json, "Print a JSON array instead of a table");
@@ -132,6 +144,11 @@ void add_trilaterate_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_flag("--no-intersection-check", opt->no_intersection_check,
                 "Skip the pairwise circle test (seed eq. 16)");
+  cmd->add_flag("--strict", opt->strict,
+                "The seed's checks as written: eq. 16 without slack, no residual gate");
+  cmd->add_option("--range-sd-m", opt->range_sd_m,
+                  "Standard deviation of ranges without a range_sd_m column, m")
+      ->capture_default_str();
   cmd->add_option("--receiver-z-m", opt->receiver_z_m,
                   "Receiver height: turns slant ranges to beacons with z_m into horizontal ones");
   cmd->callback([opt, &exit_code] { exit_code = run_trilaterate(*opt); });

@@ -509,6 +509,10 @@ void uji(const std::string& dir, std::vector<AccuracyRow>* rows) {
     trilateration::TrilaterationConfig tc;
     tc.gauss_newton = true;
     tc.check_intersections = false;
+    // The protocol's fallback is for fewer than three beacons; every fix from three or more is
+    // scored as the authors' estimator always gives one (with the residual gate, refused fixes
+    // would take the centroid: docs/accuracy-notes.md).
+    tc.residual_gate_z = 0;
     for (std::size_t i = 0; i < rss.size(); ++i) {
       if (phone_of(ids[i][0]) != phone || campaign_of(ids[i][0]) != 3) continue;
       const Vec2 truth{static_cast<Real>(crd[i][0]), static_cast<Real>(crd[i][1])};

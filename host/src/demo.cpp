@@ -108,6 +108,7 @@ nlohmann::json run_demo(const DemoOptions& opt) {
       fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kLsq);
       cfg.trilateration.reference = trilateration::LinearReference::kLastBeacon;
       cfg.trilateration.check_intersections = false;
+      cfg.trilateration.residual_gate_z = 0;  // the seed's LSQ: no residual gate
       ReplayOptions ro;
       const ReplayResult r = replay(as_log(simulated, name), simulated.engine_site, cfg, ro);
       std::vector<Vec2> fixes;
@@ -139,6 +140,7 @@ nlohmann::json run_demo(const DemoOptions& opt) {
           // without the Omega box of eq. 18.
           cfg.trilateration.reference = trilateration::LinearReference::kLastBeacon;
           cfg.trilateration.check_intersections = false;
+          cfg.trilateration.residual_gate_z = 0;  // the seed's LSQ (Table 6): no residual gate
           cfg.trilateration.use_omega = key == "lsq-omega";
           cfg.trilateration.omega_m = omega;
         }

@@ -21,7 +21,7 @@ std::vector<ranging::RssiDistanceSample> read_pathloss_csv(const std::string& pa
 }
 
 std::vector<RangeFix> read_ranges_csv(const std::string& path, const Site& site) {
-  const CsvTable table = read_csv(path, {"t_s", "beacon_id", "range_m"});
+  const CsvTable table = read_csv(path, {"t_s", "beacon_id", "range_m"}, {"range_sd_m"});
   std::map<double, RangeFix> fixes;
   for (const CsvRow& row : table.rows) {
     const double t = parse_finite(row.fields[0], path, row.line, "t_s");
@@ -32,6 +32,11 @@ std::vector<RangeFix> read_ranges_csv(const std::string& path, const Site& site)
       throw InputError(path, row.line, "unknown beacon id '" + id + "' (not in " + site.path + ")");
     }
     if (range < 0) throw InputError(path, row.line, "column 'range_m': expected a range >= 0");
+    double sd = 0;
+    if (table.present[3] && !row.fields[3].empty()) {
+      sd = parse_finite(row.fields[3], path, row.line, "range_sd_m");
+      if (!(sd > 0)) throw InputError(path, row.line, "column 'range_sd_m': expected a standard deviation > 0");
+    }
     RangeFix& fix = fixes[t];
     fix.t_s = t;
     for (const RangeReading& r : fix.readings) {
@@ -41,7 +46,7 @@ std::vector<RangeFix> read_ranges_csv(const std::string& path, const Site& site)
                              " (first on line " + std::to_string(r.line) + ")");
       }
     }
-    fix.readings.push_back({index, range, row.line});
+    fix.readings.push_back({index, range, sd, row.line});
   }
   if (fixes.empty()) throw InputError(path, 0, "no data rows after the header");
   std::vector<RangeFix> out;

@@ -99,7 +99,22 @@ TEST(Cli, TrilaterateJsonStatuses) {
   EXPECT_EQ(j[1]["status"], "too_few_beacons");
   EXPECT_TRUE(j[1]["x_m"].is_null());
   EXPECT_EQ(j[2]["status"], "ill_conditioned");
-  EXPECT_EQ(j[3]["status"], "no_intersection");
+  // 0.5 + 0.5 m against beacons 3.5 m apart: with the default 1 m range sigma that is a miss
+  // of 2.5 m, within the 4.2 m a pair may miss by, and the residuals (1.35, 1.35, 0 m) are
+  // within the noise too: a fix. The seed's strict test refuses it.
+  EXPECT_EQ(j[3]["status"], "ok");
+  EXPECT_LT(j[3]["weighted_residual_sq"].get<double>(), 10.8);
+  const auto strict = nlohmann::json::parse(
+      run_cli_stdout("trilaterate --site " + site + " --ranges " + ranges + " --strict --json").out);
+  EXPECT_EQ(strict[3]["status"], "no_intersection");
+  EXPECT_EQ(strict[0]["status"], "ok");
+  // Ranges claimed good to 10 cm: the graceful pair test refuses the miss too.
+  const std::string sd = write_temp("ranges_sd.csv",
+                                    "t_s,beacon_id,range_m,range_sd_m\n"
+                                    "3,b1,0.5,0.1\n3,b2,0.5,0.1\n3,b3,4,0.1\n");
+  const auto tight = nlohmann::json::parse(
+      run_cli_stdout("trilaterate --site " + site + " --ranges " + sd + " --json").out);
+  EXPECT_EQ(tight[0]["status"], "no_intersection");
 
   const Result omega = run_cli_stdout("trilaterate --site " + site + " --ranges " + ranges +
                                       " --omega 0.5 5 --json");

@@ -14,6 +14,8 @@
 namespace indoorfuse::fusion {
 namespace {
 
+using indoorfuse::chi_square_quantile;
+
 Timestamp at_s(double s) { return Timestamp::from_seconds(s); }
 
 TEST(ChiSquareQuantile, WilsonHilfertyIsCloseToTheTable) {

@@ -90,6 +90,8 @@ TEST(Trilaterate, CollinearAndCoincidentBeaconsAreIllConditioned) {
 
 TEST(Trilaterate, PairwiseCircleTest) {
   TrilaterationConfig cfg;
+  cfg.intersection_sigmas = 0;  // the seed's strict eq. 16
+  cfg.residual_gate_z = 0;
   TrilaterationResult res;
   const std::vector<Vec2> anchors = {{0, 0}, {4, 0}, {2, 4}};
   // Circles too small to meet (seed eq. 16): 1 + 1 < 4.
@@ -101,6 +103,39 @@ TEST(Trilaterate, PairwiseCircleTest) {
   EXPECT_EQ(trilaterate(cfg, span_of(nested), &res), Status::kNoIntersection);
   cfg.check_intersections = false;
   EXPECT_EQ(trilaterate(cfg, span_of(apart), &res), Status::kOk);
+}
+
+TEST(Trilaterate, GracefulChecksUseTheRangesNoise) {
+  TrilaterationConfig strict;
+  strict.intersection_sigmas = 0;
+  strict.residual_gate_z = 0;
+  const TrilaterationConfig graceful;  // defaults: 3-sigma pair slack, 99.9 % residual gate
+  TrilaterationResult res;
+  // The device at (2, 1.5), 2.5 m from each beacon; ranges with sigma 0.3 m that just miss
+  // each other (1.9 + 1.9 < 4): the strict test refuses, the graceful one gives the fix.
+  const std::vector<Vec2> a = {{0, 0}, {4, 0}, {2, 4}};
+  Obs near = {{a[0], Real(1.9), Real(0.09)}, {a[1], Real(1.9), Real(0.09)}, {a[2], Real(2.6), Real(0.09)}};
+  EXPECT_EQ(trilaterate(strict, span_of(near), &res), Status::kNoIntersection);
+  ASSERT_EQ(trilaterate(graceful, span_of(near), &res), Status::kOk);
+  EXPECT_NEAR(res.position_m.x, 2, 1e-3);
+  EXPECT_NEAR(res.position_m.y, 1.5, 0.5);
+  // The same miss with ranges claimed good to 1 cm is refused.
+  for (RangeObservation& o : near) o.range_var_m2 = Real(1e-4);
+  EXPECT_EQ(trilaterate(graceful, span_of(near), &res), Status::kNoIntersection);
+  // Ranges that no point reconciles (17 m, 55 m, 0.2 m on a 40 x 35 m floor, sigma 1 m): with
+  // the pair test off the linear solve lands far off; the residual gate refuses it, with the
+  // rejected fix and its weighted residuals reported.
+  const std::vector<Vec2> b = {{0, 0}, {40, 0}, {20, 35}};
+  Obs wild = {{b[0], 17, 1}, {b[1], 55, 1}, {b[2], Real(0.2), 1}};
+  TrilaterationConfig no_pairs = graceful;
+  no_pairs.check_intersections = false;
+  EXPECT_EQ(trilaterate(no_pairs, span_of(wild), &res), Status::kInconsistentRanges);
+  EXPECT_GT(res.weighted_residual_sq, 100);
+  no_pairs.residual_gate_z = 0;
+  EXPECT_EQ(trilaterate(no_pairs, span_of(wild), &res), Status::kOk);  // the seed's behaviour
+  EXPECT_NE(trilaterate(graceful, span_of(wild), &res), Status::kOk);
+  // Exact ranges pass every check.
+  EXPECT_EQ(trilaterate(graceful, span_of(exact_ranges(b, {12, 9})), &res), Status::kOk);
 }
 
 TEST(Trilaterate, OmegaBox) {
@@ -150,6 +185,7 @@ TEST(Trilaterate, CovarianceMatchesMonteCarlo) {
     TrilaterationConfig cfg;
     cfg.gauss_newton = gn;
     cfg.check_intersections = false;  // truth lies almost on the (0,0)-(8,6) segment
+    cfg.residual_gate_z = 0;          // the estimator's own statistics, ungated
     Rng rng(7);
     const int n = 4000;
     double sxx = 0, syy = 0, sxy = 0;
@@ -192,6 +228,7 @@ TEST(Trilaterate, GaussNewtonBeatsLinearUnderNoise) {
     }
     TrilaterationConfig lin;
     lin.check_intersections = false;
+    lin.residual_gate_z = 0;  // compares the estimators on every draw
     TrilaterationConfig gn = lin;
     gn.gauss_newton = true;
     TrilaterationResult a, b;

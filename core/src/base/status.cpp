@@ -42,6 +42,8 @@ const char* to_string(Status status) {
       return "dead_reckoning";
     case Status::kOutsideBounds:
       return "outside_bounds";
+    case Status::kInconsistentRanges:
+      return "inconsistent_ranges";
   }
   return "unknown_status";
 }

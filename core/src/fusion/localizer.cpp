@@ -77,6 +77,8 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
       c.trilateration.reference = trilateration::LinearReference::kLastBeacon;
       c.trilateration.use_omega = true;
       c.trilateration.omega_m = {6, 5};
+      c.trilateration.intersection_sigmas = 0;  // eq. 16 as written
+      c.trilateration.residual_gate_z = 0;
       c.steps.filter.prewarp = false;  // appendix A
       c.kf = KalmanConfig{};           // Q = 0.01 I, R = 200 I, P0 = 0.01 I
       c.pf = ParticleFilterConfig::seed_preset();

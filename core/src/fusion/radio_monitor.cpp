@@ -18,14 +18,6 @@ Status RadioMonitorConfig::validate() const {
   return Status::kOk;
 }
 
-Real chi_square_quantile(std::size_t k, Real z) {
-  if (k == 0) return 0;
-  const Real kk = static_cast<Real>(k);
-  const Real a = Real(2) / (Real(9) * kk);
-  const Real c = Real(1) - a + z * std::sqrt(a);
-  return kk * c * c * c;
-}
-
 RadioMonitor::RadioMonitor(const RadioMonitorConfig& config)
     : config_(config), config_ok_(config.validate() == Status::kOk) {}
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "indoorfuse/base/chi_square.hpp"
 #include "indoorfuse/base/error_stats.hpp"
 
 namespace indoorfuse::trilateration {
@@ -119,6 +120,8 @@ Status TrilaterationConfig::validate() const {
   if (!is_finite(intersection_tolerance_m) || intersection_tolerance_m < Real(0)) {
     return Status::kInvalidConfig;
   }
+  if (!is_finite(intersection_sigmas) || intersection_sigmas < Real(0)) return Status::kInvalidConfig;
+  if (!is_finite(residual_gate_z) || residual_gate_z < Real(0)) return Status::kInvalidConfig;
   if (use_omega && (!(omega_m.x > Real(0)) || !(omega_m.y > Real(0)) || !is_finite(omega_m.x) ||
                     !is_finite(omega_m.y))) {
     return Status::kInvalidConfig;
@@ -130,16 +133,19 @@ Status TrilaterationConfig::validate() const {
   return Status::kOk;
 }
 
-Status check_pairwise_intersections(Span<const RangeObservation> obs, Real tolerance_m) {
+Status check_pairwise_intersections(Span<const RangeObservation> obs, Real tolerance_m, Real sigmas,
+                                   Real default_var_m2) {
+  auto var = [&](const RangeObservation& o) { return o.range_var_m2 > 0 ? o.range_var_m2 : default_var_m2; };
   for (std::size_t i = 0; i < obs.size(); ++i) {
     for (std::size_t j = i + 1; j < obs.size(); ++j) {
       const Real separation = (obs[i].anchor_m - obs[j].anchor_m).norm();
+      const Real tolerance = sigmas > 0 ? tolerance_m + sigmas * std::sqrt(var(obs[i]) + var(obs[j])) : tolerance_m;
       // Seed eq. 16: the circles are too small to meet.
-      if (obs[i].range_m + obs[j].range_m + tolerance_m < separation) {
+      if (obs[i].range_m + obs[j].range_m + tolerance < separation) {
         return Status::kNoIntersection;
       }
       // One circle strictly inside the other: also no common point.
-      if (abs_real(obs[i].range_m - obs[j].range_m) > separation + tolerance_m) {
+      if (abs_real(obs[i].range_m - obs[j].range_m) > separation + tolerance) {
         return Status::kNoIntersection;
       }
     }
@@ -172,7 +178,8 @@ Status trilaterate(const TrilaterationConfig& config, Span<const RangeObservatio
     return finish(Status::kIllConditioned);
   }
   if (config.check_intersections &&
-      check_pairwise_intersections(obs, config.intersection_tolerance_m) != Status::kOk) {
+      check_pairwise_intersections(obs, config.intersection_tolerance_m, config.intersection_sigmas,
+                                   config.default_range_var_m2) != Status::kOk) {
     return finish(Status::kNoIntersection);
   }
 
@@ -214,12 +221,19 @@ Status trilaterate(const TrilaterationConfig& config, Span<const RangeObservatio
 
   out.position_m = p;
   Real sum_sq = 0;
+  Real weighted = 0;
   for (const RangeObservation& o : obs) {
     const Real r = (p - o.anchor_m).norm() - o.range_m;
     (void)out.residuals_m.push_back(r);  // capacity checked above
     sum_sq += r * r;
+    weighted += r * r / (o.range_var_m2 > 0 ? o.range_var_m2 : config.default_range_var_m2);
   }
   out.rms_residual_m = std::sqrt(sum_sq / static_cast<Real>(obs.size()));
+  out.weighted_residual_sq = weighted;
+  if (config.residual_gate_z > 0 &&
+      !(weighted <= chi_square_quantile(obs.size() - 2, config.residual_gate_z))) {
+    return finish(Status::kInconsistentRanges);
+  }
 
   if (config.use_omega && !(abs_real(p.x) < config.omega_m.x && abs_real(p.y) < config.omega_m.y)) {
     return finish(Status::kOutsideOmega);

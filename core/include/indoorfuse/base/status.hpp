@@ -23,6 +23,7 @@ enum class Status : unsigned char {
   kDegenerate,       ///< A filter lost all its weight (recovered by re-spreading).
   kDeadReckoning,    ///< An estimate from the steps alone: the radio disagrees with them.
   kOutsideBounds,    ///< An estimate outside the site's bounds.
+  kInconsistentRanges,  ///< A fix whose residuals are far beyond the ranges' noise.
 };
 
 /// A lowercase snake_case word for the status, stable for scripts (`ok`, `ill_conditioned`,

@@ -33,6 +33,7 @@
 #include <cstdint>
 
 #include "indoorfuse/base/capacity.hpp"
+#include "indoorfuse/base/chi_square.hpp"
 #include "indoorfuse/base/matrix.hpp"
 #include "indoorfuse/base/real.hpp"
 #include "indoorfuse/base/span.hpp"
@@ -99,9 +100,5 @@ class RadioMonitor {
   RadioMonitorDiagnostics diag_;
 };
 
-/// Upper quantile of the chi-square distribution with k degrees of freedom at z standard normal
-/// deviations (Wilson-Hilferty: k (1 - 2/(9k) + z sqrt(2/(9k)))^3; at z = 3.09 it errs 3 % high
-/// for k = 1, 2 % for k = 2, less above).
-Real chi_square_quantile(std::size_t k, Real z);
 
 }  // namespace indoorfuse::fusion

@@ -12,6 +12,15 @@
 // (seed eq. 16, plus the containment case |d_i - d_j| > separation that eq. 16 misses), and the
 // fix may be required to lie inside the empirical box Omega of eq. 17-18.
 //
+// Graceful forms of those checks (the defaults; the seed presets keep the strict ones):
+//  * the pair test allows intersection_sigmas standard deviations of slack per pair,
+//    sqrt(var_i + var_j) (the spread of r_i + r_j and of r_i - r_j), so noisy ranges that
+//    barely miss each other still give a fix; intersection_sigmas = 0 is eq. 16 as written;
+//  * after the solve, the weighted residuals sum(r_i^2 / var_i) are held against the chi-square
+//    quantile with N - 2 degrees of freedom at residual_gate_z standard deviations (99.9 % by
+//    default): a fix whose ranges cannot be reconciled within their noise is refused
+//    (kInconsistentRanges), whatever else passed. With N = 2 + 0 dof there is nothing to test.
+//
 // Optionally the linear solution seeds a weighted Gauss-Newton refinement of the nonlinear
 // range residuals of eq. 6-7, each residual weighted by the inverse of its range variance.
 // The covariance reported is (J^T W J)^-1 for Gauss-Newton and the first-order propagation of
@@ -35,6 +44,10 @@ struct TrilaterationConfig {
   Real max_condition_number = Real(1e3);       ///< Seed eq. 15.
   bool check_intersections = true;             ///< Seed eq. 16 and containment.
   Real intersection_tolerance_m = Real(1e-3);  ///< Slack for exact-range round-off in eq. 16.
+  /// Eq. 16 slack in standard deviations of the two ranges (0: the seed's strict test).
+  Real intersection_sigmas = Real(3);
+  /// Residual gate: z of the chi-square quantile (0: off, the seed's form).
+  Real residual_gate_z = Real(3.09);
   bool use_omega = false;                      ///< Seed eq. 18.
   Vec2 omega_m{Real(6), Real(5)};              ///< |x| < omega.x and |y| < omega.y (seed: 6, 5).
   LinearReference reference = LinearReference::kMean;
@@ -61,19 +74,24 @@ struct TrilaterationResult {
   int iterations = 0;                          ///< Gauss-Newton iterations taken.
   FixedVector<Real, kMaxHeardBeacons> residuals_m;  ///< |p - anchor_i| - range_i, input order.
   Real rms_residual_m = 0;
+  Real weighted_residual_sq = 0;  ///< sum r_i^2 / var_i, what the residual gate tests.
 };
 
 /// Solves for the position. Refusals, in the order they are checked: kInvalidConfig,
 /// kNonFiniteInput, kInvalidArgument (negative range), kTooFewBeacons (< 3),
 /// kCapacityExceeded (> kMaxHeardBeacons), kIllConditioned, kNoIntersection, and, after the solve,
-/// kOutsideOmega. Only kOk and kOutsideOmega fill position_m.
+/// kInconsistentRanges and kOutsideOmega. Only kOk, kInconsistentRanges and kOutsideOmega fill
+/// position_m.
 [[nodiscard]] Status trilaterate(const TrilaterationConfig& config,
                                  Span<const RangeObservation> observations,
                                  TrilaterationResult* result);
 
-/// The pairwise circle test alone (seed eq. 16 plus containment): kOk or kNoIntersection.
+/// The pairwise circle test alone (seed eq. 16 plus containment): kOk or kNoIntersection. Each
+/// pair may miss by tolerance_m + sigmas * sqrt(var_i + var_j) (variances <= 0 count as
+/// default_var_m2).
 [[nodiscard]] Status check_pairwise_intersections(Span<const RangeObservation> observations,
-                                                  Real tolerance_m);
+                                                  Real tolerance_m, Real sigmas = 0,
+                                                  Real default_var_m2 = 1);
 
 /// Upper quartile of the x and of the y coordinates of one experiment's fixes (the inputs of
 /// seed eq. 17). scratch needs fixes.size() elements.

@@ -16,6 +16,7 @@ std::vector<ranging::RssiDistanceSample> read_pathloss_csv(const std::string& pa
 struct RangeReading {
   std::size_t beacon_index = 0;  ///< Index into Site::beacons.
   double range_m = 0;
+  double range_sd_m = 0;  ///< From the optional `range_sd_m` column; 0 when not given.
   std::size_t line = 0;
 };
 
