@@ -45,8 +45,9 @@ gtest_discover_tests(host_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(cli_tests apps/cli_test.cpp)
 target_compile_definitions(cli_tests PRIVATE INDOORFUSE_CLI_PATH="$<TARGET_FILE:indoorfuse>"
-                           INDOORFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+                           ${INDOORFUSE_TEST_DEFINITIONS})
+target_include_directories(cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cli_tests PRIVATE indoorfuse_core nlohmann_json::nlohmann_json GTest::gtest_main)
 add_dependencies(cli_tests indoorfuse)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 

@@ -38,12 +38,16 @@ void write_one(const host::ImportedRecording& r, const std::string& path) {
 int run_import(const ImportOptions& opt) {
   try {
     const auto recs = host::import_dataset(opt.format, opt.input);
-    if (recs.size() == 1) {
+    // --out is a folder when it says so (a trailing '/' or an existing folder) or when there
+    // are several recordings; a folder gets NAME.log (or .csv) and NAME.site.json each.
+    std::error_code ec;
+    const bool to_folder = recs.size() != 1 || (!opt.out.empty() && opt.out.back() == '/') ||
+                           std::filesystem::is_directory(opt.out, ec);
+    if (!to_folder) {
       write_one(recs[0], opt.out);
       std::printf("%s: %s -> %s (%zu events)\n", opt.format.c_str(), recs[0].source.c_str(),
                   opt.out.c_str(), recs[0].events.size());
     } else {
-      // Several recordings: --out is a folder, one file per recording.
       std::filesystem::create_directories(opt.out);
       for (const auto& r : recs) {
         const std::string path = opt.out + "/" + r.name + (r.csv.empty() ? ".log" : ".csv");
@@ -53,7 +57,7 @@ int run_import(const ImportOptions& opt) {
         if (!r.site.beacons.empty()) host::save_site(opt.out + "/" + r.name + ".site.json", r.site);
       }
     }
-    if (!opt.site_out.empty() && recs.size() == 1) {
+    if (!opt.site_out.empty() && !to_folder) {
       if (recs.empty() || recs[0].site.beacons.empty()) {
         throw host::InputError(opt.input, 0, "this format has no beacons: no site to write");
       }
@@ -83,7 +87,10 @@ void add_import_command(CLI::App& app, int& exit_code) {
       ->required()
       ->check(CLI::IsMember(host::importer_formats()));
   cmd->add_option("--input", opt->input, "File or folder of the dataset")->required();
-  cmd->add_option("--out", opt->out, "Event log (or folder of logs) to write")->required();
+  cmd->add_option("--out", opt->out,
+                  "Event log to write, or a folder (several recordings, a trailing /, or an existing "
+                  "folder): NAME.log and NAME.site.json per recording")
+      ->required();
   cmd->add_option("--site-out", opt->site_out,
                   "Site file to write (formats with beacons; a folder input writes NAME.site.json "
                   "beside each log)");

@@ -31,13 +31,64 @@ std::string join(const std::vector<std::string>& names) {
 
 }  // namespace
 
-std::vector<std::string> split_fields(const std::string& line, char sep) {
+std::vector<std::string> split_fields(const std::string& line, char sep, bool* unterminated) {
   std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, sep)) out.push_back(trim(field));
-  if (!line.empty() && line.back() == sep) out.emplace_back();
+  if (unterminated) *unterminated = false;
+  if (line.find('"') == std::string::npos) {  // the common case: no quoting anywhere
+    std::string field;
+    std::istringstream in(line);
+    while (std::getline(in, field, sep)) out.push_back(trim(field));
+    if (!line.empty() && line.back() == sep) out.emplace_back();
+    return out;
+  }
+  std::size_t i = 0;
+  const std::size_t n = line.size();
+  while (true) {
+    while (i < n && (line[i] == ' ' || line[i] == '\t')) ++i;
+    std::string field;
+    if (i < n && line[i] == '"') {
+      bool closed = false;
+      for (++i; i < n; ++i) {
+        if (line[i] != '"') {
+          field += line[i];
+        } else if (i + 1 < n && line[i + 1] == '"') {
+          field += '"';
+          ++i;
+        } else {
+          closed = true;
+          ++i;
+          break;
+        }
+      }
+      if (!closed && unterminated) *unterminated = true;
+      // Anything between the closing quote and the separator is kept, trimmed.
+      const std::size_t end = line.find(sep, i);
+      field += trim(line.substr(i, end == std::string::npos ? std::string::npos : end - i));
+      out.push_back(field);
+      if (end == std::string::npos) break;
+      i = end + 1;
+    } else {
+      const std::size_t end = line.find(sep, i);
+      out.push_back(trim(line.substr(i, end == std::string::npos ? std::string::npos : end - i)));
+      if (end == std::string::npos) break;
+      i = end + 1;
+    }
+  }
   return out;
+}
+
+std::string quote_field(const std::string& field, char sep) {
+  const bool needs = field.find(sep) != std::string::npos || field.find('"') != std::string::npos ||
+                     (!field.empty() && (field.front() == ' ' || field.front() == '\t' ||
+                                         field.back() == ' ' || field.back() == '\t' ||
+                                         field.back() == '\r'));
+  if (!needs) return field;
+  std::string out = "\"";
+  for (char c : field) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
 }
 
 CsvTable read_csv(const std::string& path, const std::vector<std::string>& required,
@@ -82,7 +133,9 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
   while (std::getline(in, line)) {
     ++line_no;
     if (skippable(line)) continue;
-    const std::vector<std::string> fields = split_fields(line);
+    bool unterminated = false;
+    const std::vector<std::string> fields = split_fields(line, ',', &unterminated);
+    if (unterminated) throw InputError(path, line_no, "a quoted field has no closing '\"'");
     if (fields.size() != header.size()) {
       throw InputError(path, line_no,
                        "expected " + std::to_string(header.size()) + " fields, found " +

@@ -66,7 +66,9 @@ EventLog read_event_log(const std::string& path) {
     ++line_no;
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
-    const std::vector<std::string> f = split_fields(line);
+    bool unterminated = false;
+    const std::vector<std::string> f = split_fields(line, ',', &unterminated);
+    if (unterminated) throw InputError(path, line_no, "a quoted field has no closing '\"'");
     if (f.size() != 6) {
       throw InputError(path, line_no, "expected 6 fields 't_s,type,v1,v2,v3,v4', found " + std::to_string(f.size()));
     }
@@ -119,7 +121,7 @@ void write_event_log(std::ostream& out, std::vector<LogEvent> events) {
     }
     int used = 0;
     if (e.type == EventType::kAdvert) {
-      out << ',' << e.beacon_id;
+      out << ',' << quote_field(e.beacon_id);  // ids may hold commas or quotes (RFC 4180)
       ++used;
     }
     for (int k = 0; k < numbers; ++k, ++used) out << ',' << format_number(e.v[k]);

@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "test_support.hpp"
+
 namespace {
 
 struct Result {
@@ -362,6 +364,52 @@ TEST(Cli, StepsRejectsBadLogs) {
 }
 
 }  // namespace
+
+TEST(Cli, EveryImporterOutputIsReadBackByRun) {
+  // Each importer on its public dataset, twice into the same (existing) folder; every log it
+  // writes is then replayed by `run` with the site it wrote (or, for the inertial-only
+  // formats, a one-beacon placeholder site and --mode pdr).
+  namespace fs = std::filesystem;
+  INDOORFUSE_REQUIRE_DATA(indoorfuse::test::data_dir());
+  const std::string data = indoorfuse::test::data_dir();
+  const struct {
+    const char* format;
+    const char* folder;
+  } cases[] = {{"navigine-steps", "navigine-pedometer-logs"}, {"oxford-steps", "oxford-step-counter"},
+               {"mpu6050-calib", "mpu6050-imu-calibration"},  {"xio-fusion", "xio-fusion-sample"},
+               {"ilc2020", "ilc2020-sample"},                 {"ipin2023", "ipin2023-track3/logfiles"},
+               {"kolakowski", "kolakowski-ble-rss-flat"},     {"position-annotated", "position-annotated-ble-rssi"},
+               {"uji-ble", "uji-ble-rss"}};
+  const std::string placeholder = write_temp("placeholder.site.json", R"({"beacons": [{"id": "none", "x_m": 0, "y_m": 0}]})");
+  int replayed = 0;
+  for (const auto& c : cases) {
+    const std::string input = data + "/" + c.folder;
+    if (!fs::exists(input)) {
+      std::printf("DATA MISSING: %s (importer %s not checked)\n", input.c_str(), c.format);
+      continue;
+    }
+    const std::string out = ::testing::TempDir() + "indoorfuse_rt_" + c.format + "/";
+    fs::remove_all(out);
+    for (int pass = 0; pass < 2; ++pass) {  // the second pass finds the folder there
+      const Result imp = run_cli(std::string("import ") + c.format + " --input " + input + " --out " + out);
+      ASSERT_EQ(imp.exit_code, 0) << c.format << " pass " << pass << "\n" << imp.out;
+    }
+    int logs = 0;
+    for (const auto& entry : fs::directory_iterator(out)) {
+      const std::string path = entry.path().string();
+      if (entry.path().extension() != ".log") continue;
+      ++logs;
+      const std::string site = path.substr(0, path.size() - 4) + ".site.json";
+      const bool has_site = fs::exists(site);
+      const Result r = run_cli_stdout("run --site " + (has_site ? site : placeholder) + " --log " + path +
+                                      " --mode " + (has_site ? "lsq" : "pdr") + " --json");
+      EXPECT_EQ(r.exit_code, 0) << c.format << ": " << path << "\n" << r.out.substr(0, 400);
+      ++replayed;
+    }
+    EXPECT_GT(logs, 0) << c.format << " wrote no event log into " << out;
+  }
+  std::printf("%d imported logs replayed\n", replayed);
+}
 
 TEST(Cli, ImportRssDatasetThenReplayIt) {
   // Fixed receivers and a moving tag: import, then replay the imported log and site.

@@ -68,6 +68,25 @@ TEST(EventLog, RoundTrips) {
   EXPECT_TRUE(log.has_truth());
 }
 
+TEST(EventLog, IdsWithCommasAndQuotesRoundTrip) {
+  // Navigine-style ids "(major,minor,UUID)" and an id with a quote survive write and read.
+  const std::vector<std::string> ids = {"(1,2,f7826da6-4fa2-4e98-8024-bc5b71e0893e)", "say \"hi\"", " padded ", "plain"};
+  std::vector<LogEvent> events;
+  for (std::size_t k = 0; k < ids.size(); ++k) events.push_back(make_advert(0.5 * static_cast<double>(k), ids[k], -60.0 - static_cast<double>(k)));
+  std::ostringstream text;
+  write_event_log(text, events);
+  EXPECT_NE(text.str().find("\"(1,2,f7826da6-4fa2-4e98-8024-bc5b71e0893e)\""), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find(",plain,"), std::string::npos);  // no quotes where none are needed
+  const EventLog back = read_event_log(temp("quoted.log", text.str()));
+  ASSERT_EQ(back.events.size(), ids.size());
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    EXPECT_EQ(back.events[k].beacon_id, ids[k]);
+    EXPECT_EQ(back.events[k].v[0], -60.0 - static_cast<double>(k));
+  }
+  expect_error(temp("open_quote.log", "# indoorfuse event log v1\nt_s,type,v1,v2,v3,v4\n1,advert,\"(1,2,-60,,\n"),
+               ":3: a quoted field has no closing");
+}
+
 TEST(EventLog, RefusesMalformedLines) {
   const std::string head = std::string(kEventLogMagic) + "\nt_s,type,v1,v2,v3,v4\n";
   expect_error(temp("nomagic.log", "t_s,type,v1,v2,v3,v4\n"), ":1: expected the first line");

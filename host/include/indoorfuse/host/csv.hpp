@@ -33,8 +33,15 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
                   const std::vector<std::string>& optional = {});
 
 /// The fields of one line split at `sep`, each trimmed of spaces, tabs and '\r'; a trailing
-/// separator gives a trailing empty field.
-std::vector<std::string> split_fields(const std::string& line, char sep = ',');
+/// separator gives a trailing empty field. A field that starts with '"' is quoted as RFC 4180
+/// says: separators inside it are text and '""' is one quote; the quotes are removed. A quoted
+/// field left open sets *unterminated (when given) and runs to the end of the line.
+std::vector<std::string> split_fields(const std::string& line, char sep = ',',
+                                      bool* unterminated = nullptr);
+
+/// `field` as one CSV field: unchanged when it needs no quoting, else in double quotes with
+/// each '"' doubled (it holds the separator, a quote, or leading/trailing blanks).
+std::string quote_field(const std::string& field, char sep = ',');
 
 /// A headerless table of numbers (comma separated, blank lines skipped): one vector per line,
 /// every line as long as the first. Throws InputError with file:line otherwise.
