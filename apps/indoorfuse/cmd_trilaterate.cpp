@@ -12,6 +12,7 @@
 #include "indoorfuse/host/input_error.hpp"
 #include "indoorfuse/host/readers.hpp"
 #include "indoorfuse/host/site.hpp"
+#include "indoorfuse/ranging/path_loss.hpp"
 #include "indoorfuse/trilateration/trilaterator.hpp"
 
 namespace indoorfuse::apps {
@@ -27,6 +28,7 @@ struct TrilaterateOptions {
   double max_condition = 1e3;
   bool no_intersection_check = false;
   bool strict = false;
+  bool rssi = false;
   double range_sd_m = 1;
   std::optional<double> receiver_z_m;
 };
@@ -34,12 +36,23 @@ struct TrilaterateOptions {
 int run_trilaterate(const TrilaterateOptions& opt) {
   try {
     const host::Site site = host::load_site(opt.site);
-    const std::vector<host::RangeFix> fixes = host::read_ranges_csv(opt.ranges, site);
+    const std::vector<host::RangeFix> fixes = host::read_ranges_csv(
+        opt.ranges, site, opt.rssi ? host::ReadingKind::kRssi : host::ReadingKind::kRange);
+    if (opt.rssi) {
+      for (const host::SiteBeacon& b : site.beacons) {
+        if (!b.rssi_at_1m_dbm || !b.path_loss_exponent) {
+          throw host::InputError(site.path, 0,
+                                 "--rssi needs rssi_at_1m_dbm and path_loss_exponent for every beacon ('" + b.id +
+                                     "' has none; `indoorfuse calibrate pathloss` fits them)");
+        }
+      }
+    }
 
     trilateration::TrilaterationConfig config;
     config.max_condition_number = static_cast<Real>(opt.max_condition);
     config.check_intersections = !opt.no_intersection_check;
-    config.gauss_newton = opt.gauss_newton;
+    // With --rssi the engine's solve: Gauss-Newton weighted by each range's variance.
+    config.gauss_newton = opt.gauss_newton || opt.rssi;
     config.default_range_var_m2 = static_cast<Real>(opt.range_sd_m * opt.range_sd_m);
     if (opt.strict) {
       config.intersection_sigmas = 0;
@@ -68,14 +81,29 @@ int run_trilaterate(const TrilaterateOptions& opt) {
       for (const host::RangeReading& r : fix.readings) {
         const host::SiteBeacon& b = site.beacons[r.beacon_index];
         double range = r.range_m;
+        double var = r.range_sd_m * r.range_sd_m;  // 0: --range-sd-m
+        if (opt.rssi) {
+          // The site's path-loss model both ways (seed eq. 4 and its delta-method variance), as
+          // the engine does; shadowing 4 dB where the site gives none (the engine's default).
+          const ranging::PathLossModel model{static_cast<Real>(*b.rssi_at_1m_dbm),
+                                             static_cast<Real>(*b.path_loss_exponent),
+                                             static_cast<Real>(b.shadowing_sigma_db.value_or(4))};
+          const Real slant = model.range_m(static_cast<Real>(r.range_m));
+          range = static_cast<double>(slant);
+          var = static_cast<double>(model.range_variance_m2(slant));
+        }
         if (opt.receiver_z_m && b.z_m) {
           // Slant range to horizontal range; a slant range shorter than the height difference
-          // is consistent with the receiver directly below the beacon.
+          // is consistent with the receiver directly below the beacon. The variance follows
+          // d(horizontal) / d(slant) = slant / horizontal (capped at 10), as in the engine.
           const double dz = *b.z_m - *opt.receiver_z_m;
-          range = std::sqrt(std::max(0.0, range * range - dz * dz));
+          const double horizontal = std::sqrt(std::max(0.0, range * range - dz * dz));
+          const double gain = std::min(range / std::max(horizontal, 0.1), 10.0);
+          range = horizontal;
+          var *= gain * gain;
         }
         obs.push_back({{static_cast<Real>(b.x_m), static_cast<Real>(b.y_m)}, static_cast<Real>(range),
-                       static_cast<Real>(r.range_sd_m * r.range_sd_m)});  // 0: --range-sd-m
+                       static_cast<Real>(var)});
       }
       trilateration::TrilaterationResult res;
       const Status st = trilateration::trilaterate(
@@ -144,6 +172,9 @@ void add_trilaterate_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_flag("--no-intersection-check", opt->no_intersection_check,
                 "Skip the pairwise circle test (seed eq. 16)");
+  cmd->add_flag("--rssi", opt->rssi,
+                "The readings CSV is t_s,beacon_id,rssi_dbm: ranges and variances from the site's "
+                "path-loss parameters, Gauss-Newton weighted by them (the engine's solve)");
   cmd->add_flag("--strict", opt->strict,
                 "The seed's checks as written: eq. 16 without slack, no residual gate");
   cmd->add_option("--range-sd-m", opt->range_sd_m,

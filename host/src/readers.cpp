@@ -20,18 +20,20 @@ std::vector<ranging::RssiDistanceSample> read_pathloss_csv(const std::string& pa
   return samples;
 }
 
-std::vector<RangeFix> read_ranges_csv(const std::string& path, const Site& site) {
-  const CsvTable table = read_csv(path, {"t_s", "beacon_id", "range_m"}, {"range_sd_m"});
+std::vector<RangeFix> read_ranges_csv(const std::string& path, const Site& site, ReadingKind kind) {
+  const bool rssi = kind == ReadingKind::kRssi;
+  const char* column = rssi ? "rssi_dbm" : "range_m";
+  const CsvTable table = read_csv(path, {"t_s", "beacon_id", column}, {"range_sd_m"});
   std::map<double, RangeFix> fixes;
   for (const CsvRow& row : table.rows) {
     const double t = parse_finite(row.fields[0], path, row.line, "t_s");
     const std::string& id = row.fields[1];
-    const double range = parse_finite(row.fields[2], path, row.line, "range_m");
+    const double range = parse_finite(row.fields[2], path, row.line, column);
     const std::size_t index = site.find(id);
     if (index == Site::npos) {
       throw InputError(path, row.line, "unknown beacon id '" + id + "' (not in " + site.path + ")");
     }
-    if (range < 0) throw InputError(path, row.line, "column 'range_m': expected a range >= 0");
+    if (!rssi && range < 0) throw InputError(path, row.line, "column 'range_m': expected a range >= 0");
     double sd = 0;
     if (table.present[3] && !row.fields[3].empty()) {
       sd = parse_finite(row.fields[3], path, row.line, "range_sd_m");

@@ -123,6 +123,33 @@ TEST(Cli, TrilaterateJsonStatuses) {
   EXPECT_EQ(nlohmann::json::parse(omega.out)[0]["status"], "outside_omega");
 }
 
+TEST(Cli, TrilaterateFromRssiWithTheSitesPathLoss) {
+  // RSSI from the site's own log-distance models at (1, 2): the fix lands there, weighted by the
+  // model's range variances (the engine's Gauss-Newton); a site without calibration is refused.
+  const std::string site = write_temp("site_pl.json", R"({"beacons": [
+    {"id": "b1", "x_m": 0, "y_m": 0, "rssi_at_1m_dbm": -59, "path_loss_exponent": 2},
+    {"id": "b2", "x_m": 3.5, "y_m": 0, "rssi_at_1m_dbm": -61, "path_loss_exponent": 1.8, "shadowing_sigma_db": 5},
+    {"id": "b3", "x_m": 1.75, "y_m": 4.6, "rssi_at_1m_dbm": -58, "path_loss_exponent": 2.2}
+  ]})");
+  auto rssi = [](double p0, double g, double d) { return p0 - 10 * g * std::log10(d); };
+  const double d1 = std::hypot(1, 2), d2 = std::hypot(2.5, 2), d3 = std::hypot(0.75, 2.6);
+  char rows[256];
+  std::snprintf(rows, sizeof rows, "t_s,beacon_id,rssi_dbm\n0,b1,%.6f\n0,b2,%.6f\n0,b3,%.6f\n", rssi(-59, 2, d1),
+                rssi(-61, 1.8, d2), rssi(-58, 2.2, d3));
+  const std::string readings = write_temp("rssi.csv", rows);
+  const Result r = run_cli_stdout("trilaterate --site " + site + " --ranges " + readings + " --rssi --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j.size(), 1u);
+  EXPECT_EQ(j[0]["status"], "ok");
+  EXPECT_NEAR(j[0]["x_m"].get<double>(), 1.0, 1e-3);
+  EXPECT_NEAR(j[0]["y_m"].get<double>(), 2.0, 1e-3);
+  const Result bare = run_cli("trilaterate --site " + write_temp("site_bare.json", kSite) + " --ranges " +
+                              readings + " --rssi");
+  EXPECT_EQ(bare.exit_code, 2);
+  EXPECT_NE(bare.out.find("--rssi needs rssi_at_1m_dbm"), std::string::npos) << bare.out;
+}
+
 TEST(Cli, BadInputExitsTwoWithFileAndLine) {
   const std::string site = write_temp("site2.json", kSite);
   struct Case {

@@ -15,7 +15,7 @@ std::vector<ranging::RssiDistanceSample> read_pathloss_csv(const std::string& pa
 
 struct RangeReading {
   std::size_t beacon_index = 0;  ///< Index into Site::beacons.
-  double range_m = 0;
+  double range_m = 0;             ///< The range, or with ReadingKind::kRssi the RSSI in dBm.
   double range_sd_m = 0;  ///< From the optional `range_sd_m` column; 0 when not given.
   std::size_t line = 0;
 };
@@ -25,9 +25,12 @@ struct RangeFix {
   std::vector<RangeReading> readings;
 };
 
-/// `t_s,beacon_id,range_m` rows grouped into one fix per distinct t_s, in ascending time.
-/// Rejects unknown beacon ids, a beacon listed twice in one fix, negative or non-finite ranges
-/// and an empty file.
-std::vector<RangeFix> read_ranges_csv(const std::string& path, const Site& site);
+enum class ReadingKind { kRange, kRssi };
+
+/// `t_s,beacon_id,range_m[,range_sd_m]` rows (kRssi: `t_s,beacon_id,rssi_dbm`) grouped into one
+/// fix per distinct t_s, in ascending time. Rejects unknown beacon ids, a beacon listed twice in
+/// one fix, negative ranges, non-finite values and an empty file.
+std::vector<RangeFix> read_ranges_csv(const std::string& path, const Site& site,
+                                      ReadingKind kind = ReadingKind::kRange);
 
 }  // namespace indoorfuse::host
