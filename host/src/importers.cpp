@@ -463,7 +463,7 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
 }  // namespace
 
 std::vector<std::string> importer_formats() {
-  return {"navigine-steps", "oxford-steps", "mpu6050-calib", "xio-fusion", "ng-rss-distance", "navigine-ble", "ilc2020", "ipin2023", "kolakowski", "position-annotated", "uji-ble"};
+  return {"navigine-steps", "oxford-steps", "mpu6050-calib", "xio-fusion", "ng-rss-distance", "navigine-ble", "ilc2020", "ipin2023", "kolakowski", "position-annotated", "uji-ble", "rss-table"};
 }
 
 std::vector<ImportedRecording> import_dataset(const std::string& format, const std::string& path) {
@@ -478,6 +478,7 @@ std::vector<ImportedRecording> import_dataset(const std::string& format, const s
   if (format == "kolakowski") return detail::import_kolakowski(path);
   if (format == "position-annotated") return detail::import_position_annotated(path);
   if (format == "uji-ble") return detail::import_uji_ble(path);
+  if (format == "rss-table") return detail::import_rss_table(path);
   throw std::invalid_argument("unknown import format '" + format + "'");
 }
 

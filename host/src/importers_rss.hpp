@@ -28,4 +28,10 @@ std::vector<ImportedRecording> import_position_annotated(const std::string& path
 /// adverts at t = k s, its truth at t = k s and a scan end at k + 0.5 s.
 std::vector<ImportedRecording> import_uji_ble(const std::string& path);
 
+/// A plain RSSI table (docs/event-log.md, "import rss-table"): every CSV whose header has `t_s`
+/// or `point`, in the long form (`beacon_id`, `rssi_dbm`) or the wide form (one column per
+/// beacon), optional truth `x_m`, `y_m`; a beacon list (`beacon_id,x_m,y_m[,z_m,...]`) in the
+/// folder becomes the site. One recording per table.
+std::vector<ImportedRecording> import_rss_table(const std::string& path);
+
 }  // namespace indoorfuse::host::detail

@@ -260,5 +260,39 @@ TEST(RssProtocols, EstimatorsBeatTheirFallbacksOnRealData) {
   }
 }
 
+TEST(RssTable, WideAndLongTablesWithABeaconList) {
+  const std::string d = tree("table", {{"beacons.csv", "beacon_id,x_m,y_m,rssi_at_1m_dbm,path_loss_exponent\n"
+                                                       "A,0,0,-59,2\n\"B,2\",8,0,-60,2.1\nC,0,8,-59,2\n"},
+                                      {"wide.csv", "# not_heard -105\npoint,x_m,y_m,A,\"B,2\",C\n"
+                                                   "p1,1,1,-62,-78,-77\np2,4,4,-71,-71,-105\np3,6,2,-76,-64,\n"},
+                                      {"long.csv", "t_s,beacon_id,rssi_dbm,x_m,y_m\n0.5,A,-62,1,1\n"
+                                                   "0.5,C,-77,1,1\n0.5,Z,-70,1,1\n1.5,A,100,,\n1.5,C,-80,,\n"}});
+  const std::vector<ImportedRecording> recs = import_dataset("rss-table", d);
+  ASSERT_EQ(recs.size(), 2u);  // sorted: long, wide
+  const ImportedRecording& lg = recs[0];
+  const ImportedRecording& wd = recs[1];
+  ASSERT_EQ(wd.site.beacons.size(), 3u);
+  EXPECT_EQ(wd.site.beacons[1].id, "B,2");
+  EXPECT_EQ(*wd.site.beacons[1].path_loss_exponent, 2.1);
+  EXPECT_EQ(count(wd, EventType::kAdvert), 7);  // -105 and the empty cell are not heard
+  EXPECT_EQ(count(wd, EventType::kScanEnd), 3);
+  EXPECT_EQ(count(wd, EventType::kTruthPos), 3);
+  EXPECT_EQ(wd.events.back().t_s, 2.0);  // points 1 s apart
+  // Long form: rows of one time together; Z is not in the list (left out, named); 100 = not heard.
+  EXPECT_EQ(count(lg, EventType::kAdvert), 3);
+  EXPECT_EQ(count(lg, EventType::kScanEnd), 2);
+  EXPECT_EQ(count(lg, EventType::kTruthPos), 1);
+  bool named = false;
+  for (const std::string& c : lg.comments) named = named || c.find("left out: Z") != std::string::npos;
+  EXPECT_TRUE(named);
+  // Refusals with file:line.
+  const std::string back = tree("table_back", {{"t.csv", "t_s,A\n2,-60\n1,-61\n"}});
+  EXPECT_NE(error_of("rss-table", back).find("t.csv:3: t_s goes backwards"), std::string::npos) << error_of("rss-table", back);
+  const std::string bad = tree("table_bad", {{"t.csv", "t_s,A\n1,loud\n"}});
+  EXPECT_NE(error_of("rss-table", bad).find("t.csv:2:"), std::string::npos) << error_of("rss-table", bad);
+  const std::string none = tree("table_none", {{"x.csv", "a,b\n1,2\n"}});
+  EXPECT_NE(error_of("rss-table", none).find("no RSS table"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace indoorfuse::host
