@@ -81,6 +81,13 @@ TEST(Cli, CalibratePathlossJson) {
   EXPECT_NEAR(nlohmann::json::parse(fixed.out)["gamma"].get<double>(), 2.0, 1e-4);
 }
 
+/// `indoorfuse trilaterate ARGS --json`, parsed; an empty array when it failed.
+nlohmann::json trilaterate_json(const std::string& args) {
+  const Result r = run_cli_stdout("trilaterate " + args + " --json");
+  EXPECT_EQ(r.exit_code, 0) << args << "\n" << r.out;
+  return r.exit_code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json::array();
+}
+
 TEST(Cli, TrilaterateJsonStatuses) {
   const std::string site = write_temp("site.json", kSite);
   // t=0 exact ranges to (1, 2); t=1 only two beacons; t=2 collinear beacons; t=3 circles apart.
@@ -90,9 +97,7 @@ TEST(Cli, TrilaterateJsonStatuses) {
                                         "1,b1,1\n1,b2,2\n"
                                         "2,b1,1\n2,c1,1\n2,c2,1.4\n"
                                         "3,b1,0.5\n3,b2,0.5\n3,b3,4\n");
-  const Result r = run_cli_stdout("trilaterate --site " + site + " --ranges " + ranges + " --json");
-  ASSERT_EQ(r.exit_code, 0) << r.out;
-  const auto j = nlohmann::json::parse(r.out);
+  const auto j = trilaterate_json("--site " + site + " --ranges " + ranges);
   ASSERT_EQ(j.size(), 4u);
   EXPECT_EQ(j[0]["status"], "ok");
   EXPECT_NEAR(j[0]["x_m"].get<double>(), 1.0, 1e-4);
@@ -106,16 +111,14 @@ TEST(Cli, TrilaterateJsonStatuses) {
   // within the noise too: a fix. The seed's strict test refuses it.
   EXPECT_EQ(j[3]["status"], "ok");
   EXPECT_LT(j[3]["weighted_residual_sq"].get<double>(), 10.8);
-  const auto strict = nlohmann::json::parse(
-      run_cli_stdout("trilaterate --site " + site + " --ranges " + ranges + " --strict --json").out);
+  const auto strict = trilaterate_json("--site " + site + " --ranges " + ranges + " --strict");
   EXPECT_EQ(strict[3]["status"], "no_intersection");
   EXPECT_EQ(strict[0]["status"], "ok");
   // Ranges claimed good to 10 cm: the graceful pair test refuses the miss too.
   const std::string sd = write_temp("ranges_sd.csv",
                                     "t_s,beacon_id,range_m,range_sd_m\n"
                                     "3,b1,0.5,0.1\n3,b2,0.5,0.1\n3,b3,4,0.1\n");
-  const auto tight = nlohmann::json::parse(
-      run_cli_stdout("trilaterate --site " + site + " --ranges " + sd + " --json").out);
+  const auto tight = trilaterate_json("--site " + site + " --ranges " + sd);
   EXPECT_EQ(tight[0]["status"], "no_intersection");
 
   const Result omega = run_cli_stdout("trilaterate --site " + site + " --ranges " + ranges +
@@ -137,9 +140,7 @@ TEST(Cli, TrilaterateFromRssiWithTheSitesPathLoss) {
   std::snprintf(rows, sizeof rows, "t_s,beacon_id,rssi_dbm\n0,b1,%.6f\n0,b2,%.6f\n0,b3,%.6f\n", rssi(-59, 2, d1),
                 rssi(-61, 1.8, d2), rssi(-58, 2.2, d3));
   const std::string readings = write_temp("rssi.csv", rows);
-  const Result r = run_cli_stdout("trilaterate --site " + site + " --ranges " + readings + " --rssi --json");
-  ASSERT_EQ(r.exit_code, 0) << r.out;
-  const auto j = nlohmann::json::parse(r.out);
+  const auto j = trilaterate_json("--site " + site + " --ranges " + readings + " --rssi");
   ASSERT_EQ(j.size(), 1u);
   EXPECT_EQ(j[0]["status"], "ok");
   EXPECT_NEAR(j[0]["x_m"].get<double>(), 1.0, 1e-3);
