@@ -134,6 +134,12 @@ int run_run(const RunOptions& opt) {
       j["updates"] = r.updates;
       j["refused_events"] = r.refused_events;
       j["cdf"] = host::cdf_json(err.sorted);
+      if (scored) {
+        // How well the estimates' covariances cover their errors (a calibrated Gaussian: 39.35
+        // and 86.47 %).
+        const host::Coverage c = host::coverage(err.mahalanobis2);
+        j["coverage"] = {{"one_sigma_pct", c.one_sigma_pct}, {"two_sigma_pct", c.two_sigma_pct}};
+      }
       j["config"] = host::config_to_json(r.config);
       std::cout << j.dump(2) << "\n";
       return 0;
@@ -146,6 +152,9 @@ int run_run(const RunOptions& opt) {
       std::printf("position error [m] against the log's ground truth\n%s\n%s\n%s", host::stats_table_header().c_str(),
                   host::stats_table_row(fusion::to_string(r.config.mode), err.stats).c_str(),
                   cdf_lines(err.sorted).c_str());
+      const host::Coverage c = host::coverage(err.mahalanobis2);
+      std::printf("errors inside the estimate's 1-sigma / 2-sigma ellipse: %.1f %% / %.1f %% (calibrated: 39.3 / 86.5)\n",
+                  c.one_sigma_pct, c.two_sigma_pct);
     } else if (truth) {
       std::printf("  (no position estimate falls within the ground truth's time span: no error statistics)\n");
     } else {

@@ -182,6 +182,7 @@ ranging::PathLossFit calibrate(const std::vector<const std::vector<Reading>*>& s
 
 struct Scores {
   std::vector<Real> lsq, gn, kf, pf, engine, crlb;
+  std::vector<double> engine_mahalanobis2;  ///< The engine's errors under its own covariance.
 };
 
 /// Weighted centroid of the heard anchors (weights 1 / range).
@@ -340,7 +341,8 @@ void score(const std::vector<Frame>& frames, const std::vector<Anchor>& anchors,
 /// and heights, each receiver's fitted model in the site, started at the first truth position
 /// (as `indoorfuse run` does); errors of every estimate against the interpolated truth.
 void engine_errors(const std::vector<Reading>& readings, const std::vector<Anchor>& anchors,
-                   const Site& site, double tag_z, std::uint64_t seed, std::vector<Real>* errors) {
+                   const Site& site, double tag_z, std::uint64_t seed, std::vector<Real>* errors,
+                   std::vector<double>* mahalanobis2) {
   if (readings.empty()) return;
   EventLog log;
   std::vector<double> ends;
@@ -367,8 +369,9 @@ void engine_errors(const std::vector<Reading>& readings, const std::vector<Ancho
   cfg.device_height_m = static_cast<Real>(tag_z);
   ReplayOptions ro;
   ro.seed = seed;
-  for (double e : score_track(replay(log, calibrated, cfg, ro).track, log).sorted)
-    errors->push_back(static_cast<Real>(e));
+  const TrackErrors scored = score_track(replay(log, calibrated, cfg, ro).track, log);
+  for (double e : scored.sorted) errors->push_back(static_cast<Real>(e));
+  mahalanobis2->insert(mahalanobis2->end(), scored.mahalanobis2.begin(), scored.mahalanobis2.end());
 }
 
 void add_rows(const std::string& dataset, const std::string& proto, const std::string& what,
@@ -388,6 +391,15 @@ void add_rows(const std::string& dataset, const std::string& proto, const std::s
     add("RSSI-only KF", s.kf);
     add("RSSI-only PF", s.pf);
     add("engine (best, no IMU)", s.engine);
+    if (!s.engine_mahalanobis2.empty()) {
+      // A calibrated 2-D Gaussian puts 39.35 % of the errors inside 1 sigma, 86.47 % inside 2.
+      const Coverage c = coverage(s.engine_mahalanobis2);
+      const int n = static_cast<int>(c.n);
+      rows->push_back({dataset, proto, what + ", engine errors inside its 1-sigma ellipse", "%",
+                       c.one_sigma_pct, 39.35, "higher", n});
+      rows->push_back({dataset, proto, what + ", engine errors inside its 2-sigma ellipse", "%",
+                       c.two_sigma_pct, 86.47, "higher", n});
+    }
   }
   if (!s.crlb.empty()) {
     const ErrorStats st = summarize(s.crlb);
@@ -457,7 +469,7 @@ void kolakowski_protocol(const std::string& dir, std::vector<AccuracyRow>* rows)
   for (const auto& t : test) {
     score(frames_of(t, 0), anchors, tag_z, recs.front().site, false, seed, &points);
     score(frames_of(t, kWindowS), anchors, tag_z, recs.front().site, true, seed, &tracks);
-    engine_errors(t, anchors, recs.front().site, tag_z, seed++, &tracks.engine);
+    engine_errors(t, anchors, recs.front().site, tag_z, seed++, &tracks.engine, &tracks.engine_mahalanobis2);
   }
   const std::string proto = split + "; " + model_summary(pooled, anchors);
   add_rows("kolakowski-ble-rss-flat", proto, "points (one frame each)", points, false, rows);
@@ -543,7 +555,7 @@ void position_annotated_protocol(const std::string& dir, std::vector<AccuracyRow
               ", 1 s windows; " + model_summary(pooled, anchors);
     }
     score(frames_of(trk[i], kWindowS), anchors, tag_z, site, true, i + 1, &s);
-    engine_errors(trk[i], anchors, site, tag_z, i + 1, &s.engine);
+    engine_errors(trk[i], anchors, site, tag_z, i + 1, &s.engine, &s.engine_mahalanobis2);
   }
   add_rows("position-annotated-ble-rssi", proto, "tracks", s, true, rows);
 }

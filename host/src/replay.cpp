@@ -176,6 +176,7 @@ TrackErrors score_track(const std::vector<TrackPoint>& track, const EventLog& tr
     const double e = std::hypot(p.x_m - x, p.y_m - y);
     errors.push_back(static_cast<Real>(e));
     out.sorted.push_back(e);
+    out.mahalanobis2.push_back(mahalanobis2(p.x_m - x, p.y_m - y, p.cov_xx, p.cov_xy, p.cov_yy));
   }
   std::sort(out.sorted.begin(), out.sorted.end());
   out.stats = summarize(errors);

@@ -190,6 +190,8 @@ TEST(Cli, EvalScoresATrackAsRunDoes) {
   const std::string args = "--site " + data + "golden.site.json --log " + data +
                            "golden.log --mode best --particles 500 --seed 1 --json";
   const auto ran = nlohmann::json::parse(run_cli_stdout("run " + args).out);
+  ASSERT_TRUE(ran.contains("coverage"));
+  EXPECT_GT(ran["coverage"]["two_sigma_pct"].get<double>(), ran["coverage"]["one_sigma_pct"].get<double>());
   const Result r = run_cli_stdout("eval --track " + data + "golden.best.track.csv --truth " + data +
                                   "golden.log --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "indoorfuse/base/rng.hpp"
 #include "indoorfuse/host/event_log.hpp"
 #include "indoorfuse/host/input_error.hpp"
 #include "indoorfuse/host/replay.hpp"
@@ -262,6 +263,28 @@ TEST(ScoreTrack, ScoresOkPointsAgainstInterpolatedTruthAndCapsTheCount) {
   ASSERT_EQ(first.stats.n, 3u);  // t = 0, 1, 3
   EXPECT_DOUBLE_EQ(first.sorted.back(), 4.0);
   EXPECT_NEAR(static_cast<double>(first.stats.mean), (1.0 + 2.0 + 4.0) / 3, 1e-6);
+}
+
+TEST(Coverage, ACalibratedGaussianGivesTheTextbookShares) {
+  // Errors drawn from N(0, C) with a correlated C: 1 - exp(-1/2) = 39.35 % inside 1 sigma,
+  // 1 - exp(-2) = 86.47 % inside 2 sigma; an overconfident covariance (C / 4) covers less.
+  Rng rng(11);
+  const double sx = 2.0, sy = 0.5, rho = 0.6;
+  const double cxx = sx * sx, cyy = sy * sy, cxy = rho * sx * sy;
+  std::vector<double> calibrated, overconfident;
+  for (int k = 0; k < 40000; ++k) {
+    const double u = static_cast<double>(rng.gaussian(0, 1)), v = static_cast<double>(rng.gaussian(0, 1));
+    const double ex = sx * u, ey = sy * (rho * u + std::sqrt(1 - rho * rho) * v);
+    calibrated.push_back(mahalanobis2(ex, ey, cxx, cxy, cyy));
+    overconfident.push_back(mahalanobis2(ex, ey, cxx / 4, cxy / 4, cyy / 4));
+  }
+  const Coverage c = coverage(calibrated), o = coverage(overconfident);
+  EXPECT_NEAR(c.one_sigma_pct, 39.35, 1.0);
+  EXPECT_NEAR(c.two_sigma_pct, 86.47, 1.0);
+  EXPECT_NEAR(o.one_sigma_pct, 11.75, 1.0);  // 1 - exp(-1/8)
+  EXPECT_EQ(c.n, 40000u);
+  EXPECT_TRUE(std::isinf(mahalanobis2(1, 0, 0, 0, 0)));  // no uncertainty claimed: covers nothing
+  EXPECT_EQ(coverage({}).n, 0u);
 }
 
 TEST(GoldenReplay, TracksMatchTheCommittedFiles) {

@@ -70,6 +70,8 @@ ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConf
 struct TrackErrors {
   ErrorStats stats;            ///< Position error [m] over the scored points.
   std::vector<double> sorted;  ///< The errors, ascending (the empirical CDF).
+  /// Each scored point's squared Mahalanobis distance under its own covariance (coverage()).
+  std::vector<double> mahalanobis2;
 };
 
 /// Errors of the track's position estimates (is_position_estimate: ok, dead_reckoning,
