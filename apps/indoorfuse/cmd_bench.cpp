@@ -71,6 +71,8 @@ int run_accuracy_cli(const AccuracyOptions& opt) {
     }
     for (const std::string& f : failures)
       std::fprintf(stderr, "indoorfuse bench accuracy: %s (skipped)\n", f.c_str());
+    for (const std::string& u : host::unscored_folders(opt.data))
+      std::fprintf(stderr, "indoorfuse bench accuracy: %s/%s\n", opt.data.c_str(), u.c_str());
     if (rows.empty()) {
       // Nothing measured: say so, and leave --out as it was rather than write an empty table.
       std::fprintf(stderr, "indoorfuse bench accuracy: no dataset could be run under %s%s\n",

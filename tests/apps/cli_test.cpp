@@ -441,6 +441,42 @@ TEST(Cli, EveryImporterOutputIsReadBackByRun) {
   std::printf("%d imported logs replayed\n", replayed);
 }
 
+TEST(Cli, BenchAccuracyScoresAnRssTableFolderAndNamesWhatItCannot) {
+  // A data folder holding a user's own RSS table (wide form, truth, a calibrated beacon list)
+  // and a folder no importer reads: the first is scored, the second named.
+  namespace fs = std::filesystem;
+  const std::string d = ::testing::TempDir() + "indoorfuse_cli_acc";
+  fs::remove_all(d);
+  fs::create_directories(d + "/my-office");
+  fs::create_directories(d + "/notes");
+  std::ofstream(d + "/notes/readme.txt") << "nothing to import\n";
+  std::ofstream(d + "/my-office/beacons.csv") << "beacon_id,x_m,y_m,rssi_at_1m_dbm,path_loss_exponent\n"
+                                                 "A,0,0,-59,2\nB,10,0,-59,2\nC,0,10,-59,2\nD,10,10,-59,2\n";
+  {
+    std::ofstream t(d + "/my-office/walk.csv");
+    t << "t_s,x_m,y_m,A,B,C,D\n";
+    const double bx[] = {0, 10, 0, 10}, by[] = {0, 0, 10, 10};
+    for (int k = 0; k < 30; ++k) {
+      const double x = 2 + 0.2 * k, y = 3 + 0.1 * k;
+      t << k << "," << x << "," << y;
+      for (int b = 0; b < 4; ++b) t << "," << -59 - 20 * std::log10(std::hypot(x - bx[b], y - by[b]));
+      t << "\n";
+    }
+  }
+  const Result text = run_cli("bench accuracy --data " + d);
+  EXPECT_EQ(text.exit_code, 0) << text.out;
+  EXPECT_NE(text.out.find("notes: no importer recognises it"), std::string::npos) << text.out;
+  const auto rows = nlohmann::json::parse(run_cli_stdout("bench accuracy --data " + d + " --json").out);
+  int mine = 0;
+  for (const auto& r : rows) {
+    if (r["dataset"] != "my-office") continue;
+    ++mine;
+    // Exact RSSI; what is left is the EWMA's lag (eta 0.2, four windows at 0.22 m per window).
+    if (r["metric"] == "LSQ mean error") EXPECT_LT(r["value"].get<double>(), 1.0);
+  }
+  EXPECT_EQ(mine, 6);
+}
+
 TEST(Cli, ImportRssDatasetThenReplayIt) {
   // Fixed receivers and a moving tag: import, then replay the imported log and site.
   namespace fs = std::filesystem;

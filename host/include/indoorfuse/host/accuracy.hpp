@@ -27,6 +27,10 @@ struct AccuracyRow {
 std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<std::string>* missing,
                                       std::vector<std::string>* failures = nullptr);
 
+/// The folders under `data_dir` that no protocol scores, each as "folder: why" (the importer
+/// that recognises it, if one does, or that none does), so that nothing is skipped silently.
+std::vector<std::string> unscored_folders(const std::string& data_dir);
+
 nlohmann::json rows_to_json(const std::vector<AccuracyRow>& rows);
 std::string rows_to_markdown(const std::vector<AccuracyRow>& rows);
 
