@@ -4,7 +4,7 @@ add_library(indoorfuse_host STATIC src/csv.cpp src/site.cpp src/readers.cpp src/
     src/imu_logs.cpp src/step_counting.cpp src/imu_calibration.cpp src/runtime.cpp
     src/localizer_config.cpp src/event_log.cpp
     src/sim/simulator.cpp src/sim/scenario.cpp src/replay.cpp
-    src/demo.cpp src/importers.cpp src/importers_rss.cpp src/import_rss_table.cpp src/accuracy.cpp src/accuracy_rss.cpp)
+    src/demo.cpp src/importers.cpp src/importers_rss.cpp src/import_rss_table.cpp src/accuracy.cpp src/accuracy_ipin.cpp src/accuracy_run.cpp src/accuracy_rss.cpp)
 target_include_directories(indoorfuse_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)
 target_link_libraries(indoorfuse_host PUBLIC indoorfuse_core nlohmann_json::nlohmann_json Threads::Threads)

@@ -1,4 +1,4 @@
-#include "indoorfuse/host/accuracy.hpp"
+#include "accuracy_protocols.hpp"
 
 #include <algorithm>
 #include <array>
@@ -9,7 +9,6 @@
 #include <map>
 #include <sstream>
 
-#include "accuracy_rss.hpp"
 #include "indoorfuse/fusion/localizer.hpp"
 #include "indoorfuse/host/csv.hpp"
 #include "indoorfuse/host/importers.hpp"
@@ -25,17 +24,9 @@
 #include "indoorfuse/steps/weinberg_calibration.hpp"
 #include "indoorfuse/trilateration/trilaterator.hpp"
 
-namespace indoorfuse::host {
-namespace {
+namespace indoorfuse::host::detail {
 
-namespace fs = std::filesystem;
-
-bool exists(const std::string& p) {
-  std::error_code ec;
-  return fs::exists(p, ec);
-}
-
-void navigine(const std::string& dir, std::vector<AccuracyRow>* rows) {
+void navigine_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   int summed = 0, n = 0;
   for (const ImportedRecording& r : import_dataset("navigine-steps", dir)) {
     const ImuLog log = read_imu_log(r.source, ImuLogFormat::kNavigine);
@@ -49,7 +40,7 @@ void navigine(const std::string& dir, std::vector<AccuracyRow>* rows) {
        "summed absolute step error", "steps", static_cast<double>(summed), 2.0, "lower", n});
 }
 
-void oxford(const std::string& dir, std::vector<AccuracyRow>* rows) {
+void oxford_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   // Validation files (the peer's figure) and, when present, the optimisation trials apart.
   double acc[2] = {0, 0};
   int n[2] = {0, 0};
@@ -74,7 +65,7 @@ void oxford(const std::string& dir, std::vector<AccuracyRow>* rows) {
   }
 }
 
-void ng(const std::string& dir, std::vector<AccuracyRow>* rows) {
+void ng_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   std::vector<ranging::RssiDistanceSample> samples;
   for (const ImportedRecording& r : import_dataset("ng-rss-distance", dir)) {
     for (std::size_t i = 1; i < r.csv.size(); ++i) {
@@ -99,7 +90,7 @@ void ng(const std::string& dir, std::vector<AccuracyRow>* rows) {
                    static_cast<double>(fit.exponent_stderr), std::nullopt, "lower", n});
 }
 
-void mpu(const std::string& dir, std::vector<AccuracyRow>* rows) {
+void mpu_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   // Calibrate on the multi-pose log, verify on the other (static) one.
   std::string poses, still;
   for (const ImportedRecording& r : import_dataset("mpu6050-calib", dir)) {
@@ -131,7 +122,7 @@ void mpu(const std::string& dir, std::vector<AccuracyRow>* rows) {
                    static_cast<int>(g.samples)});
 }
 
-void xio(const std::string& dir, std::vector<AccuracyRow>* rows) {
+void xio_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   for (const ImportedRecording& r : import_dataset("xio-fusion", dir)) {
     orientation::MahonyAhrs ahrs;
     Vec3 gyro{};
@@ -167,7 +158,7 @@ void xio(const std::string& dir, std::vector<AccuracyRow>* rows) {
 
 /// ILC 2.0 protocol: open-loop PDR from the first waypoint, heading from the rotation vector,
 /// Weinberg kappa calibrated leave-one-trace-out; errors at every later waypoint, pooled.
-void ilc(const std::string& dir, std::vector<AccuracyRow>* rows) {
+void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   struct StepRec {
     double t, swing, heading;
   };
@@ -289,177 +280,9 @@ void ilc(const std::string& dir, std::vector<AccuracyRow>* rows) {
                    "m", static_cast<double>(rot.p75), 8.97, "lower", n});
 }
 
-/// IPIN 2023 Track 3 protocol: the engine from the first landmark, errors at every later
-/// landmark, pooled over the trials; beacons calibrated leave-one-trial-out (one path-loss model
-/// fitted to the other trials' RSSI against the distance to the landmark-interpolated truth).
-void ipin(const std::string& dir, std::vector<AccuracyRow>* rows) {
-  const std::vector<ImportedRecording> trials = import_dataset("ipin2023", dir + "/logfiles");
-  auto truth_at = [](const ImportedRecording& r, double t, double* x, double* y) {
-    const LogEvent* prev = nullptr;
-    for (const LogEvent& e : r.events) {
-      if (e.type != EventType::kTruthPos) continue;
-      if (e.t_s >= t) {
-        if (!prev) return false;
-        const double f = (t - prev->t_s) / std::max(1e-9, e.t_s - prev->t_s);
-        *x = prev->v[0] + f * (e.v[0] - prev->v[0]);
-        *y = prev->v[1] + f * (e.v[1] - prev->v[1]);
-        return true;
-      }
-      prev = &e;
-    }
-    return false;
-  };
-  // Per trial: the log from the first landmark on, the landmarks, and (for the step-length
-  // calibration) the walked landmark-to-landmark length against the sum of the steps' Weinberg
-  // swings (a PDR replay with kappa = 1).
-  auto engine_config = [](fusion::Mode mode, Real kappa) {
-    fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(mode);
-    // Android's rotation vector is referenced to east-north-up; the phone is held with its
-    // top towards the walking direction.
-    cfg.frame.alignment = orientation::FrameAlignment::kReferenceIsEnu;
-    cfg.frame.forward_yaw_offset_rad = kPi / 2;
-    cfg.steps.detector.weinberg_kappa = kappa;
-    return cfg;
-  };
-  std::vector<EventLog> logs(trials.size());
-  std::vector<std::vector<std::array<double, 3>>> marks(trials.size());
-  std::vector<double> truth_length(trials.size(), 0), swing_sum(trials.size(), 0);
-  for (std::size_t j = 0; j < trials.size(); ++j) {
-    for (const LogEvent& e : trials[j].events) {
-      if (e.type == EventType::kTruthPos) marks[j].push_back({e.t_s, e.v[0], e.v[1]});
-    }
-    if (marks[j].size() < 2) continue;
-    logs[j].path = trials[j].source;
-    for (const LogEvent& e : trials[j].events) {
-      if (e.t_s >= marks[j].front()[0]) logs[j].events.push_back(e);
-    }
-    for (std::size_t l = 1; l < marks[j].size(); ++l) {
-      truth_length[j] +=
-          std::hypot(marks[j][l][1] - marks[j][l - 1][1], marks[j][l][2] - marks[j][l - 1][2]);
-    }
-    ReplayOptions ro;
-    ro.seed = 1;
-    const ReplayResult r =
-        replay(logs[j], trials[j].site, engine_config(fusion::Mode::kPdr, Real(1)), ro);
-    for (std::size_t k = 1; k < r.track.size(); ++k) {
-      if (r.track[k].t_s > marks[j].back()[0]) break;
-      swing_sum[j] +=
-          std::hypot(r.track[k].x_m - r.track[k - 1].x_m, r.track[k].y_m - r.track[k - 1].y_m);
-    }
-  }
-  std::vector<Real> fused, pdr, ble;
-  std::vector<double> fused_m2;
-  std::size_t ok_outside_bounds = 0;
-  for (std::size_t i = 0; i < trials.size(); ++i) {
-    if (marks[i].size() < 2) continue;
-    // Weinberg kappa from the other trials only: their walked length over their summed swings.
-    double other_length = 0, other_swing = 0;
-    for (std::size_t j = 0; j < trials.size(); ++j) {
-      if (j == i) continue;
-      other_length += truth_length[j];
-      other_swing += swing_sum[j];
-    }
-    const Real kappa =
-        other_swing > 0 ? static_cast<Real>(other_length / other_swing) : Real(0.5309);
-    std::vector<ranging::RssiDistanceSample> samples;
-    for (std::size_t j = 0; j < trials.size(); ++j) {
-      if (j == i) continue;
-      for (const LogEvent& e : trials[j].events) {
-        if (e.type != EventType::kAdvert) continue;
-        double x = 0, y = 0;
-        if (!truth_at(trials[j], e.t_s, &x, &y)) continue;
-        const SiteBeacon& b = trials[j].site.beacons[trials[j].site.find(e.beacon_id)];
-        samples.push_back({static_cast<Real>(std::max(0.5, std::hypot(x - b.x_m, y - b.y_m))),
-                           static_cast<Real>(e.v[0])});
-      }
-    }
-    ranging::PathLossFit fit;
-    const bool calibrated =
-        ranging::fit_joint(Span<const ranging::RssiDistanceSample>(samples.data(), samples.size()),
-                           &fit) == Status::kOk;
-    Site site = trials[i].site;
-    for (SiteBeacon& b : site.beacons) {
-      b.rssi_at_1m_dbm = calibrated ? static_cast<double>(fit.model.rssi_at_1m_dbm) : -59.0;
-      b.path_loss_exponent = calibrated ? static_cast<double>(fit.model.exponent) : 2.0;
-      b.shadowing_sigma_db = calibrated ? static_cast<double>(fit.model.shadowing_sigma_db) : 6.0;
-    }
-    const EventLog& log = logs[i];
-    const std::vector<std::array<double, 3>>& landmarks = marks[i];
-    // Error at each later landmark: the last estimate at or before its time.
-    // With `mahalanobis`, also each error's squared Mahalanobis distance under the estimate's
-    // own covariance (the coverage rows); every track point is checked against the bounds.
-    auto score_at_landmarks = [&](const std::vector<TrackPoint>& track, std::vector<Real>* errors,
-                                  std::vector<double>* mahalanobis = nullptr) {
-      for (const TrackPoint& tp : track) {
-        if (tp.status == Status::kOk && site.bounds &&
-            (tp.x_m < site.bounds->min_x_m || tp.x_m > site.bounds->max_x_m ||
-             tp.y_m < site.bounds->min_y_m || tp.y_m > site.bounds->max_y_m)) {
-          ++ok_outside_bounds;
-        }
-      }
-      std::size_t k = 0;
-      TrackPoint at;
-      at.x_m = landmarks[0][1];
-      at.y_m = landmarks[0][2];
-      for (std::size_t l = 1; l < landmarks.size(); ++l) {
-        for (; k < track.size() && track[k].t_s <= landmarks[l][0]; ++k) at = track[k];
-        const double ex = at.x_m - landmarks[l][1], ey = at.y_m - landmarks[l][2];
-        errors->push_back(static_cast<Real>(std::hypot(ex, ey)));
-        if (mahalanobis) mahalanobis->push_back(mahalanobis2(ex, ey, at.cov_xx, at.cov_xy, at.cov_yy));
-      }
-    };
-    ReplayOptions ro;
-    ro.seed = 1;
-    for (fusion::Mode mode : {fusion::Mode::kBest, fusion::Mode::kPdr}) {
-      const ReplayResult r = replay(log, site, engine_config(mode, kappa), ro);
-      score_at_landmarks(r.track, mode == fusion::Mode::kBest ? &fused : &pdr,
-                         mode == fusion::Mode::kBest ? &fused_m2 : nullptr);
-    }
-    // BLE alone: the same engine with the inertial events taken out (its IMU-less motion
-    // model: a random walk between scans).
-    EventLog ble_log;
-    for (const LogEvent& e : log.events) {
-      if (e.type == EventType::kAdvert || e.type == EventType::kScanEnd ||
-          e.type == EventType::kTruthPos) {
-        ble_log.events.push_back(e);
-      }
-    }
-    score_at_landmarks(replay(ble_log, site, engine_config(fusion::Mode::kBest, kappa), ro).track,
-                       &ble);
-  }
-  const ErrorStats f = summarize(fused), p = summarize(pdr), b = summarize(ble);
-  const int n = static_cast<int>(f.n);
-  const char* proto =
-      "engine from the first landmark, errors at later landmarks; beacons (one pooled path-loss "
-      "fit) and Weinberg kappa "
-      "calibrated leave-one-trial-out";
-  rows->push_back({"ipin2023-track3", proto, "fused (best) mean error", "m",
-                   static_cast<double>(f.mean), std::nullopt, "lower", n});
-  rows->push_back({"ipin2023-track3", proto, "fused (best) p75 error", "m",
-                   static_cast<double>(f.p75), 5.75, "lower", n});
-  rows->push_back({"ipin2023-track3", proto, "PDR alone mean error", "m",
-                   static_cast<double>(p.mean), std::nullopt, "lower", n});
-  rows->push_back({"ipin2023-track3", proto, "PDR alone p75 error", "m", static_cast<double>(p.p75),
-                   std::nullopt, "lower", n});
-  rows->push_back({"ipin2023-track3", proto, "BLE alone (engine, no IMU) mean error", "m",
-                   static_cast<double>(b.mean), std::nullopt, "lower", n});
-  rows->push_back({"ipin2023-track3", proto, "BLE alone (engine, no IMU) p75 error", "m",
-                   static_cast<double>(b.p75), std::nullopt, "lower", n});
-  const double better_single = std::min(static_cast<double>(p.p75), static_cast<double>(b.p75));
-  rows->push_back({"ipin2023-track3", proto, "fusion gain: fused p75 / better single source's p75", "",
-                   better_single > 0 ? static_cast<double>(f.p75) / better_single : 0.0, 1.0, "lower", n});
-  const Coverage cov = coverage(fused_m2);
-  rows->push_back({"ipin2023-track3", proto, "fused errors inside the estimate's 1-sigma ellipse", "%",
-                   cov.one_sigma_pct, 39.35, "higher", n});
-  rows->push_back({"ipin2023-track3", proto, "fused errors inside the estimate's 2-sigma ellipse", "%",
-                   cov.two_sigma_pct, 86.47, "higher", n});
-  rows->push_back({"ipin2023-track3", proto, "estimates with status ok outside the site bounds", "",
-                   static_cast<double>(ok_outside_bounds), 0.0, "lower", n});
-}
-
 /// UJI BLE library zone: per phone, per-beacon path loss fitted on campaign 2 (training),
 /// Gauss-Newton trilateration of every campaign-3 fingerprint (test) from its detected beacons.
-void uji(const std::string& dir, std::vector<AccuracyRow>* rows) {
+void uji_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   const auto dep = read_csv(dir + "/dep/lib.csv", {"id", "x", "y"});
   std::vector<Vec2> beacons;
   for (const CsvRow& r : dep.rows) {
@@ -550,182 +373,4 @@ void uji(const std::string& dir, std::vector<AccuracyRow>* rows) {
   }
 }
 
-}  // namespace
-
-namespace {
-
-struct Protocol {
-  const char* folder;
-  void (*run)(const std::string&, std::vector<AccuracyRow>*);
-};
-
-const Protocol kProtocols[] = {{"navigine-pedometer-logs", navigine},
-                               {"oxford-step-counter", oxford},
-                               {"ng-ble-rss-distance", ng},
-                               {"mpu6050-imu-calibration", mpu},
-                               {"xio-fusion-sample", xio},
-                               {"ilc2020-sample", ilc},
-                               {"ipin2023-track3", ipin},
-                               {"uji-ble-rss", uji},
-                               {"kolakowski-ble-rss-flat", detail::kolakowski_protocol},
-                               {"position-annotated-ble-rssi", detail::position_annotated_protocol}};
-
-/// A folder of the user's own RSS tables (`import rss-table`) with truth and a calibrated
-/// beacon list: the engine (`best`, no IMU) and the trilaterator (`lsq`) replay each table as
-/// `indoorfuse run` does (started at the first truth position), every estimate scored.
-/// False when the folder is not such a folder.
-bool rss_table_protocol(const std::string& dir, const std::string& name, std::vector<AccuracyRow>* rows) {
-  std::vector<ImportedRecording> recs;
-  try {
-    recs = import_dataset("rss-table", dir);
-  } catch (const InputError&) {
-    return false;
-  }
-  bool truth = false, calibrated = !recs.empty() && !recs.front().site.beacons.empty();
-  for (const ImportedRecording& r : recs) {
-    for (const LogEvent& e : r.events) truth = truth || e.type == EventType::kTruthPos;
-  }
-  for (const SiteBeacon& b : recs.empty() ? std::vector<SiteBeacon>{} : recs.front().site.beacons) {
-    calibrated = calibrated && b.rssi_at_1m_dbm && b.path_loss_exponent;
-  }
-  if (!truth || !calibrated) return false;
-  const std::string proto = "rss-table: each table replayed from its first truth position, every estimate scored";
-  for (fusion::Mode mode : {fusion::Mode::kBest, fusion::Mode::kLsq}) {
-    std::vector<Real> errors;
-    std::vector<double> m2;
-    for (const ImportedRecording& r : recs) {
-      EventLog log;
-      log.path = r.source;
-      log.events = r.events;
-      ReplayOptions ro;
-      ro.seed = 1;
-      const TrackErrors e = score_track(replay(log, r.site, fusion::LocalizerConfig::preset(mode), ro).track, log);
-      for (double v : e.sorted) errors.push_back(static_cast<Real>(v));
-      m2.insert(m2.end(), e.mahalanobis2.begin(), e.mahalanobis2.end());
-    }
-    if (errors.empty()) continue;
-    const ErrorStats st = summarize(errors);
-    const int n = static_cast<int>(st.n);
-    const std::string what = mode == fusion::Mode::kBest ? "engine (best, no IMU)" : "LSQ";
-    rows->push_back({name, proto, what + " mean error", "m", static_cast<double>(st.mean), std::nullopt, "lower", n});
-    rows->push_back({name, proto, what + " p75 error", "m", static_cast<double>(st.p75), std::nullopt, "lower", n});
-    if (mode == fusion::Mode::kBest) {
-      const Coverage cv = coverage(m2);
-      rows->push_back({name, proto, what + " errors inside its 1-sigma ellipse", "%", cv.one_sigma_pct, 39.35, "higher", n});
-      rows->push_back({name, proto, what + " errors inside its 2-sigma ellipse", "%", cv.two_sigma_pct, 86.47, "higher", n});
-    }
-  }
-  return true;
-}
-
-}  // namespace
-
-std::vector<std::string> unscored_folders(const std::string& data_dir) {
-  std::vector<std::string> out;
-  std::error_code ec;
-  std::vector<std::string> folders;
-  for (const auto& e : std::filesystem::directory_iterator(data_dir, ec)) {
-    if (e.is_directory(ec)) folders.push_back(e.path().filename().string());
-  }
-  std::sort(folders.begin(), folders.end());
-  for (const std::string& f : folders) {
-    bool scored = false;
-    for (const Protocol& p : kProtocols) scored = scored || f == p.folder;
-    std::vector<AccuracyRow> probe;
-    if (scored || rss_table_protocol(data_dir + "/" + f, f, &probe)) continue;
-    std::string by;
-    for (const std::string& format : importer_formats()) {
-      try {
-        if (!import_dataset(format, data_dir + "/" + f).empty()) {
-          by = format;
-          break;
-        }
-      } catch (const std::exception&) {
-        // not this format
-      }
-    }
-    out.push_back(f + ": " + (by.empty() ? "no importer recognises it" : "importer '" + by + "' reads it") +
-                  ", no accuracy protocol: not scored");
-  }
-  return out;
-}
-
-std::vector<AccuracyRow> run_accuracy(const std::string& data_dir,
-                                      std::vector<std::string>* missing,
-                                      std::vector<std::string>* failures) {
-  std::vector<AccuracyRow> rows;
-  for (const Protocol& p : kProtocols) {
-    const std::string dir = data_dir + "/" + p.folder;
-    if (!exists(dir)) {
-      if (missing) missing->push_back(p.folder);
-      continue;
-    }
-    if (!failures) {
-      p.run(dir, &rows);
-      continue;
-    }
-    std::vector<AccuracyRow> these;
-    try {
-      p.run(dir, &these);
-    } catch (const InputError& e) {
-      failures->push_back(std::string(p.folder) + ": " + e.what());
-      continue;  // none of a failed dataset's rows: a partial protocol would mislead
-    }
-    rows.insert(rows.end(), these.begin(), these.end());
-  }
-  // Every other folder that holds the user's own RSS tables with truth.
-  std::error_code ec;
-  std::vector<std::string> others;
-  for (const auto& e : std::filesystem::directory_iterator(data_dir, ec)) {
-    if (!e.is_directory(ec)) continue;
-    const std::string f = e.path().filename().string();
-    bool known = false;
-    for (const Protocol& p : kProtocols) known = known || f == p.folder;
-    if (!known) others.push_back(f);
-  }
-  std::sort(others.begin(), others.end());
-  for (const std::string& f : others) {
-    try {
-      (void)rss_table_protocol(data_dir + "/" + f, f, &rows);
-    } catch (const InputError& e) {
-      if (!failures) throw;
-      failures->push_back(f + ": " + e.what());
-    }
-  }
-  return rows;
-}
-
-nlohmann::json rows_to_json(const std::vector<AccuracyRow>& rows) {
-  nlohmann::json out = nlohmann::json::array();
-  for (const AccuracyRow& r : rows) {
-    out.push_back({{"dataset", r.dataset},
-                   {"protocol", r.protocol},
-                   {"metric", r.metric},
-                   {"unit", r.unit},
-                   {"value", r.value},
-                   {"peer", r.peer ? nlohmann::json(*r.peer) : nlohmann::json(nullptr)},
-                   {"better", r.better},
-                   {"n", r.n}});
-  }
-  return out;
-}
-
-std::string rows_to_markdown(const std::vector<AccuracyRow>& rows) {
-  std::string md =
-      "| dataset | protocol | metric | indoorfuse | peer | ratio | n |\n| --- | --- | --- | --- | "
-      "--- | --- | --- |\n";
-  char buf[512];
-  for (const AccuracyRow& r : rows) {
-    char peer[32] = "-", ratio[32] = "-";
-    if (r.peer) {
-      std::snprintf(peer, sizeof peer, "%.4g", *r.peer);
-      if (*r.peer != 0) std::snprintf(ratio, sizeof ratio, "%.2f", r.value / *r.peer);
-    }
-    std::snprintf(buf, sizeof buf, "| %s | %s | %s | %.4g %s | %s | %s | %d |\n", r.dataset.c_str(),
-                  r.protocol.c_str(), r.metric.c_str(), r.value, r.unit.c_str(), peer, ratio, r.n);
-    md += buf;
-  }
-  return md;
-}
-
-}  // namespace indoorfuse::host
+}  // namespace indoorfuse::host::detail
