@@ -240,7 +240,7 @@ std::vector<TrackPoint> read_track_csv(const std::string& path) {
     if (table.present[3] && !row.fields[3].empty()) {
       // The statuses of a position estimate are kept; any other word is a refused fix.
       p.status = Status::kNoData;
-      for (Status s : {Status::kOk, Status::kDeadReckoning, Status::kOutsideBounds}) {
+      for (Status s : {Status::kOk, Status::kDeadReckoning, Status::kOutsideBounds, Status::kDegenerate}) {
         if (row.fields[3] == to_string(s)) p.status = s;
       }
     }

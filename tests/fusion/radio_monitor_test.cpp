@@ -165,5 +165,30 @@ TEST(Localizer, BestFallsBackToDeadReckoningWhileTheRadioLiesAndRecovers) {
   EXPECT_LT(sum_late / n_late, 0.6);
 }
 
+TEST(Localizer, AParticleFilterThatLosesTheWalkerSaysSo) {
+  // pf mode (loose fixes, sigma 2.5 m), no site bounds: for 3 s every beacon reads as if the
+  // device were 40 m away. No particle explains those fixes, the cloud is re-spread, and the
+  // estimates of those updates carry status degenerate, a position estimate that is scored.
+  SiteInfo site = test::fc132_site();
+  site.has_bounds = false;
+  LocalizerConfig cfg = LocalizerConfig::preset(Mode::kPf);
+  auto engine = std::make_unique<LocalizerWithStorage<5000>>(cfg, site);
+  std::vector<test::WalkEvent> events = test::synthetic_walk(30, 2, 4);
+  const Vec2 far{40, 30};
+  for (test::WalkEvent& e : events) {
+    const double t = e.t.seconds();
+    if (e.kind == test::WalkEvent::kAdvert && t > 15 && t < 18) {
+      e.rssi = site.beacons[e.beacon].model.rssi_at_dbm((far - site.beacons[e.beacon].position_m).norm());
+    }
+  }
+  int degenerate = 0;
+  test::replay(engine->engine(), events, [&](Vec2, const Estimate& est) {
+    if (est.status == Status::kDegenerate) ++degenerate;
+    EXPECT_TRUE(is_position_estimate(est.status)) << to_string(est.status);
+  });
+  EXPECT_GT(degenerate, 0);
+  EXPECT_GT(engine->engine().particle_filter().diagnostics().degeneracy_recoveries, 0u);
+}
+
 }  // namespace
 }  // namespace indoorfuse::fusion

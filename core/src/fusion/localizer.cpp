@@ -422,6 +422,7 @@ Status Localizer::on_scan_end(Timestamp t) {
     case Mode::kSeedPf:
     case Mode::kBest: {
       Status u = Status::kNoData;
+      const std::uint32_t recoveries_before = pf_.diagnostics().degeneracy_recoveries;
       if (config_.pf_tight) {
         if (n_fresh > 0) {
           BeaconRssi adjusted[kMaxHeardBeacons];
@@ -447,8 +448,12 @@ Status Localizer::on_scan_end(Timestamp t) {
         u = pf_.update_fix(fix.position_m, config_.pf_fix_sigma_m);
       }
       if (u == Status::kOk) {
+        // A cloud that no particle of explained the readings was re-spread: the filter had lost
+        // the walker, and says so.
+        const bool lost = pf_.diagnostics().degeneracy_recoveries != recoveries_before;
         const ParticleEstimate& e = refresh_pf_estimate();
-        publish(t, e.mean_m, e.covariance_m2, Status::kOk, EstimateSource::kFilterUpdate);
+        publish(t, e.mean_m, e.covariance_m2, lost ? Status::kDegenerate : Status::kOk,
+                EstimateSource::kFilterUpdate);
       }
       return Status::kOk;
     }

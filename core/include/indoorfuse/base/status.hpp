@@ -31,10 +31,12 @@ enum class Status : unsigned char {
 const char* to_string(Status status);
 
 /// True for the statuses of an estimate that is the engine's position, whatever its quality
-/// (ok, dead_reckoning, outside_bounds); false for a refused fix whose previous position was
+/// (ok, dead_reckoning, outside_bounds, degenerate: a particle filter that lost the walker and
+/// re-spread its cloud); false for a refused fix whose previous position was
 /// kept. Scoring counts exactly these.
 constexpr bool is_position_estimate(Status status) {
-  return status == Status::kOk || status == Status::kDeadReckoning || status == Status::kOutsideBounds;
+  return status == Status::kOk || status == Status::kDeadReckoning || status == Status::kOutsideBounds ||
+         status == Status::kDegenerate;
 }
 
 }  // namespace indoorfuse
