@@ -124,6 +124,10 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
       // (docs/decisions/0003-radio-consistency.md).
       c.radio.enabled = true;
       c.pf.rssi_outlier_cap_sigma = Real(4);
+      // Successive scans share their shadowing, so the likelihood counts them as less than
+      // independent: sigma x 1.5, the scale at which the engine's 2-sigma ellipses hold 86 % of
+      // its errors on the fixed-receiver recordings (docs/decisions/0004-likelihood-sigma.md).
+      c.rssi_sigma_scale = Real(1.5);
       break;
   }
   c.steps.filter.prewarp = mode != Mode::kSeedKf && mode != Mode::kSeedPf;
