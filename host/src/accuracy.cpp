@@ -370,6 +370,46 @@ void uji_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
     rows->push_back({"uji-ble-rss", proto, std::string("p75 error, ") + phones[phone], "m",
                      static_cast<double>(st.p75), peer_p75[phone], "lower",
                      static_cast<int>(st.n)});
+    // The radio map instead of the path-loss model: k-nearest-neighbour fingerprinting on the
+    // same split (training campaign 2 as the map, campaign 3 scored), k = 3, Euclidean distance
+    // in dBm with a beacon not heard read as -105 dBm, the mean of the k map positions.
+    std::vector<std::size_t> map;
+    for (std::size_t i = 0; i < rss.size(); ++i) {
+      if (phone_of(ids[i][0]) == phone && campaign_of(ids[i][0]) == 2) map.push_back(i);
+    }
+    auto level = [&](std::size_t i, std::size_t b) {
+      return b < rss[i].size() && rss[i][b] < 100 ? rss[i][b] : -105.0;
+    };
+    std::vector<Real> knn;
+    constexpr std::size_t kNeighbours = 3;
+    for (std::size_t i = 0; i < rss.size() && map.size() >= kNeighbours; ++i) {
+      if (phone_of(ids[i][0]) != phone || campaign_of(ids[i][0]) != 3) continue;
+      bool heard = false;
+      for (std::size_t b = 0; b < beacons.size(); ++b) heard = heard || level(i, b) > -105.0;
+      if (!heard) continue;  // as above: nothing heard, no estimate
+      std::vector<std::pair<double, std::size_t>> d;
+      for (std::size_t m : map) {
+        double d2 = 0;
+        for (std::size_t b = 0; b < beacons.size(); ++b) d2 += (level(i, b) - level(m, b)) * (level(i, b) - level(m, b));
+        d.emplace_back(d2, m);
+      }
+      std::partial_sort(d.begin(), d.begin() + kNeighbours, d.end());
+      double x = 0, y = 0;
+      for (std::size_t k = 0; k < kNeighbours; ++k) {
+        x += crd[d[k].second][0] / kNeighbours;
+        y += crd[d[k].second][1] / kNeighbours;
+      }
+      knn.push_back(static_cast<Real>(std::hypot(x - crd[i][0], y - crd[i][1])));
+    }
+    if (!knn.empty()) {
+      const ErrorStats ks = summarize(knn);
+      const std::string kproto = std::string("phone ") + phones[phone] +
+                                 ": radio map = campaign 2, 3-nearest-neighbour fingerprints on campaign 3";
+      rows->push_back({"uji-ble-rss", kproto, std::string("fingerprint kNN mean error, ") + phones[phone], "m",
+                       static_cast<double>(ks.mean), std::nullopt, "lower", static_cast<int>(ks.n)});
+      rows->push_back({"uji-ble-rss", kproto, std::string("fingerprint kNN p75 error, ") + phones[phone], "m",
+                       static_cast<double>(ks.p75), peer_p75[phone], "lower", static_cast<int>(ks.n)});
+    }
   }
 }
 
