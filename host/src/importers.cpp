@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -172,6 +173,14 @@ void for_each_token_line(const std::string& file, Fn fn) {
 /// Navigine's position_estimation logs: a folder with one transmitters file and measurement
 /// logs, each with (optionally) its benchmarks file in the same folder, all found by content;
 /// one recording per measurement log.
+/// The whole token is a finite number.
+bool is_number(const std::string& token) {
+  if (token.empty()) return false;
+  char* end = nullptr;
+  const double v = std::strtod(token.c_str(), &end);
+  return end == token.c_str() + token.size() && std::isfinite(v);
+}
+
 std::vector<ImportedRecording> import_navigine_ble(const std::string& path) {
   std::error_code ec;
   if (!fs::is_directory(path, ec)) throw InputError(path, 0, "navigine-ble expects a folder with transmitters, measurements and benchmarks files");
@@ -187,7 +196,8 @@ std::vector<ImportedRecording> import_navigine_ble(const std::string& path) {
     ls >> a >> b >> c >> d;
     if (!a.empty() && a.front() == '(' && d == "BEACON") tx_files.push_back(entry.path().string());
     else if (!b.empty() && b.front() == '(' && d == "BEACON") meas_files.push_back(entry.path().string());
-    else if (!a.empty() && !c.empty() && a.front() != '(' && b.front() != '(') bench_files.push_back(entry.path().string());
+    else if (is_number(a) && is_number(b) && is_number(c)) bench_files.push_back(entry.path().string());
+    // Anything else (a README, notes, images) is not part of the layout and is ignored.
   }
   if (tx_files.size() != 1 || meas_files.empty()) {
     throw InputError(path, 0, "expected one transmitters file ('(major,minor,UUID) x y BEACON') and measurement logs");

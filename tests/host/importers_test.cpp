@@ -30,7 +30,8 @@ TEST(Importers, NavigineBleFromItsDescription) {
   const std::string d = dir_with("nav", {{"tx.txt", "(1,2,AAAA) 0.0 0.0 BEACON\n(1,3,AAAA) 4.0 0.0 BEACON\n"},
                                          {"m.log", "1000 (1,2,AAAA) -60 BEACON\n1500 (1,3,AAAA) -65 BEACON\n"
                                                    "1700 (9,9,ZZZZ) -70 BEACON\n2600 (1,2,AAAA) -61 BEACON\n"},
-                                         {"truth.log", "1.0 2.0 0.5 0 0\n1.5 2.0 1.6 0 0\n"}});
+                                         {"truth.log", "1.0 2.0 0.5 0 0\n1.5 2.0 1.6 0 0\n"},
+                                         {"README.md", "Navigine indoor dataset for the tests\n\nSee the wiki.\n"}});
   const auto recs = import_dataset("navigine-ble", d);
   ASSERT_EQ(recs.size(), 1u);
   ASSERT_EQ(recs[0].site.beacons.size(), 2u);
@@ -43,7 +44,7 @@ TEST(Importers, NavigineBleFromItsDescription) {
   }
   EXPECT_EQ(adverts, 3);  // the unknown transmitter is dropped
   EXPECT_EQ(scans, 2);
-  EXPECT_EQ(truth, 2);
+  EXPECT_EQ(truth, 2);  // the README beside the data is not read as a benchmarks file
   EXPECT_EQ(recs[0].events.front().t_s, 0.0);  // time counted from the first measurement
 }
 
