@@ -120,7 +120,7 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
       // The particle filter does the smoothing; the EWMA's lag (about a metre at walking speed
       // with eta = 0.2) costs more than its noise reduction gains.
       c.rssi.eta = Real(0.5);
-      // Radio that disagrees with the steps: offsets, fades, the scan gate, capped residuals
+      // Radio that disagrees with the steps: learned offsets, the scan gate, capped residuals
       // (docs/decisions/0003-radio-consistency.md).
       c.radio.enabled = true;
       c.pf.rssi_outlier_cap_sigma = Real(4);
@@ -452,7 +452,7 @@ Status Localizer::on_scan_end(Timestamp t) {
         u = pf_.update_fix(fix.position_m, config_.pf_fix_sigma_m);
       }
       if (u == Status::kOk) {
-        // A cloud that no particle of explained the readings was re-spread: the filter had lost
+        // When no particle explained the readings the cloud was re-spread: the filter had lost
         // the walker, and says so.
         const bool lost = pf_.diagnostics().degeneracy_recoveries != recoveries_before;
         const ParticleEstimate& e = refresh_pf_estimate();

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <type_traits>
 
+#include "indoorfuse/base/capacity.hpp"
 #include "indoorfuse/base/fast_math.hpp"
 
 namespace indoorfuse::fusion {
@@ -319,7 +320,7 @@ Status ParticleFilter::update_fix(Vec2 fix, Real sigma_m) {
 Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* fallback_m) {
   if (!ok_) return Status::kInvalidConfig;
   if (beacons.empty()) return Status::kTooFewBeacons;
-  constexpr std::size_t kMax = 64;
+  constexpr std::size_t kMax = kMaxHeardBeacons;
   if (beacons.size() > kMax) return Status::kCapacityExceeded;
   Real ax[kMax], ay[kMax], h2[kMax], p0[kMax], slope[kMax], inv_sigma[kMax], rssi[kMax];
   for (std::size_t j = 0; j < beacons.size(); ++j) {

@@ -166,7 +166,7 @@ class ParticleFilter {
 
   /// Tight coupling on beacons' smoothed RSSI. `fallback_m` (e.g. an LSQ fix or the strongest
   /// beacon's position) is where a degenerate cloud is re-spread; when null the current mean
-  /// is used. kTooFewBeacons for an empty span.
+  /// is used. kTooFewBeacons for an empty span, kCapacityExceeded above kMaxHeardBeacons.
   [[nodiscard]] Status update_rssi(Span<const BeaconRssi> beacons, const Vec2* fallback_m = nullptr);
 
   /// Systematic resampling now, whatever the policy.
