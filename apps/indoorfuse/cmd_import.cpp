@@ -5,6 +5,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "output_paths.hpp"
 #include "indoorfuse/host/importers.hpp"
 #include "indoorfuse/host/input_error.hpp"
 
@@ -37,6 +38,7 @@ void write_one(const host::ImportedRecording& r, const std::string& path) {
 
 int run_import(const ImportOptions& opt) {
   try {
+    refuse_overwrite({{"--input", opt.input}}, {{"--out", opt.out}, {"--site-out", opt.site_out}});
     const auto recs = host::import_dataset(opt.format, opt.input);
     // --out is a folder when it says so (a trailing '/' or an existing folder) or when there
     // are several recordings; a folder gets NAME.log (or .csv) and NAME.site.json each.

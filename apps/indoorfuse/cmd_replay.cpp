@@ -10,6 +10,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "output_paths.hpp"
 #include "indoorfuse/host/event_log.hpp"
 #include "indoorfuse/host/input_error.hpp"
 #include "indoorfuse/host/localizer_config.hpp"
@@ -38,6 +39,7 @@ struct SimulateOptions {
 
 int run_simulate(const SimulateOptions& opt) {
   try {
+    refuse_overwrite({{"--scenario", opt.scenario}}, {{"--out", opt.out}, {"--site-out", opt.site_out}});
     const host::sim::Scenario sc = host::sim::load_scenario(opt.scenario, scenario_dir(opt.dir));
     const host::sim::SimulationOutput sim = host::sim::simulate(sc, opt.seed);
     if (sc.kind == "pathloss_sweep") {
@@ -60,7 +62,7 @@ int run_simulate(const SimulateOptions& opt) {
       std::printf("engine site -> %s\n", opt.site_out.c_str());
     }
     return 0;
-  } catch (const host::InputError& e) {
+  } catch (const std::exception& e) {
     std::fprintf(stderr, "indoorfuse simulate: %s\n", e.what());
     return kExitBadInput;
   }
@@ -99,6 +101,7 @@ int run_run(const RunOptions& opt) {
     if (opt.particles < 1 || opt.particles > host::kMaxReplayParticles) {
       throw std::invalid_argument("--particles must be 1.." + std::to_string(host::kMaxReplayParticles));
     }
+    refuse_overwrite({{"--site", opt.site}, {"--log", opt.log}, {"--config", opt.config}}, {{"--out", opt.out}});
     const host::Site site = host::load_site(opt.site);
     const host::EventLog log = host::read_event_log(opt.log);
     fusion::LocalizerConfig cfg = opt.config.empty() ? fusion::LocalizerConfig::preset(mode)

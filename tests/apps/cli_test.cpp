@@ -151,6 +151,25 @@ TEST(Cli, TrilaterateFromRssiWithTheSitesPathLoss) {
   EXPECT_NE(bare.out.find("--rssi needs rssi_at_1m_dbm"), std::string::npos) << bare.out;
 }
 
+TEST(Cli, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
+  namespace fs = std::filesystem;
+  const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  const std::string log = ::testing::TempDir() + "indoorfuse_keep.log";
+  fs::copy_file(data + "golden.log", log, fs::copy_options::overwrite_existing);
+  const auto size = fs::file_size(log);
+  const Result run = run_cli("run --site " + data + "golden.site.json --log " + log + " --out " + log);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.out.find("--out " + log + " is the --log input"), std::string::npos) << run.out;
+  EXPECT_EQ(fs::file_size(log), size);
+  const std::string twin = ::testing::TempDir() + "indoorfuse_twin.out";
+  const Result sim = run_cli("simulate --scenario fc132 --out " + twin + " --site-out " + twin);
+  EXPECT_EQ(sim.exit_code, 2);
+  EXPECT_NE(sim.out.find("--out and --site-out name the same file"), std::string::npos) << sim.out;
+  const Result imp = run_cli("import xio-fusion --input " + log + " --out " + log);
+  EXPECT_EQ(imp.exit_code, 2);
+  EXPECT_EQ(fs::file_size(log), size);
+}
+
 TEST(Cli, BadInputExitsTwoWithFileAndLine) {
   const std::string site = write_temp("site2.json", kSite);
   struct Case {
