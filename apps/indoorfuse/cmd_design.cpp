@@ -20,7 +20,7 @@ int run_butterworth(const DesignOptions& opt) {
   if (imu::design_butterworth_lowpass(opt.config, &d) != Status::kOk) {
     std::fprintf(stderr,
                  "indoorfuse design butterworth: invalid design: need 1 <= --order <= %d and "
-                 "0 < --cutoff-hz < --rate-hz / 2\n",
+                 "1e-4 * --rate-hz <= --cutoff-hz < --rate-hz / 2\n",
                  imu::kMaxButterworthOrder);
     return kExitBadInput;
   }

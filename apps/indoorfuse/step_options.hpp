@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "indoorfuse/host/step_counting.hpp"
@@ -43,6 +44,10 @@ struct StepDetectorFlags {
     o.detector.filter.order = order;
     o.detector.filter.prewarp = !seed_filter;
     if (min_swing_mps2) o.min_swing_mps2 = static_cast<Real>(*min_swing_mps2);
+    // Checked before the conversion: a NaN or huge value has no microsecond count.
+    if (!(min_interval_ms >= 0 && min_interval_ms <= 3.6e6)) {
+      throw std::invalid_argument("--min-interval-ms must be a number of milliseconds in [0, 3600000]");
+    }
     o.detector.detector.min_step_interval =
         Duration::from_us(static_cast<std::int64_t>(min_interval_ms * 1000.0));
     o.detector.detector.weinberg_kappa = static_cast<Real>(kappa);

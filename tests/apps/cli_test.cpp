@@ -170,6 +170,21 @@ TEST(Cli, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
   EXPECT_EQ(fs::file_size(log), size);
 }
 
+TEST(Cli, ValuesWithoutAMeaningAreRefusedWithTheirName) {
+  // A cutoff whose filter coefficients underflow (it printed -nan), a NaN time interval (an
+  // undefined float-to-integer conversion).
+  const Result tiny = run_cli("design butterworth --order 4 --cutoff-hz 1e-300 --rate-hz 128");
+  EXPECT_EQ(tiny.exit_code, 2);
+  EXPECT_EQ(tiny.out.find("nan"), std::string::npos) << tiny.out;
+  EXPECT_NE(tiny.out.find("--cutoff-hz"), std::string::npos) << tiny.out;
+  const std::string walk = write_temp("walk_nan.csv", "t_s,ax_mps2,ay_mps2,az_mps2\n0,0,0,9.8\n0.01,0,0,9.8\n");
+  for (const char* v : {"nan", "-5", "1e300"}) {
+    const Result r = run_cli(std::string("steps --input ") + walk + " --min-interval-ms " + v);
+    EXPECT_EQ(r.exit_code, 2) << v;
+    EXPECT_NE(r.out.find("--min-interval-ms"), std::string::npos) << v << "\n" << r.out;
+  }
+}
+
 TEST(Cli, BadInputExitsTwoWithFileAndLine) {
   const std::string site = write_temp("site2.json", kSite);
   struct Case {

@@ -14,6 +14,9 @@ Status ButterworthConfig::validate() const {
   if (!(rate_hz > 0) || !(cutoff_hz > 0) || !(cutoff_hz < rate_hz / 2)) {
     return Status::kInvalidConfig;
   }
+  // Below 1e-4 of the rate the numerator (wc / fs)^order underflows float at order 8 and the
+  // filter passes nothing.
+  if (!(cutoff_hz >= kMinRelativeCutoff * rate_hz)) return Status::kInvalidConfig;
   return Status::kOk;
 }
 

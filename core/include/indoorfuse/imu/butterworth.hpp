@@ -31,13 +31,17 @@ struct Biquad {
   double a1 = 0, a2 = 0;
 };
 
+/// Smallest cutoff the design accepts, as a fraction of the sampling rate.
+constexpr double kMinRelativeCutoff = 1e-4;
+
 struct ButterworthConfig {
   int order = 4;
   double cutoff_hz = 3.0;  ///< Seed section 4.3: 3 Hz (Sung et al.).
   double rate_hz = 128.0;  ///< Seed: about 128 Hz measured.
   bool prewarp = false;    ///< false: the seed's appendix A; true: exact -3 dB at cutoff_hz.
 
-  /// kInvalidConfig unless 1 <= order <= kMaxButterworthOrder and 0 < cutoff < rate / 2.
+  /// kInvalidConfig unless 1 <= order <= kMaxButterworthOrder and
+  /// kMinRelativeCutoff * rate <= cutoff < rate / 2.
   [[nodiscard]] Status validate() const;
 };
 
