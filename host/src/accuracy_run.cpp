@@ -54,16 +54,14 @@ const Protocol kProtocols[] = {{"navigine-pedometer-logs", detail::navigine_prot
                                {"kolakowski-ble-rss-flat", detail::kolakowski_protocol},
                                {"position-annotated-ble-rssi", detail::position_annotated_protocol}};
 
-/// A folder of the user's own RSS tables (`import rss-table`) with truth and a calibrated
-/// beacon list: the engine (`best`, no IMU) and the trilaterator (`lsq`) replay each table as
-/// `indoorfuse run` does (started at the first truth position), every estimate scored.
-/// False when the folder is not such a folder.
-bool rss_table_protocol(const std::string& dir, const std::string& name, std::vector<AccuracyRow>* rows) {
+/// The folder's RSS tables when it is a folder of the user's own (`import rss-table`) with truth
+/// and a calibrated beacon list; empty otherwise.
+std::vector<ImportedRecording> scorable_rss_tables(const std::string& dir) {
   std::vector<ImportedRecording> recs;
   try {
     recs = import_dataset("rss-table", dir);
   } catch (const InputError&) {
-    return false;
+    return {};
   }
   bool truth = false, calibrated = !recs.empty() && !recs.front().site.beacons.empty();
   for (const ImportedRecording& r : recs) {
@@ -72,7 +70,16 @@ bool rss_table_protocol(const std::string& dir, const std::string& name, std::ve
   for (const SiteBeacon& b : recs.empty() ? std::vector<SiteBeacon>{} : recs.front().site.beacons) {
     calibrated = calibrated && b.rssi_at_1m_dbm && b.path_loss_exponent;
   }
-  if (!truth || !calibrated) return false;
+  if (!truth || !calibrated) return {};
+  return recs;
+}
+
+/// Such a folder scored: the engine (`best`, no IMU) and the trilaterator (`lsq`) replay each
+/// table as `indoorfuse run` does (started at the first truth position), every estimate scored.
+/// False when the folder is not such a folder.
+bool rss_table_protocol(const std::string& dir, const std::string& name, std::vector<AccuracyRow>* rows) {
+  const std::vector<ImportedRecording> recs = scorable_rss_tables(dir);
+  if (recs.empty()) return false;
   const std::string proto = "rss-table: each table replayed from its first truth position, every estimate scored";
   for (fusion::Mode mode : {fusion::Mode::kBest, fusion::Mode::kLsq}) {
     std::vector<Real> errors;
@@ -115,8 +122,7 @@ std::vector<std::string> unscored_folders(const std::string& data_dir) {
   for (const std::string& f : folders) {
     bool scored = false;
     for (const Protocol& p : kProtocols) scored = scored || f == p.folder;
-    std::vector<AccuracyRow> probe;
-    if (scored || rss_table_protocol(data_dir + "/" + f, f, &probe)) continue;
+    if (scored || !scorable_rss_tables(data_dir + "/" + f).empty()) continue;
     std::string by;
     for (const std::string& format : importer_formats()) {
       try {

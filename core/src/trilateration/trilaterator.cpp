@@ -226,7 +226,7 @@ Status trilaterate(const TrilaterationConfig& config, Span<const RangeObservatio
     const Real r = (p - o.anchor_m).norm() - o.range_m;
     (void)out.residuals_m.push_back(r);  // capacity checked above
     sum_sq += r * r;
-    weighted += r * r / (o.range_var_m2 > 0 ? o.range_var_m2 : config.default_range_var_m2);
+    weighted += r * r / variance_of(config, o);
   }
   out.rms_residual_m = std::sqrt(sum_sq / static_cast<Real>(obs.size()));
   out.weighted_residual_sq = weighted;

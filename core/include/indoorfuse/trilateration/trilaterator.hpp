@@ -19,7 +19,7 @@
 //  * after the solve, the weighted residuals sum(r_i^2 / var_i) are held against the chi-square
 //    quantile with N - 2 degrees of freedom at residual_gate_z standard deviations (99.9 % by
 //    default): a fix whose ranges cannot be reconciled within their noise is refused
-//    (kInconsistentRanges), whatever else passed. With N = 2 + 0 dof there is nothing to test.
+//    (kInconsistentRanges), whatever else passed (N >= 3, so at least one degree of freedom).
 //
 // Optionally the linear solution seeds a weighted Gauss-Newton refinement of the nonlinear
 // range residuals of eq. 6-7, each residual weighted by the inverse of its range variance.
