@@ -63,3 +63,9 @@ target_link_libraries(firmware_tests PRIVATE indoorfuse_host GTest::gtest_main)
 gtest_discover_tests(firmware_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME PicoWBeacon.PayloadUnderCPython
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/firmware/test_pico_payload.py -v)
+
+# The installed CMake package, used from outside the tree by examples/consumer.
+add_test(NAME package.consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/consumer.cmake)

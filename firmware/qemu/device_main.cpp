@@ -167,6 +167,18 @@ double pf_best_instructions_per_particle() {
       });
 }
 
+/// The compact constant form of an event (kind, four floats) as the engine's typed event.
+fusion::Event to_event(const device::EmbeddedEvent& ev) {
+  const Timestamp t = Timestamp::from_us(ev.t_us);
+  switch (ev.kind) {
+    case 0: return fusion::Event::accel(t, {ev.v[0], ev.v[1], ev.v[2]});
+    case 1: return fusion::Event::gyro(t, {ev.v[0], ev.v[1], ev.v[2]});
+    case 2: return fusion::Event::orientation(t, {ev.v[0], ev.v[1], ev.v[2], ev.v[3]});
+    case 3: return fusion::Event::advert(t, static_cast<std::uint32_t>(ev.v[0]), ev.v[1]);
+    default: return fusion::Event::scan_end(t);
+  }
+}
+
 /// Replays the embedded log; returns the largest distance from the host's track.
 double replay_embedded(std::size_t* points) {
   // The embedded site's table (its size is only known at link time: a fixed capacity here).
@@ -194,26 +206,7 @@ double replay_embedded(std::size_t* points) {
   double max_diff = 0;
   std::size_t k = 0;
   for (std::size_t i = 0; i < device::kEventCount; ++i) {
-    const device::EmbeddedEvent& ev = device::kEvents[i];
-    const Timestamp t = Timestamp::from_us(ev.t_us);
-    Status st = Status::kOk;
-    switch (ev.kind) {
-      case 0:
-        st = e.on_accel(t, {ev.v[0], ev.v[1], ev.v[2]});
-        break;
-      case 1:
-        st = e.on_gyro(t, {ev.v[0], ev.v[1], ev.v[2]});
-        break;
-      case 2:
-        st = e.on_orientation(t, {ev.v[0], ev.v[1], ev.v[2], ev.v[3]});
-        break;
-      case 3:
-        st = e.on_advert(t, static_cast<std::size_t>(ev.v[0]), ev.v[1]);
-        break;
-      default:
-        st = e.on_scan_end(t);
-        break;
-    }
+    const Status st = e.on_event(to_event(device::kEvents[i]));
     if (st != Status::kOk || !e.updated()) continue;
     if (k < device::kHostTrackCount) {
       const double dx = static_cast<double>(e.estimate().x_m - device::kHostTrack[k].x_m);

@@ -153,4 +153,8 @@ LogEvent make_advert(double t_s, const std::string& beacon_id, double rssi_dbm) 
   return e;
 }
 
+void throw_unknown_beacon(const std::string& path, const LogEvent& e) {
+  throw InputError(path, e.line, "advert from beacon '" + e.beacon_id + "', which the site does not list");
+}
+
 }  // namespace indoorfuse::host

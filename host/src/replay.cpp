@@ -70,8 +70,14 @@ EngineSite::EngineSite(const Site& site) : beacons_(site.beacons.size()) {
 ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConfig config,
                     const ReplayOptions& options) {
   ReplayResult result;
-  std::map<std::string, std::size_t> index;
-  for (std::size_t i = 0; i < site.beacons.size(); ++i) index[site.beacons[i].id] = i;
+  std::map<std::string, std::uint32_t> index;
+  for (std::size_t i = 0; i < site.beacons.size(); ++i) index[site.beacons[i].id] = static_cast<std::uint32_t>(i);
+  const auto beacon_index = [&index](const std::string& id, std::uint32_t* out) {
+    const auto it = index.find(id);
+    if (it == index.end()) return false;
+    *out = it->second;
+    return true;
+  };
 
   // The accelerometer rate sets the step filter's rate.
   double first_accel = -1, last_accel = -1;
@@ -116,35 +122,10 @@ ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConf
     if (options.progress && ++done % progress_every == 0) {
       options.progress(static_cast<double>(done) / static_cast<double>(log.events.size()));
     }
-    const Timestamp t = Timestamp::from_seconds(e.t_s);
-    Status st = Status::kOk;
+    const std::optional<fusion::Event> event = to_engine_event(e, log.path, beacon_index);
+    if (!event) continue;
     const auto t0 = std::chrono::steady_clock::now();
-    switch (e.type) {
-      case EventType::kAccel:
-        st = engine->on_accel(t, {static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]), static_cast<Real>(e.v[2])});
-        break;
-      case EventType::kGyro:
-        st = engine->on_gyro(t, {static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]), static_cast<Real>(e.v[2])});
-        break;
-      case EventType::kQuat:
-        st = engine->on_orientation(t, {static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]),
-                                        static_cast<Real>(e.v[2]), static_cast<Real>(e.v[3])});
-        break;
-      case EventType::kAdvert: {
-        const auto it = index.find(e.beacon_id);
-        if (it == index.end()) {
-          throw InputError(log.path, e.line, "advert from beacon '" + e.beacon_id + "', which the site does not list");
-        }
-        st = engine->on_advert(t, it->second, static_cast<Real>(e.v[0]));
-        break;
-      }
-      case EventType::kScanEnd:
-        st = engine->on_scan_end(t);
-        break;
-      case EventType::kTruthPos:
-      case EventType::kTruthStep:
-        continue;
-    }
+    const Status st = engine->on_event(*event);
     const auto t1 = std::chrono::steady_clock::now();
     if (st != Status::kOk) {
       ++result.refused_events;

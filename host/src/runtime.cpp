@@ -16,10 +16,9 @@ ThreadedRuntime::ThreadedRuntime(fusion::Localizer& engine, Clock clock)
   }
 }
 
-template <typename F>
-Status ThreadedRuntime::locked(F&& feed) {
+Status ThreadedRuntime::push(const fusion::Event& event) {
   std::lock_guard<std::mutex> lock(mutex_);
-  const Status st = feed(clock_());
+  const Status st = engine_.on_event(event.at(clock_()));
   if (st != Status::kOk) {
     ++refused_;
   } else if (engine_.updated()) {
@@ -28,21 +27,14 @@ Status ThreadedRuntime::locked(F&& feed) {
   return st;
 }
 
-Status ThreadedRuntime::push_accel(const Vec3& a) {
-  return locked([&](Timestamp t) { return engine_.on_accel(t, a); });
-}
-Status ThreadedRuntime::push_gyro(const Vec3& g) {
-  return locked([&](Timestamp t) { return engine_.on_gyro(t, g); });
-}
-Status ThreadedRuntime::push_orientation(const Quaternion& q) {
-  return locked([&](Timestamp t) { return engine_.on_orientation(t, q); });
-}
+Status ThreadedRuntime::push_accel(const Vec3& a) { return push(fusion::Event::accel({}, a)); }
+Status ThreadedRuntime::push_gyro(const Vec3& g) { return push(fusion::Event::gyro({}, g)); }
+Status ThreadedRuntime::push_orientation(const Quaternion& q) { return push(fusion::Event::orientation({}, q)); }
 Status ThreadedRuntime::push_advert(std::size_t beacon, Real rssi) {
-  return locked([&](Timestamp t) { return engine_.on_advert(t, beacon, rssi); });
+  if (beacon > 0xFFFFFFFFu) beacon = 0xFFFFFFFFu;  // names no beacon; must not wrap onto one
+  return push(fusion::Event::advert({}, static_cast<std::uint32_t>(beacon), rssi));
 }
-Status ThreadedRuntime::push_scan_end() {
-  return locked([&](Timestamp t) { return engine_.on_scan_end(t); });
-}
+Status ThreadedRuntime::push_scan_end() { return push(fusion::Event::scan_end({})); }
 
 fusion::Estimate ThreadedRuntime::latest() const {
   std::lock_guard<std::mutex> lock(mutex_);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "support/synthetic_walk.hpp"
@@ -52,6 +53,37 @@ TEST(Localizer, ModeNamesRoundTrip) {
   }
   Mode m;
   EXPECT_EQ(parse_mode("nope", &m), Status::kInvalidArgument);
+}
+
+TEST(Event, OnlyTheLivePayloadIsReadable) {
+  const Timestamp t = Timestamp::from_us(1234);
+  const Event a = Event::accel(t, {1, 2, 3});
+  ASSERT_NE(a.as_accel(), nullptr);
+  EXPECT_EQ(a.as_accel()->accel_body_mps2.z, Real(3));
+  EXPECT_EQ(a.as_gyro(), nullptr);
+  EXPECT_EQ(a.as_orientation(), nullptr);
+  EXPECT_EQ(a.as_advert(), nullptr);
+  EXPECT_EQ(a.t().us(), 1234);
+  const Event ad = Event::advert(t, 7, Real(-70.5));
+  ASSERT_NE(ad.as_advert(), nullptr);
+  EXPECT_EQ(ad.as_advert()->beacon_index, 7u);
+  EXPECT_EQ(ad.as_advert()->rssi_dbm, Real(-70.5));
+  EXPECT_EQ(ad.as_accel(), nullptr);
+  const Event s = Event::scan_end(t).at(Timestamp::from_us(99));
+  EXPECT_EQ(s.kind(), EventKind::kScanEnd);
+  EXPECT_EQ(s.t().us(), 99);
+  EXPECT_EQ(s.as_accel(), nullptr);
+  EXPECT_STREQ(to_string(EventKind::kOrientation), "orientation");
+  static_assert(std::is_trivially_copyable<Event>::value, "events are copied into queues");
+}
+
+TEST(Localizer, AnAdvertIndexBeyond32BitsNamesNoBeacon) {
+  // The typed event carries a 32-bit index: a larger one must be refused, not wrap onto beacon 0.
+  if (sizeof(std::size_t) <= 4) GTEST_SKIP() << "size_t is 32 bits here";
+  auto e = make(Mode::kLsq);
+  const auto wraps_to_zero = static_cast<std::size_t>(std::uint64_t{1} << 32);
+  EXPECT_EQ(e->engine().on_advert(Timestamp::from_us(1), wraps_to_zero, Real(-60)), Status::kUnknownBeacon);
+  EXPECT_EQ(e->engine().on_advert(Timestamp::from_us(2), 0, Real(-60)), Status::kOk);
 }
 
 TEST(Localizer, ExactRssiGivesExactLsqFixes) {

@@ -87,17 +87,21 @@ inline std::vector<WalkEvent> synthetic_walk(double seconds, Real rssi_sigma_db,
   return events;
 }
 
+inline fusion::Event to_event(const WalkEvent& e) {
+  switch (e.kind) {
+    case WalkEvent::kAccel: return fusion::Event::accel(e.t, e.accel);
+    case WalkEvent::kOrientation: return fusion::Event::orientation(e.t, e.q);
+    case WalkEvent::kAdvert: return fusion::Event::advert(e.t, static_cast<std::uint32_t>(e.beacon), e.rssi);
+    case WalkEvent::kScanEnd: break;
+  }
+  return fusion::Event::scan_end(e.t);
+}
+
 /// Feeds the events; calls on_estimate(truth, estimate) after every update.
 inline void replay(fusion::Localizer& engine, const std::vector<WalkEvent>& events,
                    const std::function<void(Vec2, const fusion::Estimate&)>& on_estimate) {
   for (const WalkEvent& e : events) {
-    Status st = Status::kOk;
-    switch (e.kind) {
-      case WalkEvent::kAccel: st = engine.on_accel(e.t, e.accel); break;
-      case WalkEvent::kOrientation: st = engine.on_orientation(e.t, e.q); break;
-      case WalkEvent::kAdvert: st = engine.on_advert(e.t, e.beacon, e.rssi); break;
-      case WalkEvent::kScanEnd: st = engine.on_scan_end(e.t); break;
-    }
+    const Status st = engine.on_event(to_event(e));
     if (st == Status::kOk && engine.updated()) on_estimate(e.truth, engine.estimate());
   }
 }

@@ -226,7 +226,38 @@ void Localizer::publish(Timestamp t, Vec2 position, const Mat2& cov, Status stat
   updated_ = true;
 }
 
-Status Localizer::on_accel(Timestamp t, const Vec3& accel) {
+const char* to_string(EventKind kind) {
+  switch (kind) {
+    case EventKind::kAccel: return "accel";
+    case EventKind::kGyro: return "gyro";
+    case EventKind::kOrientation: return "orientation";
+    case EventKind::kAdvert: return "advert";
+    case EventKind::kScanEnd: return "scan_end";
+  }
+  return "unknown";
+}
+
+Status Localizer::on_event(const Event& e) {
+  switch (e.kind()) {
+    case EventKind::kAccel: return accept_accel(e.t(), e.as_accel()->accel_body_mps2);
+    case EventKind::kGyro: return accept_gyro(e.t(), e.as_gyro()->gyro_body_rps);
+    case EventKind::kOrientation: return accept_orientation(e.t(), e.as_orientation()->ref_q_body);
+    case EventKind::kAdvert: return accept_advert(e.t(), e.as_advert()->beacon_index, e.as_advert()->rssi_dbm);
+    case EventKind::kScanEnd: return accept_scan_end(e.t());
+  }
+  updated_ = false;
+  ++diag_.events;
+  ++diag_.refused_events;
+  return Status::kInvalidArgument;
+}
+
+Status Localizer::on_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm) {
+  // An index beyond 32 bits names no beacon; it must not wrap onto one that exists.
+  if (beacon_index > 0xFFFFFFFFu) beacon_index = 0xFFFFFFFFu;
+  return on_event(Event::advert(t, static_cast<std::uint32_t>(beacon_index), rssi_dbm));
+}
+
+Status Localizer::accept_accel(Timestamp t, const Vec3& accel) {
   Status st = admit(t);
   if (st != Status::kOk) return st;
   if (!accel.finite()) {
@@ -256,7 +287,7 @@ Status Localizer::on_accel(Timestamp t, const Vec3& accel) {
   return st;
 }
 
-Status Localizer::on_gyro(Timestamp t, const Vec3& gyro) {
+Status Localizer::accept_gyro(Timestamp t, const Vec3& gyro) {
   const Status st = admit(t);
   if (st != Status::kOk) return st;
   if (!gyro.finite()) {
@@ -270,7 +301,7 @@ Status Localizer::on_gyro(Timestamp t, const Vec3& gyro) {
   return Status::kOk;
 }
 
-Status Localizer::on_orientation(Timestamp t, const Quaternion& q) {
+Status Localizer::accept_orientation(Timestamp t, const Quaternion& q) {
   Status st = admit(t);
   if (st != Status::kOk) return st;
   st = frame_.update_orientation(q);
@@ -285,7 +316,7 @@ Status Localizer::on_orientation(Timestamp t, const Quaternion& q) {
   return Status::kOk;
 }
 
-Status Localizer::on_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm) {
+Status Localizer::accept_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm) {
   Status st = admit(t);
   if (st != Status::kOk) return st;
   if (beacon_index >= site_.beacons.size()) {
@@ -332,7 +363,7 @@ void Localizer::on_step(Timestamp t, Real length_m) {
   }
 }
 
-Status Localizer::on_scan_end(Timestamp t) {
+Status Localizer::accept_scan_end(Timestamp t) {
   const Status st = admit(t);
   if (st != Status::kOk) return st;
   started_ = true;

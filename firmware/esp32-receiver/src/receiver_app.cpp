@@ -73,7 +73,7 @@ void ReceiverApp::ble_task_iteration(BleScanner& scanner) {
       continue;
     }
     const Timestamp t = clock_.now();
-    if (engine_.on_advert(t, static_cast<std::size_t>(index), results_[i].rssi_dbm) != Status::kOk) {
+    if (engine_.on_event(fusion::Event::advert(t, static_cast<std::uint32_t>(index), results_[i].rssi_dbm)) != Status::kOk) {
       ++stats_.refused;
       continue;
     }
@@ -81,7 +81,7 @@ void ReceiverApp::ble_task_iteration(BleScanner& scanner) {
     log_event("advert", t, results_[i].id, &results_[i].rssi_dbm, 1);
   }
   const Timestamp t = clock_.now();
-  if (engine_.on_scan_end(t) == Status::kOk) {
+  if (engine_.on_event(fusion::Event::scan_end(t)) == Status::kOk) {
     log_event("scan_end", t, nullptr, nullptr, 0);
   } else {
     ++stats_.refused;
@@ -94,25 +94,25 @@ std::size_t ReceiverApp::imu_task_iteration(Imu& imu) {
   while (imu.read(&r)) {
     Held held(lock_);
     const Timestamp t = clock_.now();
-    Status st = Status::kOk;
     float v[4] = {0, 0, 0, 0};
     const char* type = "accel";
+    fusion::Event event = fusion::Event::accel(t, r.vector);
     switch (r.kind) {
       case ImuReading::Kind::kAccel:
-        st = engine_.on_accel(t, r.vector);
         v[0] = r.vector.x, v[1] = r.vector.y, v[2] = r.vector.z;
         break;
       case ImuReading::Kind::kGyro:
-        st = engine_.on_gyro(t, r.vector);
+        event = fusion::Event::gyro(t, r.vector);
         type = "gyro";
         v[0] = r.vector.x, v[1] = r.vector.y, v[2] = r.vector.z;
         break;
       case ImuReading::Kind::kQuaternion:
-        st = engine_.on_orientation(t, r.q);
+        event = fusion::Event::orientation(t, r.q);
         type = "quat";
         v[0] = r.q.w, v[1] = r.q.x, v[2] = r.q.y, v[3] = r.q.z;
         break;
     }
+    const Status st = engine_.on_event(event);
     ++count;
     ++stats_.imu_samples;
     if (st != Status::kOk) {

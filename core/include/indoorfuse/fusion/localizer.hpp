@@ -32,6 +32,7 @@
 #include "indoorfuse/base/status.hpp"
 #include "indoorfuse/base/time.hpp"
 #include "indoorfuse/base/vec3.hpp"
+#include "indoorfuse/fusion/event.hpp"
 #include "indoorfuse/fusion/kalman_filter.hpp"
 #include "indoorfuse/fusion/particle_filter.hpp"
 #include "indoorfuse/fusion/radio_monitor.hpp"
@@ -151,14 +152,24 @@ class Localizer {
   /// with this status.
   Status init_status() const { return init_status_; }
 
-  // Events. Each refuses bad input (kNonFiniteInput, kTimeNotMonotonic, kUnknownBeacon,
-  // kInvalidArgument) and leaves the state untouched. `updated()` tells whether the event
-  // produced a new estimate.
-  [[nodiscard]] Status on_accel(Timestamp t, const Vec3& accel_body_mps2);
-  [[nodiscard]] Status on_gyro(Timestamp t, const Vec3& gyro_body_rps);
-  [[nodiscard]] Status on_orientation(Timestamp t, const Quaternion& ref_q_body);
+  /// The one entry point: an accelerometer, gyroscope, orientation, advert or scan-end event
+  /// (event.hpp). Refuses bad input (kNonFiniteInput, kTimeNotMonotonic, kUnknownBeacon,
+  /// kInvalidArgument) and leaves the state untouched. `updated()` tells whether the event
+  /// produced a new estimate.
+  [[nodiscard]] Status on_event(const Event& event);
+
+  // Conveniences that build the Event and call on_event.
+  [[nodiscard]] Status on_accel(Timestamp t, const Vec3& accel_body_mps2) {
+    return on_event(Event::accel(t, accel_body_mps2));
+  }
+  [[nodiscard]] Status on_gyro(Timestamp t, const Vec3& gyro_body_rps) {
+    return on_event(Event::gyro(t, gyro_body_rps));
+  }
+  [[nodiscard]] Status on_orientation(Timestamp t, const Quaternion& ref_q_body) {
+    return on_event(Event::orientation(t, ref_q_body));
+  }
   [[nodiscard]] Status on_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm);
-  [[nodiscard]] Status on_scan_end(Timestamp t);
+  [[nodiscard]] Status on_scan_end(Timestamp t) { return on_event(Event::scan_end(t)); }
 
   bool updated() const { return updated_; }
   const Estimate& estimate() const { return estimate_; }
@@ -169,6 +180,11 @@ class Localizer {
 
  private:
   Status admit(Timestamp t);
+  Status accept_accel(Timestamp t, const Vec3& accel_body_mps2);
+  Status accept_gyro(Timestamp t, const Vec3& gyro_body_rps);
+  Status accept_orientation(Timestamp t, const Quaternion& ref_q_body);
+  Status accept_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm);
+  Status accept_scan_end(Timestamp t);
   void on_step(Timestamp t, Real length_m);
   void publish(Timestamp t, Vec2 position, const Mat2& cov, Status status, EstimateSource source);
   bool uses_pf() const;

@@ -13,11 +13,13 @@
 
 #include <cstddef>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "indoorfuse/base/quaternion.hpp"
 #include "indoorfuse/base/vec3.hpp"
+#include "indoorfuse/fusion/event.hpp"
 #include "indoorfuse/host/site.hpp"
 
 namespace indoorfuse::host {
@@ -50,6 +52,13 @@ struct EventLog {
   bool has_truth() const;
 };
 
+/// The engine's event for a log line: accel, gyro, quat and scan_end convert as they are; an
+/// advert needs its beacon's index in the site (`beacon_index`, called only for adverts, returns
+/// false for a beacon the site does not list, and the InputError names the line). Ground truth
+/// (truth_pos, truth_step) is not an engine event: std::nullopt.
+template <typename BeaconIndex>
+std::optional<fusion::Event> to_engine_event(const LogEvent& e, const std::string& path, BeaconIndex&& beacon_index);
+
 /// Reads a log; throws InputError with file:line on a missing magic line or header, an unknown
 /// type, a wrong field count, non-finite numbers, an empty beacon id, or time going backwards.
 EventLog read_event_log(const std::string& path);
@@ -57,5 +66,27 @@ EventLog read_event_log(const std::string& path);
 /// Writes events (time order is the caller's; write_event_log sorts stably by time first).
 void write_event_log(std::ostream& out, std::vector<LogEvent> events);
 void write_event_log_file(const std::string& path, const std::vector<LogEvent>& events);
+
+[[noreturn]] void throw_unknown_beacon(const std::string& path, const LogEvent& e);
+
+template <typename BeaconIndex>
+std::optional<fusion::Event> to_engine_event(const LogEvent& e, const std::string& path, BeaconIndex&& beacon_index) {
+  const Timestamp t = Timestamp::from_seconds(e.t_s);
+  const auto r = [&](int i) { return static_cast<Real>(e.v[i]); };
+  switch (e.type) {
+    case EventType::kAccel: return fusion::Event::accel(t, {r(0), r(1), r(2)});
+    case EventType::kGyro: return fusion::Event::gyro(t, {r(0), r(1), r(2)});
+    case EventType::kQuat: return fusion::Event::orientation(t, {r(0), r(1), r(2), r(3)});
+    case EventType::kAdvert: {
+      std::uint32_t index = 0;
+      if (!beacon_index(e.beacon_id, &index)) throw_unknown_beacon(path, e);
+      return fusion::Event::advert(t, index, r(0));
+    }
+    case EventType::kScanEnd: return fusion::Event::scan_end(t);
+    case EventType::kTruthPos:
+    case EventType::kTruthStep: break;
+  }
+  return std::nullopt;
+}
 
 }  // namespace indoorfuse::host

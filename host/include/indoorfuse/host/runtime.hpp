@@ -23,7 +23,11 @@ class ThreadedRuntime {
   /// The engine must outlive the runtime. The default clock is std::chrono::steady_clock.
   explicit ThreadedRuntime(fusion::Localizer& engine, Clock clock = {});
 
-  // Thread-safe event entry points; each returns the engine's status for the event.
+  /// Thread-safe entry point: the event is stamped with the runtime's clock inside the lock
+  /// (its own time is ignored) and given to Localizer::on_event; returns the engine's status.
+  Status push(const fusion::Event& event);
+
+  // Conveniences that build the event.
   Status push_accel(const Vec3& accel_body_mps2);
   Status push_gyro(const Vec3& gyro_body_rps);
   Status push_orientation(const Quaternion& ref_q_body);
@@ -36,9 +40,6 @@ class ThreadedRuntime {
   std::uint64_t events_refused() const;
 
  private:
-  template <typename F>
-  Status locked(F&& feed);
-
   fusion::Localizer& engine_;
   Clock clock_;
   mutable std::mutex mutex_;
