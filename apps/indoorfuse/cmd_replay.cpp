@@ -84,9 +84,9 @@ std::string cdf_lines(const std::vector<double>& sorted) {
 struct RunOptions {
   std::string site;
   std::string log;
-  std::string mode = "best";
-  std::size_t particles = 5000;
-  std::optional<std::uint64_t> seed;
+  std::optional<std::string> mode;         ///< Given: the preset, over the config's `mode`.
+  std::optional<std::size_t> particles;    ///< Given: over the config's pf.particles.
+  std::optional<std::uint64_t> seed;       ///< Given: over the config's pf.seed.
   std::string out;
   std::string config;
   bool json = false;
@@ -94,28 +94,15 @@ struct RunOptions {
 
 int run_run(const RunOptions& opt) {
   try {
-    fusion::Mode mode;
-    if (fusion::parse_mode(opt.mode.c_str(), &mode) != Status::kOk) {
-      throw std::invalid_argument("unknown --mode '" + opt.mode + "'");
-    }
-    if (opt.particles < 1 || opt.particles > host::kMaxReplayParticles) {
+    if (opt.particles && (*opt.particles < 1 || *opt.particles > host::kMaxReplayParticles)) {
       throw std::invalid_argument("--particles must be 1.." + std::to_string(host::kMaxReplayParticles));
     }
     refuse_overwrite({{"--site", opt.site}, {"--log", opt.log}, {"--config", opt.config}}, {{"--out", opt.out}});
+    const fusion::LocalizerConfig cfg = host::effective_config(opt.config, opt.mode, opt.particles, opt.seed,
+                                                         host::kMaxReplayParticles);
     const host::Site site = host::load_site(opt.site);
     const host::EventLog log = host::read_event_log(opt.log);
-    fusion::LocalizerConfig cfg = opt.config.empty() ? fusion::LocalizerConfig::preset(mode)
-                                                     : host::load_localizer_config(opt.config, mode);
-    fusion::LocalizerConfig as_run = cfg;  // replay takes the particle count from --particles
-    as_run.pf.particles = opt.particles;
-    if (!opt.config.empty() && as_run.validate(host::kMaxReplayParticles) != Status::kOk) {
-      throw host::InputError(opt.config, 0,
-                             "the engine refuses this configuration: a value is out of its range "
-                             "(each component's ranges: core/include/indoorfuse/*/; `run --json` prints every key)");
-    }
     host::ReplayOptions ro;
-    ro.particles = opt.particles;
-    ro.seed = opt.seed;
     const bool bar = !opt.json && isatty(STDERR_FILENO);
     if (bar) {
       ro.progress = [](double f) {
@@ -217,11 +204,10 @@ void add_replay_commands(CLI::App& app, int& exit_code) {
   CLI::App* r = app.add_subcommand("run", "Replay an event log through the engine and score it");
   r->add_option("--site", run->site, "Site JSON")->required();
   r->add_option("--log", run->log, "Event log")->required();
-  r->add_option("--mode", run->mode, "lsq, pdr, kf, pf, seed-kf, seed-pf or best")
-      ->check(CLI::IsMember({"lsq", "pdr", "kf", "pf", "seed-kf", "seed-pf", "best"}))
-      ->capture_default_str();
-  r->add_option("--particles", run->particles, "Particles (pf modes)")->capture_default_str();
-  r->add_option("--seed", run->seed, "Particle filter seed");
+  r->add_option("--mode", run->mode, "lsq, pdr, kf, pf, seed-kf, seed-pf or best (default: the config's mode, else best)")
+      ->check(CLI::IsMember({"lsq", "pdr", "kf", "pf", "seed-kf", "seed-pf", "best"}));
+  r->add_option("--particles", run->particles, "Particles (pf modes; default: the config's pf.particles, 5000 in the presets)");
+  r->add_option("--seed", run->seed, "Particle filter seed (default: the config's pf.seed)");
   r->add_option("--out", run->out, "Track CSV to write");
   r->add_option("--config", run->config, "Engine config JSON (overrides the mode's preset)");
   r->add_flag("--json", run->json, "Print JSON: statistics, compute_us_per_update, cdf");

@@ -105,7 +105,11 @@ ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConf
     }
   }
   if (options.seed) config.pf.seed = *options.seed;
-  config.pf.particles = std::min(options.particles, kMaxReplayParticles);
+  if (options.particles) config.pf.particles = *options.particles;
+  if (config.pf.particles > kMaxReplayParticles) {
+    throw InputError(log.path, 0, "replay runs at most " + std::to_string(kMaxReplayParticles) +
+                                      " particles; the config asks for " + std::to_string(config.pf.particles));
+  }
   result.config = config;
 
   auto storage = std::make_unique<fusion::ParticleStorage<kMaxReplayParticles>>();

@@ -219,6 +219,31 @@ TEST(Cli, BadInputExitsTwoWithFileAndLine) {
   }
 }
 
+TEST(Cli, TheConfigOwnsTheParticleCountAndConfigPrintReadsBack) {
+  const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  const std::string input = "--site " + data + "golden.site.json --log " + data + "golden.log ";
+  // A config's pf.particles is what runs; --particles overrides it only when given.
+  const std::string cfg = write_temp("particles.json", R"({"mode": "best", "pf": {"particles": 300}})");
+  auto ran = nlohmann::json::parse(run_cli_stdout("run " + input + "--config " + cfg + " --json").out);
+  EXPECT_EQ(ran["config"]["pf"]["particles"].get<int>(), 300);
+  ran = nlohmann::json::parse(run_cli_stdout("run " + input + "--config " + cfg + " --particles 200 --json").out);
+  EXPECT_EQ(ran["config"]["pf"]["particles"].get<int>(), 200);
+  // `config --print` writes a file `run --config` takes, giving the same run as the preset.
+  const Result printed = run_cli_stdout("config --print --mode best");
+  ASSERT_EQ(printed.exit_code, 0) << printed.out;
+  const std::string full = write_temp("printed.json", printed.out);
+  const auto a = nlohmann::json::parse(run_cli_stdout("run " + input + "--config " + full + " --particles 500 --seed 1 --json").out);
+  const auto b = nlohmann::json::parse(run_cli_stdout("run " + input + "--mode best --particles 500 --seed 1 --json").out);
+  EXPECT_EQ(a["mean_m"], b["mean_m"]);
+  EXPECT_EQ(a["config"], b["config"]);
+  // A bad value is refused with its key, before anything runs.
+  const std::string bad = write_temp("bad_eta.json", R"({"rssi": {"eta": 0}})");
+  const Result refused = run_cli("run " + input + "--config " + bad);
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.out.find("rssi.eta"), std::string::npos) << refused.out;
+  EXPECT_EQ(run_cli("config").exit_code, 2);
+}
+
 TEST(Cli, EvalScoresATrackAsRunDoes) {
   const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
   const std::string args = "--site " + data + "golden.site.json --log " + data +

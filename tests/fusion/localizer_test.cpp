@@ -166,6 +166,50 @@ TEST(Localizer, TightLikelihoodCountsEachReadingOnce) {
   EXPECT_EQ(e.particle_filter().diagnostics().updates, 2u);
 }
 
+TEST(Localizer, TheImuCalibrationIsAppliedToEverySample) {
+  // An accelerometer that reads a fifth of the true specific force plus a bias, with the
+  // calibration that undoes it, walks the same steps as a perfect one; without the calibration
+  // its swings are a fifth of the truth's and the walk falls apart.
+  const std::vector<test::WalkEvent> walk = test::synthetic_walk(30, Real(3), 9);
+  const Vec3 bias{Real(0.3), Real(-0.2), Real(0.5)};
+  auto steps_of = [&](bool distort, bool calibrate) {
+    LocalizerConfig cfg = LocalizerConfig::preset(Mode::kPdr);
+    if (calibrate) {
+      cfg.accel_calibration.bias_mps2 = bias;
+      for (int i = 0; i < 3; ++i) cfg.accel_calibration.matrix[i][i] = 5;
+    }
+    Engine engine(cfg, test::fc132_site());
+    for (test::WalkEvent w : walk) {
+      if (distort && w.kind == test::WalkEvent::kAccel) w.accel = w.accel * Real(0.2) + bias;
+      (void)engine.engine().on_event(test::to_event(w));
+    }
+    return engine.engine().diagnostics().steps;
+  };
+  const std::uint32_t truth = steps_of(false, false);
+  ASSERT_GT(truth, 30u);
+  EXPECT_EQ(steps_of(true, true), truth);
+  EXPECT_LT(steps_of(true, false), truth / 2);
+}
+
+TEST(Localizer, TheGyroBiasIsSubtracted) {
+  // A still device with a gyro that reads its bias: the AHRS heading drifts by bias x time,
+  // unless the configured bias removes it.
+  const Vec3 bias{0, 0, Real(0.02)};  // rad/s about the vertical
+  auto heading_after_20_s = [&](bool configured) {
+    LocalizerConfig cfg = LocalizerConfig::preset(Mode::kPdr);
+    if (configured) cfg.gyro_bias_rps = bias;
+    Engine engine(cfg, test::fc132_site());
+    for (int k = 0; k <= 2000; ++k) {
+      const Timestamp t = Timestamp::from_us(k * 10000);
+      EXPECT_EQ(engine.engine().on_event(Event::gyro(t, bias)), Status::kOk);
+      EXPECT_EQ(engine.engine().on_event(Event::accel(t, {0, 0, Real(9.80665)})), Status::kOk);
+    }
+    return static_cast<double>(engine.engine().diagnostics().heading_rad);
+  };
+  EXPECT_NEAR(heading_after_20_s(true), 0, 1e-3);
+  EXPECT_NEAR(std::fabs(heading_after_20_s(false)), 0.4, 0.05);
+}
+
 TEST(Localizer, WithoutAnImuThePfFollowsARandomWalk) {
   // A BLE tag with no accelerometer walks slowly round the room; the filters only hear RSSI.
   // With the no-IMU random walk the cloud follows it; without, it never predicts and stays put.

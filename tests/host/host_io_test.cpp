@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "indoorfuse/host/csv.hpp"
@@ -145,6 +146,79 @@ TEST(LocalizerConfigJson, RefusesUnknownKeysAndBadTypes) {
   expect_input_error([&] { load_localizer_config(type, fusion::Mode::kBest); }, {"kf.q_m2", "finite number"});
   const std::string mode = write_temp("mode.json", R"({"mode": "fastest"})");
   expect_input_error([&] { load_localizer_config(mode, fusion::Mode::kBest); }, {"unknown mode"});
+}
+
+TEST(LocalizerConfigJson, EveryKeyOfEveryPresetRoundTrips) {
+  std::size_t leaves = 0;
+  for (const fusion::Mode mode : {fusion::Mode::kLsq, fusion::Mode::kPdr, fusion::Mode::kKf, fusion::Mode::kPf,
+                                  fusion::Mode::kSeedKf, fusion::Mode::kSeedPf, fusion::Mode::kBest}) {
+    const fusion::LocalizerConfig c = fusion::LocalizerConfig::preset(mode);
+    const nlohmann::json j = config_to_json(c);
+    leaves = 0;
+    for (auto it = j.begin(); it != j.end(); ++it) leaves += it.value().is_object() ? it.value().size() : 1;
+    const std::string path = write_temp("preset.json", j.dump());
+    EXPECT_EQ(config_to_json(load_localizer_config(path, fusion::Mode::kLsq)), j) << fusion::to_string(mode);
+  }
+  EXPECT_EQ(leaves, config_fields().size());  // the table writes every key it reads
+  // Reals are written as the shortest decimal that reads back: 1.2, not 1.2000000476837158.
+  EXPECT_EQ(config_to_json(fusion::LocalizerConfig::preset(fusion::Mode::kBest))["heights"]["device_m"].dump(), "1.2");
+}
+
+TEST(LocalizerConfigJson, TheEnginesRefusalNamesTheKey) {
+  const std::string eta = write_temp("eta.json", R"({"pf": {"particles": 100}, "rssi": {"eta": 2}})");
+  expect_input_error([&] { load_localizer_config(eta, fusion::Mode::kBest); }, {"rssi.eta", "2", "out of the engine's range"});
+  const std::string cutoff = write_temp("cutoff.json", R"({"steps": {"rate_hz": 50, "cutoff_hz": 30}})");
+  expect_input_error([&] { load_localizer_config(cutoff, fusion::Mode::kBest); }, {"steps.", "out of the engine's range"});
+  const std::string matrix = write_temp("matrix.json", R"({"imu": {"accel_matrix": [[1,0,0],[0,0,0],[0,0,1]]}})");
+  expect_input_error([&] { load_localizer_config(matrix, fusion::Mode::kBest); }, {"imu.accel_matrix"});
+}
+
+TEST(LocalizerConfigJson, CalibrationFilesPlugInByPath) {
+  // The shapes `indoorfuse calibrate accel|gyro|weinberg --json` write (extra keys are theirs).
+  write_temp("cal_accel.json", R"({"bias_mps2": [0.1, -0.2, 0.3], "scale": [1.01, 0.99, 1.0],
+    "matrix": [[1.01, 0, 0], [0, 0.99, 0], [0, 0, 1.0]], "method": "diagonal", "poses": 6})");
+  write_temp("cal_gyro.json", R"({"bias_rps": [0.001, -0.002, 0.003], "segments": 4})");
+  write_temp("cal_kappa.json", R"({"kappa": 0.47, "steps": 120})");
+  const std::string cfg = write_temp("with_cal.json", R"({"mode": "best",
+    "calibration": {"accel": "indoorfuse_cal_accel.json", "gyro": "indoorfuse_cal_gyro.json",
+                    "weinberg": "indoorfuse_cal_kappa.json"}})");
+  const fusion::LocalizerConfig c = load_localizer_config(cfg, fusion::Mode::kBest);
+  EXPECT_FLOAT_EQ(c.accel_calibration.bias_mps2.y, -0.2f);
+  EXPECT_FLOAT_EQ(c.accel_calibration.matrix[1][1], 0.99f);
+  EXPECT_FLOAT_EQ(c.gyro_bias_rps.z, 0.003f);
+  EXPECT_FLOAT_EQ(c.steps.detector.weinberg_kappa, 0.47f);
+  EXPECT_EQ(config_to_json(c)["imu"]["gyro_bias_rps"][2].get<double>(), 0.003);
+  const std::string wrong = write_temp("wrong_cal.json", R"({"calibration": {"accel": "indoorfuse_cal_gyro.json"}})");
+  expect_input_error([&] { load_localizer_config(wrong, fusion::Mode::kBest); },
+                     {"cal_gyro.json", "calibrate accel --json", "bias_mps2"});
+  const std::string missing = write_temp("missing_cal.json", R"({"calibration": {"gyro": "nope.json"}})");
+  expect_input_error([&] { load_localizer_config(missing, fusion::Mode::kBest); }, {"nope.json", "cannot open"});
+  const std::string unknown = write_temp("unknown_cal.json", R"({"calibration": {"magnetometer": "x.json"}})");
+  expect_input_error([&] { load_localizer_config(unknown, fusion::Mode::kBest); }, {"calibration.magnetometer"});
+}
+
+TEST(LocalizerConfigJson, FlagsOverrideOnlyWhenGiven) {
+  const std::string p = write_temp("owner.json", R"({"mode": "pf", "pf": {"particles": 321, "seed": 9}})");
+  fusion::LocalizerConfig c = effective_config(p, std::nullopt, std::nullopt, std::nullopt, kMaxValidatedParticles);
+  EXPECT_EQ(c.mode, fusion::Mode::kPf);
+  EXPECT_EQ(c.pf.particles, 321u);
+  EXPECT_EQ(c.pf.seed, 9u);
+  c = effective_config(p, std::string("best"), std::size_t{700}, std::uint64_t{4}, kMaxValidatedParticles);
+  EXPECT_EQ(c.mode, fusion::Mode::kBest);
+  EXPECT_TRUE(c.pf_tight);  // best's preset under the file's values
+  EXPECT_EQ(c.pf.particles, 700u);
+  EXPECT_EQ(c.pf.seed, 4u);
+  EXPECT_THROW(effective_config("", std::nullopt, std::size_t{30000}, std::nullopt, kMaxValidatedParticles), InputError);
+}
+
+TEST(ConfigReference, DocsConfigMdIsWhatTheTableGives) {
+  const std::string path = std::string(INDOORFUSE_SOURCE_DIR) + "/docs/config.md";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), config_reference_markdown())
+      << "docs/config.md is stale: regenerate it with `build/bin/indoorfuse config --reference > docs/config.md`";
 }
 
 }  // namespace

@@ -142,6 +142,13 @@ Status LocalizerConfig::validate(std::size_t particle_capacity) const {
     return Status::kInvalidConfig;
   }
   if (!is_finite(start_m.x) || !is_finite(start_m.y)) return Status::kInvalidConfig;
+  if (!accel_calibration.bias_mps2.finite() || !gyro_bias_rps.finite()) return Status::kInvalidConfig;
+  const Real(&m)[3][3] = accel_calibration.matrix;
+  const Real det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                   m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                   m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+  // A scale matrix that folds the axes together (or is not finite) is no calibration.
+  if (!is_finite(det) || !(std::fabs(det) > Real(1e-6))) return Status::kInvalidConfig;
   if (!(magnitude_min_swing_mps2 > 0) || !(kf_fix_covariance_scale > 0) ||
       !(kf_min_fix_var_m2 > 0) || !(pf_fix_sigma_m > 0) || !(rssi_sigma_db > 0) ||
       !(rssi_sigma_scale > 0) || !is_finite(device_height_m) ||
@@ -257,13 +264,14 @@ Status Localizer::on_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm
   return on_event(Event::advert(t, static_cast<std::uint32_t>(beacon_index), rssi_dbm));
 }
 
-Status Localizer::accept_accel(Timestamp t, const Vec3& accel) {
+Status Localizer::accept_accel(Timestamp t, const Vec3& raw_accel) {
   Status st = admit(t);
   if (st != Status::kOk) return st;
-  if (!accel.finite()) {
+  if (!raw_accel.finite()) {
     ++diag_.refused_events;
     return Status::kNonFiniteInput;
   }
+  const Vec3 accel = config_.accel_calibration.apply(raw_accel);
   started_ = true;
   last_t_ = t;
   have_accel_ = true;
@@ -296,7 +304,7 @@ Status Localizer::accept_gyro(Timestamp t, const Vec3& gyro) {
   }
   started_ = true;
   last_t_ = t;
-  last_gyro_rps_ = gyro;
+  last_gyro_rps_ = gyro - config_.gyro_bias_rps;
   have_gyro_ = true;
   return Status::kOk;
 }

@@ -36,6 +36,7 @@
 #include "indoorfuse/fusion/kalman_filter.hpp"
 #include "indoorfuse/fusion/particle_filter.hpp"
 #include "indoorfuse/fusion/radio_monitor.hpp"
+#include "indoorfuse/imu/accel_calibration.hpp"
 #include "indoorfuse/orientation/enu_frame.hpp"
 #include "indoorfuse/orientation/mahony_ahrs.hpp"
 #include "indoorfuse/ranging/path_loss.hpp"
@@ -77,6 +78,11 @@ struct LocalizerConfig {
   Vec2 start_m;
   rssi::RssiSmootherConfig rssi;
   trilateration::TrilaterationConfig trilateration;
+  /// The IMU's calibration, applied to every sample before anything else reads it:
+  /// a = S (a_raw - b) (`indoorfuse calibrate accel`, seed eq. 20) and w = w_raw - b_g
+  /// (`calibrate gyro`). Identity and zero: the samples as they come.
+  imu::AccelCalibration accel_calibration;
+  Vec3 gyro_bias_rps;
   orientation::EnuFrameConfig frame;  ///< initial_heading_rad: heading of the device at start.
   orientation::MahonyConfig ahrs;
   steps::StepDetectorConfig steps;    ///< filter.rate_hz must be the accelerometer rate.

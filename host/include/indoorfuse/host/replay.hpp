@@ -10,6 +10,7 @@
 #include "indoorfuse/base/error_stats.hpp"
 #include "indoorfuse/fusion/localizer.hpp"
 #include "indoorfuse/host/event_log.hpp"
+#include "indoorfuse/host/localizer_config.hpp"
 #include "indoorfuse/host/site.hpp"
 
 namespace indoorfuse::host {
@@ -40,8 +41,10 @@ struct TrackPoint {
   fusion::EstimateSource source = fusion::EstimateSource::kNone;
 };
 
+/// What replay adds to a config. The config owns every engine parameter; `particles` and `seed`
+/// override config.pf's only when set (a CLI flag that was given).
 struct ReplayOptions {
-  std::size_t particles = 5000;  ///< At most kMaxReplayParticles.
+  std::optional<std::size_t> particles;  ///< 1..kMaxReplayParticles.
   std::optional<std::uint64_t> seed;
   /// Start at the first truth position and heading when the log has truth (the seed starts its
   /// filters at the true start, eq. 45).
@@ -52,7 +55,7 @@ struct ReplayOptions {
   std::function<void(double)> progress;
 };
 
-constexpr std::size_t kMaxReplayParticles = 20000;
+constexpr std::size_t kMaxReplayParticles = kMaxValidatedParticles;
 
 struct ReplayResult {
   std::vector<TrackPoint> track;
@@ -62,8 +65,8 @@ struct ReplayResult {
   fusion::LocalizerConfig config;  ///< As run (start, rates filled in).
 };
 
-/// Throws InputError for adverts naming beacons that the site does not have, or a config the
-/// engine refuses.
+/// Throws InputError for adverts naming beacons that the site does not have, more particles
+/// than kMaxReplayParticles, or a config the engine refuses.
 ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConfig config,
                     const ReplayOptions& options);
 
