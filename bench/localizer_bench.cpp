@@ -31,7 +31,7 @@ void BM_LocalizerScanLargeSite(benchmark::State& state) {
   site.beacons = Span<const BeaconInfo>(beacons.data(), beacons.size());
   LocalizerConfig cfg = LocalizerConfig::preset(Mode::kBest);
   cfg.start_m = {centre - 20, centre - 20};
-  cfg.pf.particles = kParticles;
+  cfg.pf.filter.particles = kParticles;
   auto engine = std::make_unique<LocalizerWithStorage<kParticles>>(cfg, site);
   Localizer& e = engine->engine();
   if (e.init_status() != Status::kOk) state.SkipWithError("engine refused the site");

@@ -20,6 +20,9 @@ set(INDOORFUSE_CORE_SOURCES
     src/fusion/kalman_filter.cpp
     src/fusion/particle_filter.cpp
     src/fusion/radio_monitor.cpp
+    src/fusion/inertial_front_end.cpp
+    src/fusion/radio_front_end.cpp
+    src/fusion/back_ends.cpp
     src/fusion/localizer.cpp)
 
 function(indoorfuse_add_core name)

@@ -155,7 +155,7 @@ double pf_instructions_per_particle() {
 double pf_best_instructions_per_particle() {
   const ranging::PathLossModel model{-59, Real(1.6), 4};
   return instructions_per_particle(
-      fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf, 10,
+      fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter, 10,
       [&](fusion::ParticleFilter& pf, Vec2 truth) {
         const Vec2 anchors[3] = {{0, 0}, {Real(3.5), 0}, {Real(1.75), Real(4.6)}};
         fusion::BeaconRssi heard[3];
@@ -195,11 +195,11 @@ double replay_embedded(std::size_t* points) {
   site.bounds_min_m = {device::kBounds[0], device::kBounds[1]};
   site.bounds_max_m = {device::kBounds[2], device::kBounds[3]};
   fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
-  cfg.steps.filter.rate_hz = device::kAccelRateHz;
+  cfg.inertial.steps.filter.rate_hz = device::kAccelRateHz;
   cfg.start_m = {device::kStartX, device::kStartY};
-  cfg.frame.initial_heading_rad = device::kStartHeading;
-  cfg.pf.seed = 1;
-  cfg.pf.particles = 5000;
+  cfg.inertial.frame.initial_heading_rad = device::kStartHeading;
+  cfg.pf.filter.seed = 1;
+  cfg.pf.filter.particles = 5000;
   Engine* engine = new (g_engine_memory) Engine(cfg, site);  // placement new: no heap
   fusion::Localizer& e = engine->engine();
   CHECK(e.init_status() == Status::kOk);

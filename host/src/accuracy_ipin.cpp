@@ -53,9 +53,9 @@ void ipin_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
     fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(mode);
     // Android's rotation vector is referenced to east-north-up; the phone is held with its
     // top towards the walking direction.
-    cfg.frame.alignment = orientation::FrameAlignment::kReferenceIsEnu;
-    cfg.frame.forward_yaw_offset_rad = kPi / 2;
-    cfg.steps.detector.weinberg_kappa = kappa;
+    cfg.inertial.frame.alignment = orientation::FrameAlignment::kReferenceIsEnu;
+    cfg.inertial.frame.forward_yaw_offset_rad = kPi / 2;
+    cfg.inertial.steps.detector.weinberg_kappa = kappa;
     return cfg;
   };
   std::vector<EventLog> logs(trials.size());

@@ -365,8 +365,8 @@ void engine_errors(const std::vector<Reading>& readings, const std::vector<Ancho
         static_cast<double>(anchors[i].model.shadowing_sigma_db);
   }
   fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
-  cfg.use_heights = true;
-  cfg.device_height_m = static_cast<Real>(tag_z);
+  cfg.radio.use_heights = true;
+  cfg.radio.device_height_m = static_cast<Real>(tag_z);
   ReplayOptions ro;
   ro.seed = seed;
   const TrackErrors scored = score_track(replay(log, calibrated, cfg, ro).track, log);

@@ -164,48 +164,50 @@ std::vector<ConfigField> make_fields() {
                     }));
   f.push_back(vec2("", "start_m", "Start position [m] (replay sets it from the log's truth when it has one).",
                    [](C& c) -> Vec2& { return c.start_m; }));
+  f.push_back(real("", "start_var_m2", "Variance of x and y at the start [m^2] (lsq, pdr, pf; kf: kf.p0_m2).",
+                   [](C& c) -> Real& { return c.start_var_m2; }));
   f.push_back(real("", "initial_heading_rad", "Heading of the device's x axis at start [rad, anticlockwise from east].",
-                   [](C& c) -> Real& { return c.frame.initial_heading_rad; }));
+                   [](C& c) -> Real& { return c.inertial.frame.initial_heading_rad; }));
   f.push_back(field("", "gravity_mps2", "number", "Gravity used by the ENU frame and the AHRS [m/s^2].",
-                    [](const C& c) { return real_json(c.frame.gravity_mps2); },
+                    [](const C& c) { return real_json(c.inertial.frame.gravity_mps2); },
                     [](const json& v, const std::string& s, const std::string& w, C* c) {
-                      c->frame.gravity_mps2 = c->ahrs.gravity_mps2 = static_cast<Real>(number(v, s, w));
+                      c->inertial.frame.gravity_mps2 = c->inertial.ahrs.gravity_mps2 = static_cast<Real>(number(v, s, w));
                     }));
   // heights
   f.push_back(boolean("heights", "use", "Beacons' heights count: ranges are slant ranges, fixes use the horizontal ones.",
-                      [](C& c) -> bool& { return c.use_heights; }));
-  f.push_back(real("heights", "device_m", "Height the device is carried at [m].", [](C& c) -> Real& { return c.device_height_m; }));
+                      [](C& c) -> bool& { return c.radio.use_heights; }));
+  f.push_back(real("heights", "device_m", "Height the device is carried at [m].", [](C& c) -> Real& { return c.radio.device_height_m; }));
   // imu
   f.push_back(vec3("imu", "accel_bias_mps2", "Accelerometer bias b of a = S (a_raw - b) [m/s^2] (calibrate accel).",
-                   [](C& c) -> Vec3& { return c.accel_calibration.bias_mps2; }));
+                   [](C& c) -> Vec3& { return c.inertial.accel_calibration.bias_mps2; }));
   f.push_back(field("imu", "accel_matrix", "3x3 rows", "Accelerometer scale matrix S, row-major (calibrate accel).",
-                    [](const C& c) { return matrix3_json(c.accel_calibration.matrix); },
+                    [](const C& c) { return matrix3_json(c.inertial.accel_calibration.matrix); },
                     [](const json& v, const std::string& s, const std::string& w, C* c) {
-                      matrix3_of(v, s, w, c->accel_calibration.matrix);
+                      matrix3_of(v, s, w, c->inertial.accel_calibration.matrix);
                     }));
   f.push_back(vec3("imu", "gyro_bias_rps", "Gyroscope bias subtracted from every sample [rad/s] (calibrate gyro).",
-                   [](C& c) -> Vec3& { return c.gyro_bias_rps; }));
+                   [](C& c) -> Vec3& { return c.inertial.gyro_bias_rps; }));
   // orientation
   f.push_back(real("orientation", "forward_yaw_offset_rad", "Yaw of the walking direction from the device's x axis [rad].",
-                   [](C& c) -> Real& { return c.frame.forward_yaw_offset_rad; }));
+                   [](C& c) -> Real& { return c.inertial.frame.forward_yaw_offset_rad; }));
   f.push_back(real("orientation", "max_norm_error", "Quaternions whose norm is off by more than this are refused.",
-                   [](C& c) -> Real& { return c.frame.max_norm_error; }));
+                   [](C& c) -> Real& { return c.inertial.frame.max_norm_error; }));
   f.push_back(real("orientation", "ahrs_kp", "Mahony AHRS proportional gain [rad/s] (no quaternion stream).",
-                   [](C& c) -> Real& { return c.ahrs.kp; }));
-  f.push_back(real("orientation", "ahrs_ki", "Mahony AHRS integral gain [rad/s^2].", [](C& c) -> Real& { return c.ahrs.ki; }));
+                   [](C& c) -> Real& { return c.inertial.ahrs.kp; }));
+  f.push_back(real("orientation", "ahrs_ki", "Mahony AHRS integral gain [rad/s^2].", [](C& c) -> Real& { return c.inertial.ahrs.ki; }));
   f.push_back(real("orientation", "ahrs_accel_rejection_mps2",
                    "The AHRS ignores the accelerometer when |a| - g exceeds this [m/s^2].",
-                   [](C& c) -> Real& { return c.ahrs.accel_rejection_mps2; }));
+                   [](C& c) -> Real& { return c.inertial.ahrs.accel_rejection_mps2; }));
   // rssi
-  f.push_back(real("rssi", "eta", "EWMA weight of a new reading, (0, 1] (seed eq. 2).", [](C& c) -> Real& { return c.rssi.eta; }));
+  f.push_back(real("rssi", "eta", "EWMA weight of a new reading, (0, 1] (seed eq. 2).", [](C& c) -> Real& { return c.radio.rssi.eta; }));
   f.push_back(seconds("rssi", "stale_after_s", "A beacon silent this long is forgotten.",
-                      [](C& c) -> Duration& { return c.rssi.stale_after; }));
-  f.push_back(real("rssi", "min_dbm", "Readings below this are refused [dBm].", [](C& c) -> Real& { return c.rssi.min_rssi_dbm; }));
-  f.push_back(real("rssi", "max_dbm", "Readings above this are refused [dBm].", [](C& c) -> Real& { return c.rssi.max_rssi_dbm; }));
+                      [](C& c) -> Duration& { return c.radio.rssi.stale_after; }));
+  f.push_back(real("rssi", "min_dbm", "Readings below this are refused [dBm].", [](C& c) -> Real& { return c.radio.rssi.min_rssi_dbm; }));
+  f.push_back(real("rssi", "max_dbm", "Readings above this are refused [dBm].", [](C& c) -> Real& { return c.radio.rssi.max_rssi_dbm; }));
   f.push_back(real("rssi", "sigma_db", "Shadowing sigma for beacons whose calibration gives none [dB].",
-                   [](C& c) -> Real& { return c.rssi_sigma_db; }));
+                   [](C& c) -> Real& { return c.radio.default_sigma_db; }));
   f.push_back(real("rssi", "sigma_scale", "Tight PF likelihood sigma = beacon sigma x this (decision 0004).",
-                   [](C& c) -> Real& { return c.rssi_sigma_scale; }));
+                   [](C& c) -> Real& { return c.radio.likelihood_sigma_scale; }));
   // trilateration
   f.push_back(real("trilateration", "max_condition_number", "Refuse fixes whose cond(A^T A) exceeds this (seed eq. 15).",
                    [](C& c) -> Real& { return c.trilateration.max_condition_number; }));
@@ -254,96 +256,101 @@ std::vector<ConfigField> make_fields() {
   f.push_back(real("trilateration", "default_range_var_m2", "Range variance of observations that give none [m^2].",
                    [](C& c) -> Real& { return c.trilateration.default_range_var_m2; }));
   // steps
-  f.push_back(integer("steps", "order", "Butterworth low-pass order (seed: 4).", [](C& c) -> int& { return c.steps.filter.order; }));
-  f.push_back(hertz("steps", "cutoff_hz", "Low-pass cutoff [Hz] (seed: 3).", [](C& c) -> double& { return c.steps.filter.cutoff_hz; }));
+  f.push_back(integer("steps", "order", "Butterworth low-pass order (seed: 4).", [](C& c) -> int& { return c.inertial.steps.filter.order; }));
+  f.push_back(hertz("steps", "cutoff_hz", "Low-pass cutoff [Hz] (seed: 3).", [](C& c) -> double& { return c.inertial.steps.filter.cutoff_hz; }));
   f.push_back(hertz("steps", "rate_hz", "Accelerometer rate [Hz] (replay sets it from the log).",
-                    [](C& c) -> double& { return c.steps.filter.rate_hz; }));
+                    [](C& c) -> double& { return c.inertial.steps.filter.rate_hz; }));
   f.push_back(boolean("steps", "prewarp", "Bilinear prewarp: exact -3 dB at the cutoff (false: seed appendix A).",
-                      [](C& c) -> bool& { return c.steps.filter.prewarp; }));
+                      [](C& c) -> bool& { return c.inertial.steps.filter.prewarp; }));
   f.push_back(real("steps", "min_swing_mps2", "Peak-to-trough swing of a step, Delta a [m/s^2].",
-                   [](C& c) -> Real& { return c.steps.detector.min_swing_mps2; }));
+                   [](C& c) -> Real& { return c.inertial.steps.detector.min_swing_mps2; }));
   f.push_back(seconds("steps", "min_step_interval_s", "Shortest time between steps, Delta tau.",
-                      [](C& c) -> Duration& { return c.steps.detector.min_step_interval; }));
+                      [](C& c) -> Duration& { return c.inertial.steps.detector.min_step_interval; }));
   f.push_back(real("steps", "kappa", "Weinberg constant (seed eq. 35; calibrate weinberg).",
-                   [](C& c) -> Real& { return c.steps.detector.weinberg_kappa; }));
+                   [](C& c) -> Real& { return c.inertial.steps.detector.weinberg_kappa; }));
   f.push_back(real("steps", "gravity_tracking_s", "Time constant of the vertical detector's gravity tracker [s].",
-                   [](C& c) -> Real& { return c.steps.gravity_tracking_s; }));
+                   [](C& c) -> Real& { return c.inertial.steps.gravity_tracking_s; }));
   f.push_back(real("steps", "magnitude_min_swing_mps2", "Delta a of the |a| detector (no orientation, no gyro) [m/s^2].",
-                   [](C& c) -> Real& { return c.magnitude_min_swing_mps2; }));
+                   [](C& c) -> Real& { return c.inertial.magnitude_min_swing_mps2; }));
+  // pdr
+  f.push_back(real("pdr", "step_var_m2", "pdr: variance added to x and y at each step [m^2].",
+                   [](C& c) -> Real& { return c.pdr.step_var_m2; }));
   // kf
   f.push_back(field("kf", "q_m2", "number", "Process noise Q = q I per step [m^2].",
-                    [](const C& c) { return real_json(c.kf.process_noise_m2.a); },
+                    [](const C& c) { return real_json(c.kf.filter.process_noise_m2.a); },
                     [](const json& v, const std::string& s, const std::string& w, C* c) {
                       const Real q = static_cast<Real>(number(v, s, w));
-                      c->kf.process_noise_m2 = Mat2::diagonal(q, q);
+                      c->kf.filter.process_noise_m2 = Mat2::diagonal(q, q);
                     }));
-  f.push_back(field("kf", "r_m2", "number", "Fix noise R = r I [m^2] (seed-kf; kf takes the fix's covariance).",
-                    [](const C& c) { return real_json(c.kf.measurement_noise_m2.a); },
+  f.push_back(field("kf", "r_m2", "number", "Fix noise R = r I [m^2] when noise_from_fix is false.",
+                    [](const C& c) { return real_json(c.kf.filter.measurement_noise_m2.a); },
                     [](const json& v, const std::string& s, const std::string& w, C* c) {
                       const Real r = static_cast<Real>(number(v, s, w));
-                      c->kf.measurement_noise_m2 = Mat2::diagonal(r, r);
+                      c->kf.filter.measurement_noise_m2 = Mat2::diagonal(r, r);
                     }));
-  f.push_back(real("kf", "p0_m2", "Initial variance [m^2] (seed eq. 45).", [](C& c) -> Real& { return c.kf.initial_variance_m2; }));
+  f.push_back(real("kf", "p0_m2", "Initial variance [m^2] (seed eq. 45).", [](C& c) -> Real& { return c.kf.filter.initial_variance_m2; }));
   f.push_back(field("kf", "gate", "number or null", "Innovation gate, squared Mahalanobis (null: none).",
-                    [](const C& c) { return real_json(c.kf.innovation_gate); },
+                    [](const C& c) { return real_json(c.kf.filter.innovation_gate); },
                     [](const json& v, const std::string& s, const std::string& w, C* c) {
-                      c->kf.innovation_gate = v.is_null() ? kRealInfinity : static_cast<Real>(number(v, s, w));
+                      c->kf.filter.innovation_gate = v.is_null() ? kRealInfinity : static_cast<Real>(number(v, s, w));
                     }));
-  f.push_back(real("kf", "fix_covariance_scale", "kf: R = the fix's covariance x this.",
-                   [](C& c) -> Real& { return c.kf_fix_covariance_scale; }));
-  f.push_back(real("kf", "min_fix_var_m2", "kf: floor of R's diagonal [m^2].", [](C& c) -> Real& { return c.kf_min_fix_var_m2; }));
+  f.push_back(boolean("kf", "noise_from_fix", "R from each fix's covariance (kf) instead of r_m2 (seed-kf).",
+                      [](C& c) -> bool& { return c.kf.noise_from_fix; }));
+  f.push_back(real("kf", "fix_covariance_scale", "With noise_from_fix: R = the fix's covariance x this.",
+                   [](C& c) -> Real& { return c.kf.fix_covariance_scale; }));
+  f.push_back(real("kf", "min_fix_var_m2", "With noise_from_fix: floor of R's diagonal [m^2].", [](C& c) -> Real& { return c.kf.min_fix_var_m2; }));
   // pf
   f.push_back(unsigned_integer("pf", "particles", "Particles (run --particles overrides).",
-                               [](C& c) -> std::size_t& { return c.pf.particles; }));
-  f.push_back(unsigned_integer("pf", "seed", "Random seed (run --seed overrides).", [](C& c) -> std::uint64_t& { return c.pf.seed; }));
+                               [](C& c) -> std::size_t& { return c.pf.filter.particles; }));
+  f.push_back(unsigned_integer("pf", "seed", "Random seed (run --seed overrides).", [](C& c) -> std::uint64_t& { return c.pf.filter.seed; }));
   f.push_back(real("pf", "init_radius_m", "Particles start uniform in a disc of this radius [m].",
-                   [](C& c) -> Real& { return c.pf.init_radius_m; }));
-  f.push_back(real("pf", "step_length_sigma_m", "Per-step length noise [m].", [](C& c) -> Real& { return c.pf.step_length_sigma_m; }));
-  f.push_back(real("pf", "heading_sigma_rad", "Per-step heading noise [rad].", [](C& c) -> Real& { return c.pf.heading_sigma_rad; }));
-  f.push_back(real("pf", "position_sigma_m", "Per-step diffusion of x and y [m].", [](C& c) -> Real& { return c.pf.position_sigma_m; }));
+                   [](C& c) -> Real& { return c.pf.filter.init_radius_m; }));
+  f.push_back(real("pf", "step_length_sigma_m", "Per-step length noise [m].", [](C& c) -> Real& { return c.pf.filter.step_length_sigma_m; }));
+  f.push_back(real("pf", "heading_sigma_rad", "Per-step heading noise [rad].", [](C& c) -> Real& { return c.pf.filter.heading_sigma_rad; }));
+  f.push_back(real("pf", "position_sigma_m", "Per-step diffusion of x and y [m].", [](C& c) -> Real& { return c.pf.filter.position_sigma_m; }));
   f.push_back(boolean("pf", "heading_bias", "Estimate a heading-bias state per particle.",
-                      [](C& c) -> bool& { return c.pf.estimate_heading_bias; }));
+                      [](C& c) -> bool& { return c.pf.filter.estimate_heading_bias; }));
   f.push_back(real("pf", "heading_bias_init_sigma_rad", "Its initial spread [rad].",
-                   [](C& c) -> Real& { return c.pf.heading_bias_init_sigma_rad; }));
+                   [](C& c) -> Real& { return c.pf.filter.heading_bias_init_sigma_rad; }));
   f.push_back(real("pf", "heading_bias_walk_rad", "Its random walk per step [rad].",
-                   [](C& c) -> Real& { return c.pf.heading_bias_walk_rad; }));
+                   [](C& c) -> Real& { return c.pf.filter.heading_bias_walk_rad; }));
   f.push_back(boolean("pf", "step_scale", "Estimate a step-length scale per particle.",
-                      [](C& c) -> bool& { return c.pf.estimate_step_scale; }));
-  f.push_back(real("pf", "step_scale_init_sigma", "Its initial spread.", [](C& c) -> Real& { return c.pf.step_scale_init_sigma; }));
-  f.push_back(real("pf", "step_scale_walk", "Its random walk per step.", [](C& c) -> Real& { return c.pf.step_scale_walk; }));
+                      [](C& c) -> bool& { return c.pf.filter.estimate_step_scale; }));
+  f.push_back(real("pf", "step_scale_init_sigma", "Its initial spread.", [](C& c) -> Real& { return c.pf.filter.step_scale_init_sigma; }));
+  f.push_back(real("pf", "step_scale_walk", "Its random walk per step.", [](C& c) -> Real& { return c.pf.filter.step_scale_walk; }));
   f.push_back(field("pf", "resample", "\"ess\" or \"every\"", "Resample when ESS < threshold, or after every update (seed).",
-                    [](const C& c) { return json(c.pf.resample == fusion::ResamplePolicy::kEssBelow ? "ess" : "every"); },
+                    [](const C& c) { return json(c.pf.filter.resample == fusion::ResamplePolicy::kEssBelow ? "ess" : "every"); },
                     [](const json& v, const std::string& s, const std::string& w, C* c) {
                       if (v == "ess") {
-                        c->pf.resample = fusion::ResamplePolicy::kEssBelow;
+                        c->pf.filter.resample = fusion::ResamplePolicy::kEssBelow;
                       } else if (v == "every") {
-                        c->pf.resample = fusion::ResamplePolicy::kEveryUpdate;
+                        c->pf.filter.resample = fusion::ResamplePolicy::kEveryUpdate;
                       } else {
                         fail(s, w, "must be \"ess\" or \"every\"");
                       }
                     }));
-  f.push_back(real("pf", "ess_threshold", "ESS threshold, fraction of the particles.", [](C& c) -> Real& { return c.pf.ess_threshold; }));
+  f.push_back(real("pf", "ess_threshold", "ESS threshold, fraction of the particles.", [](C& c) -> Real& { return c.pf.filter.ess_threshold; }));
   f.push_back(real("pf", "degeneracy_log_likelihood", "Below this best log-likelihood the cloud is re-spread.",
-                   [](C& c) -> Real& { return c.pf.degeneracy_log_likelihood; }));
-  f.push_back(real("pf", "recovery_radius_m", "Radius of that re-spread [m].", [](C& c) -> Real& { return c.pf.recovery_radius_m; }));
-  f.push_back(real("pf", "fix_sigma_m", "Loose coupling: sigma of a fix [m] (seed: 20).", [](C& c) -> Real& { return c.pf_fix_sigma_m; }));
+                   [](C& c) -> Real& { return c.pf.filter.degeneracy_log_likelihood; }));
+  f.push_back(real("pf", "recovery_radius_m", "Radius of that re-spread [m].", [](C& c) -> Real& { return c.pf.filter.recovery_radius_m; }));
+  f.push_back(real("pf", "fix_sigma_m", "Loose coupling: sigma of a fix [m] (seed: 20).", [](C& c) -> Real& { return c.pf.fix_sigma_m; }));
   f.push_back(boolean("pf", "tight", "Likelihood on every heard beacon's RSSI instead of fixes.",
-                      [](C& c) -> bool& { return c.pf_tight; }));
+                      [](C& c) -> bool& { return c.pf.tight; }));
   f.push_back(boolean("pf", "site_bounds", "Particles stay inside the site's bounds.",
-                      [](C& c) -> bool& { return c.pf_use_site_bounds; }));
+                      [](C& c) -> bool& { return c.pf.site_bounds; }));
   f.push_back(real("pf", "no_imu_walk_m_per_sqrt_s", "Random walk per scan for a tag without accelerometer [m/sqrt(s)].",
-                   [](C& c) -> Real& { return c.pf_no_imu_walk_m_per_sqrt_s; }));
+                   [](C& c) -> Real& { return c.pf.no_imu_walk_m_per_sqrt_s; }));
   f.push_back(real("pf", "rssi_outlier_cap_sigma", "Tight residuals capped at this many sigma (0: off).",
-                   [](C& c) -> Real& { return c.pf.rssi_outlier_cap_sigma; }));
+                   [](C& c) -> Real& { return c.pf.filter.rssi_outlier_cap_sigma; }));
   // radio
   f.push_back(boolean("radio", "monitor", "Per-beacon offsets and the scan gate (decision 0003).",
-                      [](C& c) -> bool& { return c.radio.enabled; }));
+                      [](C& c) -> bool& { return c.pf.monitor.enabled; }));
   f.push_back(real("radio", "bias_prior_sigma_db", "Offset prior of a newly heard beacon [dB].",
-                   [](C& c) -> Real& { return c.radio.bias_prior_sigma_db; }));
+                   [](C& c) -> Real& { return c.pf.monitor.bias_prior_sigma_db; }));
   f.push_back(real("radio", "bias_walk_db_per_sqrt_s", "Random walk of each offset [dB/sqrt(s)].",
-                   [](C& c) -> Real& { return c.radio.bias_walk_db_per_sqrt_s; }));
+                   [](C& c) -> Real& { return c.pf.monitor.bias_walk_db_per_sqrt_s; }));
   f.push_back(real("radio", "gate_z", "Scan gate: chi-square quantile at this normal z (3.09: 99.9 %).",
-                   [](C& c) -> Real& { return c.radio.gate_z; }));
+                   [](C& c) -> Real& { return c.pf.monitor.gate_z; }));
   return f;
 }
 
@@ -373,12 +380,12 @@ void apply_calibration_files(const json& cal, const std::string& source, Localiz
       return j[key];
     };
     if (it.key() == "accel") {
-      c->accel_calibration.bias_mps2 = vec3_of(need("bias_mps2", "accel"), path, "bias_mps2");
-      matrix3_of(need("matrix", "accel"), path, "matrix", c->accel_calibration.matrix);
+      c->inertial.accel_calibration.bias_mps2 = vec3_of(need("bias_mps2", "accel"), path, "bias_mps2");
+      matrix3_of(need("matrix", "accel"), path, "matrix", c->inertial.accel_calibration.matrix);
     } else if (it.key() == "gyro") {
-      c->gyro_bias_rps = vec3_of(need("bias_rps", "gyro"), path, "bias_rps");
+      c->inertial.gyro_bias_rps = vec3_of(need("bias_rps", "gyro"), path, "bias_rps");
     } else {
-      c->steps.detector.weinberg_kappa = static_cast<Real>(number(need("kappa", "weinberg"), path, "kappa"));
+      c->inertial.steps.detector.weinberg_kappa = static_cast<Real>(number(need("kappa", "weinberg"), path, "kappa"));
     }
   }
 }
@@ -471,8 +478,8 @@ LocalizerConfig effective_config(const std::string& config_path, const std::opti
       c.mode = mode;
     }
   }
-  if (particles) c.pf.particles = *particles;
-  if (seed) c.pf.seed = *seed;
+  if (particles) c.pf.filter.particles = *particles;
+  if (seed) c.pf.filter.seed = *seed;
   if (c.validate(particle_capacity) != Status::kOk) {
     throw InputError(config_path.empty() ? std::string("--particles") : config_path, 0,
                      "the engine refuses this configuration: pf.particles must be 1.." +
@@ -511,6 +518,16 @@ std::string config_reference_markdown() {
       << "A value the engine refuses (its ranges are in `core/include/indoorfuse/*/`) is reported with\n"
       << "its key: keys apply in the file's order (sections and keys sorted by name), and the first\n"
       << "key after which the configuration no longer validates is named.\n\n"
+      << "Where each section lives in `fusion::LocalizerConfig` (core/include/indoorfuse/fusion/):\n\n"
+      << "| JSON section | member | owner |\n|---|---|---|\n"
+      << "| root | `mode`, `start_m`, `start_var_m2`; `inertial.frame` (heading, gravity) | the engine |\n"
+      << "| `imu`, `orientation`, `steps` | `inertial` | inertial front end (inertial_front_end.hpp) |\n"
+      << "| `rssi`, `heights` | `radio` | radio front end (radio_front_end.hpp) |\n"
+      << "| `trilateration` | `trilateration` | the fixes of lsq, kf and loose pf |\n"
+      << "| `pdr` | `pdr` | pdr back end (back_ends.hpp) |\n"
+      << "| `kf` | `kf` (`q_m2`, `r_m2`, `p0_m2`, `gate`: `kf.filter`) | kf back end |\n"
+      << "| `pf` | `pf` (the particle filter's own keys: `pf.filter`) | pf back end |\n"
+      << "| `radio` | `pf.monitor` | the pf back end's radio monitor (radio_monitor.hpp) |\n\n"
       << "## calibration\n\n"
       << "Files written by `indoorfuse calibrate ... --json > FILE`, by path (relative to the config\n"
       << "file's folder); they are read after the other keys and set them:\n\n"

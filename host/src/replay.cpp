@@ -89,7 +89,7 @@ ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConf
     ++n_accel;
   }
   if (options.rate_from_log && n_accel > 1 && last_accel > first_accel) {
-    config.steps.filter.rate_hz = static_cast<double>(n_accel - 1) / (last_accel - first_accel);
+    config.inertial.steps.filter.rate_hz = static_cast<double>(n_accel - 1) / (last_accel - first_accel);
   }
   if (options.start_from_truth) {
     const TruthTrack truth = truth_of(log);
@@ -98,17 +98,17 @@ ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConf
       for (std::size_t i = 1; i < truth.t.size(); ++i) {
         const double dx = truth.x[i] - truth.x[0], dy = truth.y[i] - truth.y[0];
         if (dx * dx + dy * dy > 0.25) {  // direction of the first half metre walked
-          config.frame.initial_heading_rad = static_cast<Real>(std::atan2(dy, dx));
+          config.inertial.frame.initial_heading_rad = static_cast<Real>(std::atan2(dy, dx));
           break;
         }
       }
     }
   }
-  if (options.seed) config.pf.seed = *options.seed;
-  if (options.particles) config.pf.particles = *options.particles;
-  if (config.pf.particles > kMaxReplayParticles) {
+  if (options.seed) config.pf.filter.seed = *options.seed;
+  if (options.particles) config.pf.filter.particles = *options.particles;
+  if (config.pf.filter.particles > kMaxReplayParticles) {
     throw InputError(log.path, 0, "replay runs at most " + std::to_string(kMaxReplayParticles) +
-                                      " particles; the config asks for " + std::to_string(config.pf.particles));
+                                      " particles; the config asks for " + std::to_string(config.pf.filter.particles));
   }
   result.config = config;
 

@@ -175,8 +175,8 @@ TEST(Localizer, TheImuCalibrationIsAppliedToEverySample) {
   auto steps_of = [&](bool distort, bool calibrate) {
     LocalizerConfig cfg = LocalizerConfig::preset(Mode::kPdr);
     if (calibrate) {
-      cfg.accel_calibration.bias_mps2 = bias;
-      for (int i = 0; i < 3; ++i) cfg.accel_calibration.matrix[i][i] = 5;
+      cfg.inertial.accel_calibration.bias_mps2 = bias;
+      for (int i = 0; i < 3; ++i) cfg.inertial.accel_calibration.matrix[i][i] = 5;
     }
     Engine engine(cfg, test::fc132_site());
     for (test::WalkEvent w : walk) {
@@ -197,7 +197,7 @@ TEST(Localizer, TheGyroBiasIsSubtracted) {
   const Vec3 bias{0, 0, Real(0.02)};  // rad/s about the vertical
   auto heading_after_20_s = [&](bool configured) {
     LocalizerConfig cfg = LocalizerConfig::preset(Mode::kPdr);
-    if (configured) cfg.gyro_bias_rps = bias;
+    if (configured) cfg.inertial.gyro_bias_rps = bias;
     Engine engine(cfg, test::fc132_site());
     for (int k = 0; k <= 2000; ++k) {
       const Timestamp t = Timestamp::from_us(k * 10000);
@@ -216,7 +216,7 @@ TEST(Localizer, WithoutAnImuThePfFollowsARandomWalk) {
   auto track = [](Real walk) {
     LocalizerConfig cfg = LocalizerConfig::preset(Mode::kBest);
     cfg.start_m = {0, 0};
-    cfg.pf_no_imu_walk_m_per_sqrt_s = walk;
+    cfg.pf.no_imu_walk_m_per_sqrt_s = walk;
     auto engine = std::make_unique<Engine>(cfg, test::fc132_site());
     Localizer& e = engine->engine();
     const ranging::PathLossModel model{-59, 2, 4};
@@ -258,8 +258,8 @@ TEST(Localizer, CeilingBeaconsNeedHeights) {
   auto fix_error = [&](Mode mode, bool heights) {
     LocalizerConfig cfg = LocalizerConfig::preset(mode);
     cfg.start_m = device;
-    cfg.use_heights = heights;
-    cfg.device_height_m = Real(1.2);
+    cfg.radio.use_heights = heights;
+    cfg.radio.device_height_m = Real(1.2);
     cfg.trilateration.check_intersections = false;
     auto engine = std::make_unique<Engine>(cfg, site);
     Localizer& e = engine->engine();
@@ -281,25 +281,30 @@ TEST(Localizer, CeilingBeaconsNeedHeights) {
 
 TEST(Localizer, SeedPresetsAreTheSeedsNumbers) {
   const LocalizerConfig kf = LocalizerConfig::preset(Mode::kSeedKf);
-  EXPECT_EQ(kf.kf.process_noise_m2.a, Real(0.01));
-  EXPECT_EQ(kf.kf.measurement_noise_m2.d, Real(200));
-  EXPECT_EQ(kf.kf.initial_variance_m2, Real(0.01));
+  EXPECT_EQ(kf.kf.filter.process_noise_m2.a, Real(0.01));
+  EXPECT_EQ(kf.kf.filter.measurement_noise_m2.d, Real(200));
+  EXPECT_EQ(kf.kf.filter.initial_variance_m2, Real(0.01));
   EXPECT_TRUE(kf.trilateration.use_omega);
   EXPECT_EQ(kf.trilateration.omega_m.x, 6);
   EXPECT_EQ(kf.trilateration.omega_m.y, 5);
   EXPECT_EQ(kf.trilateration.reference, trilateration::LinearReference::kLastBeacon);
   EXPECT_EQ(kf.trilateration.max_condition_number, Real(1e3));
-  EXPECT_EQ(kf.rssi.eta, Real(0.2));
-  EXPECT_FALSE(kf.steps.filter.prewarp);
-  EXPECT_EQ(kf.steps.detector.min_swing_mps2, 1);
-  EXPECT_EQ(kf.steps.detector.min_step_interval, Duration::from_ms(300));
-  EXPECT_EQ(kf.steps.detector.weinberg_kappa, Real(0.5309));
+  EXPECT_EQ(kf.radio.rssi.eta, Real(0.2));
+  EXPECT_FALSE(kf.inertial.steps.filter.prewarp);
+  EXPECT_EQ(kf.inertial.steps.detector.min_swing_mps2, 1);
+  EXPECT_EQ(kf.inertial.steps.detector.min_step_interval, Duration::from_ms(300));
+  EXPECT_EQ(kf.inertial.steps.detector.weinberg_kappa, Real(0.5309));
   const LocalizerConfig pf = LocalizerConfig::preset(Mode::kSeedPf);
-  EXPECT_EQ(pf.pf.particles, 5000u);
-  EXPECT_EQ(pf.pf_fix_sigma_m, 20);
-  EXPECT_EQ(pf.pf.resample, ResamplePolicy::kEveryUpdate);
-  EXPECT_FALSE(pf.pf_tight);
-  EXPECT_FALSE(pf.pf.estimate_heading_bias);
+  EXPECT_EQ(pf.pf.filter.particles, 5000u);
+  EXPECT_EQ(pf.pf.fix_sigma_m, 20);
+  EXPECT_EQ(pf.pf.filter.resample, ResamplePolicy::kEveryUpdate);
+  EXPECT_FALSE(pf.pf.tight);
+  EXPECT_FALSE(pf.pf.filter.estimate_heading_bias);
+  // The seed presets are configurations of the kf and pf back ends, not code paths.
+  EXPECT_EQ(back_end_of(Mode::kSeedKf), BackEnd::kKf);
+  EXPECT_FALSE(kf.kf.noise_from_fix);
+  EXPECT_TRUE(LocalizerConfig::preset(Mode::kKf).kf.noise_from_fix);
+  EXPECT_EQ(back_end_of(Mode::kSeedPf), BackEnd::kPf);
 }
 
 TEST(Localizer, SeedKfFollowsEquations38And39TermByTerm) {

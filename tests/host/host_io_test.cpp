@@ -128,11 +128,11 @@ TEST(LocalizerConfigJson, RoundTripsAndOverrides) {
     "trilateration": {"omega_m": null}, "steps": {"kappa": 0.48}})");
   const fusion::LocalizerConfig c = load_localizer_config(p, fusion::Mode::kBest);
   EXPECT_EQ(c.mode, fusion::Mode::kSeedPf);
-  EXPECT_EQ(c.pf.particles, 800u);
-  EXPECT_EQ(c.pf_fix_sigma_m, 5);
+  EXPECT_EQ(c.pf.filter.particles, 800u);
+  EXPECT_EQ(c.pf.fix_sigma_m, 5);
   EXPECT_FALSE(c.trilateration.use_omega);
-  EXPECT_NEAR(c.steps.detector.weinberg_kappa, 0.48, 1e-6);
-  EXPECT_EQ(c.pf.resample, fusion::ResamplePolicy::kEveryUpdate);  // from the seed preset
+  EXPECT_NEAR(c.inertial.steps.detector.weinberg_kappa, 0.48, 1e-6);
+  EXPECT_EQ(c.pf.filter.resample, fusion::ResamplePolicy::kEveryUpdate);  // from the seed preset
   // Writing and re-reading gives the same config.
   const std::string again = write_temp("cfg2.json", config_to_json(c).dump());
   const fusion::LocalizerConfig d = load_localizer_config(again, fusion::Mode::kLsq);
@@ -183,10 +183,10 @@ TEST(LocalizerConfigJson, CalibrationFilesPlugInByPath) {
     "calibration": {"accel": "indoorfuse_cal_accel.json", "gyro": "indoorfuse_cal_gyro.json",
                     "weinberg": "indoorfuse_cal_kappa.json"}})");
   const fusion::LocalizerConfig c = load_localizer_config(cfg, fusion::Mode::kBest);
-  EXPECT_FLOAT_EQ(c.accel_calibration.bias_mps2.y, -0.2f);
-  EXPECT_FLOAT_EQ(c.accel_calibration.matrix[1][1], 0.99f);
-  EXPECT_FLOAT_EQ(c.gyro_bias_rps.z, 0.003f);
-  EXPECT_FLOAT_EQ(c.steps.detector.weinberg_kappa, 0.47f);
+  EXPECT_FLOAT_EQ(c.inertial.accel_calibration.bias_mps2.y, -0.2f);
+  EXPECT_FLOAT_EQ(c.inertial.accel_calibration.matrix[1][1], 0.99f);
+  EXPECT_FLOAT_EQ(c.inertial.gyro_bias_rps.z, 0.003f);
+  EXPECT_FLOAT_EQ(c.inertial.steps.detector.weinberg_kappa, 0.47f);
   EXPECT_EQ(config_to_json(c)["imu"]["gyro_bias_rps"][2].get<double>(), 0.003);
   const std::string wrong = write_temp("wrong_cal.json", R"({"calibration": {"accel": "indoorfuse_cal_gyro.json"}})");
   expect_input_error([&] { load_localizer_config(wrong, fusion::Mode::kBest); },
@@ -201,13 +201,13 @@ TEST(LocalizerConfigJson, FlagsOverrideOnlyWhenGiven) {
   const std::string p = write_temp("owner.json", R"({"mode": "pf", "pf": {"particles": 321, "seed": 9}})");
   fusion::LocalizerConfig c = effective_config(p, std::nullopt, std::nullopt, std::nullopt, kMaxValidatedParticles);
   EXPECT_EQ(c.mode, fusion::Mode::kPf);
-  EXPECT_EQ(c.pf.particles, 321u);
-  EXPECT_EQ(c.pf.seed, 9u);
+  EXPECT_EQ(c.pf.filter.particles, 321u);
+  EXPECT_EQ(c.pf.filter.seed, 9u);
   c = effective_config(p, std::string("best"), std::size_t{700}, std::uint64_t{4}, kMaxValidatedParticles);
   EXPECT_EQ(c.mode, fusion::Mode::kBest);
-  EXPECT_TRUE(c.pf_tight);  // best's preset under the file's values
-  EXPECT_EQ(c.pf.particles, 700u);
-  EXPECT_EQ(c.pf.seed, 4u);
+  EXPECT_TRUE(c.pf.tight);  // best's preset under the file's values
+  EXPECT_EQ(c.pf.filter.particles, 700u);
+  EXPECT_EQ(c.pf.filter.seed, 4u);
   EXPECT_THROW(effective_config("", std::nullopt, std::size_t{30000}, std::nullopt, kMaxValidatedParticles), InputError);
 }
 

@@ -22,7 +22,7 @@ fusion::SiteInfo site3() {
 
 TEST(Runtime, TwoProducerThreadsAndAReader) {
   fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
-  cfg.pf.particles = 500;
+  cfg.pf.filter.particles = 500;
   cfg.start_m = {1, 1};
   auto engine = std::make_unique<fusion::LocalizerWithStorage<500>>(cfg, site3());
   // A shared counter as the clock: strictly increasing whatever thread reads it.

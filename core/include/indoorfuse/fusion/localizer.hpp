@@ -1,47 +1,38 @@
 // The event-driven engine: the whole pipeline of the seed report behind one object.
 //
-// Feed timestamped events in time order: accelerometer, gyroscope, device orientation
-// (quaternion), BLE advert (beacon index, RSSI) and end of a scan window. The engine smooths
-// RSSI per beacon (eq. 2), detects steps on the vertical ENU acceleration (chapter 4; with its
-// own Mahony AHRS when no quaternion stream arrives, or on |a| when neither orientation nor gyro
-// is available), and fuses according to the mode:
-//   lsq      - trilateration fix at each scan end (chapter 3), nothing else;
-//   pdr      - dead reckoning from the start (section 4.5);
-//   kf       - Kalman filter, steps as control, Gauss-Newton fixes with their own covariance;
-//   pf       - particle filter, loose coupling on fixes, ESS resampling;
+// Feed timestamped events (event.hpp) in time order to on_event. Two front ends turn them into
+// observations: the inertial one (inertial_front_end.hpp: calibration, orientation, steps) and
+// the radio one (radio_front_end.hpp: EWMA per beacon, ranges, RSSI observations). One back end
+// (back_ends.hpp: lsq, pdr, kf or pf) turns steps and scans into estimates. A mode is a preset:
+// a configuration, not a code path:
+//   lsq      - lsq back end: a trilateration fix at each scan end (chapter 3);
+//   pdr      - pdr back end: dead reckoning from the start (section 4.5);
+//   kf       - kf back end, R from each Gauss-Newton fix's covariance;
+//   pf       - pf back end, loose coupling on fixes, ESS resampling, site bounds;
 //   seed-kf  - the seed's KF: Q = 0.01, R = 200, P0 = 0.01 I, LSQ with the Omega box (Table 10);
 //   seed-pf  - the seed's PF: 5000 particles, sigma 20 m on LSQ+Omega fixes, resampling after
 //              every update (Table 11);
-//   best     - indoorfuse's own: particle filter tightly coupled to every heard beacon's
-//              smoothed RSSI, with heading-bias and step-scale states, site bounds, ESS
+//   best     - indoorfuse's own: pf tightly coupled to every heard beacon's smoothed RSSI, with
+//              heading-bias and step-scale states, site bounds, the radio monitor, ESS
 //              resampling and degeneracy recovery.
 // After each update (a step, or a scan end) estimate() holds {t, x, y, covariance, status,
 // source}. The same events, config and seed give the same output on every platform.
 // Memory: everything is in the object except the particle buffers, which the caller provides
-// (LocalizerWithStorage<N> bundles them).
+// (LocalizerWithStorage<N> bundles them), and the site's beacon table, which is the caller's.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
-#include "indoorfuse/base/capacity.hpp"
 #include "indoorfuse/base/matrix.hpp"
-#include "indoorfuse/base/quaternion.hpp"
 #include "indoorfuse/base/real.hpp"
 #include "indoorfuse/base/span.hpp"
 #include "indoorfuse/base/status.hpp"
 #include "indoorfuse/base/time.hpp"
-#include "indoorfuse/base/vec3.hpp"
+#include "indoorfuse/fusion/back_ends.hpp"
 #include "indoorfuse/fusion/event.hpp"
-#include "indoorfuse/fusion/kalman_filter.hpp"
-#include "indoorfuse/fusion/particle_filter.hpp"
-#include "indoorfuse/fusion/radio_monitor.hpp"
-#include "indoorfuse/imu/accel_calibration.hpp"
-#include "indoorfuse/orientation/enu_frame.hpp"
-#include "indoorfuse/orientation/mahony_ahrs.hpp"
-#include "indoorfuse/ranging/path_loss.hpp"
-#include "indoorfuse/rssi/rssi_smoother.hpp"
-#include "indoorfuse/steps/step_detector.hpp"
+#include "indoorfuse/fusion/inertial_front_end.hpp"
+#include "indoorfuse/fusion/radio_front_end.hpp"
 #include "indoorfuse/trilateration/trilaterator.hpp"
 
 namespace indoorfuse::fusion {
@@ -52,16 +43,8 @@ enum class Mode : unsigned char { kLsq, kPdr, kKf, kPf, kSeedKf, kSeedPf, kBest 
 const char* to_string(Mode mode);
 /// kInvalidArgument for an unknown name.
 [[nodiscard]] Status parse_mode(const char* name, Mode* mode);
-
-enum class EstimateSource : unsigned char { kNone, kStart, kFix, kStep, kFilterPredict, kFilterUpdate };
-const char* to_string(EstimateSource source);
-
-/// One beacon as the engine knows it: position and calibrated radio.
-struct BeaconInfo {
-  Vec2 position_m;
-  ranging::PathLossModel model;
-  Real height_m = 0;  ///< Above the floor; used when LocalizerConfig::use_heights is set.
-};
+/// The back end a preset runs.
+BackEnd back_end_of(Mode mode);
 
 /// The site as the engine sees it. The beacon table belongs to the caller (constant data on a
 /// microcontroller, a vector on a host) and must outlive the engine: a site of any size costs
@@ -73,49 +56,17 @@ struct SiteInfo {
   Vec2 bounds_max_m;
 };
 
+/// Every parameter, by the component that owns it.
 struct LocalizerConfig {
-  Mode mode = Mode::kBest;
+  Mode mode = Mode::kBest;  ///< The preset this config started from; its back end runs.
   Vec2 start_m;
-  rssi::RssiSmootherConfig rssi;
-  trilateration::TrilaterationConfig trilateration;
-  /// The IMU's calibration, applied to every sample before anything else reads it:
-  /// a = S (a_raw - b) (`indoorfuse calibrate accel`, seed eq. 20) and w = w_raw - b_g
-  /// (`calibrate gyro`). Identity and zero: the samples as they come.
-  imu::AccelCalibration accel_calibration;
-  Vec3 gyro_bias_rps;
-  orientation::EnuFrameConfig frame;  ///< initial_heading_rad: heading of the device at start.
-  orientation::MahonyConfig ahrs;
-  steps::StepDetectorConfig steps;    ///< filter.rate_hz must be the accelerometer rate.
-  /// Delta a of the |a| detector used when there is neither orientation nor gyro.
-  Real magnitude_min_swing_mps2 = Real(2.0);
-  KalmanConfig kf;
-  /// kf mode: R = fix covariance * this (floor kf_min_fix_var_m2); seed-kf uses kf.R.
-  Real kf_fix_covariance_scale = Real(1);
-  Real kf_min_fix_var_m2 = Real(0.25);
-  ParticleFilterConfig pf;
-  bool pf_use_site_bounds = false;  ///< Take the PF bounds from the site when it has them.
-  Real pf_fix_sigma_m = Real(20);  ///< Loose coupling (seed: 20 m).
-  bool pf_tight = false;           ///< Likelihood on per-beacon RSSI instead of fixes.
-  /// Motion model of the particle filter for a tag without an accelerometer (RSSI-only
-  /// tracking, e.g. a server following BLE tags): until the first accelerometer event, each
-  /// scan end first spreads the particles by a random walk of this many metres per sqrt(s).
-  /// Without it a filter with no steps never predicts and its cloud collapses.
-  Real pf_no_imu_walk_m_per_sqrt_s = Real(0.7);
-  /// Beacons mounted high (ceilings, walls) and a device carried at hand height: with
-  /// use_heights the path-loss ranges are slant ranges; LSQ fixes take the horizontal range
-  /// sqrt(r^2 - dz^2) (at least 0.1 m) and the tight likelihood the slant distance, with
-  /// dz = beacon height - device_height_m. Off: the site is planar.
-  bool use_heights = false;
-  Real device_height_m = Real(1.2);
-  /// Shadowing sigma used by the tight likelihood when the site gives none.
-  Real rssi_sigma_db = Real(4);
-  /// The tight likelihood's sigma is the beacon's sigma times this: shadowing is correlated in
-  /// space, so successive scans are not independent evidence and the nominal sigma overweights
-  /// them.
-  Real rssi_sigma_scale = Real(1);
-  /// Tight PF: per-beacon offsets, fades and the scan gate (radio_monitor.hpp). Off unless the
-  /// preset turns it on (`best`).
-  RadioMonitorConfig radio{false};
+  Real start_var_m2 = Real(0.01);  ///< Variance of x and y of the start (lsq, pdr, pf estimates).
+  InertialFrontEndConfig inertial;
+  RadioFrontEndConfig radio;
+  trilateration::TrilaterationConfig trilateration;  ///< The fixes of lsq, kf and loose pf.
+  PdrBackEndConfig pdr;
+  KfBackEndConfig kf;
+  PfBackEndConfig pf;
 
   [[nodiscard]] Status validate(std::size_t particle_capacity) const;
 
@@ -181,46 +132,34 @@ class Localizer {
   const Estimate& estimate() const { return estimate_; }
   const LocalizerDiagnostics& diagnostics() const { return diag_; }
   const LocalizerConfig& config() const { return config_; }
-  const ParticleFilter& particle_filter() const { return pf_; }
-  const RadioMonitor& radio_monitor() const { return radio_; }
+  BackEnd back_end() const { return back_end_; }
+  const ParticleFilter& particle_filter() const { return pf_.filter(); }
+  const RadioMonitor& radio_monitor() const { return pf_.monitor(); }
 
  private:
   Status admit(Timestamp t);
+  Status refuse(Status why);
   Status accept_accel(Timestamp t, const Vec3& accel_body_mps2);
   Status accept_gyro(Timestamp t, const Vec3& gyro_body_rps);
   Status accept_orientation(Timestamp t, const Quaternion& ref_q_body);
   Status accept_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm);
   Status accept_scan_end(Timestamp t);
-  void on_step(Timestamp t, Real length_m);
-  void publish(Timestamp t, Vec2 position, const Mat2& cov, Status status, EstimateSource source);
-  bool uses_pf() const;
-  /// pf_.estimate(), kept for the radio monitor's prior.
-  const ParticleEstimate& refresh_pf_estimate();
-  bool uses_kf() const;
+  void on_step(const Step& step);
+  /// Publishes a back end's output (when it has one), marking estimates outside the bounds.
+  void publish(Timestamp t, const Output& out);
 
   LocalizerConfig config_;
   SiteInfo site_;
+  BackEnd back_end_;
   Status init_status_ = Status::kOk;
-  rssi::RssiSmoother smoother_;
-  orientation::EnuFrame frame_;
-  orientation::MahonyAhrs ahrs_;
-  steps::VerticalStepDetector vertical_steps_;
-  steps::MagnitudeStepDetector magnitude_steps_;
-  KalmanFilter kf_;
-  ParticleFilter pf_;
-  RadioMonitor radio_;
-  ParticleEstimate pf_estimate_;  ///< The cloud's estimate after its last change, when fresh.
-  bool pf_estimate_fresh_ = false;
-  bool radio_consistent_ = true;
-  Vec2 pdr_position_m_;
-  Vec3 last_gyro_rps_;
-  bool have_gyro_ = false;
-  bool have_quaternion_stream_ = false;
+  InertialFrontEnd inertial_;
+  RadioFrontEnd radio_;
+  LsqBackEnd lsq_;
+  PdrBackEnd pdr_;
+  KfBackEnd kf_;
+  PfBackEnd pf_;
   bool started_ = false;
   Timestamp last_t_;
-  Timestamp last_scan_t_;  ///< For the tight likelihood's fresh-readings rule.
-  bool have_scan_ = false;
-  bool have_accel_ = false;
   bool updated_ = false;
   Estimate estimate_;
   LocalizerDiagnostics diag_;

@@ -1,0 +1,71 @@
+// The inertial front end: IMU samples in, steps (time, length, heading) out.
+//
+// Every sample is first corrected by the IMU's calibration (a = S (a_raw - b), seed eq. 20;
+// w = w_raw - b_g). Orientation comes from the first source that exists: the device's
+// quaternion stream (the BNO085's game rotation vector), else the Mahony AHRS on gyro and
+// accelerometer, else none, and then steps are detected on |a| (MagnitudeStepDetector). With an
+// orientation, the gravity-free vertical ENU acceleration goes through the Butterworth low-pass
+// and the peak/trough detector, and each step's length is Weinberg's (seed chapter 4).
+#pragma once
+
+#include "indoorfuse/base/real.hpp"
+#include "indoorfuse/base/status.hpp"
+#include "indoorfuse/base/time.hpp"
+#include "indoorfuse/base/vec3.hpp"
+#include "indoorfuse/imu/accel_calibration.hpp"
+#include "indoorfuse/orientation/enu_frame.hpp"
+#include "indoorfuse/orientation/mahony_ahrs.hpp"
+#include "indoorfuse/steps/step_detector.hpp"
+
+namespace indoorfuse::fusion {
+
+struct InertialFrontEndConfig {
+  /// The IMU's calibration (`indoorfuse calibrate accel`, `calibrate gyro`); identity and zero:
+  /// the samples as they come.
+  imu::AccelCalibration accel_calibration;
+  Vec3 gyro_bias_rps;
+  orientation::EnuFrameConfig frame;  ///< initial_heading_rad: heading of the device at start.
+  orientation::MahonyConfig ahrs;
+  steps::StepDetectorConfig steps;    ///< filter.rate_hz must be the accelerometer rate.
+  /// Delta a of the |a| detector used when there is neither orientation nor gyro.
+  Real magnitude_min_swing_mps2 = Real(2.0);
+
+  [[nodiscard]] Status validate() const;
+};
+
+struct Step {
+  Timestamp t;
+  Real length_m = 0;
+  Real heading_rad = 0;  ///< ENU, anticlockwise from east.
+};
+
+class InertialFrontEnd {
+ public:
+  explicit InertialFrontEnd(const InertialFrontEndConfig& config);
+
+  /// A finite accelerometer sample (the caller checks). Sets *step_detected, and *step when a
+  /// step ended at this sample. Returns the status of the orientation and step chain.
+  [[nodiscard]] Status on_accel(Timestamp t, const Vec3& raw_accel_body_mps2, bool* step_detected, Step* step);
+  /// A finite gyro sample (the caller checks); kept for the AHRS's next accelerometer sample.
+  void on_gyro(const Vec3& raw_gyro_body_rps);
+  /// Refuses (state untouched) a quaternion the ENU frame refuses.
+  [[nodiscard]] Status on_orientation(const Quaternion& ref_q_body);
+
+  /// The heading steps are taken along (the configured initial heading until an orientation).
+  Real heading_rad() const { return heading_rad_; }
+  bool has_accel() const { return have_accel_; }
+
+ private:
+  InertialFrontEndConfig config_;
+  orientation::EnuFrame frame_;
+  orientation::MahonyAhrs ahrs_;
+  steps::VerticalStepDetector vertical_steps_;
+  steps::MagnitudeStepDetector magnitude_steps_;
+  Vec3 last_gyro_rps_;
+  Real heading_rad_ = 0;
+  bool have_gyro_ = false;
+  bool have_quaternion_stream_ = false;
+  bool have_accel_ = false;
+};
+
+}  // namespace indoorfuse::fusion

@@ -1,0 +1,84 @@
+// The radio front end: adverts in, per-scan observations out.
+//
+// Each advert updates its beacon's EWMA (seed eq. 2) in the smoother's working set. At a scan
+// end the front end turns every beacon with a fresh smoothed value into
+//   * a range observation for trilateration: the path-loss range (seed eq. 4) and its variance,
+//     made horizontal when heights count (ranging/slant_range.hpp);
+//   * an RSSI observation for the tight particle filter, for the beacons heard since the last
+//     scan end only: a silent beacon's smoothed value is evidence already weighed.
+#pragma once
+
+#include <cstddef>
+
+#include "indoorfuse/base/capacity.hpp"
+#include "indoorfuse/base/real.hpp"
+#include "indoorfuse/base/span.hpp"
+#include "indoorfuse/base/status.hpp"
+#include "indoorfuse/base/time.hpp"
+#include "indoorfuse/fusion/particle_filter.hpp"
+#include "indoorfuse/ranging/path_loss.hpp"
+#include "indoorfuse/rssi/rssi_smoother.hpp"
+#include "indoorfuse/trilateration/trilaterator.hpp"
+
+namespace indoorfuse::fusion {
+
+/// One beacon as the engine knows it: position and calibrated radio.
+struct BeaconInfo {
+  Vec2 position_m;
+  ranging::PathLossModel model;
+  Real height_m = 0;  ///< Above the floor; used when RadioFrontEndConfig::use_heights is set.
+};
+
+struct RadioFrontEndConfig {
+  rssi::RssiSmootherConfig rssi;
+  /// Shadowing sigma for beacons whose calibration gives none.
+  Real default_sigma_db = Real(4);
+  /// The tight likelihood's sigma is the beacon's sigma times this: shadowing is correlated in
+  /// space, so successive scans are not independent evidence and the nominal sigma overweights
+  /// them.
+  Real likelihood_sigma_scale = Real(1);
+  /// Beacons mounted high (ceilings, walls) and a device carried at hand height: with
+  /// use_heights the path-loss ranges are slant ranges; range observations take the horizontal
+  /// range and RSSI observations the height difference dz = beacon height - device_height_m.
+  /// Off: the site is planar.
+  bool use_heights = false;
+  Real device_height_m = Real(1.2);
+
+  [[nodiscard]] Status validate() const;
+};
+
+/// What one scan end gives the back ends.
+struct RadioScan {
+  std::size_t range_count = 0;
+  trilateration::RangeObservation ranges[kMaxHeardBeacons];
+  /// Beacons heard since the previous scan end, with their site index.
+  std::size_t rssi_count = 0;
+  BeaconRssi rssi[kMaxHeardBeacons];
+  std::size_t rssi_beacon[kMaxHeardBeacons];
+
+  Span<const trilateration::RangeObservation> range_span() const { return {ranges, range_count}; }
+  Span<const BeaconRssi> rssi_span() const { return {rssi, rssi_count}; }
+};
+
+class RadioFrontEnd {
+ public:
+  /// `beacons` is the caller's table (it must outlive the front end).
+  RadioFrontEnd(const RadioFrontEndConfig& config, Span<const BeaconInfo> beacons);
+
+  /// kUnknownBeacon for an index beyond the table; the smoother's refusals (non-finite, out of
+  /// range, time going backwards); the state untouched on refusal.
+  [[nodiscard]] Status on_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm);
+  /// Fills *scan for a scan ending at t; the next scan's "heard since" starts here.
+  void end_scan(Timestamp t, RadioScan* scan);
+
+  const rssi::RssiSmoother& smoother() const { return smoother_; }
+
+ private:
+  RadioFrontEndConfig config_;
+  Span<const BeaconInfo> beacons_;
+  rssi::RssiSmoother smoother_;
+  Timestamp last_scan_t_;
+  bool have_scan_ = false;
+};
+
+}  // namespace indoorfuse::fusion
