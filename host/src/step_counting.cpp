@@ -2,7 +2,7 @@
 
 #include "indoorfuse/base/status.hpp"
 #include "indoorfuse/host/input_error.hpp"
-#include "indoorfuse/orientation/enu_frame.hpp"
+#include "indoorfuse/fusion/inertial_front_end.hpp"
 
 namespace indoorfuse::host {
 
@@ -36,24 +36,20 @@ StepCountResult count_steps(const ImuLog& log, const StepCountOptions& options) 
                          std::to_string(result.rate_hz) + " Hz): need 0 < cutoff < rate / 2, "
                          "order 1-8, swing > 0, interval >= 0");
   }
-  steps::VerticalStepDetector vertical_detector(cfg);
-  steps::MagnitudeStepDetector magnitude_detector(cfg);
-  orientation::EnuFrame frame;
+  // The engine's own inertial front end: with the log's quaternions the vertical ENU signal,
+  // without them (none fed) the |a| detector.
+  fusion::InertialFrontEndConfig front;
+  front.steps = cfg;
+  front.magnitude_min_swing_mps2 = cfg.detector.min_swing_mps2;
+  fusion::InertialFrontEnd inertial(front);
   for (std::size_t i = 0; i < log.samples.size(); ++i) {
     const ImuSample& s = log.samples[i];
     const Timestamp t = Timestamp::from_seconds(s.t_s);
+    Status st = vertical ? inertial.on_orientation(*s.ref_q_body) : Status::kOk;
     bool step = false;
-    Status st;
-    if (vertical) {
-      st = frame.update_orientation(*s.ref_q_body);
-      Vec3 linear;
-      if (st == Status::kOk) st = frame.linear_acceleration(s.accel_mps2, &linear);
-      if (st == Status::kOk) st = vertical_detector.update(linear.z, t, &step);
-      if (step) result.steps.push_back(vertical_detector.last_step());
-    } else {
-      st = magnitude_detector.update(s.accel_mps2, t, &step);
-      if (step) result.steps.push_back(magnitude_detector.last_step());
-    }
+    fusion::Step unused;
+    if (st == Status::kOk) st = inertial.on_accel(t, s.accel_mps2, &step, &unused);
+    if (step) result.steps.push_back(inertial.last_step_event());
     if (st != Status::kOk) {
       throw InputError(log.path, 0,
                        std::string("sample ") + std::to_string(i + 1) + " refused: " + to_string(st));

@@ -287,25 +287,44 @@ TEST(Coverage, ACalibratedGaussianGivesTheTextbookShares) {
   EXPECT_EQ(coverage({}).n, 0u);
 }
 
+/// The track equals a committed one: same times, positions within 1e-4 m.
+void expect_committed_track(const std::vector<TrackPoint>& track, const std::string& file, const std::string& what) {
+  const std::vector<TrackPoint> golden = read_track_csv(file);
+  ASSERT_EQ(track.size(), golden.size()) << what;
+  for (std::size_t i = 0; i < golden.size(); ++i) {
+    ASSERT_NEAR(track[i].t_s, golden[i].t_s, 1e-6) << what << " point " << i;
+    ASSERT_NEAR(track[i].x_m, golden[i].x_m, 1e-4) << what << " point " << i;
+    ASSERT_NEAR(track[i].y_m, golden[i].y_m, 1e-4) << what << " point " << i;
+  }
+}
+
+// Every mode and preset against its committed track; regenerate with scripts/update-goldens.sh.
 TEST(GoldenReplay, TracksMatchTheCommittedFiles) {
   const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
   const EventLog log = read_event_log(dir + "golden.log");
   const Site site = load_site(dir + "golden.site.json");
-  for (const char* mode_name : {"best", "seed-kf", "lsq"}) {
+  for (const char* mode_name : {"lsq", "pdr", "kf", "pf", "seed-kf", "seed-pf", "best"}) {
     fusion::Mode mode;
     ASSERT_EQ(fusion::parse_mode(mode_name, &mode), Status::kOk);
     ReplayOptions ro;
     ro.particles = 500;
     ro.seed = 1;
     const ReplayResult r = replay(log, site, fusion::LocalizerConfig::preset(mode), ro);
-    const std::vector<TrackPoint> golden = read_track_csv(dir + "golden." + mode_name + ".track.csv");
-    ASSERT_EQ(r.track.size(), golden.size()) << mode_name;
-    for (std::size_t i = 0; i < golden.size(); ++i) {
-      ASSERT_NEAR(r.track[i].t_s, golden[i].t_s, 1e-6) << mode_name << " point " << i;
-      ASSERT_NEAR(r.track[i].x_m, golden[i].x_m, 1e-4) << mode_name << " point " << i;
-      ASSERT_NEAR(r.track[i].y_m, golden[i].y_m, 1e-4) << mode_name << " point " << i;
-    }
+    expect_committed_track(r.track, dir + "golden." + mode_name + ".track.csv", mode_name);
   }
+}
+
+TEST(GoldenReplay, TheCommittedDeviceTrackIsWhatTheHostComputes) {
+  // The Cortex-M4F image compares its replay with device.best.track.csv (docs/embedded.md); the
+  // file must be the host's track of today, or the device check proves nothing.
+  const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  const EventLog log = read_event_log(dir + "golden.log");
+  const Site site = load_site(dir + "golden.site.json");
+  ReplayOptions ro;
+  ro.particles = 5000;
+  ro.seed = 1;
+  const ReplayResult r = replay(log, site, fusion::LocalizerConfig::preset(fusion::Mode::kBest), ro);
+  expect_committed_track(r.track, dir + "device.best.track.csv", "device");
 }
 
 TEST(GoldenReplay, ASiteOfThousandsOfBeaconsGivesTheSameTrack) {
@@ -340,12 +359,7 @@ TEST(GoldenReplay, ASiteOfThousandsOfBeaconsGivesTheSameTrack) {
   ro.particles = 500;
   ro.seed = 1;
   const ReplayResult r = replay(log, big, fusion::LocalizerConfig::preset(fusion::Mode::kBest), ro);
-  const std::vector<TrackPoint> golden = read_track_csv(dir + "golden.best.track.csv");
-  ASSERT_EQ(r.track.size(), golden.size());
-  for (std::size_t i = 0; i < golden.size(); ++i) {
-    ASSERT_NEAR(r.track[i].x_m, golden[i].x_m, 1e-4) << "point " << i;
-    ASSERT_NEAR(r.track[i].y_m, golden[i].y_m, 1e-4) << "point " << i;
-  }
+  expect_committed_track(r.track, dir + "golden.best.track.csv", "5000 decoys");
 }
 
 }  // namespace

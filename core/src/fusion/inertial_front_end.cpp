@@ -42,7 +42,6 @@ Status InertialFrontEnd::on_accel(Timestamp t, const Vec3& raw_accel, bool* step
   have_accel_ = true;
   Status st = Status::kOk;
   bool detected = false;
-  Real length = 0;
   if (!have_quaternion_stream_ && have_gyro_) {
     st = ahrs_.update(last_gyro_rps_, accel, t);
     if (st == Status::kOk) st = frame_.update_orientation(ahrs_.ref_q_body());
@@ -51,15 +50,15 @@ Status InertialFrontEnd::on_accel(Timestamp t, const Vec3& raw_accel, bool* step
     Vec3 linear;
     st = frame_.linear_acceleration(accel, &linear);
     if (st == Status::kOk) st = vertical_steps_.update(linear.z, t, &detected);
-    if (detected) length = vertical_steps_.last_step().length_m;
+    if (detected) last_step_event_ = vertical_steps_.last_step();
     heading_rad_ = frame_.heading_rad();
   } else if (!have_quaternion_stream_) {
     st = magnitude_steps_.update(accel, t, &detected);
-    if (detected) length = magnitude_steps_.last_step().length_m;
+    if (detected) last_step_event_ = magnitude_steps_.last_step();
   }
   if (detected) {
     *step_detected = true;
-    *step = Step{t, length, heading_rad_};
+    *step = Step{t, last_step_event_.length_m, heading_rad_};
   }
   return st;
 }

@@ -51,6 +51,9 @@ class InertialFrontEnd {
   /// Refuses (state untouched) a quaternion the ENU frame refuses.
   [[nodiscard]] Status on_orientation(const Quaternion& ref_q_body);
 
+  /// The detector's record of the last step (peak, trough, length), from whichever detector
+  /// found it.
+  const steps::StepEvent& last_step_event() const { return last_step_event_; }
   /// The heading steps are taken along (the configured initial heading until an orientation).
   Real heading_rad() const { return heading_rad_; }
   bool has_accel() const { return have_accel_; }
@@ -62,6 +65,7 @@ class InertialFrontEnd {
   steps::VerticalStepDetector vertical_steps_;
   steps::MagnitudeStepDetector magnitude_steps_;
   Vec3 last_gyro_rps_;
+  steps::StepEvent last_step_event_;
   Real heading_rad_ = 0;
   bool have_gyro_ = false;
   bool have_quaternion_stream_ = false;
