@@ -34,6 +34,7 @@ if(INDOORFUSE_BUILD_HOST)
   find_package(nlohmann_json 3 CONFIG REQUIRED)
   find_package(CLI11 CONFIG REQUIRED)
   add_subdirectory(host)
+  add_subdirectory(bench/accuracy)
   add_subdirectory(apps/indoorfuse)
 
   enable_testing()

@@ -40,7 +40,7 @@ add_executable(host_tests host/host_io_test.cpp host/imu_data_test.cpp host/sim_
     ranging/ng_dataset_test.cpp)
 target_include_directories(host_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(host_tests PRIVATE ${INDOORFUSE_TEST_DEFINITIONS})
-target_link_libraries(host_tests PRIVATE indoorfuse_host GTest::gtest_main)
+target_link_libraries(host_tests PRIVATE indoorfuse_host indoorfuse_accuracy GTest::gtest_main)
 gtest_discover_tests(host_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(cli_tests apps/cli_test.cpp)
@@ -68,4 +68,5 @@ add_test(NAME PicoWBeacon.PayloadUnderCPython
 add_test(NAME package.consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer
-                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/consumer.cmake)
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER} "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+                 "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}" -P ${CMAKE_CURRENT_SOURCE_DIR}/package/consumer.cmake)

@@ -5,8 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "indoorfuse/host/accuracy.hpp"
-#include "indoorfuse/host/speed_bench.hpp"
+#include "accuracy/accuracy.hpp"
+#include "indoorfuse/host/eval/speed_bench.hpp"
 
 namespace indoorfuse::apps {
 namespace {

@@ -6,14 +6,14 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "indoorfuse/host/imu_calibration.hpp"
-#include "indoorfuse/host/imu_logs.hpp"
-#include "indoorfuse/host/step_counting.hpp"
+#include "indoorfuse/host/eval/imu_calibration.hpp"
+#include "indoorfuse/host/io/imu_logs.hpp"
+#include "indoorfuse/host/eval/step_counting.hpp"
 #include "indoorfuse/steps/weinberg_calibration.hpp"
 #include "step_options.hpp"
-#include "indoorfuse/host/input_error.hpp"
-#include "indoorfuse/host/readers.hpp"
-#include "indoorfuse/host/report.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/io/readers.hpp"
+#include "indoorfuse/host/eval/report.hpp"
 #include "indoorfuse/ranging/path_loss_fit.hpp"
 
 namespace indoorfuse::apps {

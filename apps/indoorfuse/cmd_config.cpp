@@ -5,8 +5,8 @@
 #include <string>
 
 #include "commands.hpp"
-#include "indoorfuse/host/localizer_config.hpp"
-#include "indoorfuse/host/replay.hpp"
+#include "indoorfuse/host/io/localizer_config.hpp"
+#include "indoorfuse/host/runtime/replay.hpp"
 
 namespace indoorfuse::apps {
 namespace {

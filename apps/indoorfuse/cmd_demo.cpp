@@ -8,8 +8,8 @@
 #include <string>
 
 #include "commands.hpp"
-#include "indoorfuse/host/demo.hpp"
-#include "indoorfuse/host/input_error.hpp"
+#include "indoorfuse/host/eval/demo.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
 
 namespace indoorfuse::apps {
 namespace {

@@ -6,8 +6,8 @@
 
 #include "commands.hpp"
 #include "output_paths.hpp"
-#include "indoorfuse/host/importers.hpp"
-#include "indoorfuse/host/input_error.hpp"
+#include "indoorfuse/host/import/importers.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
 
 namespace indoorfuse::apps {
 namespace {

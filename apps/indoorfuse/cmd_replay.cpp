@@ -11,13 +11,14 @@
 
 #include "commands.hpp"
 #include "output_paths.hpp"
-#include "indoorfuse/host/event_log.hpp"
-#include "indoorfuse/host/input_error.hpp"
-#include "indoorfuse/host/localizer_config.hpp"
-#include "indoorfuse/host/replay.hpp"
-#include "indoorfuse/host/report.hpp"
+#include "indoorfuse/host/io/event_log.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/io/localizer_config.hpp"
+#include "indoorfuse/host/eval/scoring.hpp"
+#include "indoorfuse/host/runtime/replay.hpp"
+#include "indoorfuse/host/eval/report.hpp"
 #include "indoorfuse/host/sim/simulator.hpp"
-#include "indoorfuse/host/site.hpp"
+#include "indoorfuse/host/io/site.hpp"
 
 namespace indoorfuse::apps {
 

@@ -5,9 +5,9 @@
 #include <string>
 
 #include "commands.hpp"
-#include "indoorfuse/host/imu_logs.hpp"
-#include "indoorfuse/host/input_error.hpp"
-#include "indoorfuse/host/step_counting.hpp"
+#include "indoorfuse/host/io/imu_logs.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/eval/step_counting.hpp"
 #include "step_options.hpp"
 
 namespace indoorfuse::apps {

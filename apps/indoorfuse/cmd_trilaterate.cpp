@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "indoorfuse/host/input_error.hpp"
-#include "indoorfuse/host/readers.hpp"
-#include "indoorfuse/host/site.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/io/readers.hpp"
+#include "indoorfuse/host/io/site.hpp"
 #include "indoorfuse/ranging/path_loss.hpp"
 #include "indoorfuse/trilateration/trilaterator.hpp"
 

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "indoorfuse/host/step_counting.hpp"
+#include "indoorfuse/host/eval/step_counting.hpp"
 
 namespace indoorfuse::apps {
 

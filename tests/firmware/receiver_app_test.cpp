@@ -12,8 +12,8 @@
 #include <thread>
 #include <vector>
 
-#include "indoorfuse/host/event_log.hpp"
-#include "indoorfuse/host/replay.hpp"
+#include "indoorfuse/host/io/event_log.hpp"
+#include "indoorfuse/host/runtime/replay.hpp"
 
 namespace indoorfuse::firmware {
 namespace {

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "indoorfuse/host/accuracy.hpp"
+#include "accuracy/accuracy.hpp"
 #include "test_support.hpp"
 
 namespace indoorfuse::host {

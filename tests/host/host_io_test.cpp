@@ -5,10 +5,10 @@
 #include <sstream>
 #include <string>
 
-#include "indoorfuse/host/csv.hpp"
-#include "indoorfuse/host/input_error.hpp"
-#include "indoorfuse/host/readers.hpp"
-#include "indoorfuse/host/site.hpp"
+#include "indoorfuse/host/io/csv.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/io/readers.hpp"
+#include "indoorfuse/host/io/site.hpp"
 
 namespace indoorfuse::host {
 namespace {
@@ -118,7 +118,7 @@ TEST(Ranges, GroupsByTimeAndRejectsBadRows) {
 }  // namespace
 }  // namespace indoorfuse::host
 
-#include "indoorfuse/host/localizer_config.hpp"
+#include "indoorfuse/host/io/localizer_config.hpp"
 
 namespace indoorfuse::host {
 namespace {

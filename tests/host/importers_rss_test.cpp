@@ -7,9 +7,9 @@
 #include <fstream>
 #include <map>
 
-#include "indoorfuse/host/accuracy.hpp"
-#include "indoorfuse/host/importers.hpp"
-#include "indoorfuse/host/input_error.hpp"
+#include "accuracy/accuracy.hpp"
+#include "indoorfuse/host/import/importers.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
 #include "test_support.hpp"
 
 namespace indoorfuse::host {

@@ -1,4 +1,4 @@
-#include "indoorfuse/host/importers.hpp"
+#include "indoorfuse/host/import/importers.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "indoorfuse/host/imu_logs.hpp"
-#include "indoorfuse/host/input_error.hpp"
+#include "indoorfuse/host/io/imu_logs.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
 #include "test_support.hpp"
 
 namespace indoorfuse::host {

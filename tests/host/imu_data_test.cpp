@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "indoorfuse/host/imu_calibration.hpp"
-#include "indoorfuse/host/imu_logs.hpp"
-#include "indoorfuse/host/report.hpp"
-#include "indoorfuse/host/step_counting.hpp"
+#include "indoorfuse/host/eval/imu_calibration.hpp"
+#include "indoorfuse/host/io/imu_logs.hpp"
+#include "indoorfuse/host/eval/report.hpp"
+#include "indoorfuse/host/eval/step_counting.hpp"
 #include "test_support.hpp"
 
 namespace indoorfuse::host {

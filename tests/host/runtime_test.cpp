@@ -1,6 +1,6 @@
 // The two-thread runtime driven hard from a BLE thread and an IMU thread, plus a reader.
 // Built and run under ThreadSanitizer by `make test-tsan`.
-#include "indoorfuse/host/runtime.hpp"
+#include "indoorfuse/host/runtime/threaded_runtime.hpp"
 
 #include <gtest/gtest.h>
 

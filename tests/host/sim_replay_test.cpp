@@ -7,9 +7,10 @@
 #include <sstream>
 
 #include "indoorfuse/base/rng.hpp"
-#include "indoorfuse/host/event_log.hpp"
-#include "indoorfuse/host/input_error.hpp"
-#include "indoorfuse/host/replay.hpp"
+#include "indoorfuse/host/io/event_log.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/eval/scoring.hpp"
+#include "indoorfuse/host/runtime/replay.hpp"
 #include "indoorfuse/host/sim/simulator.hpp"
 #include "indoorfuse/ranging/path_loss_fit.hpp"
 

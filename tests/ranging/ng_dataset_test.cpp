@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "indoorfuse/host/csv.hpp"
+#include "indoorfuse/host/io/csv.hpp"
 #include "indoorfuse/ranging/path_loss_fit.hpp"
 #include "test_support.hpp"
 

@@ -3,7 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "indoorfuse/host/input_error.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/host/sim/simulator.hpp"
 
 namespace indoorfuse::host::sim {

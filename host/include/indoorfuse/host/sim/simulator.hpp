@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "indoorfuse/host/event_log.hpp"
-#include "indoorfuse/host/site.hpp"
+#include "indoorfuse/host/io/event_log.hpp"
+#include "indoorfuse/host/io/site.hpp"
 
 namespace indoorfuse::host::sim {
 

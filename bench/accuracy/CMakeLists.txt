@@ -1,0 +1,6 @@
+# The accuracy protocols of `indoorfuse bench accuracy` on the public datasets in ../shared/data
+# (docs/accuracy.md): one protocol per dataset, the registry in accuracy_run.cpp.
+add_library(indoorfuse_accuracy STATIC accuracy.cpp accuracy_ipin.cpp accuracy_rss.cpp accuracy_run.cpp)
+target_include_directories(indoorfuse_accuracy PUBLIC ${PROJECT_SOURCE_DIR}/bench)
+target_link_libraries(indoorfuse_accuracy PUBLIC indoorfuse_host)
+indoorfuse_set_warnings(indoorfuse_accuracy)

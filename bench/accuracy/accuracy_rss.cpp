@@ -1,0 +1,539 @@
+// Fixed receivers, one moving tag: the geometry of trilateration with the roles swapped.
+//
+// Shared protocol pieces:
+//  * calibration: per anchor, log-distance path loss (P0, gamma, sigma) fitted to RSSI against
+//    the slant distance to the true tag position; anchors with fewer than 30 readings or an
+//    implausible fit (gamma outside 0.5-6) take the fit pooled over all anchors;
+//  * frames: readings grouped by time (points: one row of the source) or into 1 s windows
+//    (tracks), RSSI averaged per anchor, truth averaged over the frame's readings;
+//  * estimators, all scored on the same frames: linear LSQ (seed eq. 5) and Gauss-Newton
+//    (eq. 6-7) on horizontal ranges (slant range and known heights), weighted centroid when
+//    fewer than 3 anchors are heard or the solver refuses; a constant-position Kalman filter
+//    (random walk 0.7 m/sqrt(s), Gauss-Newton fixes with their covariance) and a 5000-particle
+//    filter (same random walk, tight RSSI likelihood, site bounds);
+//  * CRLB per frame at the true position, from the fitted sigma and exponent and the number of
+//    readings of each anchor in the frame: sqrt(trace(J^-1)), J = sum k_i (b_i / sigma_i)^2
+//    g_i g_i^T, b_i = 10 gamma_i / ln 10, g_i = (p - a_i) / d_i^2 (d_i slant). Readings in one
+//    window are correlated, so the bound is optimistic; it is a floor, not a target.
+#include "accuracy_rss.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "indoorfuse/fusion/kalman_filter.hpp"
+#include "indoorfuse/fusion/particle_filter.hpp"
+#include "indoorfuse/host/import/importers.hpp"
+#include "indoorfuse/host/eval/beacon_fits.hpp"
+#include "indoorfuse/host/eval/scoring.hpp"
+#include "indoorfuse/host/eval/truth.hpp"
+#include "indoorfuse/host/runtime/replay.hpp"
+#include "indoorfuse/host/eval/report.hpp"
+#include "indoorfuse/ranging/path_loss_fit.hpp"
+#include "indoorfuse/trilateration/trilaterator.hpp"
+
+namespace indoorfuse::host::detail {
+namespace {
+
+constexpr double kWindowS = 1.0;
+constexpr double kRandomWalkMPerSqrtS = 0.7;  // people and the robot: about 1 m/s at most
+constexpr std::size_t kParticles = 5000;
+
+struct Anchor {
+  Vec2 p;
+  double z = 0;
+  ranging::PathLossModel model;
+};
+
+struct Reading {
+  double t = 0;
+  std::size_t anchor = 0;
+  double rssi = 0;
+  Vec2 truth;
+};
+
+struct FrameObs {
+  std::size_t anchor = 0;
+  double rssi = 0;  ///< Mean over the frame.
+  int count = 0;
+};
+
+struct Frame {
+  double t = 0;  ///< Last reading's time.
+  Vec2 truth;
+  std::vector<FrameObs> obs;
+};
+
+std::string comment_value(const ImportedRecording& r, const std::string& key) {
+  for (const std::string& c : r.comments) {
+    if (c.rfind(key + " ", 0) == 0) return c.substr(key.size() + 1);
+  }
+  return {};
+}
+
+std::vector<Anchor> anchors_of(const Site& site) {
+  std::vector<Anchor> out;
+  for (const SiteBeacon& b : site.beacons) {
+    out.push_back({{static_cast<Real>(b.x_m), static_cast<Real>(b.y_m)}, b.z_m.value_or(0), {}});
+  }
+  return out;
+}
+
+/// Readings whose time lies within the recording's truth (interpolated linearly).
+std::vector<Reading> readings_of(const ImportedRecording& r) {
+  const TruthTrack truth = TruthTrack::of(r.events);
+  std::vector<Reading> out;
+  for (const LogEvent& e : r.events) {
+    if (e.type != EventType::kAdvert) continue;
+    const std::size_t a = r.site.find(e.beacon_id);
+    double x = 0, y = 0;
+    if (a == Site::npos || !truth.at(e.t_s, &x, &y)) continue;
+    out.push_back({e.t_s, a, e.v[0], {static_cast<Real>(x), static_cast<Real>(y)}});
+  }
+  return out;
+}
+
+/// window_s == 0: one frame per distinct reading time.
+std::vector<Frame> frames_of(const std::vector<Reading>& readings, double window_s) {
+  std::vector<Frame> out;
+  std::size_t i = 0;
+  while (i < readings.size()) {
+    const double start = readings[i].t;
+    std::size_t j = i;
+    while (j < readings.size() &&
+           (window_s > 0 ? readings[j].t < std::floor(start / window_s + 1) * window_s
+                         : readings[j].t == start)) {
+      ++j;
+    }
+    Frame f;
+    std::map<std::size_t, FrameObs> per;
+    double tx = 0, ty = 0;
+    for (std::size_t k = i; k < j; ++k) {
+      FrameObs& o = per[readings[k].anchor];
+      o.anchor = readings[k].anchor;
+      o.rssi += readings[k].rssi;
+      ++o.count;
+      tx += static_cast<double>(readings[k].truth.x);
+      ty += static_cast<double>(readings[k].truth.y);
+    }
+    for (auto& [a, o] : per) {
+      o.rssi /= o.count;
+      f.obs.push_back(o);
+    }
+    f.t = readings[j - 1].t;
+    f.truth = {static_cast<Real>(tx / static_cast<double>(j - i)),
+               static_cast<Real>(ty / static_cast<double>(j - i))};
+    out.push_back(std::move(f));
+    i = j;
+  }
+  return out;
+}
+
+double slant_distance(const Anchor& a, Vec2 p, double tag_z) {
+  const double dx = static_cast<double>(p.x - a.p.x), dy = static_cast<double>(p.y - a.p.y),
+               dz = a.z - tag_z;
+  return std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+/// Per-anchor fits on the readings (models written into anchors); returns the pooled fit.
+ranging::PathLossFit calibrate(const std::vector<const std::vector<Reading>*>& sets, double tag_z,
+                               std::vector<Anchor>* anchors) {
+  std::vector<BeaconSample> samples;
+  for (const auto* set : sets) {
+    for (const Reading& r : *set) {
+      samples.push_back({r.anchor,
+                         {static_cast<Real>(std::max(0.5, slant_distance((*anchors)[r.anchor], r.truth, tag_z))),
+                          static_cast<Real>(r.rssi)}});
+    }
+  }
+  BeaconFitRule rule;
+  rule.fallback.shadowing_sigma_db = Real(6);
+  const BeaconFits fits = fit_beacons(samples, anchors->size(), rule);
+  for (std::size_t a = 0; a < anchors->size(); ++a) (*anchors)[a].model = fits.models[a];
+  return fits.pooled;
+}
+
+struct Scores {
+  std::vector<Real> lsq, gn, kf, pf, engine, crlb;
+  std::vector<double> engine_mahalanobis2;  ///< The engine's errors under its own covariance.
+};
+
+/// Weighted centroid of the heard anchors (weights 1 / range).
+Vec2 centroid(const Frame& f, const std::vector<Anchor>& anchors) {
+  Vec2 c{};
+  Real w = 0;
+  for (const FrameObs& o : f.obs) {
+    const Anchor& a = anchors[o.anchor];
+    const Real wi = Real(1) / std::max(Real(0.5), a.model.range_m(static_cast<Real>(o.rssi)));
+    c += a.p * wi;
+    w += wi;
+  }
+  return c * (Real(1) / w);
+}
+
+/// The site's extent: ranges beyond its diagonal are clamped to it and fixes outside it are
+/// moved onto its edge (the role of the seed's Omega box, eq. 18).
+struct Extent {
+  bool known = false;
+  Vec2 lo, hi;
+  double diagonal_m = 50;
+};
+
+Extent extent_of(const Site& site) {
+  Extent e;
+  if (!site.bounds) return e;
+  e.known = true;
+  e.lo = {static_cast<Real>(site.bounds->min_x_m), static_cast<Real>(site.bounds->min_y_m)};
+  e.hi = {static_cast<Real>(site.bounds->max_x_m), static_cast<Real>(site.bounds->max_y_m)};
+  e.diagonal_m = static_cast<double>((e.hi - e.lo).norm());
+  return e;
+}
+
+Vec2 clamp_to(const Extent& e, Vec2 p) {
+  if (!e.known) return p;
+  return {std::min(std::max(p.x, e.lo.x), e.hi.x), std::min(std::max(p.y, e.lo.y), e.hi.y)};
+}
+
+/// LSQ or Gauss-Newton fix; false (and the centroid) when it cannot be had.
+bool fix(const Frame& f, const std::vector<Anchor>& anchors, double tag_z, const Extent& extent,
+         bool gauss_newton, Vec2* out, Mat2* cov) {
+  *out = centroid(f, anchors);
+  if (f.obs.size() < 3) return false;
+  std::vector<trilateration::RangeObservation> obs;
+  for (const FrameObs& o : f.obs) {
+    const Anchor& a = anchors[o.anchor];
+    const double slant = static_cast<double>(a.model.range_m(static_cast<Real>(o.rssi)));
+    const double dz = a.z - tag_z;
+    const double horizontal =
+        std::min(std::sqrt(std::max(slant * slant - dz * dz, 0.01)), extent.diagonal_m);
+    const double gain = std::min(slant / horizontal, 10.0);  // d(horizontal) / d(slant)
+    obs.push_back({a.p, static_cast<Real>(horizontal),
+                   static_cast<Real>(
+                       static_cast<double>(a.model.range_variance_m2(static_cast<Real>(slant))) *
+                       gain * gain)});
+  }
+  trilateration::TrilaterationConfig tc;
+  tc.check_intersections = false;
+  tc.gauss_newton = gauss_newton;
+  trilateration::TrilaterationResult res;
+  if (trilateration::trilaterate(
+          tc, Span<const trilateration::RangeObservation>(obs.data(), obs.size()), &res) !=
+      Status::kOk) {
+    return false;
+  }
+  *out = clamp_to(extent, res.position_m);
+  *cov = res.covariance_m2;
+  return true;
+}
+
+/// sqrt(trace(J^-1)) at the truth; negative when J is singular.
+double crlb(const Frame& f, const std::vector<Anchor>& anchors, double tag_z) {
+  double jxx = 0, jxy = 0, jyy = 0;
+  for (const FrameObs& o : f.obs) {
+    const Anchor& a = anchors[o.anchor];
+    const double d = std::max(0.1, slant_distance(a, f.truth, tag_z));
+    const double b = 10.0 * static_cast<double>(a.model.exponent) / std::log(10.0) /
+                     static_cast<double>(a.model.shadowing_sigma_db);
+    const double gx = static_cast<double>(f.truth.x - a.p.x) / (d * d),
+                 gy = static_cast<double>(f.truth.y - a.p.y) / (d * d);
+    jxx += o.count * b * b * gx * gx;
+    jxy += o.count * b * b * gx * gy;
+    jyy += o.count * b * b * gy * gy;
+  }
+  const double det = jxx * jyy - jxy * jxy;
+  if (!(det > 1e-12 * (jxx + jyy) * (jxx + jyy))) return -1;
+  return std::sqrt((jxx + jyy) / det);
+}
+
+/// Scores one sequence of frames; `tracking` adds KF and PF (run in time order over the frames).
+void score(const std::vector<Frame>& frames, const std::vector<Anchor>& anchors, double tag_z,
+           const Site& site, bool tracking, std::uint64_t seed, Scores* s) {
+  fusion::KalmanConfig kc;
+  kc.process_noise_m2 =
+      Mat2::diagonal(Real(kRandomWalkMPerSqrtS * kRandomWalkMPerSqrtS * kWindowS),
+                     Real(kRandomWalkMPerSqrtS * kRandomWalkMPerSqrtS * kWindowS));
+  kc.initial_variance_m2 = Real(4);
+  fusion::KalmanFilter kf(kc);
+  fusion::ParticleFilterConfig pc;
+  pc.particles = kParticles;
+  pc.seed = seed;
+  if (site.bounds) {
+    pc.use_bounds = true;
+    pc.bounds_min_m = {static_cast<Real>(site.bounds->min_x_m),
+                       static_cast<Real>(site.bounds->min_y_m)};
+    pc.bounds_max_m = {static_cast<Real>(site.bounds->max_x_m),
+                       static_cast<Real>(site.bounds->max_y_m)};
+  }
+  auto storage = std::make_unique<fusion::ParticleStorage<kParticles>>();
+  fusion::ParticleFilter pf(pc, storage->buffers());
+  const Extent extent = extent_of(site);
+  bool started = false;
+  double last_t = 0;
+  for (const Frame& f : frames) {
+    Vec2 lsq, gn;
+    Mat2 cov_lsq, cov_gn;
+    (void)fix(f, anchors, tag_z, extent, false, &lsq, &cov_lsq);
+    const bool gn_ok = fix(f, anchors, tag_z, extent, true, &gn, &cov_gn);
+    s->lsq.push_back((lsq - f.truth).norm());
+    s->gn.push_back((gn - f.truth).norm());
+    const double bound = crlb(f, anchors, tag_z);
+    if (bound > 0) s->crlb.push_back(static_cast<Real>(bound));
+    if (!tracking) continue;
+    if (!started) {
+      kf.reset(gn);
+      (void)pf.reset(gn, Real(5));
+      started = true;
+    } else {
+      // One random-walk prediction per elapsed window (at most 100: the prior is flat by then).
+      const double dt = std::max(f.t - last_t, 0.0);
+      const int windows = std::min(100, std::max(1, static_cast<int>(std::lround(dt / kWindowS))));
+      for (int k = 0; k < windows; ++k) (void)kf.predict({});
+      (void)pf.predict_random_walk(
+          static_cast<Real>(kRandomWalkMPerSqrtS * std::sqrt(std::max(dt, kWindowS))));
+    }
+    last_t = f.t;
+    if (gn_ok) {
+      Mat2 r = cov_gn;
+      r.a = std::max(r.a, Real(0.25));
+      r.d = std::max(r.d, Real(0.25));
+      if (!(r.determinant() > 0)) r = Mat2::diagonal(Real(0.25), Real(0.25));
+      (void)kf.update(gn, r);
+    }
+    std::vector<fusion::BeaconRssi> heard;
+    for (const FrameObs& o : f.obs) {
+      const Anchor& a = anchors[o.anchor];
+      heard.push_back({a.p, static_cast<Real>(o.rssi), a.model, static_cast<Real>(a.z - tag_z)});
+    }
+    (void)pf.update_rssi(Span<const fusion::BeaconRssi>(heard.data(), heard.size()), &gn);
+    s->kf.push_back((kf.state_m() - f.truth).norm());
+    s->pf.push_back((pf.estimate().mean_m - f.truth).norm());
+  }
+}
+
+/// The shipped engine on the same readings: `best` with no IMU (its random-walk motion model)
+/// and heights, each receiver's fitted model in the site, started at the first truth position
+/// (as `indoorfuse run` does); errors of every estimate against the interpolated truth.
+void engine_errors(const std::vector<Reading>& readings, const std::vector<Anchor>& anchors,
+                   const Site& site, double tag_z, std::uint64_t seed, std::vector<Real>* errors,
+                   std::vector<double>* mahalanobis2) {
+  if (readings.empty()) return;
+  EventLog log;
+  std::vector<double> ends;
+  for (const Reading& r : readings) {
+    log.events.push_back(make_advert(r.t, site.beacons[r.anchor].id, r.rssi));
+    log.events.push_back(make_event(r.t, EventType::kTruthPos, static_cast<double>(r.truth.x),
+                                    static_cast<double>(r.truth.y)));
+    if (ends.empty() || ends.back() != std::floor(r.t / kWindowS + 1) * kWindowS) {
+      ends.push_back(std::floor(r.t / kWindowS + 1) * kWindowS);
+    }
+  }
+  for (double t : ends) log.events.push_back(make_event(t, EventType::kScanEnd));
+  std::stable_sort(log.events.begin(), log.events.end(),
+                   [](const LogEvent& a, const LogEvent& b) { return a.t_s < b.t_s; });
+  Site calibrated = site;
+  for (std::size_t i = 0; i < anchors.size(); ++i) {
+    calibrated.beacons[i].rssi_at_1m_dbm = static_cast<double>(anchors[i].model.rssi_at_1m_dbm);
+    calibrated.beacons[i].path_loss_exponent = static_cast<double>(anchors[i].model.exponent);
+    calibrated.beacons[i].shadowing_sigma_db =
+        static_cast<double>(anchors[i].model.shadowing_sigma_db);
+  }
+  fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+  cfg.radio.use_heights = true;
+  cfg.radio.device_height_m = static_cast<Real>(tag_z);
+  ReplayOptions ro;
+  ro.seed = seed;
+  const TrackErrors scored = score_track(replay(log, calibrated, cfg, ro).track, log);
+  for (double e : scored.sorted) errors->push_back(static_cast<Real>(e));
+  mahalanobis2->insert(mahalanobis2->end(), scored.mahalanobis2.begin(), scored.mahalanobis2.end());
+}
+
+void add_rows(const std::string& dataset, const std::string& proto, const std::string& what,
+              const Scores& s, bool tracking, std::vector<AccuracyRow>* rows) {
+  auto add = [&](const std::string& method, const std::vector<Real>& v) {
+    if (v.empty()) return;
+    const ErrorStats st = summarize(v);
+    const int n = static_cast<int>(st.n);
+    rows->push_back({dataset, proto, what + ", " + method + " mean error", "m",
+                     static_cast<double>(st.mean), std::nullopt, "lower", n});
+    rows->push_back({dataset, proto, what + ", " + method + " p75 error", "m",
+                     static_cast<double>(st.p75), std::nullopt, "lower", n});
+  };
+  add("LSQ", s.lsq);
+  add("Gauss-Newton", s.gn);
+  if (tracking) {
+    add("RSSI-only KF", s.kf);
+    add("RSSI-only PF", s.pf);
+    add("engine (best, no IMU)", s.engine);
+    if (!s.engine_mahalanobis2.empty()) {
+      // A calibrated 2-D Gaussian puts 39.35 % of the errors inside 1 sigma, 86.47 % inside 2.
+      const Coverage c = coverage(s.engine_mahalanobis2);
+      const int n = static_cast<int>(c.n);
+      rows->push_back({dataset, proto, what + ", engine errors inside its 1-sigma ellipse", "%",
+                       c.one_sigma_pct, 39.35, "higher", n});
+      rows->push_back({dataset, proto, what + ", engine errors inside its 2-sigma ellipse", "%",
+                       c.two_sigma_pct, 86.47, "higher", n});
+    }
+  }
+  if (!s.crlb.empty()) {
+    const ErrorStats st = summarize(s.crlb);
+    rows->push_back({dataset, proto, what + ", CRLB (fitted sigma and exponent) mean", "m",
+                     static_cast<double>(st.mean), std::nullopt, "lower", static_cast<int>(st.n)});
+  }
+}
+
+std::string model_summary(const ranging::PathLossFit& pooled, const std::vector<Anchor>& anchors) {
+  double g = 0, sg = 0;
+  for (const Anchor& a : anchors) {
+    g += static_cast<double>(a.model.exponent);
+    sg += static_cast<double>(a.model.shadowing_sigma_db);
+  }
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "pooled gamma %.2f sigma %.1f dB; per-anchor mean gamma %.2f sigma %.1f dB",
+                static_cast<double>(pooled.model.exponent),
+                static_cast<double>(pooled.model.shadowing_sigma_db),
+                g / static_cast<double>(anchors.size()), sg / static_cast<double>(anchors.size()));
+  return buf;
+}
+
+double parse_or(const std::string& s, double fallback) {
+  if (s.empty()) return fallback;
+  std::istringstream in(s);
+  double v = fallback;
+  in >> v;
+  return v;
+}
+
+}  // namespace
+
+void kolakowski_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
+  const std::vector<ImportedRecording> recs = import_dataset("kolakowski", dir);
+  std::vector<std::vector<Reading>> calib, test;
+  for (const ImportedRecording& r : recs) {
+    (comment_value(r, "part") == "calibration" ? calib : test).push_back(readings_of(r));
+  }
+  test.erase(std::remove_if(test.begin(), test.end(), [](const auto& v) { return v.empty(); }),
+             test.end());
+  const double tag_z = parse_or(comment_value(recs.front(), "tag_height_m"), 1.3);
+  std::string split;
+  if (test.empty()) {
+    // Declared split by location: 1 m checkerboard cells, even cells calibrate, odd cells test.
+    std::vector<Reading> c, t;
+    for (const auto& set : calib) {
+      for (const Reading& r : set) {
+        const long cell =
+            static_cast<long>(std::floor(r.truth.x)) + static_cast<long>(std::floor(r.truth.y));
+        (cell % 2 == 0 ? c : t).push_back(r);
+      }
+    }
+    calib = {c};
+    test = {t};
+    split =
+        "calibration part split by location (1 m checkerboard: even cells fit, odd cells scored)";
+  } else {
+    split = "path loss fitted on the calibration part, scored on the test part";
+  }
+  std::vector<Anchor> anchors = anchors_of(recs.front().site);
+  std::vector<const std::vector<Reading>*> sets;
+  for (const auto& c : calib) sets.push_back(&c);
+  const ranging::PathLossFit pooled = calibrate(sets, tag_z, &anchors);
+  Scores points, tracks;
+  std::uint64_t seed = 1;
+  for (const auto& t : test) {
+    score(frames_of(t, 0), anchors, tag_z, recs.front().site, false, seed, &points);
+    score(frames_of(t, kWindowS), anchors, tag_z, recs.front().site, true, seed, &tracks);
+    engine_errors(t, anchors, recs.front().site, tag_z, seed++, &tracks.engine, &tracks.engine_mahalanobis2);
+  }
+  const std::string proto = split + "; " + model_summary(pooled, anchors);
+  add_rows("kolakowski-ble-rss-flat", proto, "points (one frame each)", points, false, rows);
+  add_rows("kolakowski-ble-rss-flat", proto, "track (1 s windows)", tracks, true, rows);
+}
+
+void position_annotated_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
+  const std::vector<ImportedRecording> recs = import_dataset("position-annotated", dir);
+  std::vector<std::vector<Reading>> stat, trk;
+  std::vector<double> stat_z, trk_z;
+  std::vector<std::pair<double, double>> stat_xy;  // sets at the same spot are left out together
+  const ImportedRecording* any = &recs.front();
+  for (const ImportedRecording& r : recs) {
+    std::vector<Reading> rd = readings_of(r);
+    if (rd.empty()) continue;
+    if (comment_value(r, "part") == "static") {
+      std::istringstream p(comment_value(r, "static_position_m"));
+      double x = 0, y = 0, z = 1.8;
+      p >> x >> y >> z;
+      stat.push_back(std::move(rd));
+      stat_z.push_back(z);
+      stat_xy.push_back({x, y});
+    } else {
+      trk.push_back(std::move(rd));
+      trk_z.push_back(parse_or(comment_value(r, "truth_median_z_m"), 1.8));
+    }
+  }
+  auto mean_of = [](const std::vector<double>& v, std::size_t skip) {
+    double s = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (i == skip) continue;
+      s += v[i];
+      ++n;
+    }
+    return n ? s / n : 1.8;
+  };
+  const Site& site = any->site;
+  // Static points: leave one position out (fit on the other static positions).
+  if (stat.size() >= 2) {
+    Scores s;
+    ranging::PathLossFit pooled;
+    std::vector<Anchor> anchors;
+    for (std::size_t i = 0; i < stat.size(); ++i) {
+      anchors = anchors_of(site);
+      std::vector<const std::vector<Reading>*> sets;
+      for (std::size_t j = 0; j < stat.size(); ++j) {
+        if (stat_xy[j] != stat_xy[i]) sets.push_back(&stat[j]);
+      }
+      if (sets.empty()) continue;
+      const double tag_z = mean_of(stat_z, i);
+      pooled = calibrate(sets, tag_z, &anchors);
+      score(frames_of(stat[i], kWindowS), anchors, tag_z, site, false, 1, &s);
+    }
+    add_rows(
+        "position-annotated-ble-rssi",
+        "static points, path loss fitted leave-one-position-out on the static part, 1 s windows",
+        "static points", s, false, rows);
+  }
+  if (trk.empty()) return;
+  // Tracks: fit on the whole static part (the dataset's calibration part); without one, leave
+  // one track out.
+  Scores s;
+  std::string proto;
+  for (std::size_t i = 0; i < trk.size(); ++i) {
+    std::vector<Anchor> anchors = anchors_of(site);
+    std::vector<const std::vector<Reading>*> sets;
+    double tag_z = 0;
+    if (!stat.empty()) {
+      for (const auto& st : stat) sets.push_back(&st);
+      tag_z = mean_of(stat_z, stat_z.size());
+    } else {
+      for (std::size_t j = 0; j < trk.size(); ++j) {
+        if (j != i) sets.push_back(&trk[j]);
+      }
+      tag_z = mean_of(trk_z, i);
+    }
+    if (sets.empty()) return;
+    const ranging::PathLossFit pooled = calibrate(sets, tag_z, &anchors);
+    if (proto.empty() || stat.empty()) {
+      proto = std::string(stat.empty() ? "tracks, path loss fitted leave-one-track-out"
+                                       : "tracks, path loss fitted on the static part") +
+              ", 1 s windows; " + model_summary(pooled, anchors);
+    }
+    score(frames_of(trk[i], kWindowS), anchors, tag_z, site, true, i + 1, &s);
+    engine_errors(trk[i], anchors, site, tag_z, i + 1, &s.engine, &s.engine_mahalanobis2);
+  }
+  add_rows("position-annotated-ble-rssi", proto, "tracks", s, true, rows);
+}
+
+}  // namespace indoorfuse::host::detail

@@ -1,0 +1,28 @@
+// Tracks: the engine's estimates as rows, and the track CSV that `run --out` writes and `eval`
+// reads.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "indoorfuse/base/status.hpp"
+#include "indoorfuse/fusion/localizer.hpp"
+
+namespace indoorfuse::host {
+
+struct TrackPoint {
+  double t_s = 0;
+  double x_m = 0;
+  double y_m = 0;
+  double cov_xx = 0, cov_xy = 0, cov_yy = 0;
+  Status status = Status::kOk;
+  fusion::EstimateSource source = fusion::EstimateSource::kNone;
+};
+
+/// Track CSV: `t_s,x_m,y_m,status,source,cov_xx_m2,cov_xy_m2,cov_yy_m2`.
+void write_track_csv(const std::string& path, const std::vector<TrackPoint>& track);
+/// Reads `t_s,x_m,y_m` and, optionally, `status` (rows whose status is not a position estimate's
+/// are kept with status no_data and not scored).
+std::vector<TrackPoint> read_track_csv(const std::string& path);
+
+}  // namespace indoorfuse::host

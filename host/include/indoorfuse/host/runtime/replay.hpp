@@ -1,0 +1,64 @@
+// Replaying an event log through the engine.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "indoorfuse/fusion/localizer.hpp"
+#include "indoorfuse/host/io/event_log.hpp"
+#include "indoorfuse/host/io/localizer_config.hpp"
+#include "indoorfuse/host/io/site.hpp"
+#include "indoorfuse/host/io/track.hpp"
+
+namespace indoorfuse::host {
+
+/// The engine's view of a site, owning the beacon table that fusion::SiteInfo points at:
+/// beacon index = position in Site::beacons. Beacons without a calibration get RSSI(1 m) =
+/// -59 dBm and gamma = 2 (and uncalibrated() is true). Not copyable: info() points into it.
+class EngineSite {
+ public:
+  explicit EngineSite(const Site& site);
+  EngineSite(const EngineSite&) = delete;
+  EngineSite& operator=(const EngineSite&) = delete;
+  const fusion::SiteInfo& info() const { return info_; }
+  bool uncalibrated() const { return uncalibrated_; }
+
+ private:
+  std::vector<fusion::BeaconInfo> beacons_;
+  fusion::SiteInfo info_;
+  bool uncalibrated_ = false;
+};
+
+
+/// What replay adds to a config. The config owns every engine parameter; `particles` and `seed`
+/// override config.pf's only when set (a CLI flag that was given).
+struct ReplayOptions {
+  std::optional<std::size_t> particles;  ///< 1..kMaxReplayParticles.
+  std::optional<std::uint64_t> seed;
+  /// Start at the first truth position and heading when the log has truth (the seed starts its
+  /// filters at the true start, eq. 45).
+  bool start_from_truth = true;
+  /// Set the step filter's rate from the log's accelerometer rate (else keep the config's).
+  bool rate_from_log = true;
+  /// Called with the fraction done (0..1) every ~1 % of the events, when set.
+  std::function<void(double)> progress;
+};
+
+constexpr std::size_t kMaxReplayParticles = kMaxValidatedParticles;
+
+struct ReplayResult {
+  std::vector<TrackPoint> track;
+  double compute_us_per_update = 0;
+  std::size_t updates = 0;
+  std::size_t refused_events = 0;
+  fusion::LocalizerConfig config;  ///< As run (start, rates filled in).
+};
+
+/// Throws InputError for adverts naming beacons that the site does not have, more particles
+/// than kMaxReplayParticles, or a config the engine refuses.
+ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConfig config,
+                    const ReplayOptions& options);
+
+}  // namespace indoorfuse::host

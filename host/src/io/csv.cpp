@@ -1,0 +1,196 @@
+#include "indoorfuse/host/io/csv.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "indoorfuse/host/io/input_error.hpp"
+
+namespace indoorfuse::host {
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto begin = s.find_first_not_of(" \t\r");
+  if (begin == std::string::npos) return {};
+  const auto end = s.find_last_not_of(" \t\r");
+  return s.substr(begin, end - begin + 1);
+}
+
+
+bool skippable(const std::string& line) {
+  const std::string t = trim(line);
+  return t.empty() || t[0] == '#';
+}
+
+std::string join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ",") + n;
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> split_fields(const std::string& line, char sep, bool* unterminated) {
+  std::vector<std::string> out;
+  if (unterminated) *unterminated = false;
+  if (line.find('"') == std::string::npos) {  // the common case: no quoting anywhere
+    std::string field;
+    std::istringstream in(line);
+    while (std::getline(in, field, sep)) out.push_back(trim(field));
+    if (!line.empty() && line.back() == sep) out.emplace_back();
+    return out;
+  }
+  std::size_t i = 0;
+  const std::size_t n = line.size();
+  while (true) {
+    while (i < n && (line[i] == ' ' || line[i] == '\t')) ++i;
+    std::string field;
+    if (i < n && line[i] == '"') {
+      bool closed = false;
+      for (++i; i < n; ++i) {
+        if (line[i] != '"') {
+          field += line[i];
+        } else if (i + 1 < n && line[i + 1] == '"') {
+          field += '"';
+          ++i;
+        } else {
+          closed = true;
+          ++i;
+          break;
+        }
+      }
+      if (!closed && unterminated) *unterminated = true;
+      // Anything between the closing quote and the separator is kept, trimmed.
+      const std::size_t end = line.find(sep, i);
+      field += trim(line.substr(i, end == std::string::npos ? std::string::npos : end - i));
+      out.push_back(field);
+      if (end == std::string::npos) break;
+      i = end + 1;
+    } else {
+      const std::size_t end = line.find(sep, i);
+      out.push_back(trim(line.substr(i, end == std::string::npos ? std::string::npos : end - i)));
+      if (end == std::string::npos) break;
+      i = end + 1;
+    }
+  }
+  return out;
+}
+
+std::string quote_field(const std::string& field, char sep) {
+  const bool needs = field.find(sep) != std::string::npos || field.find('"') != std::string::npos ||
+                     (!field.empty() && (field.front() == ' ' || field.front() == '\t' ||
+                                         field.back() == ' ' || field.back() == '\t' ||
+                                         field.back() == '\r'));
+  if (!needs) return field;
+  std::string out = "\"";
+  for (char c : field) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+CsvTable read_csv(const std::string& path, const std::vector<std::string>& required,
+                  const std::vector<std::string>& optional) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "cannot open file");
+
+  CsvTable table;
+  table.path = path;
+  std::string line;
+  std::size_t line_no = 0;
+  std::vector<std::string> header;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (skippable(line)) continue;
+    header = split_fields(line);
+    break;
+  }
+  if (header.empty()) {
+    throw InputError(path, line_no, "empty file: expected a header line '" + join(required) + "'");
+  }
+  std::vector<std::size_t> index;
+  std::vector<std::string> wanted = required;
+  wanted.insert(wanted.end(), optional.begin(), optional.end());
+  for (std::size_t w = 0; w < wanted.size(); ++w) {
+    const std::string& name = wanted[w];
+    std::size_t found = header.size();
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] != name) continue;
+      if (found != header.size()) {
+        throw InputError(path, line_no, "duplicate column '" + name + "'");
+      }
+      found = i;
+    }
+    if (found == header.size() && w < required.size()) {
+      throw InputError(path, line_no,
+                       "missing column '" + name + "' (expected header '" + join(required) + "')");
+    }
+    table.present.push_back(found != header.size());
+    index.push_back(found);
+  }
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (skippable(line)) continue;
+    bool unterminated = false;
+    const std::vector<std::string> fields = split_fields(line, ',', &unterminated);
+    if (unterminated) throw InputError(path, line_no, "a quoted field has no closing '\"'");
+    if (fields.size() != header.size()) {
+      throw InputError(path, line_no,
+                       "expected " + std::to_string(header.size()) + " fields, found " +
+                           std::to_string(fields.size()));
+    }
+    CsvRow row;
+    row.line = line_no;
+    for (std::size_t i : index) row.fields.push_back(i < fields.size() ? fields[i] : std::string());
+    table.rows.push_back(std::move(row));
+  }
+  return table;
+}
+
+double parse_finite(const std::string& text, const std::string& path, std::size_t line,
+                    const std::string& column) {
+  double value = 0;
+  const char* begin = text.data();
+  const char* end = text.data() + text.size();
+  if (!text.empty() && *begin == '+') ++begin;
+  const auto [ptr, ec] = std::from_chars(begin, end, value);
+  if (text.empty() || ec != std::errc() || ptr != end) {
+    throw InputError(path, line,
+                     "column '" + column + "': expected a number, found '" + text + "'");
+  }
+  if (!std::isfinite(value)) {
+    throw InputError(path, line,
+                     "column '" + column + "': expected a finite number, found '" + text + "'");
+  }
+  return value;
+}
+
+std::vector<std::vector<double>> read_number_table(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "cannot open file");
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  std::size_t n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::vector<double> row;
+    std::string field;
+    std::istringstream fields(line);
+    while (std::getline(fields, field, ',')) {
+      const auto a = field.find_first_not_of(" \t\r");
+      const auto b = field.find_last_not_of(" \t\r");
+      row.push_back(parse_finite(a == std::string::npos ? std::string() : field.substr(a, b - a + 1), path, n,
+                                 "field " + std::to_string(row.size() + 1)));
+    }
+    if (!rows.empty() && row.size() != rows.front().size()) {
+      throw InputError(path, n, "expected " + std::to_string(rows.front().size()) + " fields like the first line");
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+}  // namespace indoorfuse::host

@@ -1,0 +1,173 @@
+#include "indoorfuse/host/io/event_log.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "indoorfuse/host/io/csv.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
+
+namespace indoorfuse::host {
+namespace {
+
+struct TypeInfo {
+  EventType type;
+  const char* name;
+  int numbers;  // numeric fields used after the type (advert: id + 1 number)
+};
+
+constexpr TypeInfo kTypes[] = {{EventType::kAccel, "accel", 3},       {EventType::kGyro, "gyro", 3},
+                               {EventType::kQuat, "quat", 4},         {EventType::kAdvert, "advert", 1},
+                               {EventType::kScanEnd, "scan_end", 0},  {EventType::kTruthPos, "truth_pos", 2},
+                               {EventType::kTruthStep, "truth_step", 1}};
+
+
+std::string format_number(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+}  // namespace
+
+const char* to_string(EventType type) {
+  for (const TypeInfo& t : kTypes) {
+    if (t.type == type) return t.name;
+  }
+  return "unknown";
+}
+
+bool EventLog::has_truth() const {
+  return std::any_of(events.begin(), events.end(),
+                     [](const LogEvent& e) { return e.type == EventType::kTruthPos; });
+}
+
+EventLog read_event_log(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "cannot open file");
+  EventLog log;
+  log.path = path;
+  std::string line;
+  std::size_t line_no = 0;
+  if (!std::getline(in, line)) throw InputError(path, 1, std::string("empty file: expected '") + kEventLogMagic + "'");
+  ++line_no;
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line != kEventLogMagic) {
+    throw InputError(path, 1, std::string("expected the first line '") + kEventLogMagic + "'");
+  }
+  if (!std::getline(in, line)) throw InputError(path, 2, "expected the header 't_s,type,v1,v2,v3,v4'");
+  ++line_no;
+  if (split_fields(line) != std::vector<std::string>{"t_s", "type", "v1", "v2", "v3", "v4"}) {
+    throw InputError(path, line_no, "expected the header 't_s,type,v1,v2,v3,v4'");
+  }
+  double last_t = -1e300;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    bool unterminated = false;
+    const std::vector<std::string> f = split_fields(line, ',', &unterminated);
+    if (unterminated) throw InputError(path, line_no, "a quoted field has no closing '\"'");
+    if (f.size() != 6) {
+      throw InputError(path, line_no, "expected 6 fields 't_s,type,v1,v2,v3,v4', found " + std::to_string(f.size()));
+    }
+    LogEvent e;
+    e.line = line_no;
+    e.t_s = parse_finite(f[0], path, line_no, "t_s");
+    const TypeInfo* info = nullptr;
+    for (const TypeInfo& t : kTypes) {
+      if (f[1] == t.name) info = &t;
+    }
+    if (!info) {
+      throw InputError(path, line_no, "unknown event type '" + f[1] +
+                                          "' (expected accel, gyro, quat, advert, scan_end, truth_pos, truth_step)");
+    }
+    e.type = info->type;
+    std::size_t next = 2;
+    if (e.type == EventType::kAdvert) {
+      e.beacon_id = f[2];
+      if (e.beacon_id.empty()) throw InputError(path, line_no, "advert without a beacon id in v1");
+      next = 3;
+    }
+    for (int k = 0; k < info->numbers; ++k) {
+      const std::string column = "v" + std::to_string(next - 1);
+      e.v[k] = parse_finite(f[next], path, line_no, column);
+      ++next;
+    }
+    for (std::size_t k = next; k < 6; ++k) {
+      if (!f[k].empty()) {
+        throw InputError(path, line_no, std::string("field v") + std::to_string(k - 1) + " must be empty for '" + info->name + "'");
+      }
+    }
+    if (e.t_s < last_t) throw InputError(path, line_no, "time goes backwards");
+    last_t = e.t_s;
+    log.events.push_back(std::move(e));
+  }
+  return log;
+}
+
+void write_event_log(std::ostream& out, std::vector<LogEvent> events) {
+  std::stable_sort(events.begin(), events.end(),
+                   [](const LogEvent& a, const LogEvent& b) { return a.t_s < b.t_s; });
+  out << kEventLogMagic << "\nt_s,type,v1,v2,v3,v4\n";
+  char t[32];
+  for (const LogEvent& e : events) {
+    std::snprintf(t, sizeof t, "%.6f", e.t_s);
+    out << t << ',' << to_string(e.type);
+    int numbers = 0;
+    for (const TypeInfo& ti : kTypes) {
+      if (ti.type == e.type) numbers = ti.numbers;
+    }
+    int used = 0;
+    if (e.type == EventType::kAdvert) {
+      out << ',' << quote_field(e.beacon_id);  // ids may hold commas or quotes (RFC 4180)
+      ++used;
+    }
+    for (int k = 0; k < numbers; ++k, ++used) out << ',' << format_number(e.v[k]);
+    for (; used < 4; ++used) out << ',';
+    out << '\n';
+  }
+}
+
+void write_event_log_file(const std::string& path, const std::vector<LogEvent>& events) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path, 0, "cannot write file");
+  write_event_log(out, events);
+}
+
+LogEvent make_event(double t_s, EventType type, double v1, double v2, double v3, double v4) {
+  LogEvent e;
+  e.t_s = t_s;
+  e.type = type;
+  e.v[0] = v1;
+  e.v[1] = v2;
+  e.v[2] = v3;
+  e.v[3] = v4;
+  return e;
+}
+
+LogEvent make_advert(double t_s, const std::string& beacon_id, double rssi_dbm) {
+  LogEvent e = make_event(t_s, EventType::kAdvert, rssi_dbm);
+  e.beacon_id = beacon_id;
+  return e;
+}
+
+void throw_unknown_beacon(const std::string& path, const LogEvent& e) {
+  throw InputError(path, e.line, "advert from beacon '" + e.beacon_id + "', which the site does not list");
+}
+
+std::optional<double> accel_rate_hz(const std::vector<LogEvent>& events) {
+  double first = -1, last = -1;
+  std::size_t n = 0;
+  for (const LogEvent& e : events) {
+    if (e.type != EventType::kAccel) continue;
+    if (first < 0) first = e.t_s;
+    last = e.t_s;
+    ++n;
+  }
+  if (n < 2 || !(last > first)) return std::nullopt;
+  return static_cast<double>(n - 1) / (last - first);
+}
+
+}  // namespace indoorfuse::host

@@ -1,0 +1,197 @@
+#include "indoorfuse/host/io/site.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "indoorfuse/host/io/input_error.hpp"
+
+namespace indoorfuse::host {
+namespace {
+
+using nlohmann::json;
+
+std::size_t line_of_offset(const std::string& text, std::size_t offset) {
+  std::size_t line = 1;
+  for (std::size_t i = 0; i < offset && i < text.size(); ++i) {
+    if (text[i] == '\n') ++line;
+  }
+  return line;
+}
+
+/// nlohmann/json keeps no positions after parsing, so semantic errors point at the line where
+/// the offending beacon's id appears (found by searching the text), or at line 1.
+class SiteParser {
+ public:
+  SiteParser(std::string path, std::string text) : path_(std::move(path)), text_(std::move(text)) {}
+
+  Site parse() {
+    json doc;
+    try {
+      doc = json::parse(text_);
+    } catch (const json::parse_error& e) {
+      throw InputError(path_, line_of_offset(text_, e.byte > 0 ? e.byte - 1 : 0),
+                       std::string("malformed JSON: ") + e.what());
+    }
+    if (!doc.is_object()) fail(1, "expected a JSON object with a \"beacons\" array");
+    if (!doc.contains("beacons") || !doc["beacons"].is_array()) {
+      fail(1, "expected a \"beacons\" array");
+    }
+    Site site;
+    site.path = path_;
+    std::set<std::string> seen;
+    for (const json& b : doc["beacons"]) {
+      if (!b.is_object()) fail(line_near("\"beacons\"", 0), "each beacon must be a JSON object");
+      SiteBeacon beacon;
+      // Beacons appear in file order, so the next "id" key is this beacon's.
+      const std::size_t line = line_near("\"id\"", search_from_);
+      beacon.id = id_of(b, line);
+      beacon.x_m = number(b, "x_m", line);
+      beacon.y_m = number(b, "y_m", line);
+      beacon.z_m = optional_number(b, "z_m", line);
+      beacon.rssi_at_1m_dbm = optional_number(b, "rssi_at_1m_dbm", line);
+      beacon.path_loss_exponent = optional_number(b, "path_loss_exponent", line);
+      beacon.shadowing_sigma_db = optional_number(b, "shadowing_sigma_db", line);
+      if (beacon.path_loss_exponent && !(*beacon.path_loss_exponent > 0)) {
+        fail(line, "beacon '" + beacon.id + "': path_loss_exponent must be > 0");
+      }
+      if (!seen.insert(beacon.id).second) fail(line, "duplicate beacon id '" + beacon.id + "'");
+      site.beacons.push_back(beacon);
+    }
+    if (site.beacons.empty()) fail(1, "the \"beacons\" array is empty");
+    if (doc.contains("bounds")) {
+      const json& b = doc["bounds"];
+      const std::size_t line = line_near("\"bounds\"", 0);
+      if (!b.is_object()) fail(line, "\"bounds\" must be an object");
+      SiteBounds bounds{number(b, "min_x_m", line), number(b, "min_y_m", line),
+                        number(b, "max_x_m", line), number(b, "max_y_m", line)};
+      if (!(bounds.min_x_m < bounds.max_x_m) || !(bounds.min_y_m < bounds.max_y_m)) {
+        fail(line, "\"bounds\" must have min < max on both axes");
+      }
+      site.bounds = bounds;
+    }
+    if (doc.contains("walls")) {
+      const json& walls = doc["walls"];
+      const std::size_t line = line_near("\"walls\"", 0);
+      if (!walls.is_array()) fail(line, "\"walls\" must be an array");
+      for (const json& w : walls) {
+        if (!w.is_object()) fail(line, "each wall must be an object");
+        SiteWall wall{number(w, "x1_m", line), number(w, "y1_m", line), number(w, "x2_m", line),
+                      number(w, "y2_m", line), number(w, "attenuation_db", line)};
+        if (wall.attenuation_db < 0) fail(line, "wall attenuation_db must be >= 0");
+        site.walls.push_back(wall);
+      }
+    }
+    return site;
+  }
+
+ private:
+  [[noreturn]] void fail(std::size_t line, const std::string& reason) const {
+    throw InputError(path_, line, reason);
+  }
+
+  std::size_t line_near(const std::string& needle, std::size_t from) {
+    const std::size_t pos = text_.find(needle, from);
+    if (pos == std::string::npos) return 1;
+    search_from_ = pos + needle.size();
+    // Beacons are looked up in file order: count newlines from the last answer on, so a site
+    // of n beacons costs O(size of the text), not O(n * size).
+    if (pos < counted_to_) {
+      counted_to_ = 0;
+      counted_line_ = 1;
+    }
+    for (; counted_to_ < pos; ++counted_to_) {
+      if (text_[counted_to_] == '\n') ++counted_line_;
+    }
+    return counted_line_;
+  }
+
+  std::string id_of(const json& b, std::size_t line) {
+    if (!b.contains("id")) fail(line, "beacon without an \"id\"");
+    const json& id = b["id"];
+    if (id.is_string() && !id.get<std::string>().empty()) return id.get<std::string>();
+    if (id.is_number_integer()) return std::to_string(id.get<long long>());
+    fail(line, "beacon \"id\" must be a non-empty string or an integer");
+  }
+
+  double number(const json& obj, const std::string& key, std::size_t line) {
+    if (!obj.contains(key)) fail(line, "missing number \"" + key + "\"");
+    return checked(obj[key], key, line);
+  }
+
+  std::optional<double> optional_number(const json& obj, const std::string& key, std::size_t line) {
+    if (!obj.contains(key) || obj[key].is_null()) return std::nullopt;
+    return checked(obj[key], key, line);
+  }
+
+  double checked(const json& v, const std::string& key, std::size_t line) {
+    if (!v.is_number()) fail(line, "\"" + key + "\" must be a number");
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) fail(line, "\"" + key + "\" must be finite");
+    return x;
+  }
+
+  std::string path_;
+  std::string text_;
+  std::size_t search_from_ = 0;
+  std::size_t counted_to_ = 0;    ///< line_near: text_[0, counted_to_) has been counted,
+  std::size_t counted_line_ = 1;  ///< and this is the line at counted_to_.
+};
+
+}  // namespace
+
+std::size_t Site::find(const std::string& id) const {
+  for (std::size_t i = 0; i < beacons.size(); ++i) {
+    if (beacons[i].id == id) return i;
+  }
+  return npos;
+}
+
+std::string site_to_json(const Site& site) {
+  json j;
+  j["beacons"] = json::array();
+  for (const SiteBeacon& b : site.beacons) {
+    json o = {{"id", b.id}, {"x_m", b.x_m}, {"y_m", b.y_m}};
+    if (b.z_m) o["z_m"] = *b.z_m;
+    if (b.rssi_at_1m_dbm) o["rssi_at_1m_dbm"] = *b.rssi_at_1m_dbm;
+    if (b.path_loss_exponent) o["path_loss_exponent"] = *b.path_loss_exponent;
+    if (b.shadowing_sigma_db) o["shadowing_sigma_db"] = *b.shadowing_sigma_db;
+    j["beacons"].push_back(o);
+  }
+  if (site.bounds) {
+    j["bounds"] = {{"min_x_m", site.bounds->min_x_m}, {"min_y_m", site.bounds->min_y_m},
+                   {"max_x_m", site.bounds->max_x_m}, {"max_y_m", site.bounds->max_y_m}};
+  }
+  if (!site.walls.empty()) {
+    j["walls"] = json::array();
+    for (const SiteWall& w : site.walls) {
+      j["walls"].push_back({{"x1_m", w.x1_m}, {"y1_m", w.y1_m}, {"x2_m", w.x2_m}, {"y2_m", w.y2_m},
+                            {"attenuation_db", w.attenuation_db}});
+    }
+  }
+  return j.dump(2) + "\n";
+}
+
+void save_site(const std::string& path, const Site& site) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path, 0, "cannot write file");
+  out << site_to_json(site);
+}
+
+Site load_site(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "cannot open file");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
+    throw InputError(path, 1, "empty file: expected a site JSON object");
+  }
+  return SiteParser(path, std::move(text)).parse();
+}
+
+Site parse_site_text(const std::string& text, const std::string& source) {
+  return SiteParser(source, text).parse();
+}
+
+}  // namespace indoorfuse::host

@@ -1,0 +1,44 @@
+#include "indoorfuse/host/io/track.hpp"
+
+#include <cstdio>
+#include <fstream>
+
+#include "indoorfuse/host/io/csv.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
+
+namespace indoorfuse::host {
+
+void write_track_csv(const std::string& path, const std::vector<TrackPoint>& track) {
+  std::ofstream out(path);
+  if (!out) throw InputError(path, 0, "cannot write file");
+  out << "t_s,x_m,y_m,status,source,cov_xx_m2,cov_xy_m2,cov_yy_m2\n";
+  char line[256];
+  for (const TrackPoint& p : track) {
+    std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%s,%s,%.6g,%.6g,%.6g\n", p.t_s, p.x_m, p.y_m,
+                  to_string(p.status), fusion::to_string(p.source), p.cov_xx, p.cov_xy, p.cov_yy);
+    out << line;
+  }
+}
+
+std::vector<TrackPoint> read_track_csv(const std::string& path) {
+  const CsvTable table = read_csv(path, {"t_s", "x_m", "y_m"}, {"status"});
+  std::vector<TrackPoint> track;
+  for (const CsvRow& row : table.rows) {
+    TrackPoint p;
+    p.t_s = parse_finite(row.fields[0], path, row.line, "t_s");
+    p.x_m = parse_finite(row.fields[1], path, row.line, "x_m");
+    p.y_m = parse_finite(row.fields[2], path, row.line, "y_m");
+    if (table.present[3] && !row.fields[3].empty()) {
+      // The statuses of a position estimate are kept; any other word is a refused fix.
+      p.status = Status::kNoData;
+      for (Status s : {Status::kOk, Status::kDeadReckoning, Status::kOutsideBounds, Status::kDegenerate}) {
+        if (row.fields[3] == to_string(s)) p.status = s;
+      }
+    }
+    track.push_back(p);
+  }
+  if (track.empty()) throw InputError(path, 0, "no track rows after the header");
+  return track;
+}
+
+}  // namespace indoorfuse::host

@@ -1,0 +1,111 @@
+#include "indoorfuse/host/runtime/replay.hpp"
+
+#include "indoorfuse/host/eval/truth.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "indoorfuse/host/io/csv.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/eval/report.hpp"
+
+namespace indoorfuse::host {
+
+EngineSite::EngineSite(const Site& site) : beacons_(site.beacons.size()) {
+  for (std::size_t i = 0; i < site.beacons.size(); ++i) {
+    const SiteBeacon& b = site.beacons[i];
+    beacons_[i].position_m = {static_cast<Real>(b.x_m), static_cast<Real>(b.y_m)};
+    uncalibrated_ = uncalibrated_ || !b.rssi_at_1m_dbm || !b.path_loss_exponent;
+    beacons_[i].model = {static_cast<Real>(b.rssi_at_1m_dbm.value_or(-59)),
+                         static_cast<Real>(b.path_loss_exponent.value_or(2)),
+                         static_cast<Real>(b.shadowing_sigma_db.value_or(0))};
+    beacons_[i].height_m = static_cast<Real>(b.z_m.value_or(0));
+  }
+  info_.beacons = Span<const fusion::BeaconInfo>(beacons_.data(), beacons_.size());
+  if (site.bounds) {
+    info_.has_bounds = true;
+    info_.bounds_min_m = {static_cast<Real>(site.bounds->min_x_m), static_cast<Real>(site.bounds->min_y_m)};
+    info_.bounds_max_m = {static_cast<Real>(site.bounds->max_x_m), static_cast<Real>(site.bounds->max_y_m)};
+  }
+}
+
+ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConfig config,
+                    const ReplayOptions& options) {
+  ReplayResult result;
+  std::map<std::string, std::uint32_t> index;
+  for (std::size_t i = 0; i < site.beacons.size(); ++i) index[site.beacons[i].id] = static_cast<std::uint32_t>(i);
+  const auto beacon_index = [&index](const std::string& id, std::uint32_t* out) {
+    const auto it = index.find(id);
+    if (it == index.end()) return false;
+    *out = it->second;
+    return true;
+  };
+
+  // The accelerometer rate sets the step filter's rate.
+  const std::optional<double> rate_hz = accel_rate_hz(log.events);
+  if (options.rate_from_log && rate_hz) config.inertial.steps.filter.rate_hz = *rate_hz;
+  if (options.start_from_truth) {
+    const TruthTrack truth = TruthTrack::of(log);
+    if (!truth.empty()) {
+      config.start_m = {static_cast<Real>(truth.x(0)), static_cast<Real>(truth.y(0))};
+      for (std::size_t i = 1; i < truth.size(); ++i) {
+        const double dx = truth.x(i) - truth.x(0), dy = truth.y(i) - truth.y(0);
+        if (dx * dx + dy * dy > 0.25) {  // direction of the first half metre walked
+          config.inertial.frame.initial_heading_rad = static_cast<Real>(std::atan2(dy, dx));
+          break;
+        }
+      }
+    }
+  }
+  if (options.seed) config.pf.filter.seed = *options.seed;
+  if (options.particles) config.pf.filter.particles = *options.particles;
+  if (config.pf.filter.particles > kMaxReplayParticles) {
+    throw InputError(log.path, 0, "replay runs at most " + std::to_string(kMaxReplayParticles) +
+                                      " particles; the config asks for " + std::to_string(config.pf.filter.particles));
+  }
+  result.config = config;
+
+  auto storage = std::make_unique<fusion::ParticleStorage<kMaxReplayParticles>>();
+  const EngineSite engine_site(site);
+  auto engine = std::make_unique<fusion::Localizer>(config, engine_site.info(), storage->buffers());
+  if (engine->init_status() != Status::kOk) {
+    throw InputError(log.path, 0, std::string("the engine refuses this configuration: ") +
+                                      to_string(engine->init_status()));
+  }
+  double compute_us = 0;
+  const std::size_t progress_every = std::max<std::size_t>(1, log.events.size() / 100);
+  std::size_t done = 0;
+  for (const LogEvent& e : log.events) {
+    if (options.progress && ++done % progress_every == 0) {
+      options.progress(static_cast<double>(done) / static_cast<double>(log.events.size()));
+    }
+    const std::optional<fusion::Event> event = to_engine_event(e, log.path, beacon_index);
+    if (!event) continue;
+    const auto t0 = std::chrono::steady_clock::now();
+    const Status st = engine->on_event(*event);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (st != Status::kOk) {
+      ++result.refused_events;
+      continue;
+    }
+    if (engine->updated()) {
+      compute_us += std::chrono::duration<double, std::micro>(t1 - t0).count();
+      ++result.updates;
+      const fusion::Estimate& est = engine->estimate();
+      result.track.push_back({est.t.seconds(), static_cast<double>(est.x_m), static_cast<double>(est.y_m),
+                              static_cast<double>(est.covariance_m2.a), static_cast<double>(est.covariance_m2.b),
+                              static_cast<double>(est.covariance_m2.d), est.status, est.source});
+    }
+  }
+  result.compute_us_per_update = result.updates ? compute_us / static_cast<double>(result.updates) : 0;
+  return result;
+}
+
+}  // namespace indoorfuse::host
