@@ -211,6 +211,18 @@ TEST(LocalizerConfigJson, FlagsOverrideOnlyWhenGiven) {
   EXPECT_THROW(effective_config("", std::nullopt, std::size_t{30000}, std::nullopt, kMaxValidatedParticles), InputError);
 }
 
+TEST(PresetFiles, EachIsItsPresetAndReadsBackToIt) {
+  for (const char* name : {"lsq", "pdr", "kf", "pf", "seed-kf", "seed-pf", "best"}) {
+    fusion::Mode mode;
+    ASSERT_EQ(fusion::parse_mode(name, &mode), Status::kOk);
+    const std::string path = std::string(INDOORFUSE_SOURCE_DIR) + "/presets/" + name + ".json";
+    const nlohmann::json file = read_json_file(path);
+    EXPECT_EQ(file, config_to_json(fusion::LocalizerConfig::preset(mode)))
+        << path << " is stale: regenerate the presets (presets/README.md)";
+    EXPECT_EQ(config_to_json(load_localizer_config(path, fusion::Mode::kLsq)), file) << path;
+  }
+}
+
 TEST(ConfigReference, DocsConfigMdIsWhatTheTableGives) {
   const std::string path = std::string(INDOORFUSE_SOURCE_DIR) + "/docs/config.md";
   std::ifstream in(path);
