@@ -1,4 +1,5 @@
 #include "accuracy_protocols.hpp"
+#include "indoorfuse/fusion/inertial_front_end.hpp"
 #include "indoorfuse/host/eval/beacon_fits.hpp"
 
 #include <algorithm>
@@ -232,32 +233,25 @@ void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   std::vector<Trace> traces;
   for (const ImportedRecording& r : import_dataset("ilc2020", dir)) {
     Trace tr;
-    steps::StepDetectorConfig cfg;
-    cfg.filter.prewarp = true;
-    cfg.filter.rate_hz = accel_rate_hz(r.events).value_or(50);
-    steps::VerticalStepDetector detector(cfg);
-    Quaternion q;
-    bool have_q = false;
+    // The engine's inertial front end: Android's rotation vector is referenced to ENU, and the
+    // phone is held flat with its top (body +y) towards the walking direction.
+    fusion::InertialFrontEndConfig front;
+    front.steps.filter.prewarp = true;
+    front.steps.filter.rate_hz = accel_rate_hz(r.events).value_or(50);
+    front.frame.alignment = orientation::FrameAlignment::kReferenceIsEnu;
+    front.frame.forward_yaw_offset_rad = kPi / 2;
+    fusion::InertialFrontEnd inertial(front);
     for (const LogEvent& e : r.events) {
       if (e.type == EventType::kTruthPos) tr.waypoints.push_back({e.t_s, e.v[0], e.v[1]});
-      if (e.type == EventType::kQuat) {
-        q = Quaternion{static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]),
-                       static_cast<Real>(e.v[2]), static_cast<Real>(e.v[3])}
-                .normalized();
-        have_q = true;
-      }
-      if (e.type != EventType::kAccel || !have_q) continue;
-      const Vec3 a = q.rotate(
-          {static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]), static_cast<Real>(e.v[2])});
+      const auto event = to_engine_event(e, r.source, [](const std::string&, std::uint32_t*) { return false; });
+      if (!event) continue;
+      if (const fusion::OrientationSample* o = event->as_orientation()) (void)inertial.on_orientation(o->ref_q_body);
+      const fusion::AccelSample* a = event->as_accel();
       bool step = false;
-      (void)detector.update(a.z - imu::kStandardGravityMps2, Timestamp::from_seconds(e.t_s), &step);
-      if (!step) continue;
-      // The phone is held flat, its top towards the walking direction: heading of body +y.
-      const Vec3 forward = q.rotate({0, 1, 0});
-      const steps::StepEvent& s = detector.last_step();
-      tr.steps.push_back(
-          {s.t.seconds(), static_cast<double>(s.peak_mps2 - s.trough_mps2),
-           std::atan2(static_cast<double>(forward.y), static_cast<double>(forward.x))});
+      fusion::Step st;
+      if (!a || inertial.on_accel(event->t(), a->accel_body_mps2, &step, &st) != Status::kOk || !step) continue;
+      const steps::StepEvent& s = inertial.last_step_event();
+      tr.steps.push_back({s.t.seconds(), static_cast<double>(s.peak_mps2 - s.trough_mps2), static_cast<double>(st.heading_rad)});
     }
     if (tr.waypoints.size() >= 2) traces.push_back(std::move(tr));
   }
