@@ -6,11 +6,13 @@
 //    implausible fit (gamma outside 0.5-6) take the fit pooled over all anchors;
 //  * frames: readings grouped by time (points: one row of the source) or into 1 s windows
 //    (tracks), RSSI averaged per anchor, truth averaged over the frame's readings;
-//  * estimators, all scored on the same frames: linear LSQ (seed eq. 5) and Gauss-Newton
+//  * snapshot estimators, scored on the frames: linear LSQ (seed eq. 5) and Gauss-Newton
 //    (eq. 6-7) on horizontal ranges (slant range and known heights), weighted centroid when
-//    fewer than 3 anchors are heard or the solver refuses; a constant-position Kalman filter
-//    (random walk 0.7 m/sqrt(s), Gauss-Newton fixes with their covariance) and a 5000-particle
-//    filter (same random walk, tight RSSI likelihood, site bounds);
+//    fewer than 3 anchors are heard or the solver refuses;
+//  * tracking, the engine itself replayed over the readings with no IMU and every estimate
+//    scored: the kf preset (random walk 0.7 m/sqrt(s), Gauss-Newton fixes with their
+//    covariance) as "RSSI-only KF", the pf preset with the tight RSSI likelihood as "RSSI-only
+//    PF" (same random walk, site bounds), and best;
 //  * CRLB per frame at the true position, from the fitted sigma and exponent and the number of
 //    readings of each anchor in the frame: sqrt(trace(J^-1)), J = sum k_i (b_i / sigma_i)^2
 //    g_i g_i^T, b_i = 10 gamma_i / ln 10, g_i = (p - a_i) / d_i^2 (d_i slant). Readings in one
@@ -39,8 +41,6 @@ namespace indoorfuse::host::detail {
 namespace {
 
 constexpr double kWindowS = 1.0;
-constexpr double kRandomWalkMPerSqrtS = 0.7;  // people and the robot: about 1 m/s at most
-constexpr std::size_t kParticles = 5000;
 
 struct Anchor {
   Vec2 p;
@@ -248,77 +248,30 @@ double crlb(const Frame& f, const std::vector<Anchor>& anchors, double tag_z) {
   return std::sqrt((jxx + jyy) / det);
 }
 
-/// Scores one sequence of frames; `tracking` adds KF and PF (run in time order over the frames).
+/// Scores one sequence of frames with the snapshot estimators (LSQ, Gauss-Newton) and the CRLB.
 void score(const std::vector<Frame>& frames, const std::vector<Anchor>& anchors, double tag_z,
-           const Site& site, bool tracking, std::uint64_t seed, Scores* s) {
-  fusion::KalmanConfig kc;
-  kc.process_noise_m2 =
-      Mat2::diagonal(Real(kRandomWalkMPerSqrtS * kRandomWalkMPerSqrtS * kWindowS),
-                     Real(kRandomWalkMPerSqrtS * kRandomWalkMPerSqrtS * kWindowS));
-  kc.initial_variance_m2 = Real(4);
-  fusion::KalmanFilter kf(kc);
-  fusion::ParticleFilterConfig pc;
-  pc.particles = kParticles;
-  pc.seed = seed;
-  if (site.bounds) {
-    pc.use_bounds = true;
-    pc.bounds_min_m = {static_cast<Real>(site.bounds->min_x_m),
-                       static_cast<Real>(site.bounds->min_y_m)};
-    pc.bounds_max_m = {static_cast<Real>(site.bounds->max_x_m),
-                       static_cast<Real>(site.bounds->max_y_m)};
-  }
-  auto storage = std::make_unique<fusion::ParticleStorage<kParticles>>();
-  fusion::ParticleFilter pf(pc, storage->buffers());
+           const Site& site, Scores* s) {
   const Extent extent = extent_of(site);
-  bool started = false;
-  double last_t = 0;
   for (const Frame& f : frames) {
     Vec2 lsq, gn;
     Mat2 cov_lsq, cov_gn;
     (void)fix(f, anchors, tag_z, extent, false, &lsq, &cov_lsq);
-    const bool gn_ok = fix(f, anchors, tag_z, extent, true, &gn, &cov_gn);
+    (void)fix(f, anchors, tag_z, extent, true, &gn, &cov_gn);
     s->lsq.push_back((lsq - f.truth).norm());
     s->gn.push_back((gn - f.truth).norm());
     const double bound = crlb(f, anchors, tag_z);
     if (bound > 0) s->crlb.push_back(static_cast<Real>(bound));
-    if (!tracking) continue;
-    if (!started) {
-      kf.reset(gn);
-      (void)pf.reset(gn, Real(5));
-      started = true;
-    } else {
-      // One random-walk prediction per elapsed window (at most 100: the prior is flat by then).
-      const double dt = std::max(f.t - last_t, 0.0);
-      const int windows = std::min(100, std::max(1, static_cast<int>(std::lround(dt / kWindowS))));
-      for (int k = 0; k < windows; ++k) (void)kf.predict({});
-      (void)pf.predict_random_walk(
-          static_cast<Real>(kRandomWalkMPerSqrtS * std::sqrt(std::max(dt, kWindowS))));
-    }
-    last_t = f.t;
-    if (gn_ok) {
-      Mat2 r = cov_gn;
-      r.a = std::max(r.a, Real(0.25));
-      r.d = std::max(r.d, Real(0.25));
-      if (!(r.determinant() > 0)) r = Mat2::diagonal(Real(0.25), Real(0.25));
-      (void)kf.update(gn, r);
-    }
-    std::vector<fusion::BeaconRssi> heard;
-    for (const FrameObs& o : f.obs) {
-      const Anchor& a = anchors[o.anchor];
-      heard.push_back({a.p, static_cast<Real>(o.rssi), a.model, static_cast<Real>(a.z - tag_z)});
-    }
-    (void)pf.update_rssi(Span<const fusion::BeaconRssi>(heard.data(), heard.size()), &gn);
-    s->kf.push_back((kf.state_m() - f.truth).norm());
-    s->pf.push_back((pf.estimate().mean_m - f.truth).norm());
   }
 }
 
-/// The shipped engine on the same readings: `best` with no IMU (its random-walk motion model)
-/// and heights, each receiver's fitted model in the site, started at the first truth position
-/// (as `indoorfuse run` does); errors of every estimate against the interpolated truth.
+/// The engine on the same readings, in a mode's preset with no IMU (its back end's random-walk
+/// motion model) and heights, each receiver's fitted model in the site, started at the first
+/// truth position (as `indoorfuse run` does); errors of every estimate against the interpolated
+/// truth. The tracking rows are all the engine's: `best`, the kf back end (RSSI-only KF) and
+/// the pf back end tightly coupled without the radio monitor (RSSI-only PF).
 void engine_errors(const std::vector<Reading>& readings, const std::vector<Anchor>& anchors,
-                   const Site& site, double tag_z, std::uint64_t seed, std::vector<Real>* errors,
-                   std::vector<double>* mahalanobis2) {
+                   const Site& site, double tag_z, std::uint64_t seed, fusion::LocalizerConfig cfg,
+                   std::vector<Real>* errors, std::vector<double>* mahalanobis2) {
   if (readings.empty()) return;
   EventLog log;
   std::vector<double> ends;
@@ -340,14 +293,26 @@ void engine_errors(const std::vector<Reading>& readings, const std::vector<Ancho
     calibrated.beacons[i].shadowing_sigma_db =
         static_cast<double>(anchors[i].model.shadowing_sigma_db);
   }
-  fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
   cfg.radio.use_heights = true;
   cfg.radio.device_height_m = static_cast<Real>(tag_z);
   ReplayOptions ro;
   ro.seed = seed;
   const TrackErrors scored = score_track(replay(log, calibrated, cfg, ro).track, log);
   for (double e : scored.sorted) errors->push_back(static_cast<Real>(e));
-  mahalanobis2->insert(mahalanobis2->end(), scored.mahalanobis2.begin(), scored.mahalanobis2.end());
+  if (mahalanobis2) mahalanobis2->insert(mahalanobis2->end(), scored.mahalanobis2.begin(), scored.mahalanobis2.end());
+}
+
+/// The three engine rows of a track: best, RSSI-only KF (kf back end), RSSI-only PF (pf back end,
+/// tight, no radio monitor).
+void engine_tracks(const std::vector<Reading>& readings, const std::vector<Anchor>& anchors, const Site& site,
+                   double tag_z, std::uint64_t seed, Scores* s) {
+  engine_errors(readings, anchors, site, tag_z, seed, fusion::LocalizerConfig::preset(fusion::Mode::kBest), &s->engine,
+                &s->engine_mahalanobis2);
+  engine_errors(readings, anchors, site, tag_z, seed, fusion::LocalizerConfig::preset(fusion::Mode::kKf), &s->kf,
+                nullptr);
+  fusion::LocalizerConfig pf = fusion::LocalizerConfig::preset(fusion::Mode::kPf);
+  pf.pf.tight = true;  // the likelihood on every heard beacon's RSSI, as the row always meant
+  engine_errors(readings, anchors, site, tag_z, seed, pf, &s->pf, nullptr);
 }
 
 void add_rows(const std::string& dataset, const std::string& proto, const std::string& what,
@@ -443,9 +408,9 @@ void kolakowski_protocol(const std::string& dir, std::vector<AccuracyRow>* rows)
   Scores points, tracks;
   std::uint64_t seed = 1;
   for (const auto& t : test) {
-    score(frames_of(t, 0), anchors, tag_z, recs.front().site, false, seed, &points);
-    score(frames_of(t, kWindowS), anchors, tag_z, recs.front().site, true, seed, &tracks);
-    engine_errors(t, anchors, recs.front().site, tag_z, seed++, &tracks.engine, &tracks.engine_mahalanobis2);
+    score(frames_of(t, 0), anchors, tag_z, recs.front().site, &points);
+    score(frames_of(t, kWindowS), anchors, tag_z, recs.front().site, &tracks);
+    engine_tracks(t, anchors, recs.front().site, tag_z, seed++, &tracks);
   }
   const std::string proto = split + "; " + model_summary(pooled, anchors);
   add_rows("kolakowski-ble-rss-flat", proto, "points (one frame each)", points, false, rows);
@@ -498,7 +463,7 @@ void position_annotated_protocol(const std::string& dir, std::vector<AccuracyRow
       if (sets.empty()) continue;
       const double tag_z = mean_of(stat_z, i);
       pooled = calibrate(sets, tag_z, &anchors);
-      score(frames_of(stat[i], kWindowS), anchors, tag_z, site, false, 1, &s);
+      score(frames_of(stat[i], kWindowS), anchors, tag_z, site, &s);
     }
     add_rows(
         "position-annotated-ble-rssi",
@@ -530,8 +495,8 @@ void position_annotated_protocol(const std::string& dir, std::vector<AccuracyRow
                                        : "tracks, path loss fitted on the static part") +
               ", 1 s windows; " + model_summary(pooled, anchors);
     }
-    score(frames_of(trk[i], kWindowS), anchors, tag_z, site, true, i + 1, &s);
-    engine_errors(trk[i], anchors, site, tag_z, i + 1, &s.engine, &s.engine_mahalanobis2);
+    score(frames_of(trk[i], kWindowS), anchors, tag_z, site, &s);
+    engine_tracks(trk[i], anchors, site, tag_z, i + 1, &s);
   }
   add_rows("position-annotated-ble-rssi", proto, "tracks", s, true, rows);
 }

@@ -242,6 +242,39 @@ TEST(Localizer, WithoutAnImuThePfFollowsARandomWalk) {
   EXPECT_GT(track(0), 1.5);
 }
 
+TEST(Localizer, WithoutAnImuTheKfFollowsARandomWalk) {
+  // The kf back end's motion model for the same tag: with the random walk its covariance grows
+  // between scans and the fixes move it; without, it converges on the start and stays there.
+  auto track = [](Real walk) {
+    LocalizerConfig cfg = LocalizerConfig::preset(Mode::kKf);
+    cfg.start_m = {0, 0};
+    cfg.kf.no_imu_walk_m_per_sqrt_s = walk;
+    auto engine = std::make_unique<Engine>(cfg, test::fc132_site());
+    Localizer& e = engine->engine();
+    const ranging::PathLossModel model{-59, 2, 4};
+    double sum = 0;
+    int n = 0;
+    for (int k = 1; k <= 60; ++k) {
+      Real heading = 0;
+      const Vec2 p = test::rect_point(Real(0.25) * static_cast<Real>(k), &heading);  // 0.25 m/s
+      for (std::size_t b = 0; b < 3; ++b) {
+        const Real d = (p - test::fc132_site().beacons[b].position_m).norm();
+        EXPECT_EQ(e.on_advert(Timestamp::from_seconds(k - 0.5), b, model.rssi_at_dbm(d < Real(0.2) ? Real(0.2) : d)),
+                  Status::kOk);
+      }
+      EXPECT_EQ(e.on_scan_end(Timestamp::from_seconds(k)), Status::kOk);
+      if (k > 20) {
+        sum += static_cast<double>((Vec2{e.estimate().x_m, e.estimate().y_m} - p).norm());
+        ++n;
+      }
+    }
+    return sum / n;
+  };
+  const double walking = track(Real(0.7)), frozen = track(0);
+  EXPECT_LT(walking, 1.2);  // the EWMA lag: not exact
+  EXPECT_GT(frozen, 2 * walking);
+}
+
 TEST(Localizer, CeilingBeaconsNeedHeights) {
   // Beacons 2.2-3 m up, the device at 1.2 m: RSSI follows the slant distance. With heights the
   // LSQ fix and the tight PF land on the device; a planar site reads every range too long (the

@@ -57,7 +57,7 @@ Output PdrBackEnd::on_step(const Step& step, const Mat2& last_covariance_m2) {
 Status KfBackEndConfig::validate() const {
   if (filter.validate() != Status::kOk) return Status::kInvalidConfig;
   if (!(fix_covariance_scale > 0) || !is_finite(fix_covariance_scale) || !(min_fix_var_m2 > 0) ||
-      !is_finite(min_fix_var_m2)) {
+      !is_finite(min_fix_var_m2) || !(no_imu_walk_m_per_sqrt_s >= 0) || !is_finite(no_imu_walk_m_per_sqrt_s)) {
     return Status::kInvalidConfig;
   }
   return Status::kOk;
@@ -69,8 +69,18 @@ Output KfBackEnd::on_step(const Step& step) {
   return {true, kf_.state_m(), kf_.covariance_m2(), Status::kOk, EstimateSource::kFilterPredict};
 }
 
-Output KfBackEnd::on_scan(const Fix& fix) {
-  if (!fix.ok()) return {};
+Output KfBackEnd::on_scan(Timestamp t, const Fix& fix, bool moving) {
+  bool predicted = false;
+  if (!moving && have_scan_ && config_.no_imu_walk_m_per_sqrt_s > 0) {
+    // No steps will come: the tag's motion between scans is a random walk.
+    const Real dt = static_cast<Real>((t - last_scan_t_).seconds());
+    const Real q = config_.no_imu_walk_m_per_sqrt_s * config_.no_imu_walk_m_per_sqrt_s * (dt > 0 ? dt : Real(0));
+    predicted = kf_.predict({}, Mat2::diagonal(q, q)) == Status::kOk;
+  }
+  last_scan_t_ = t;
+  have_scan_ = true;
+  const Output predicted_only{predicted, kf_.state_m(), kf_.covariance_m2(), Status::kOk, EstimateSource::kFilterPredict};
+  if (!fix.ok()) return predicted_only;
   Mat2 r = config_.filter.measurement_noise_m2;
   if (config_.noise_from_fix) {
     const Real floor = config_.min_fix_var_m2;
@@ -79,7 +89,7 @@ Output KfBackEnd::on_scan(const Fix& fix) {
     r.d = r.d < floor ? floor : r.d;
     if (!(r.determinant() > 0)) r = Mat2::diagonal(floor, floor);
   }
-  if (kf_.update(fix.result.position_m, r) != Status::kOk) return {};
+  if (kf_.update(fix.result.position_m, r) != Status::kOk) return predicted_only;
   return {true, kf_.state_m(), kf_.covariance_m2(), Status::kOk, EstimateSource::kFilterUpdate};
 }
 

@@ -44,6 +44,15 @@ Status KalmanFilter::predict(Vec2 u) {
   return Status::kOk;
 }
 
+Status KalmanFilter::predict(Vec2 u, const Mat2& q) {
+  if (!config_ok_) return Status::kInvalidConfig;
+  if (!is_finite(u.x) || !is_finite(u.y) || !finite(q)) return Status::kNonFiniteInput;
+  if (!(q.a >= 0) || !(q.d >= 0) || q.b != q.c || q.determinant() < 0) return Status::kInvalidArgument;
+  x_ += u;
+  p_ = (p_ + q).symmetrised();
+  return Status::kOk;
+}
+
 Status KalmanFilter::update(Vec2 z) { return update(z, config_.measurement_noise_m2); }
 
 Status KalmanFilter::update(Vec2 z, const Mat2& r) {

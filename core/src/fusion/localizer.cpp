@@ -76,6 +76,8 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
       c.kf.filter.innovation_gate = Real(13.8);  // chi-square, 2 dof, 99.9 %
       c.kf.noise_from_fix = true;
       c.kf.fix_covariance_scale = Real(1);
+      // The pf back end's motion model for a tag without an accelerometer.
+      c.kf.no_imu_walk_m_per_sqrt_s = Real(0.7);
       break;
     case Mode::kPf:
       c.trilateration.gauss_newton = true;
@@ -304,7 +306,7 @@ Status Localizer::accept_scan_end(Timestamp t) {
     case BackEnd::kLsq:
       publish(t, lsq_.on_scan(fix, {estimate_.x_m, estimate_.y_m}, estimate_.covariance_m2));
       break;
-    case BackEnd::kKf: publish(t, kf_.on_scan(fix)); break;
+    case BackEnd::kKf: publish(t, kf_.on_scan(t, fix, inertial_.has_accel())); break;
     case BackEnd::kPf:
       publish(t, pf_.on_scan(t, scan, fix, inertial_.has_accel()));
       diag_.scans_gated = pf_.scans_gated();

@@ -296,6 +296,8 @@ std::vector<ConfigField> make_fields() {
                     }));
   f.push_back(boolean("kf", "noise_from_fix", "R from each fix's covariance (kf) instead of r_m2 (seed-kf).",
                       [](C& c) -> bool& { return c.kf.noise_from_fix; }));
+  f.push_back(real("kf", "no_imu_walk_m_per_sqrt_s", "Random walk per scan for a tag without accelerometer [m/sqrt(s)] (0: none).",
+                   [](C& c) -> Real& { return c.kf.no_imu_walk_m_per_sqrt_s; }));
   f.push_back(real("kf", "fix_covariance_scale", "With noise_from_fix: R = the fix's covariance x this.",
                    [](C& c) -> Real& { return c.kf.fix_covariance_scale; }));
   f.push_back(real("kf", "min_fix_var_m2", "With noise_from_fix: floor of R's diagonal [m^2].", [](C& c) -> Real& { return c.kf.min_fix_var_m2; }));

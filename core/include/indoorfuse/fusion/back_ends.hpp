@@ -79,6 +79,10 @@ struct KfBackEndConfig {
   bool noise_from_fix = false;
   Real fix_covariance_scale = Real(1);
   Real min_fix_var_m2 = Real(0.25);
+  /// A tag without an accelerometer (RSSI only): until the first accelerometer event, each scan
+  /// first adds a random walk of this many metres per sqrt(s) to the covariance, as the pf back
+  /// end does. 0: no prediction without steps (the seed's KF).
+  Real no_imu_walk_m_per_sqrt_s = Real(0);
   [[nodiscard]] Status validate() const;
 };
 
@@ -87,12 +91,15 @@ class KfBackEnd {
   explicit KfBackEnd(const KfBackEndConfig& config) : config_(config), kf_(config.filter) {}
   void reset(Vec2 start_m) { kf_.reset(start_m); }
   Output on_step(const Step& step);
-  Output on_scan(const Fix& fix);
+  /// `moving` as for PfBackEnd::on_scan.
+  Output on_scan(Timestamp t, const Fix& fix, bool moving);
   const KalmanFilter& filter() const { return kf_; }
 
  private:
   KfBackEndConfig config_;
   KalmanFilter kf_;
+  Timestamp last_scan_t_;
+  bool have_scan_ = false;
 };
 
 struct PfBackEndConfig {

@@ -41,6 +41,9 @@ class KalmanFilter {
   void reset(Vec2 start_m);
   /// Step prediction (eq. 38) with u = displacement_m.
   [[nodiscard]] Status predict(Vec2 displacement_m);
+  /// Prediction with a process noise of its own (a random walk over an elapsed time);
+  /// kInvalidArgument for a q that is not symmetric positive semi-definite.
+  [[nodiscard]] Status predict(Vec2 displacement_m, const Mat2& process_noise_m2);
   /// Fix update (eq. 39) with z = fix_m and R from the config.
   [[nodiscard]] Status update(Vec2 fix_m);
   /// Fix update with a per-fix measurement covariance.
