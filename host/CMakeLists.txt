@@ -6,7 +6,10 @@
 add_library(indoorfuse_host STATIC
     src/io/csv.cpp src/io/site.cpp src/io/readers.cpp src/io/imu_logs.cpp src/io/event_log.cpp
     src/io/track.cpp src/io/localizer_config.cpp
-    src/import/importers.cpp src/import/importers_rss.cpp src/import/import_rss_table.cpp
+    src/import/registry.cpp src/import/common.cpp src/import/imu_formats.cpp src/import/xio.cpp
+    src/import/ng.cpp src/import/navigine_ble.cpp src/import/ilc.cpp src/import/ipin.cpp
+    src/import/kolakowski.cpp src/import/position_annotated.cpp src/import/uji_ble.cpp
+    src/import/import_rss_table.cpp
     src/sim/simulator.cpp src/sim/scenario.cpp
     src/eval/truth.cpp src/eval/scoring.cpp src/eval/beacon_fits.cpp src/eval/report.cpp src/eval/step_counting.cpp
     src/eval/imu_calibration.cpp src/eval/demo.cpp

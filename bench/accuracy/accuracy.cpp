@@ -67,7 +67,7 @@ void navigine_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   int summed = 0, n = 0;
   std::vector<std::vector<double>> grid_error;
   for (const ImportedRecording& r : import_dataset("navigine-steps", dir)) {
-    const ImuLog log = read_imu_log(r.source, ImuLogFormat::kNavigine);
+    const ImuLog& log = *r.imu;  // read once, by the importer
     const int detected =
         static_cast<int>(count_steps(log, default_step_count_options()).steps.size());
     summed += std::abs(detected - *log.true_steps);
@@ -93,7 +93,7 @@ void oxford_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   int n[2] = {0, 0};
   std::vector<std::vector<double>> grid_error;
   for (const ImportedRecording& r : import_dataset("oxford-steps", dir)) {
-    const ImuLog log = read_imu_log(r.source, ImuLogFormat::kOxford);
+    const ImuLog& log = *r.imu;  // read once, by the importer
     if (!log.true_steps || *log.true_steps <= 0) continue;
     const int set = log.layout == "optimisation" ? 1 : 0;
     const double detected =
@@ -156,16 +156,16 @@ void ng_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
 
 void mpu_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   // Calibrate on the multi-pose log, verify on the other (static) one.
-  std::string poses, still;
-  for (const ImportedRecording& r : import_dataset("mpu6050-calib", dir)) {
-    const ImuLog log = read_imu_log(r.source, ImuLogFormat::kMpu6050);
-    const auto segments = find_still_segments(log, false, StillOptions{});
-    (segments.size() > 1 ? poses : still) = r.source;
+  const std::vector<ImportedRecording> recs = import_dataset("mpu6050-calib", dir);
+  const ImuLog* poses = nullptr;
+  const ImuLog* still = nullptr;
+  for (const ImportedRecording& r : recs) {
+    const auto segments = find_still_segments(*r.imu, false, StillOptions{});
+    (segments.size() > 1 ? poses : still) = &*r.imu;
   }
-  if (poses.empty() || still.empty()) return;
-  const AccelCalibrationReport cal = calibrate_accelerometer(
-      read_imu_log(poses, ImuLogFormat::kMpu6050), AccelFitMethod::kAuto, StillOptions{});
-  const ImuLog s = read_imu_log(still, ImuLogFormat::kMpu6050);
+  if (!poses || !still) return;
+  const AccelCalibrationReport cal = calibrate_accelerometer(*poses, AccelFitMethod::kAuto, StillOptions{});
+  const ImuLog& s = *still;
   std::vector<Real> raw, after;
   for (const ImuSample& x : s.samples) {
     raw.push_back(imu::linear_acceleration_mps2(x.accel_mps2, imu::kStandardGravityMps2));

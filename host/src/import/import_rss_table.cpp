@@ -7,7 +7,7 @@
 #include <optional>
 #include <set>
 
-#include "importers_rss.hpp"
+#include "formats.hpp"
 #include "indoorfuse/host/io/csv.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 

@@ -5,10 +5,12 @@
 // Malformed input: InputError with file:line.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "indoorfuse/host/io/event_log.hpp"
+#include "indoorfuse/host/io/imu_logs.hpp"
 #include "indoorfuse/host/io/site.hpp"
 
 namespace indoorfuse::host {
@@ -20,6 +22,9 @@ struct ImportedRecording {
   std::vector<std::string> comments;  ///< Extra "# key value" lines (e.g. true_steps 385).
   Site site;                   ///< Empty when the format has no beacons.
   std::vector<std::string> csv;  ///< Table formats (ng-rss-distance): CSV lines, header first.
+  /// IMU-only formats (navigine-steps, oxford-steps, mpu6050-calib): the log as read, so that
+  /// nothing reads the file a second time.
+  std::optional<ImuLog> imu;
 };
 
 /// The formats this build imports.
