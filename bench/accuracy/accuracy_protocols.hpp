@@ -1,4 +1,4 @@
-// Accuracy protocols of the public datasets (private to the host library; run_accuracy() in
+// Accuracy protocols of the public datasets, one file per dataset (the registry in
 // accuracy_run.cpp calls them by folder). What each measures: docs/accuracy-notes.md.
 #pragma once
 
@@ -9,14 +9,14 @@
 
 namespace indoorfuse::host::detail {
 
-void navigine_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);
-void oxford_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);
-void ng_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);
-void mpu_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);
-void xio_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);
-void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);
-void uji_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);
-/// accuracy_ipin.cpp.
+void navigine_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);  // steps_protocols.cpp
+void oxford_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);    // steps_protocols.cpp
+void ng_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);        // ng_protocol.cpp
+void mpu_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);       // imu_protocols.cpp
+void xio_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);       // imu_protocols.cpp
+void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);       // ilc_protocol.cpp
+void uji_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);       // uji_protocol.cpp
+// ipin_protocol.cpp
 void ipin_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);
 
 }  // namespace indoorfuse::host::detail

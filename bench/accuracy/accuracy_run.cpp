@@ -26,7 +26,7 @@
 #include "indoorfuse/trilateration/trilaterator.hpp"
 
 #include "accuracy_protocols.hpp"
-#include "accuracy_rss.hpp"
+#include "rss_protocols.hpp"
 
 namespace indoorfuse::host {
 

@@ -17,7 +17,7 @@
 //    readings of each anchor in the frame: sqrt(trace(J^-1)), J = sum k_i (b_i / sigma_i)^2
 //    g_i g_i^T, b_i = 10 gamma_i / ln 10, g_i = (p - a_i) / d_i^2 (d_i slant). Readings in one
 //    window are correlated, so the bound is optimistic; it is a floor, not a target.
-#include "accuracy_rss.hpp"
+#include "rss_protocols.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,0 +1,140 @@
+// Open-loop PDR on the ILC 2.0 sample paths.
+#include "accuracy_protocols.hpp"
+#include "indoorfuse/fusion/inertial_front_end.hpp"
+#include "indoorfuse/host/eval/beacon_fits.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "indoorfuse/fusion/localizer.hpp"
+#include "indoorfuse/host/io/csv.hpp"
+#include "indoorfuse/host/import/importers.hpp"
+#include "indoorfuse/host/eval/imu_calibration.hpp"
+#include "indoorfuse/host/io/imu_logs.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/runtime/replay.hpp"
+#include "indoorfuse/host/eval/report.hpp"
+#include "indoorfuse/host/eval/step_counting.hpp"
+#include "indoorfuse/orientation/mahony_ahrs.hpp"
+#include "indoorfuse/ranging/path_loss_fit.hpp"
+#include "indoorfuse/steps/step_detector.hpp"
+#include "indoorfuse/steps/weinberg_calibration.hpp"
+#include "indoorfuse/trilateration/trilaterator.hpp"
+
+namespace indoorfuse::host::detail {
+
+/// ILC 2.0 protocol: open-loop PDR from the first waypoint, heading from the rotation vector,
+/// Weinberg kappa calibrated leave-one-trace-out; errors at every later waypoint, pooled.
+void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
+  struct StepRec {
+    double t, swing, heading;
+  };
+  struct Trace {
+    std::vector<StepRec> steps;
+    std::vector<std::array<double, 3>> waypoints;  // t, x, y
+  };
+  std::vector<Trace> traces;
+  for (const ImportedRecording& r : import_dataset("ilc2020", dir)) {
+    Trace tr;
+    // The engine's inertial front end: Android's rotation vector is referenced to ENU, and the
+    // phone is held flat with its top (body +y) towards the walking direction.
+    fusion::InertialFrontEndConfig front;
+    front.steps.filter.prewarp = true;
+    front.steps.filter.rate_hz = accel_rate_hz(r.events).value_or(50);
+    front.frame.alignment = orientation::FrameAlignment::kReferenceIsEnu;
+    front.frame.forward_yaw_offset_rad = kPi / 2;
+    fusion::InertialFrontEnd inertial(front);
+    for (const LogEvent& e : r.events) {
+      if (e.type == EventType::kTruthPos) tr.waypoints.push_back({e.t_s, e.v[0], e.v[1]});
+      const auto event = to_engine_event(e, r.source, [](const std::string&, std::uint32_t*) { return false; });
+      if (!event) continue;
+      if (const fusion::OrientationSample* o = event->as_orientation()) (void)inertial.on_orientation(o->ref_q_body);
+      const fusion::AccelSample* a = event->as_accel();
+      bool step = false;
+      fusion::Step st;
+      if (!a || inertial.on_accel(event->t(), a->accel_body_mps2, &step, &st) != Status::kOk || !step) continue;
+      const steps::StepEvent& s = inertial.last_step_event();
+      tr.steps.push_back({s.t.seconds(), static_cast<double>(s.peak_mps2 - s.trough_mps2), static_cast<double>(st.heading_rad)});
+    }
+    if (tr.waypoints.size() >= 2) traces.push_back(std::move(tr));
+  }
+  if (traces.size() < 2) return;
+  std::vector<Real> raw_errors, rotated_errors;
+  for (std::size_t i = 0; i < traces.size(); ++i) {
+    // kappa from the other traces only (seed eq. 36 with each step = path length / steps).
+    std::vector<steps::WeinbergSample> samples;
+    for (std::size_t j = 0; j < traces.size(); ++j) {
+      if (j == i) continue;
+      const Trace& o = traces[j];
+      double length = 0;
+      for (std::size_t k = 1; k < o.waypoints.size(); ++k) {
+        length += std::hypot(o.waypoints[k][1] - o.waypoints[k - 1][1],
+                             o.waypoints[k][2] - o.waypoints[k - 1][2]);
+      }
+      std::vector<const StepRec*> inside;
+      for (const StepRec& s : o.steps) {
+        if (s.t >= o.waypoints.front()[0] && s.t <= o.waypoints.back()[0]) inside.push_back(&s);
+      }
+      for (const StepRec* s : inside) {
+        samples.push_back({static_cast<Real>(length / static_cast<double>(inside.size())),
+                           static_cast<Real>(s->swing)});
+      }
+    }
+    std::vector<steps::KappaCandidate> scratch(samples.size());
+    Real kappa = Real(0.5309);
+    (void)steps::fit_weinberg_kappa(
+        Span<const steps::WeinbergSample>(samples.data(), samples.size()),
+        Span<steps::KappaCandidate>(scratch.data(), scratch.size()), &kappa);
+    const Trace& tr = traces[i];
+    // Open-loop PDR from the first waypoint; position at each later waypoint's time.
+    double x = tr.waypoints[0][1], y = tr.waypoints[0][2];
+    std::size_t s = 0;
+    std::vector<std::array<double, 4>> pairs;  // pdr dx, dy, truth dx, dy (from the start)
+    for (std::size_t k = 1; k < tr.waypoints.size(); ++k) {
+      while (s < tr.steps.size() && tr.steps[s].t <= tr.waypoints[k][0]) {
+        if (tr.steps[s].t > tr.waypoints[0][0]) {
+          const double len = static_cast<double>(
+              steps::weinberg_length_m(static_cast<Real>(tr.steps[s].swing), kappa));
+          x += len * std::cos(tr.steps[s].heading);
+          y += len * std::sin(tr.steps[s].heading);
+        }
+        ++s;
+      }
+      pairs.push_back({x - tr.waypoints[0][1], y - tr.waypoints[0][2],
+                       tr.waypoints[k][1] - tr.waypoints[0][1],
+                       tr.waypoints[k][2] - tr.waypoints[0][2]});
+    }
+    double cross = 0, dot = 0;
+    for (const auto& p : pairs) {
+      raw_errors.push_back(static_cast<Real>(std::hypot(p[0] - p[2], p[1] - p[3])));
+      cross += p[0] * p[3] - p[1] * p[2];
+      dot += p[0] * p[2] + p[1] * p[3];
+    }
+    // The best constant rotation of this trace about its start (an oracle: it uses the truth).
+    const double th = std::atan2(cross, dot), c = std::cos(th), sn = std::sin(th);
+    for (const auto& p : pairs) {
+      rotated_errors.push_back(
+          static_cast<Real>(std::hypot(c * p[0] - sn * p[1] - p[2], sn * p[0] + c * p[1] - p[3])));
+    }
+  }
+  const ErrorStats raw = summarize(raw_errors), rot = summarize(rotated_errors);
+  const int n = static_cast<int>(raw.n);
+  const char* proto =
+      "open-loop PDR from the first waypoint, rotation-vector heading, kappa leave-one-trace-out";
+  rows->push_back({"ilc2020-sample", proto, "mean error at later waypoints, raw heading", "m",
+                   static_cast<double>(raw.mean), 6.84, "lower", n});
+  rows->push_back({"ilc2020-sample", proto, "p75 error at later waypoints, raw heading", "m",
+                   static_cast<double>(raw.p75), 9.79, "lower", n});
+  rows->push_back({"ilc2020-sample", proto, "mean error, best constant rotation per trace (oracle)",
+                   "m", static_cast<double>(rot.mean), 5.76, "lower", n});
+  rows->push_back({"ilc2020-sample", proto, "p75 error, best constant rotation per trace (oracle)",
+                   "m", static_cast<double>(rot.p75), 8.97, "lower", n});
+}
+
+}  // namespace indoorfuse::host::detail
