@@ -10,7 +10,7 @@ add_library(indoorfuse_host STATIC
     src/import/ng.cpp src/import/navigine_ble.cpp src/import/ilc.cpp src/import/ipin.cpp
     src/import/kolakowski.cpp src/import/position_annotated.cpp src/import/uji_ble.cpp
     src/import/import_rss_table.cpp
-    src/sim/simulator.cpp src/sim/scenario.cpp
+    src/sim/simulator.cpp src/sim/walker.cpp src/sim/imu_model.cpp src/sim/radio_model.cpp src/sim/scenario.cpp
     src/eval/truth.cpp src/eval/scoring.cpp src/eval/beacon_fits.cpp src/eval/report.cpp src/eval/step_counting.cpp
     src/eval/imu_calibration.cpp src/eval/demo.cpp
     src/runtime/replay.cpp src/runtime/threaded_runtime.cpp)

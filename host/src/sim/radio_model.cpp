@@ -1,0 +1,84 @@
+// The radio: beacons advertising on three channels, a receiver scanning them in turn, path
+// loss with position-correlated shadowing per beacon and channel, fading, body loss and walls.
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "models.hpp"
+
+namespace indoorfuse::host::sim::model {
+namespace {
+
+bool segments_cross(double ax, double ay, double bx, double by, const SiteWall& w) {
+  auto orient = [](double px, double py, double qx, double qy, double rx, double ry) {
+    return (qx - px) * (ry - py) - (qy - py) * (rx - px);
+  };
+  const double d1 = orient(w.x1_m, w.y1_m, w.x2_m, w.y2_m, ax, ay);
+  const double d2 = orient(w.x1_m, w.y1_m, w.x2_m, w.y2_m, bx, by);
+  const double d3 = orient(ax, ay, bx, by, w.x1_m, w.y1_m);
+  const double d4 = orient(ax, ay, bx, by, w.x2_m, w.y2_m);
+  return ((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0));
+}
+
+
+}  // namespace
+
+void simulate_radio(const Scenario& sc, Walker& walker, Random& r, std::vector<LogEvent>* events) {
+  const RadioParams& rad = sc.radio;
+  const double duration = walker.duration_s();
+  std::vector<LogEvent>& ev = *events;
+  auto push = [&](double tt, EventType type, double a, double b, double c, double d) {
+    ev.push_back(make_event(tt, type, a, b, c, d));
+  };
+  // Radio: each beacon advertises on 37, 38, 39 every interval + random delay; the receiver
+  // scans one channel per scan interval (rotating), listening for the first scan_window of it.
+  std::vector<ShadowField> shadow;
+  std::vector<std::array<ShadowField, 3>> channel;
+  for (std::size_t b = 0; b < sc.site.beacons.size(); ++b) {
+    shadow.emplace_back(r, rad.shadowing_sigma_db, rad.shadowing_corr_m);
+    channel.push_back({ShadowField(r, rad.channel_sigma_db, rad.channel_corr_m),
+                       ShadowField(r, rad.channel_sigma_db, rad.channel_corr_m),
+                       ShadowField(r, rad.channel_sigma_db, rad.channel_corr_m)});
+  }
+  struct Rx {
+    double t;
+    std::size_t beacon;
+    double rssi;
+  };
+  std::vector<Rx> received;
+  for (std::size_t b = 0; b < sc.site.beacons.size(); ++b) {
+    const SiteBeacon& beacon = sc.site.beacons[b];
+    const double p0 = beacon.rssi_at_1m_dbm.value_or(-59), n = beacon.path_loss_exponent.value_or(2);
+    walker.rewind();
+    for (double ta = r.uniform() * rad.adv_interval_s; ta < duration;
+         ta += rad.adv_interval_s + r.uniform() * rad.adv_delay_max_s) {
+      for (int ch = 0; ch < 3; ++ch) {
+        const double tp = ta + 0.0005 * ch;
+        const auto interval = static_cast<long>(std::floor(tp / rad.scan_interval_s));
+        const bool in_window = tp - static_cast<double>(interval) * rad.scan_interval_s < rad.scan_window_s;
+        if (!in_window || interval % 3 != ch) continue;
+        if (r.uniform() < rad.miss_probability) continue;
+        const Pose p = walker.pose_at(tp);
+        const double x = p.x, y = p.y, heading = p.heading;
+        const double dx = beacon.x_m - x, dy = beacon.y_m - y;
+        const double d = std::max(0.1, std::sqrt(dx * dx + dy * dy + rad.height_difference_m * rad.height_difference_m));
+        double rssi = p0 - 10 * n * std::log10(d) + shadow[b].at(x, y) + channel[b][static_cast<std::size_t>(ch)].at(x, y) +
+                      r.gaussian(rad.fading_sigma_db);
+        const double facing = std::cos(std::atan2(dy, dx) - heading);
+        if (facing < 0) rssi += rad.body_loss_db * facing;  // body between walker and beacon
+        for (const SiteWall& wall : sc.site.walls) {
+          if (segments_cross(x, y, beacon.x_m, beacon.y_m, wall)) rssi -= wall.attenuation_db;
+        }
+        rssi = std::round(rssi);
+        if (rssi < rad.sensitivity_dbm) continue;
+        received.push_back({tp, b, rssi});
+      }
+    }
+  }
+  for (const Rx& rx : received) ev.push_back(make_advert(rx.t, sc.site.beacons[rx.beacon].id, rx.rssi));
+  for (double ts = rad.scan_duration_s; ts < duration; ts += rad.scan_duration_s) {
+    push(ts, EventType::kScanEnd, 0, 0, 0, 0);
+  }
+}
+
+}  // namespace indoorfuse::host::sim::model
