@@ -68,6 +68,12 @@ TEST(Site, RejectsMalformedFilesWithFileAndLine) {
   expect_input_error([&] { load_site(text_num); }, {"\"x_m\" must be a number"});
   const std::string empty = write_temp("empty.json", "  \n");
   expect_input_error([&] { load_site(empty); }, {"empty file"});
+  // A misspelt calibration key would leave the beacon uncalibrated without a word: refused.
+  const std::string typo = write_temp("typo_site.json", R"({"beacons": [
+    {"id": "a", "x_m": 0, "y_m": 0, "rssi_at_1m_dbn": -60}]})");
+  expect_input_error([&] { load_site(typo); }, {typo + ":2:", "beacon 'a'", "unknown key \"rssi_at_1m_dbn\""});
+  const std::string top = write_temp("top_site.json", "{\"beacons\": [{\"id\": \"a\", \"x_m\": 0, \"y_m\": 0}],\n \"bound\": {}}");
+  expect_input_error([&] { load_site(top); }, {top + ":2:", "unknown key \"bound\""});
   expect_input_error([&] { load_site("/nonexistent/site.json"); }, {"cannot open file"});
 }
 

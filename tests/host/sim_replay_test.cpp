@@ -228,7 +228,9 @@ TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
                {R"("radio": {"shadowing_corr_m": 0})", "correlation lengths"},
                {R"("radio": {"miss_probability": 1.5})", "miss_probability"},
                {R"("imu": {"accel_noise_mps2": -1})", "imu noise"},
-               {R"("loops": 100000)", "20 km"}};
+               {R"("loops": 100000)", "20 km"},
+               {R"("loop": 2)", "unknown key 'loop'"},
+               {R"("walker": {"cadence": 100})", "walker: unknown key 'cadence'"}};
   const std::string good = ::testing::TempDir() + "indoorfuse_good_scenario.json";
   std::ofstream(good) << "{" << walk << "}";
   EXPECT_NO_THROW((void)sim::load_scenario(good, dir));  // so each case below fails by its extra

@@ -10,6 +10,7 @@
 #include "indoorfuse/base/real.hpp"
 #include "indoorfuse/base/vec3.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/io/json_reader.hpp"
 
 namespace indoorfuse::host::config_json {
 
@@ -33,8 +34,9 @@ inline json real_json(Real v) {
 }
 
 inline double number(const json& v, const std::string& source, const std::string& where) {
-  if (!v.is_number() || !std::isfinite(v.get<double>())) fail(source, where, "must be a finite number");
-  return v.get<double>();
+  double x = 0;
+  if (!finite_number(v, &x)) fail(source, where, "must be a finite number");
+  return x;
 }
 
 inline Vec3 vec3_of(const json& v, const std::string& source, const std::string& where) {

@@ -59,15 +59,6 @@ void apply_calibration_files(const json& cal, const std::string& source, Localiz
 
 }  // namespace
 
-json read_json_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, "cannot open file");
-  try {
-    return json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, 0, std::string("malformed JSON: ") + e.what());
-  }
-}
 
 void apply_config_json(const json& j, const std::string& source, LocalizerConfig* c) {
   if (!j.is_object()) fail(source, "", "must be a JSON object");

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/io/json_reader.hpp"
 
 namespace indoorfuse::host {
 namespace {
@@ -39,6 +40,8 @@ class SiteParser {
     if (!doc.contains("beacons") || !doc["beacons"].is_array()) {
       fail(1, "expected a \"beacons\" array");
     }
+    const std::string unknown = first_unknown_key(doc, {"beacons", "bounds", "walls", "name", "description"});
+    if (!unknown.empty()) fail(line_near("\"" + unknown + "\"", 0), "unknown key \"" + unknown + "\"");
     Site site;
     site.path = path_;
     std::set<std::string> seen;
@@ -48,6 +51,9 @@ class SiteParser {
       // Beacons appear in file order, so the next "id" key is this beacon's.
       const std::size_t line = line_near("\"id\"", search_from_);
       beacon.id = id_of(b, line);
+      const std::string unknown_key = first_unknown_key(
+          b, {"id", "x_m", "y_m", "z_m", "rssi_at_1m_dbm", "path_loss_exponent", "shadowing_sigma_db"});
+      if (!unknown_key.empty()) fail(line, "beacon '" + beacon.id + "': unknown key \"" + unknown_key + "\"");
       beacon.x_m = number(b, "x_m", line);
       beacon.y_m = number(b, "y_m", line);
       beacon.z_m = optional_number(b, "z_m", line);
@@ -128,8 +134,8 @@ class SiteParser {
 
   double checked(const json& v, const std::string& key, std::size_t line) {
     if (!v.is_number()) fail(line, "\"" + key + "\" must be a number");
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) fail(line, "\"" + key + "\" must be finite");
+    double x = 0;
+    if (!finite_number(v, &x)) fail(line, "\"" + key + "\" must be finite");
     return x;
   }
 

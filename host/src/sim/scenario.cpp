@@ -4,6 +4,7 @@
 #include <set>
 
 #include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/io/json_reader.hpp"
 #include "indoorfuse/host/sim/simulator.hpp"
 
 namespace indoorfuse::host::sim {
@@ -18,10 +19,9 @@ void read_numbers(const json& obj, const std::string& source, const std::string&
   for (const auto& [key, out] : fields) {
     known.insert(key);
     if (!obj.contains(key)) continue;
-    if (!obj[key].is_number() || !std::isfinite(obj[key].get<double>())) {
+    if (!finite_number(obj[key], out)) {
       throw InputError(source, 0, "scenario " + section + "." + key + " must be a finite number");
     }
-    *out = obj[key].get<double>();
   }
   for (auto it = obj.begin(); it != obj.end(); ++it) {
     if (!known.count(it.key())) throw InputError(source, 0, "scenario " + section + ": unknown key '" + it.key() + "'");
@@ -35,15 +35,13 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
   if (name_or_path.find('/') == std::string::npos && name_or_path.find(".json") == std::string::npos) {
     path = scenario_dir + "/" + name_or_path + ".json";
   }
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, "cannot open scenario (a name looks in " + scenario_dir + ")");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, 0, std::string("malformed JSON: ") + e.what());
-  }
+  if (!std::ifstream(path)) throw InputError(path, 0, "cannot open scenario (a name looks in " + scenario_dir + ")");
+  const json j = read_json_file(path);
   if (!j.is_object() || !j.contains("site")) throw InputError(path, 0, "scenario needs a \"site\" object");
+  const std::string unknown = first_unknown_key(
+      j, {"name", "description", "kind", "site", "engine_exponent", "engine_p0_error_db", "path", "loops", "sweep",
+          "radio", "walker", "imu"});
+  if (!unknown.empty()) throw InputError(path, 0, "scenario: unknown key '" + unknown + "'");
   Scenario sc;
   sc.name = j.value("name", name_or_path);
   sc.kind = j.value("kind", std::string("walk"));
@@ -89,6 +87,9 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
   } else {
     if (!j.contains("sweep")) throw InputError(path, 0, "a pathloss_sweep scenario needs \"sweep\"");
     const json& s = j["sweep"];
+    if (!s.is_object() || !first_unknown_key(s, {"distances_m", "readings"}).empty()) {
+      throw InputError(path, 0, "scenario sweep: an object of distances_m and readings");
+    }
     if (!s.contains("distances_m") || !s["distances_m"].is_array()) {
       throw InputError(path, 0, "sweep.distances_m must be an array");
     }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "indoorfuse/fusion/localizer.hpp"
+#include "indoorfuse/host/io/json_reader.hpp"
 
 namespace indoorfuse::host {
 
@@ -67,8 +68,5 @@ nlohmann::json config_to_json(const fusion::LocalizerConfig& config);
 
 /// docs/config.md as the table gives it.
 std::string config_reference_markdown();
-
-/// A JSON file; InputError when it cannot be opened or parsed.
-nlohmann::json read_json_file(const std::string& path);
 
 }  // namespace indoorfuse::host
