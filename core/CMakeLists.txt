@@ -19,6 +19,7 @@ set(INDOORFUSE_CORE_SOURCES
     src/pdr/dead_reckoner.cpp
     src/fusion/kalman_filter.cpp
     src/fusion/particle_filter.cpp
+    src/fusion/particle_filter_update.cpp
     src/fusion/radio_monitor.cpp
     src/fusion/inertial_front_end.cpp
     src/fusion/radio_front_end.cpp

@@ -210,33 +210,37 @@ TEST(Localizer, TheGyroBiasIsSubtracted) {
   EXPECT_NEAR(std::fabs(heading_after_20_s(false)), 0.4, 0.05);
 }
 
+/// A BLE tag with no accelerometer walking slowly (0.25 m/s) round the FC-132 room; the engine
+/// only hears RSSI. The mean error after the first 20 s.
+double no_imu_tag_error(const LocalizerConfig& cfg) {
+  auto engine = std::make_unique<Engine>(cfg, test::fc132_site());
+  Localizer& e = engine->engine();
+  const ranging::PathLossModel model{-59, 2, 4};
+  double sum = 0;
+  int n = 0;
+  for (int k = 1; k <= 60; ++k) {
+    Real heading = 0;
+    const Vec2 p = test::rect_point(Real(0.25) * static_cast<Real>(k), &heading);
+    for (std::size_t b = 0; b < 3; ++b) {
+      const Real d = (p - test::fc132_site().beacons[b].position_m).norm();
+      EXPECT_EQ(e.on_advert(Timestamp::from_seconds(k - 0.5), b, model.rssi_at_dbm(d < Real(0.2) ? Real(0.2) : d)),
+                Status::kOk);
+    }
+    EXPECT_EQ(e.on_scan_end(Timestamp::from_seconds(k)), Status::kOk);
+    if (k > 20) {
+      sum += static_cast<double>((Vec2{e.estimate().x_m, e.estimate().y_m} - p).norm());
+      ++n;
+    }
+  }
+  return sum / n;
+}
+
 TEST(Localizer, WithoutAnImuThePfFollowsARandomWalk) {
-  // A BLE tag with no accelerometer walks slowly round the room; the filters only hear RSSI.
-  // With the no-IMU random walk the cloud follows it; without, it never predicts and stays put.
+  // With the no-IMU random walk the cloud follows the tag; without, it never predicts and stays.
   auto track = [](Real walk) {
     LocalizerConfig cfg = LocalizerConfig::preset(Mode::kBest);
-    cfg.start_m = {0, 0};
     cfg.pf.no_imu_walk_m_per_sqrt_s = walk;
-    auto engine = std::make_unique<Engine>(cfg, test::fc132_site());
-    Localizer& e = engine->engine();
-    const ranging::PathLossModel model{-59, 2, 4};
-    double sum = 0;
-    int n = 0;
-    for (int k = 1; k <= 60; ++k) {
-      Real heading = 0;
-      const Vec2 p = test::rect_point(Real(0.25) * static_cast<Real>(k), &heading);  // 0.25 m/s
-      for (std::size_t b = 0; b < 3; ++b) {
-        const Real d = (p - test::fc132_site().beacons[b].position_m).norm();
-        EXPECT_EQ(e.on_advert(Timestamp::from_seconds(k - 0.5), b, model.rssi_at_dbm(d < Real(0.2) ? Real(0.2) : d)),
-                  Status::kOk);
-      }
-      EXPECT_EQ(e.on_scan_end(Timestamp::from_seconds(k)), Status::kOk);
-      if (k > 20) {
-        sum += static_cast<double>((Vec2{e.estimate().x_m, e.estimate().y_m} - p).norm());
-        ++n;
-      }
-    }
-    return sum / n;
+    return no_imu_tag_error(cfg);
   };
   EXPECT_LT(track(Real(0.7)), 1.0);  // the EWMA lag and the 4 dB likelihood: not exact
   EXPECT_GT(track(0), 1.5);
@@ -247,28 +251,8 @@ TEST(Localizer, WithoutAnImuTheKfFollowsARandomWalk) {
   // between scans and the fixes move it; without, it converges on the start and stays there.
   auto track = [](Real walk) {
     LocalizerConfig cfg = LocalizerConfig::preset(Mode::kKf);
-    cfg.start_m = {0, 0};
     cfg.kf.no_imu_walk_m_per_sqrt_s = walk;
-    auto engine = std::make_unique<Engine>(cfg, test::fc132_site());
-    Localizer& e = engine->engine();
-    const ranging::PathLossModel model{-59, 2, 4};
-    double sum = 0;
-    int n = 0;
-    for (int k = 1; k <= 60; ++k) {
-      Real heading = 0;
-      const Vec2 p = test::rect_point(Real(0.25) * static_cast<Real>(k), &heading);  // 0.25 m/s
-      for (std::size_t b = 0; b < 3; ++b) {
-        const Real d = (p - test::fc132_site().beacons[b].position_m).norm();
-        EXPECT_EQ(e.on_advert(Timestamp::from_seconds(k - 0.5), b, model.rssi_at_dbm(d < Real(0.2) ? Real(0.2) : d)),
-                  Status::kOk);
-      }
-      EXPECT_EQ(e.on_scan_end(Timestamp::from_seconds(k)), Status::kOk);
-      if (k > 20) {
-        sum += static_cast<double>((Vec2{e.estimate().x_m, e.estimate().y_m} - p).norm());
-        ++n;
-      }
-    }
-    return sum / n;
+    return no_imu_tag_error(cfg);
   };
   const double walking = track(Real(0.7)), frozen = track(0);
   EXPECT_LT(walking, 1.2);  // the EWMA lag: not exact

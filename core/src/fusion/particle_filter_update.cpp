@@ -1,0 +1,290 @@
+// The particle filter's updates: the loose (fix) and tight (per-beacon RSSI) likelihoods,
+// degeneracy recovery, normalisation, resampling and the estimate.
+#include <cmath>
+#include <cstring>
+
+#include "indoorfuse/base/capacity.hpp"
+#include "indoorfuse/base/fast_math.hpp"
+#include "indoorfuse/fusion/particle_filter.hpp"
+#include "particle_filter_internal.hpp"
+
+namespace indoorfuse::fusion {
+
+using detail::kImpossible;
+using detail::kTenLog10PerLog2Sq;
+
+Status ParticleFilter::update_fix(Vec2 fix, Real sigma_m) {
+  if (!ok_) return Status::kInvalidConfig;
+  if (!is_finite(fix.x) || !is_finite(fix.y) || !is_finite(sigma_m)) return Status::kNonFiniteInput;
+  if (!(sigma_m > 0)) return Status::kInvalidArgument;
+  const Real k = Real(-0.5) / (sigma_m * sigma_m);
+  if (uniform_ && config_.resample == ResamplePolicy::kEveryUpdate) {
+    // The seed's loop (uniform weights after the last resampling, resampling after this
+    // update) in one fused pass: likelihood, weight and cumulative sum together. A fix
+    // likelihood is at most 1, so exp(ll) needs no maximum subtracted. Degeneracy is judged on
+    // the summed likelihood: below e^floor no particle can explain the fix (the best one is
+    // below it too), and the cloud is re-spread.
+    Real* const cum = p_.log_weight;
+    const Real* const px = p_.x_m;
+    const Real* const py = p_.y_m;
+    const Real k2 = k * Real(1.44269504088896341);  // e^(k d^2) = 2^(k log2(e) d^2)
+    Real cumulative = 0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      const Real dx = px[i] - fix.x;
+      const Real dy = py[i] - fix.y;
+      cumulative += fast_exp2_nonpositive(k2 * (dx * dx + dy * dy));
+      cum[i] = cumulative;
+    }
+    ++diag_.updates;
+    const Real log_total = cumulative > 0 ? std::log(cumulative) : kImpossible;
+    diag_.last_max_log_likelihood = log_total;  // log of the sum: bounds the best from above
+    if (log_total < config_.degeneracy_log_likelihood) {
+      spread(fix, config_.recovery_radius_m, /*keep_states=*/true);
+      ++diag_.degeneracy_recoveries;
+      diag_.last_ess = static_cast<Real>(n_);
+      return Status::kOk;
+    }
+    resample_from_cumulative();
+    return Status::kOk;
+  }
+  Real max_ll = kImpossible;
+  Real max_lw = kImpossible;
+  Real* const lw = p_.log_weight;
+  const Real* const x = p_.x_m;
+  const Real* const y = p_.y_m;
+  const bool uniform = uniform_;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const Real dx = x[i] - fix.x;
+    const Real dy = y[i] - fix.y;
+    const Real ll = k * (dx * dx + dy * dy);
+    const Real prior = uniform ? Real(0) : lw[i];
+    const Real w = prior + ll;
+    lw[i] = w;
+    if (prior > kImpossible * Real(0.5)) max_ll = ll > max_ll ? ll : max_ll;
+    max_lw = w > max_lw ? w : max_lw;
+  }
+  uniform_ = false;
+  return finish_update(max_ll, max_lw, fix);
+}
+
+Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* fallback_m) {
+  if (!ok_) return Status::kInvalidConfig;
+  if (beacons.empty()) return Status::kTooFewBeacons;
+  constexpr std::size_t kMax = kMaxHeardBeacons;
+  if (beacons.size() > kMax) return Status::kCapacityExceeded;
+  Real ax[kMax], ay[kMax], h2[kMax], p0[kMax], slope[kMax], inv_sigma[kMax], rssi[kMax];
+  for (std::size_t j = 0; j < beacons.size(); ++j) {
+    const BeaconRssi& b = beacons[j];
+    if (!is_finite(b.rssi_dbm) || !is_finite(b.anchor_m.x) || !is_finite(b.anchor_m.y) ||
+        !is_finite(b.height_difference_m)) {
+      return Status::kNonFiniteInput;
+    }
+    if (b.model.validate() != Status::kOk || !(b.model.shadowing_sigma_db > 0)) {
+      return Status::kInvalidArgument;
+    }
+    ax[j] = b.anchor_m.x;
+    ay[j] = b.anchor_m.y;
+    h2[j] = b.height_difference_m * b.height_difference_m;
+    p0[j] = b.model.rssi_at_1m_dbm;
+    slope[j] = b.model.exponent * kTenLog10PerLog2Sq;
+    inv_sigma[j] = Real(0.70710678118654752) / b.model.shadowing_sigma_db;  // sqrt(1/2) / sigma
+    rssi[j] = b.rssi_dbm;
+  }
+  const std::size_t m = beacons.size();
+  // In residual / (sqrt(2) sigma) units the cap at c sigma is c^2 / 2; "off" is a cap no
+  // residual reaches.
+  const Real cap = config_.rssi_outlier_cap_sigma > 0
+                       ? Real(0.5) * config_.rssi_outlier_cap_sigma * config_.rssi_outlier_cap_sigma
+                       : Real(1e30);
+  Real max_ll = kImpossible;
+  Real max_lw = kImpossible;
+  for (std::size_t i = 0; i < n_; ++i) {
+    Real ll = 0;
+    for (std::size_t j = 0; j < m; ++j) {
+      const Real dx = p_.x_m[i] - ax[j];
+      const Real dy = p_.y_m[i] - ay[j];
+      Real d2 = dx * dx + dy * dy + h2[j];
+      if (d2 < Real(0.01)) d2 = Real(0.01);  // the model does not hold inside 10 cm
+      const Real predicted = p0[j] - slope[j] * fast_log2_coarse(d2);
+      const Real r = (rssi[j] - predicted) * inv_sigma[j];  // residual / (sqrt(2) sigma)
+      const Real r2 = r * r;
+      ll -= r2 < cap ? r2 : cap;
+    }
+    const Real prior = uniform_ ? Real(0) : p_.log_weight[i];
+    const Real w = prior + ll;
+    p_.log_weight[i] = w;
+    if (prior > kImpossible * Real(0.5)) max_ll = ll > max_ll ? ll : max_ll;
+    max_lw = w > max_lw ? w : max_lw;
+  }
+  uniform_ = false;
+  if (max_ll < config_.degeneracy_log_likelihood && !fallback_m) {
+    // Lost: re-spread around the cloud's centre (its weights carry no information now).
+    Vec2 centre{};
+    for (std::size_t i = 0; i < n_; ++i) centre += Vec2{p_.x_m[i], p_.y_m[i]};
+    centre = centre * (Real(1) / static_cast<Real>(n_));
+    return finish_update(max_ll, max_lw, centre);
+  }
+  return finish_update(max_ll, max_lw, fallback_m ? *fallback_m : Vec2{});
+}
+
+Status ParticleFilter::finish_update(Real max_ll, Real max_lw, Vec2 recovery_centre) {
+  ++diag_.updates;
+  diag_.last_max_log_likelihood = max_ll;
+  if (max_ll < config_.degeneracy_log_likelihood) {
+    // No particle explains the measurement: the cloud has lost the walker.
+    spread(recovery_centre, config_.recovery_radius_m, /*keep_states=*/true);
+    ++diag_.degeneracy_recoveries;
+    diag_.last_ess = static_cast<Real>(n_);
+    return Status::kOk;
+  }
+  if (config_.resample == ResamplePolicy::kEveryUpdate) {
+    resample_from_log_weights(max_lw);  // one exp per particle: no separate normalisation
+    return Status::kOk;
+  }
+  normalise(max_lw);  // the update found the maximum: no pass to look for it again
+  if (diag_.last_ess < config_.ess_threshold * static_cast<Real>(n_)) {
+    resample_from_log_weights(0);  // normalised: max_lw no longer needed
+  }
+  return Status::kOk;
+}
+
+Real ParticleFilter::max_log_weight() const {
+  Real max_lw = kImpossible;
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (p_.log_weight[i] > max_lw) max_lw = p_.log_weight[i];
+  }
+  return max_lw;
+}
+
+void ParticleFilter::normalise() {
+  if (!uniform_) normalise(max_log_weight());
+}
+
+void ParticleFilter::normalise(Real max_lw) {
+  if (uniform_) return;
+  Real sum = 0;
+  Real sum_sq = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const Real w = fast_exp_nonpositive(p_.log_weight[i] - max_lw);
+    sum += w;
+    sum_sq += w * w;
+  }
+  const Real offset = max_lw + std::log(sum);
+  for (std::size_t i = 0; i < n_; ++i) p_.log_weight[i] -= offset;
+  diag_.last_ess = sum * sum / sum_sq;
+}
+
+void ParticleFilter::resample_from_log_weights(Real max_lw) {
+  Real* slot = p_.log_weight;  // becomes the cumulative sum, then the offspring counts
+  if (uniform_) {
+    for (std::size_t i = 0; i < n_; ++i) slot[i] = static_cast<Real>(i + 1);
+  } else {
+    Real cumulative = 0;
+    Real sum_sq = 0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      const Real w = fast_exp_nonpositive(slot[i] - max_lw);
+      cumulative += w;
+      sum_sq += w * w;
+      slot[i] = cumulative;
+    }
+    diag_.last_ess = cumulative * cumulative / sum_sq;
+  }
+  resample_from_cumulative();
+}
+
+void ParticleFilter::resample_from_cumulative() {
+  const Real n_real = static_cast<Real>(n_);
+  Real* slot = p_.log_weight;
+  // Positions (k + u) * total / N against the cumulative sum as float summed it: the last
+  // position is below the final cumulative value, so no index runs past the end.
+  // The k-th position is (k + u) in units of total / N, so the number of positions at or below
+  // the cumulative weight C_i is floor(C_i N / total - u) + 1, clamped to N; offspring counts
+  // are the differences. This is branch-free and exact in the counts: they sum to N whatever
+  // round-off the float sum carries, because the last count is pinned to N.
+  const Real total = slot[n_ - 1];
+  const Real scale = n_real / total;
+  const Real u0 = rng_.uniform();
+  // Counts are integers kept in the weight slots' bytes (memcpy: no aliasing, no float round
+  // trip), so the copy loop below reads them without conversions.
+  using Count = std::conditional_t<sizeof(Real) == 8, std::uint64_t, std::uint32_t>;
+  const auto put = [](Real* at, Count c) { std::memcpy(at, &c, sizeof c); };
+  const auto get = [](const Real* at) {
+    Count c;
+    std::memcpy(&c, at, sizeof c);
+    return c;
+  };
+  const auto n = static_cast<Count>(n_);
+  Count below_prev = 0;
+  for (std::size_t i = 0; i + 1 < n_; ++i) {
+    // Positions at or below C_i: floor(C_i N / total - u + 1); the argument is positive, so
+    // truncation is the floor. C_i does not decrease, so neither does `below`.
+    auto below = static_cast<Count>(static_cast<std::int32_t>(slot[i] * scale - u0 + Real(1)));
+    below = below > n ? n : below;
+    put(&slot[i], below - below_prev);
+    below_prev = below;
+  }
+  put(&slot[n_ - 1], n - below_prev);  // the last count is pinned: the counts sum to N
+  // In place: each surplus copy overwrites a particle without offspring. Bias and scale are
+  // copied only when they are states (otherwise they are the same constant everywhere).
+  const bool states = config_.estimate_heading_bias || config_.estimate_step_scale;
+  std::size_t hole = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    for (Count c = get(&slot[i]); c > 1; --c) {
+      while (get(&slot[hole]) != 0) ++hole;
+      p_.x_m[hole] = p_.x_m[i];
+      p_.y_m[hole] = p_.y_m[i];
+      if (states) {
+        p_.heading_bias_rad[hole] = p_.heading_bias_rad[i];
+        p_.step_scale[hole] = p_.step_scale[i];
+      }
+      put(&slot[hole], 1);
+    }
+  }
+  uniform_ = true;
+  ++diag_.resamples;
+  if (config_.resample == ResamplePolicy::kEssBelow) diag_.last_ess = n_real;
+}
+
+Status ParticleFilter::resample_now() {
+  if (!ok_) return Status::kInvalidConfig;
+  normalise();
+  resample_from_log_weights(0);
+  return Status::kOk;
+}
+
+Real ParticleFilter::weight(std::size_t i) const {
+  if (i >= n_) return 0;
+  return uniform_ ? Real(1) / static_cast<Real>(n_) : fast_exp(p_.log_weight[i]);
+}
+
+ParticleEstimate ParticleFilter::estimate() const {
+  ParticleEstimate e;
+  if (!ok_) return e;
+  Real sw = 0, mx = 0, my = 0, mb = 0, ms = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const Real w = weight(i);
+    sw += w;
+    mx += w * p_.x_m[i];
+    my += w * p_.y_m[i];
+    mb += w * p_.heading_bias_rad[i];
+    ms += w * p_.step_scale[i];
+  }
+  const Real inv = Real(1) / sw;
+  e.mean_m = {mx * inv, my * inv};
+  e.heading_bias_rad = mb * inv;
+  e.step_scale = ms * inv;
+  Real cxx = 0, cxy = 0, cyy = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const Real w = weight(i) * inv;
+    const Real dx = p_.x_m[i] - e.mean_m.x;
+    const Real dy = p_.y_m[i] - e.mean_m.y;
+    cxx += w * dx * dx;
+    cxy += w * dx * dy;
+    cyy += w * dy * dy;
+  }
+  e.covariance_m2 = {cxx, cxy, cxy, cyy};
+  e.ess = diag_.last_ess;
+  return e;
+}
+
+}  // namespace indoorfuse::fusion
