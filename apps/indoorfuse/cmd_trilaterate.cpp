@@ -13,6 +13,7 @@
 #include "indoorfuse/host/io/readers.hpp"
 #include "indoorfuse/host/io/site.hpp"
 #include "indoorfuse/ranging/path_loss.hpp"
+#include "indoorfuse/ranging/slant_range.hpp"
 #include "indoorfuse/trilateration/trilaterator.hpp"
 
 namespace indoorfuse::apps {
@@ -93,14 +94,13 @@ int run_trilaterate(const TrilaterateOptions& opt) {
           var = static_cast<double>(model.range_variance_m2(slant));
         }
         if (opt.receiver_z_m && b.z_m) {
-          // Slant range to horizontal range; a slant range shorter than the height difference
-          // is consistent with the receiver directly below the beacon. The variance follows
-          // d(horizontal) / d(slant) = slant / horizontal (capped at 10), as in the engine.
-          const double dz = *b.z_m - *opt.receiver_z_m;
-          const double horizontal = std::sqrt(std::max(0.0, range * range - dz * dz));
-          const double gain = std::min(range / std::max(horizontal, 0.1), 10.0);
-          range = horizontal;
-          var *= gain * gain;
+          // Slant range to horizontal range, the engine's own (ranging/slant_range.hpp): the
+          // variance follows d(horizontal) / d(slant), a slant range shorter than the height
+          // difference gives 0.1 m (the receiver about below the beacon).
+          const ranging::HorizontalRange h = ranging::horizontal_range(
+              static_cast<Real>(range), static_cast<Real>(var), static_cast<Real>(*b.z_m - *opt.receiver_z_m));
+          range = static_cast<double>(h.range_m);
+          var = static_cast<double>(h.range_var_m2);
         }
         obs.push_back({{static_cast<Real>(b.x_m), static_cast<Real>(b.y_m)}, static_cast<Real>(range),
                        static_cast<Real>(var)});

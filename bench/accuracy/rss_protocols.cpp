@@ -35,6 +35,7 @@
 #include "indoorfuse/host/runtime/replay.hpp"
 #include "indoorfuse/host/eval/report.hpp"
 #include "indoorfuse/ranging/path_loss_fit.hpp"
+#include "indoorfuse/ranging/slant_range.hpp"
 #include "indoorfuse/trilateration/trilaterator.hpp"
 
 namespace indoorfuse::host::detail {
@@ -205,15 +206,11 @@ bool fix(const Frame& f, const std::vector<Anchor>& anchors, double tag_z, const
   std::vector<trilateration::RangeObservation> obs;
   for (const FrameObs& o : f.obs) {
     const Anchor& a = anchors[o.anchor];
-    const double slant = static_cast<double>(a.model.range_m(static_cast<Real>(o.rssi)));
-    const double dz = a.z - tag_z;
-    const double horizontal =
-        std::min(std::sqrt(std::max(slant * slant - dz * dz, 0.01)), extent.diagonal_m);
-    const double gain = std::min(slant / horizontal, 10.0);  // d(horizontal) / d(slant)
-    obs.push_back({a.p, static_cast<Real>(horizontal),
-                   static_cast<Real>(
-                       static_cast<double>(a.model.range_variance_m2(static_cast<Real>(slant))) *
-                       gain * gain)});
+    // The engine's slant-to-horizontal range (ranging/slant_range.hpp), clamped to the site.
+    const Real slant = a.model.range_m(static_cast<Real>(o.rssi));
+    const ranging::HorizontalRange h =
+        ranging::horizontal_range(slant, a.model.range_variance_m2(slant), static_cast<Real>(a.z - tag_z));
+    obs.push_back({a.p, std::min(h.range_m, static_cast<Real>(extent.diagonal_m)), h.range_var_m2});
   }
   trilateration::TrilaterationConfig tc;
   tc.check_intersections = false;
