@@ -53,6 +53,27 @@ TEST(Site, LoadsBeaconsAndBounds) {
   EXPECT_EQ(site.bounds->max_y_m, 4.6);
 }
 
+TEST(Site, APathLossCalibrationFilePlugsInByPath) {
+  // The shape `indoorfuse calibrate pathloss --json` writes (extra keys are its own).
+  write_temp("b1_pathloss.json", R"({"gamma": 1.8, "rssi_at_1m_dbm": -61.5, "shadowing_sigma_db": 3.2,
+    "method": "joint", "n": 120})");
+  const std::string site = write_temp("site_with_cal.json", R"({"beacons": [
+    {"id": "b1", "x_m": 0, "y_m": 0, "calibration": "indoorfuse_b1_pathloss.json"},
+    {"id": "b2", "x_m": 3, "y_m": 0, "rssi_at_1m_dbm": -59, "path_loss_exponent": 2}]})");
+  const Site s = load_site(site);
+  EXPECT_EQ(*s.beacons[0].path_loss_exponent, 1.8);
+  EXPECT_EQ(*s.beacons[0].rssi_at_1m_dbm, -61.5);
+  EXPECT_EQ(*s.beacons[0].shadowing_sigma_db, 3.2);
+  EXPECT_EQ(*s.beacons[1].path_loss_exponent, 2);
+  const std::string both = write_temp("site_cal_both.json", R"({"beacons": [
+    {"id": "b1", "x_m": 0, "y_m": 0, "path_loss_exponent": 2, "calibration": "indoorfuse_b1_pathloss.json"}]})");
+  expect_input_error([&] { load_site(both); }, {both + ":2:", "give one"});
+  write_temp("not_pathloss.json", R"({"bias_rps": [0, 0, 0]})");
+  const std::string wrong = write_temp("site_cal_wrong.json", R"({"beacons": [
+    {"id": "b1", "x_m": 0, "y_m": 0, "calibration": "indoorfuse_not_pathloss.json"}]})");
+  expect_input_error([&] { load_site(wrong); }, {"not_pathloss.json", "calibrate pathloss --json", "beacon 'b1'"});
+}
+
 TEST(Site, RejectsMalformedFilesWithFileAndLine) {
   const std::string dup = write_temp("dup.json", R"({"beacons": [
     {"id": "a", "x_m": 0, "y_m": 0},

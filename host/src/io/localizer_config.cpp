@@ -190,8 +190,8 @@ std::string config_reference_markdown() {
       << "| `accel` | `calibrate accel --json` | `imu.accel_bias_mps2`, `imu.accel_matrix` |\n"
       << "| `gyro` | `calibrate gyro --json` | `imu.gyro_bias_rps` |\n"
       << "| `weinberg` | `calibrate weinberg --json` | `steps.kappa` |\n\n"
-      << "Path-loss fits (`calibrate pathloss`) belong to each beacon, in the site file "
-         "(docs/site-format.md).\n";
+      << "Path-loss fits (`calibrate pathloss --json`) belong to each beacon: the site file takes them "
+         "by path (`\"calibration\": \"b1.json\"`, docs/site-format.md).\n";
   std::string section = "\x01";
   for (const ConfigField& f : config_fields()) {
     if (f.section != section) {

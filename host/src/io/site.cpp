@@ -1,6 +1,7 @@
 #include "indoorfuse/host/io/site.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
@@ -52,7 +53,7 @@ class SiteParser {
       const std::size_t line = line_near("\"id\"", search_from_);
       beacon.id = id_of(b, line);
       const std::string unknown_key = first_unknown_key(
-          b, {"id", "x_m", "y_m", "z_m", "rssi_at_1m_dbm", "path_loss_exponent", "shadowing_sigma_db"});
+          b, {"id", "x_m", "y_m", "z_m", "rssi_at_1m_dbm", "path_loss_exponent", "shadowing_sigma_db", "calibration"});
       if (!unknown_key.empty()) fail(line, "beacon '" + beacon.id + "': unknown key \"" + unknown_key + "\"");
       beacon.x_m = number(b, "x_m", line);
       beacon.y_m = number(b, "y_m", line);
@@ -60,6 +61,7 @@ class SiteParser {
       beacon.rssi_at_1m_dbm = optional_number(b, "rssi_at_1m_dbm", line);
       beacon.path_loss_exponent = optional_number(b, "path_loss_exponent", line);
       beacon.shadowing_sigma_db = optional_number(b, "shadowing_sigma_db", line);
+      if (b.contains("calibration")) apply_calibration_file(b["calibration"], line, &beacon);
       if (beacon.path_loss_exponent && !(*beacon.path_loss_exponent > 0)) {
         fail(line, "beacon '" + beacon.id + "': path_loss_exponent must be > 0");
       }
@@ -112,6 +114,30 @@ class SiteParser {
       if (text_[counted_to_] == '\n') ++counted_line_;
     }
     return counted_line_;
+  }
+
+  /// `"calibration": "FILE"`: the output of `indoorfuse calibrate pathloss --json`, by path
+  /// (relative to the site file); its model is the beacon's. Values written beside it in the
+  /// site too are refused as ambiguous.
+  void apply_calibration_file(const json& v, std::size_t line, SiteBeacon* beacon) {
+    if (!v.is_string() || v.get<std::string>().empty()) fail(line, "beacon '" + beacon->id + "': \"calibration\" must be a file path");
+    if (beacon->rssi_at_1m_dbm || beacon->path_loss_exponent || beacon->shadowing_sigma_db) {
+      fail(line, "beacon '" + beacon->id + "': \"calibration\" and rssi_at_1m_dbm / path_loss_exponent / shadowing_sigma_db: give one");
+    }
+    std::filesystem::path file = v.get<std::string>();
+    if (file.is_relative()) file = std::filesystem::path(path_).parent_path() / file;
+    const json cal = read_json_file(file.string());
+    double p0 = 0, gamma = 0, sigma = 0;
+    if (!cal.is_object() || !cal.contains("rssi_at_1m_dbm") || !cal.contains("gamma") ||
+        !finite_number(cal["rssi_at_1m_dbm"], &p0) || !finite_number(cal["gamma"], &gamma) || !(gamma > 0)) {
+      throw InputError(file.string(), 0, "not the output of `indoorfuse calibrate pathloss --json` (needs gamma > 0 and "
+                                         "rssi_at_1m_dbm), named by beacon '" + beacon->id + "' of " + path_);
+    }
+    beacon->rssi_at_1m_dbm = p0;
+    beacon->path_loss_exponent = gamma;
+    if (cal.contains("shadowing_sigma_db") && finite_number(cal["shadowing_sigma_db"], &sigma) && sigma > 0) {
+      beacon->shadowing_sigma_db = sigma;
+    }
   }
 
   std::string id_of(const json& b, std::size_t line) {
