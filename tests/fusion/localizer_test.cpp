@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -189,6 +190,51 @@ TEST(Localizer, TheImuCalibrationIsAppliedToEverySample) {
   ASSERT_GT(truth, 30u);
   EXPECT_EQ(steps_of(true, true), truth);
   EXPECT_LT(steps_of(true, false), truth / 2);
+}
+
+TEST(Localizer, AnImpossibleAccelerometerSampleIsRefusedAndChangesNothing) {
+  // One sample of 1e6 m/s^2 (a bit error) used to make steps of 3-9 m and throw `best` 13 m
+  // outside the site for good. Beyond the sensor's full scale it is refused, counted, and the
+  // track is the clean one.
+  const std::vector<test::WalkEvent> walk = test::synthetic_walk(40, Real(3), 4);
+  auto run_walk = [&](Real spike) {
+    auto engine = make(Mode::kBest);
+    std::vector<Estimate> track;
+    bool injected = false;
+    for (const test::WalkEvent& w : walk) {
+      if (!injected && spike > 0 && w.kind == test::WalkEvent::kAccel && w.t.seconds() > 15) {
+        injected = true;
+        const Status st = engine->engine().on_event(Event::accel(w.t, {0, 0, spike}));
+        EXPECT_EQ(st, Status::kInvalidArgument);
+        EXPECT_EQ(engine->engine().diagnostics().imu_out_of_range, 1u);
+        continue;  // the spike replaces this sample
+      }
+      if (engine->engine().on_event(test::to_event(w)) == Status::kOk && engine->engine().updated()) {
+        track.push_back(engine->engine().estimate());
+      }
+    }
+    return track;
+  };
+  const std::vector<Estimate> clean = run_walk(0);
+  const std::vector<Estimate> spiked = run_walk(Real(1e6));
+  // The replaced sample is the only difference: the same steps, close estimates.
+  ASSERT_NEAR(static_cast<double>(spiked.size()), static_cast<double>(clean.size()), 2);
+  for (std::size_t i = 0; i < std::min(clean.size(), spiked.size()); ++i) {
+    EXPECT_LT(std::hypot(static_cast<double>(clean[i].x_m - spiked[i].x_m), static_cast<double>(clean[i].y_m - spiked[i].y_m)), 0.5) << i;
+  }
+}
+
+TEST(Localizer, AStepLongerThanAPersonTakesIsDropped) {
+  // Within the full scale but no step a person takes: with max_length_m at 0.1 m every step of
+  // the walk is dropped and counted, and PDR stays at the start.
+  LocalizerConfig cfg = LocalizerConfig::preset(Mode::kPdr);
+  cfg.inertial.max_step_length_m = Real(0.1);
+  Engine engine(cfg, test::fc132_site());
+  for (const test::WalkEvent& w : test::synthetic_walk(20, Real(3), 2)) (void)engine.engine().on_event(test::to_event(w));
+  EXPECT_GT(engine.engine().diagnostics().steps_dropped, 10u);
+  EXPECT_EQ(engine.engine().diagnostics().steps, 0u);
+  EXPECT_EQ(engine.engine().estimate().x_m, Real(0));
+  EXPECT_EQ(engine.engine().estimate().y_m, Real(0));
 }
 
 TEST(Localizer, TheGyroBiasIsSubtracted) {

@@ -19,6 +19,9 @@ Status InertialFrontEndConfig::validate() const {
   }
   if (!(magnitude_min_swing_mps2 > 0) || !is_finite(magnitude_min_swing_mps2)) return Status::kInvalidConfig;
   if (!accel_calibration.bias_mps2.finite() || !gyro_bias_rps.finite()) return Status::kInvalidConfig;
+  if (!(accel_full_scale_mps2 > 0) || !(gyro_full_scale_rps > 0) || !(max_step_length_m > 0)) {
+    return Status::kInvalidConfig;  // (infinity allowed: no limit)
+  }
   const Real(&m)[3][3] = accel_calibration.matrix;
   const Real det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
                    m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
@@ -35,6 +38,15 @@ InertialFrontEnd::InertialFrontEnd(const InertialFrontEndConfig& config)
       vertical_steps_(config.steps),
       magnitude_steps_(magnitude_config(config)),
       heading_rad_(config.frame.initial_heading_rad) {}
+
+namespace {
+bool within(const Vec3& v, Real limit) {
+  return std::fabs(v.x) <= limit && std::fabs(v.y) <= limit && std::fabs(v.z) <= limit;
+}
+}  // namespace
+
+bool InertialFrontEnd::accel_in_range(const Vec3& raw) const { return within(raw, config_.accel_full_scale_mps2); }
+bool InertialFrontEnd::gyro_in_range(const Vec3& raw) const { return within(raw, config_.gyro_full_scale_rps); }
 
 Status InertialFrontEnd::on_accel(Timestamp t, const Vec3& raw_accel, bool* step_detected, Step* step) {
   *step_detected = false;
@@ -55,6 +67,10 @@ Status InertialFrontEnd::on_accel(Timestamp t, const Vec3& raw_accel, bool* step
   } else if (!have_quaternion_stream_) {
     st = magnitude_steps_.update(accel, t, &detected);
     if (detected) last_step_event_ = magnitude_steps_.last_step();
+  }
+  if (detected && !(last_step_event_.length_m <= config_.max_step_length_m)) {
+    ++steps_dropped_;  // not a step a person takes
+    detected = false;
   }
   if (detected) {
     *step_detected = true;

@@ -233,12 +233,17 @@ Status Localizer::accept_accel(Timestamp t, const Vec3& accel) {
   const Status admitted = admit(t);
   if (admitted != Status::kOk) return admitted;
   if (!accel.finite()) return refuse(Status::kNonFiniteInput);
+  if (!inertial_.accel_in_range(accel)) {
+    ++diag_.imu_out_of_range;
+    return refuse(Status::kInvalidArgument);
+  }
   started_ = true;
   last_t_ = t;
   bool detected = false;
   Step step;
   const Status st = inertial_.on_accel(t, accel, &detected, &step);
   diag_.heading_rad = inertial_.heading_rad();
+  diag_.steps_dropped = inertial_.steps_dropped();
   if (detected) on_step(step);
   return st;
 }
@@ -247,6 +252,10 @@ Status Localizer::accept_gyro(Timestamp t, const Vec3& gyro) {
   const Status admitted = admit(t);
   if (admitted != Status::kOk) return admitted;
   if (!gyro.finite()) return refuse(Status::kNonFiniteInput);
+  if (!inertial_.gyro_in_range(gyro)) {
+    ++diag_.imu_out_of_range;
+    return refuse(Status::kInvalidArgument);
+  }
   started_ = true;
   last_t_ = t;
   inertial_.on_gyro(gyro);

@@ -135,6 +135,10 @@ std::vector<ConfigField> make_fields() {
                     }));
   f.push_back(vec3("imu", "gyro_bias_rps", "Gyroscope bias subtracted from every sample [rad/s] (calibrate gyro).",
                    [](C& c) -> Vec3& { return c.inertial.gyro_bias_rps; }));
+  f.push_back(real("imu", "accel_full_scale_mps2", "Raw accelerometer samples beyond this on any axis are refused [m/s^2].",
+                   [](C& c) -> Real& { return c.inertial.accel_full_scale_mps2; }));
+  f.push_back(real("imu", "gyro_full_scale_rps", "Raw gyroscope samples beyond this on any axis are refused [rad/s].",
+                   [](C& c) -> Real& { return c.inertial.gyro_full_scale_rps; }));
   // orientation
   f.push_back(real("orientation", "forward_yaw_offset_rad", "Yaw of the walking direction from the device's x axis [rad].",
                    [](C& c) -> Real& { return c.inertial.frame.forward_yaw_offset_rad; }));
@@ -218,6 +222,8 @@ std::vector<ConfigField> make_fields() {
                    [](C& c) -> Real& { return c.inertial.steps.detector.weinberg_kappa; }));
   f.push_back(real("steps", "gravity_tracking_s", "Time constant of the vertical detector's gravity tracker [s].",
                    [](C& c) -> Real& { return c.inertial.steps.gravity_tracking_s; }));
+  f.push_back(real("steps", "max_length_m", "A detected step longer than this is dropped and counted [m].",
+                   [](C& c) -> Real& { return c.inertial.max_step_length_m; }));
   f.push_back(real("steps", "magnitude_min_swing_mps2", "Delta a of the |a| detector (no orientation, no gyro) [m/s^2].",
                    [](C& c) -> Real& { return c.inertial.magnitude_min_swing_mps2; }));
   // pdr

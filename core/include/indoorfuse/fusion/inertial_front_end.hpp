@@ -8,6 +8,8 @@
 // and the peak/trough detector, and each step's length is Weinberg's (seed chapter 4).
 #pragma once
 
+#include <cstdint>
+
 #include "indoorfuse/base/real.hpp"
 #include "indoorfuse/base/status.hpp"
 #include "indoorfuse/base/time.hpp"
@@ -29,6 +31,14 @@ struct InertialFrontEndConfig {
   steps::StepDetectorConfig steps;    ///< filter.rate_hz must be the accelerometer rate.
   /// Delta a of the |a| detector used when there is neither orientation nor gyro.
   Real magnitude_min_swing_mps2 = Real(2.0);
+  /// The sensor's full scale: a raw sample with a component beyond it is physically impossible
+  /// (a bit error, a unit mix-up) and refused before it reaches the filters. 16 g and
+  /// 2000 deg/s are the widest ranges of common MEMS parts (the BNO085 is +-8 g, +-2000 deg/s).
+  Real accel_full_scale_mps2 = Real(16 * 9.80665);
+  Real gyro_full_scale_rps = Real(34.9066);
+  /// A step longer than this is not a step (a spike through the Weinberg fourth root): it is
+  /// dropped and counted, the dead reckoning does not jump.
+  Real max_step_length_m = Real(2.0);
 
   [[nodiscard]] Status validate() const;
 };
@@ -42,6 +52,12 @@ struct Step {
 class InertialFrontEnd {
  public:
   explicit InertialFrontEnd(const InertialFrontEndConfig& config);
+
+  /// Whether a raw sample lies within the sensor's full scale (the caller refuses it if not).
+  bool accel_in_range(const Vec3& raw_accel_body_mps2) const;
+  bool gyro_in_range(const Vec3& raw_gyro_body_rps) const;
+  /// Steps the detector found that were longer than max_step_length_m (dropped).
+  std::uint32_t steps_dropped() const { return steps_dropped_; }
 
   /// A finite accelerometer sample (the caller checks). Sets *step_detected, and *step when a
   /// step ended at this sample. Returns the status of the orientation and step chain.
@@ -70,6 +86,7 @@ class InertialFrontEnd {
   bool have_gyro_ = false;
   bool have_quaternion_stream_ = false;
   bool have_accel_ = false;
+  std::uint32_t steps_dropped_ = 0;
 };
 
 }  // namespace indoorfuse::fusion
