@@ -330,6 +330,34 @@ TEST(GoldenReplay, TheCommittedDeviceTrackIsWhatTheHostComputes) {
   expect_committed_track(r.track, dir + "device.best.track.csv", "device");
 }
 
+TEST(GoldenReplay, AClockJumpForwardLeavesTheLogReplayable) {
+  // Everything after 6 s an hour later (a device that slept): the accelerometer rate is the
+  // rate between the jumps, the log replays, and the track before the jump is the committed one.
+  const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  const EventLog log = read_event_log(dir + "golden.log");
+  EventLog jumped = log;
+  for (LogEvent& e : jumped.events) {
+    if (e.t_s > 6) e.t_s += 3600;
+  }
+  const std::optional<double> before = accel_rate_hz(log.events), after = accel_rate_hz(jumped.events);
+  ASSERT_TRUE(before && after);
+  EXPECT_NEAR(*after, *before, 0.01 * *before);
+  const Site site = load_site(dir + "golden.site.json");
+  ReplayOptions ro;
+  ro.particles = 500;
+  ro.seed = 1;
+  const ReplayResult r = replay(jumped, site, fusion::LocalizerConfig::preset(fusion::Mode::kBest), ro);
+  const std::vector<TrackPoint> golden = read_track_csv(dir + "golden.best.track.csv");
+  ASSERT_FALSE(r.track.empty());
+  std::size_t compared = 0;
+  for (std::size_t i = 0; i < golden.size() && i < r.track.size() && golden[i].t_s <= 6; ++i, ++compared) {
+    EXPECT_NEAR(r.track[i].x_m, golden[i].x_m, 0.05) << i;  // the rate in the last digits only
+    EXPECT_NEAR(r.track[i].y_m, golden[i].y_m, 0.05) << i;
+  }
+  EXPECT_GT(compared, 10u);
+  EXPECT_GT(r.track.back().t_s, 3600.0);  // and it goes on after the jump
+}
+
 TEST(GoldenReplay, ASiteOfThousandsOfBeaconsGivesTheSameTrack) {
   // The golden site's beacons after 5000 decoys a kilometre away that are never heard: the
   // engine's working set holds the heard ones only, so the track is the committed one.

@@ -158,16 +158,31 @@ void throw_unknown_beacon(const std::string& path, const LogEvent& e) {
 }
 
 std::optional<double> accel_rate_hz(const std::vector<LogEvent>& events) {
-  double first = -1, last = -1;
-  std::size_t n = 0;
+  std::vector<double> t;
   for (const LogEvent& e : events) {
-    if (e.type != EventType::kAccel) continue;
-    if (first < 0) first = e.t_s;
-    last = e.t_s;
-    ++n;
+    if (e.type == EventType::kAccel) t.push_back(e.t_s);
   }
-  if (n < 2 || !(last > first)) return std::nullopt;
-  return static_cast<double>(n - 1) / (last - first);
+  if (t.size() < 2 || !(t.back() > t.front())) return std::nullopt;
+  // A clock that jumps (a device that slept, a log glued from two) leaves intervals far longer
+  // than the sampling period: the rate is taken over the segments between them, not over the
+  // whole span (which an hour's jump would turn into a rate the step filter cannot have).
+  std::vector<double> dt;
+  dt.reserve(t.size() - 1);
+  for (std::size_t i = 1; i < t.size(); ++i) dt.push_back(t[i] - t[i - 1]);
+  std::vector<double> sorted = dt;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  const double gap = std::max(10 * median, 0.5);  // no sampling period is half a second
+  double covered = 0;
+  std::size_t intervals = 0;
+  for (double d : dt) {
+    if (d > gap) continue;
+    covered += d;
+    ++intervals;
+  }
+  if (intervals == dt.size()) return static_cast<double>(t.size() - 1) / (t.back() - t.front());
+  if (intervals == 0 || !(covered > 0)) return std::nullopt;
+  return static_cast<double>(intervals) / covered;
 }
 
 }  // namespace indoorfuse::host

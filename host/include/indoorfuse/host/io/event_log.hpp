@@ -59,8 +59,9 @@ struct EventLog {
 template <typename BeaconIndex>
 std::optional<fusion::Event> to_engine_event(const LogEvent& e, const std::string& path, BeaconIndex&& beacon_index);
 
-/// The mean accelerometer rate of `events`: (n - 1) / (last - first) over the accel events;
-/// nullopt with fewer than two or no time between them.
+/// The mean accelerometer rate of `events`: (n - 1) / (last - first) over the accel events,
+/// or, when the clock jumps (intervals over 10x the median and over 0.5 s), intervals per second
+/// over the segments between the jumps; nullopt with fewer than two or no time between them.
 std::optional<double> accel_rate_hz(const std::vector<LogEvent>& events);
 
 /// Reads a log; throws InputError with file:line on a missing magic line or header, an unknown
