@@ -124,17 +124,8 @@ std::vector<std::string> unscored_folders(const std::string& data_dir) {
     bool scored = false;
     for (const Protocol& p : kProtocols) scored = scored || f == p.folder;
     if (scored || !scorable_rss_tables(data_dir + "/" + f).empty()) continue;
-    std::string by;
-    for (const std::string& format : importer_formats()) {
-      try {
-        if (!import_dataset(format, data_dir + "/" + f).empty()) {
-          by = format;
-          break;
-        }
-      } catch (const std::exception&) {
-        // not this format
-      }
-    }
+    const std::vector<std::string> found = formats_found(data_dir + "/" + f);
+    const std::string by = found.empty() ? "" : found.front();
     out.push_back(f + ": " + (by.empty() ? "no importer recognises it" : "importer '" + by + "' reads it") +
                   ", no accuracy protocol: not scored");
   }

@@ -67,6 +67,15 @@ TEST(Importers, NavigineBleTracksInFoldersTakeTheirOwnTruth) {
   }
 }
 
+TEST(Importers, TheRegistryFindsAFormatByItsKeyFile) {
+  // Two formats with detectors, side by side; nothing else in the folder.
+  const std::string d = dir_with("detect", {{"a.csv", "device,elapsed,rss,dist\nx,0,-60,100\n"},
+                                            {"b.csv", "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s)\n"}});
+  const std::vector<std::string> found = formats_found(d);
+  EXPECT_EQ(found, (std::vector<std::string>{"xio-fusion", "ng-rss-distance"}));
+  EXPECT_TRUE(formats_found(dir_with("none", {{"c.txt", "hello\n"}})).empty());
+}
+
 TEST(Importers, RefusesMalformedInput) {
   const std::string bad = dir_with("navbad", {{"tx.txt", "(1,2,AAAA) zero 0.0 BEACON\n"},
                                               {"m.log", "1000 (1,2,AAAA) -60 BEACON\n"}});

@@ -48,6 +48,19 @@ void for_each_token_line(const std::string& file, Fn fn) {
   }
 }
 
+// --- one detector per format: does a file's first line look like the format's key file? ---
+
+bool looks_like_navigine_steps(const std::string& first_line);
+bool looks_like_oxford_steps(const std::string& first_line);
+bool looks_like_mpu6050(const std::string& first_line);
+bool looks_like_xio(const std::string& first_line);
+bool looks_like_ng(const std::string& first_line);
+bool looks_like_ilc(const std::string& first_line);
+bool looks_like_ipin(const std::string& first_line);
+bool looks_like_kolakowski(const std::string& first_line);
+bool looks_like_position_annotated(const std::string& first_line);
+bool looks_like_uji_ble(const std::string& first_line);
+
 // --- one reader per format ---
 
 std::vector<ImportedRecording> import_navigine_steps(const std::string& path);  // imu_formats.cpp

@@ -77,4 +77,6 @@ std::vector<ImportedRecording> import_ilc(const std::string& path) {
   return out;
 }
 
+bool looks_like_ilc(const std::string& first_line) { return ilc_first_line(first_line); }
+
 }  // namespace indoorfuse::host::detail

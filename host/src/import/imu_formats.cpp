@@ -58,4 +58,8 @@ std::vector<ImportedRecording> import_mpu6050(const std::string& path) {
   return import_imu(path, mpu_first_line, ImuLogFormat::kMpu6050, "MPU-6050 calibration logs");
 }
 
+bool looks_like_navigine_steps(const std::string& first_line) { return navigine_first_line(first_line); }
+bool looks_like_oxford_steps(const std::string& first_line) { return oxford_first_line(first_line); }
+bool looks_like_mpu6050(const std::string& first_line) { return mpu_first_line(first_line); }
+
 }  // namespace indoorfuse::host::detail

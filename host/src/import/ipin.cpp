@@ -185,4 +185,6 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
   return out;
 }
 
+bool looks_like_ipin(const std::string& first_line) { return ipin_first_line(first_line); }
+
 }  // namespace indoorfuse::host::detail

@@ -122,4 +122,6 @@ std::vector<ImportedRecording> import_kolakowski(const std::string& path) {
 // ---------------------------------------------------------------------------------------------
 // Daniş et al. position-annotated
 
+bool looks_like_kolakowski(const std::string& first_line) { return is_rss_frame_table(first_line); }
+
 }  // namespace indoorfuse::host::detail

@@ -47,4 +47,6 @@ std::vector<ImportedRecording> import_ng(const std::string& path) {
   return out;
 }
 
+bool looks_like_ng(const std::string& first_line) { return ng_first_line(first_line); }
+
 }  // namespace indoorfuse::host::detail

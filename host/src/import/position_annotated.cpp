@@ -239,4 +239,6 @@ std::vector<ImportedRecording> import_position_annotated(const std::string& path
 // ---------------------------------------------------------------------------------------------
 // UJI BLE database
 
+bool looks_like_position_annotated(const std::string& first_line) { return is_dev_file(first_line); }
+
 }  // namespace indoorfuse::host::detail

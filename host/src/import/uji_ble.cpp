@@ -97,4 +97,6 @@ std::vector<ImportedRecording> import_uji_ble(const std::string& path) {
   return out;
 }
 
+bool looks_like_uji_ble(const std::string& first_line) { return is_uji_rss(first_line); }
+
 }  // namespace indoorfuse::host::detail

@@ -59,4 +59,6 @@ std::vector<ImportedRecording> import_xio(const std::string& path) {
   return out;
 }
 
+bool looks_like_xio(const std::string& first_line) { return xio_first_line(first_line); }
+
 }  // namespace indoorfuse::host::detail

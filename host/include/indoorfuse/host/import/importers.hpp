@@ -30,6 +30,11 @@ struct ImportedRecording {
 /// The formats this build imports.
 std::vector<std::string> importer_formats();
 
+/// The formats whose files `path` holds, by each format's detector (the first line of its key
+/// file; formats without one are tried), in registry order. Reads nothing but first lines for
+/// the formats with a detector.
+std::vector<std::string> formats_found(const std::string& path);
+
 /// Throws std::invalid_argument for an unknown format, InputError for bad input.
 std::vector<ImportedRecording> import_dataset(const std::string& format, const std::string& path);
 
