@@ -1,3 +1,4 @@
+// What the RSS-only protocols share (kolakowski_protocol.cpp, position_annotated_protocol.cpp):
 // Fixed receivers, one moving tag: the geometry of trilateration with the roles swapped.
 //
 // Shared protocol pieces:
@@ -17,7 +18,8 @@
 //    readings of each anchor in the frame: sqrt(trace(J^-1)), J = sum k_i (b_i / sigma_i)^2
 //    g_i g_i^T, b_i = 10 gamma_i / ln 10, g_i = (p - a_i) / d_i^2 (d_i slant). Readings in one
 //    window are correlated, so the bound is optimistic; it is a floor, not a target.
-#include "rss_protocols.hpp"
+
+#pragma once
 
 #include <algorithm>
 #include <cmath>
@@ -30,6 +32,7 @@
 #include "indoorfuse/fusion/particle_filter.hpp"
 #include "indoorfuse/host/import/importers.hpp"
 #include "indoorfuse/host/eval/beacon_fits.hpp"
+#include "indoorfuse/host/eval/crlb.hpp"
 #include "indoorfuse/host/eval/scoring.hpp"
 #include "indoorfuse/host/eval/truth.hpp"
 #include "indoorfuse/host/runtime/replay.hpp"
@@ -38,8 +41,9 @@
 #include "indoorfuse/ranging/slant_range.hpp"
 #include "indoorfuse/trilateration/trilaterator.hpp"
 
-namespace indoorfuse::host::detail {
-namespace {
+#include "rss_protocols.hpp"
+
+namespace indoorfuse::host::detail::rss_protocol {
 
 constexpr double kWindowS = 1.0;
 
@@ -68,14 +72,14 @@ struct Frame {
   std::vector<FrameObs> obs;
 };
 
-std::string comment_value(const ImportedRecording& r, const std::string& key) {
+inline std::string comment_value(const ImportedRecording& r, const std::string& key) {
   for (const std::string& c : r.comments) {
     if (c.rfind(key + " ", 0) == 0) return c.substr(key.size() + 1);
   }
   return {};
 }
 
-std::vector<Anchor> anchors_of(const Site& site) {
+inline std::vector<Anchor> anchors_of(const Site& site) {
   std::vector<Anchor> out;
   for (const SiteBeacon& b : site.beacons) {
     out.push_back({{static_cast<Real>(b.x_m), static_cast<Real>(b.y_m)}, b.z_m.value_or(0), {}});
@@ -84,7 +88,7 @@ std::vector<Anchor> anchors_of(const Site& site) {
 }
 
 /// Readings whose time lies within the recording's truth (interpolated linearly).
-std::vector<Reading> readings_of(const ImportedRecording& r) {
+inline std::vector<Reading> readings_of(const ImportedRecording& r) {
   const TruthTrack truth = TruthTrack::of(r.events);
   std::vector<Reading> out;
   for (const LogEvent& e : r.events) {
@@ -98,7 +102,7 @@ std::vector<Reading> readings_of(const ImportedRecording& r) {
 }
 
 /// window_s == 0: one frame per distinct reading time.
-std::vector<Frame> frames_of(const std::vector<Reading>& readings, double window_s) {
+inline std::vector<Frame> frames_of(const std::vector<Reading>& readings, double window_s) {
   std::vector<Frame> out;
   std::size_t i = 0;
   while (i < readings.size()) {
@@ -133,14 +137,14 @@ std::vector<Frame> frames_of(const std::vector<Reading>& readings, double window
   return out;
 }
 
-double slant_distance(const Anchor& a, Vec2 p, double tag_z) {
+inline double slant_distance(const Anchor& a, Vec2 p, double tag_z) {
   const double dx = static_cast<double>(p.x - a.p.x), dy = static_cast<double>(p.y - a.p.y),
                dz = a.z - tag_z;
   return std::sqrt(dx * dx + dy * dy + dz * dz);
 }
 
 /// Per-anchor fits on the readings (models written into anchors); returns the pooled fit.
-ranging::PathLossFit calibrate(const std::vector<const std::vector<Reading>*>& sets, double tag_z,
+inline ranging::PathLossFit calibrate(const std::vector<const std::vector<Reading>*>& sets, double tag_z,
                                std::vector<Anchor>* anchors) {
   std::vector<BeaconSample> samples;
   for (const auto* set : sets) {
@@ -163,7 +167,7 @@ struct Scores {
 };
 
 /// Weighted centroid of the heard anchors (weights 1 / range).
-Vec2 centroid(const Frame& f, const std::vector<Anchor>& anchors) {
+inline Vec2 centroid(const Frame& f, const std::vector<Anchor>& anchors) {
   Vec2 c{};
   Real w = 0;
   for (const FrameObs& o : f.obs) {
@@ -183,7 +187,7 @@ struct Extent {
   double diagonal_m = 50;
 };
 
-Extent extent_of(const Site& site) {
+inline Extent extent_of(const Site& site) {
   Extent e;
   if (!site.bounds) return e;
   e.known = true;
@@ -193,13 +197,13 @@ Extent extent_of(const Site& site) {
   return e;
 }
 
-Vec2 clamp_to(const Extent& e, Vec2 p) {
+inline Vec2 clamp_to(const Extent& e, Vec2 p) {
   if (!e.known) return p;
   return {std::min(std::max(p.x, e.lo.x), e.hi.x), std::min(std::max(p.y, e.lo.y), e.hi.y)};
 }
 
 /// LSQ or Gauss-Newton fix; false (and the centroid) when it cannot be had.
-bool fix(const Frame& f, const std::vector<Anchor>& anchors, double tag_z, const Extent& extent,
+inline bool fix(const Frame& f, const std::vector<Anchor>& anchors, double tag_z, const Extent& extent,
          bool gauss_newton, Vec2* out, Mat2* cov) {
   *out = centroid(f, anchors);
   if (f.obs.size() < 3) return false;
@@ -226,27 +230,20 @@ bool fix(const Frame& f, const std::vector<Anchor>& anchors, double tag_z, const
   return true;
 }
 
-/// sqrt(trace(J^-1)) at the truth; negative when J is singular.
-double crlb(const Frame& f, const std::vector<Anchor>& anchors, double tag_z) {
-  double jxx = 0, jxy = 0, jyy = 0;
+/// The CRLB at the frame's truth (host/eval/crlb.hpp); negative when singular.
+inline double crlb(const Frame& f, const std::vector<Anchor>& anchors, double tag_z) {
+  std::vector<CrlbAnchorTerm> terms;
   for (const FrameObs& o : f.obs) {
     const Anchor& a = anchors[o.anchor];
-    const double d = std::max(0.1, slant_distance(a, f.truth, tag_z));
-    const double b = 10.0 * static_cast<double>(a.model.exponent) / std::log(10.0) /
-                     static_cast<double>(a.model.shadowing_sigma_db);
-    const double gx = static_cast<double>(f.truth.x - a.p.x) / (d * d),
-                 gy = static_cast<double>(f.truth.y - a.p.y) / (d * d);
-    jxx += o.count * b * b * gx * gx;
-    jxy += o.count * b * b * gx * gy;
-    jyy += o.count * b * b * gy * gy;
+    terms.push_back({static_cast<double>(f.truth.x - a.p.x), static_cast<double>(f.truth.y - a.p.y),
+                     slant_distance(a, f.truth, tag_z), static_cast<double>(a.model.exponent),
+                     static_cast<double>(a.model.shadowing_sigma_db), static_cast<double>(o.count)});
   }
-  const double det = jxx * jyy - jxy * jxy;
-  if (!(det > 1e-12 * (jxx + jyy) * (jxx + jyy))) return -1;
-  return std::sqrt((jxx + jyy) / det);
+  return rssi_position_crlb_m(terms);
 }
 
 /// Scores one sequence of frames with the snapshot estimators (LSQ, Gauss-Newton) and the CRLB.
-void score(const std::vector<Frame>& frames, const std::vector<Anchor>& anchors, double tag_z,
+inline void score(const std::vector<Frame>& frames, const std::vector<Anchor>& anchors, double tag_z,
            const Site& site, Scores* s) {
   const Extent extent = extent_of(site);
   for (const Frame& f : frames) {
@@ -266,7 +263,7 @@ void score(const std::vector<Frame>& frames, const std::vector<Anchor>& anchors,
 /// truth position (as `indoorfuse run` does); errors of every estimate against the interpolated
 /// truth. The tracking rows are all the engine's: `best`, the kf back end (RSSI-only KF) and
 /// the pf back end tightly coupled without the radio monitor (RSSI-only PF).
-void engine_errors(const std::vector<Reading>& readings, const std::vector<Anchor>& anchors,
+inline void engine_errors(const std::vector<Reading>& readings, const std::vector<Anchor>& anchors,
                    const Site& site, double tag_z, std::uint64_t seed, fusion::LocalizerConfig cfg,
                    std::vector<Real>* errors, std::vector<double>* mahalanobis2) {
   if (readings.empty()) return;
@@ -301,7 +298,7 @@ void engine_errors(const std::vector<Reading>& readings, const std::vector<Ancho
 
 /// The three engine rows of a track: best, RSSI-only KF (kf back end), RSSI-only PF (pf back end,
 /// tight, no radio monitor).
-void engine_tracks(const std::vector<Reading>& readings, const std::vector<Anchor>& anchors, const Site& site,
+inline void engine_tracks(const std::vector<Reading>& readings, const std::vector<Anchor>& anchors, const Site& site,
                    double tag_z, std::uint64_t seed, Scores* s) {
   engine_errors(readings, anchors, site, tag_z, seed, fusion::LocalizerConfig::preset(fusion::Mode::kBest), &s->engine,
                 &s->engine_mahalanobis2);
@@ -312,7 +309,7 @@ void engine_tracks(const std::vector<Reading>& readings, const std::vector<Ancho
   engine_errors(readings, anchors, site, tag_z, seed, pf, &s->pf, nullptr);
 }
 
-void add_rows(const std::string& dataset, const std::string& proto, const std::string& what,
+inline void add_rows(const std::string& dataset, const std::string& proto, const std::string& what,
               const Scores& s, bool tracking, std::vector<AccuracyRow>* rows) {
   auto add = [&](const std::string& method, const std::vector<Real>& v) {
     if (v.empty()) return;
@@ -346,7 +343,7 @@ void add_rows(const std::string& dataset, const std::string& proto, const std::s
   }
 }
 
-std::string model_summary(const ranging::PathLossFit& pooled, const std::vector<Anchor>& anchors) {
+inline std::string model_summary(const ranging::PathLossFit& pooled, const std::vector<Anchor>& anchors) {
   double g = 0, sg = 0;
   for (const Anchor& a : anchors) {
     g += static_cast<double>(a.model.exponent);
@@ -361,7 +358,7 @@ std::string model_summary(const ranging::PathLossFit& pooled, const std::vector<
   return buf;
 }
 
-double parse_or(const std::string& s, double fallback) {
+inline double parse_or(const std::string& s, double fallback) {
   if (s.empty()) return fallback;
   std::istringstream in(s);
   double v = fallback;
@@ -369,133 +366,4 @@ double parse_or(const std::string& s, double fallback) {
   return v;
 }
 
-}  // namespace
-
-void kolakowski_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
-  const std::vector<ImportedRecording> recs = import_dataset("kolakowski", dir);
-  std::vector<std::vector<Reading>> calib, test;
-  for (const ImportedRecording& r : recs) {
-    (comment_value(r, "part") == "calibration" ? calib : test).push_back(readings_of(r));
-  }
-  test.erase(std::remove_if(test.begin(), test.end(), [](const auto& v) { return v.empty(); }),
-             test.end());
-  const double tag_z = parse_or(comment_value(recs.front(), "tag_height_m"), 1.3);
-  std::string split;
-  if (test.empty()) {
-    // Declared split by location: 1 m checkerboard cells, even cells calibrate, odd cells test.
-    std::vector<Reading> c, t;
-    for (const auto& set : calib) {
-      for (const Reading& r : set) {
-        const long cell =
-            static_cast<long>(std::floor(r.truth.x)) + static_cast<long>(std::floor(r.truth.y));
-        (cell % 2 == 0 ? c : t).push_back(r);
-      }
-    }
-    calib = {c};
-    test = {t};
-    split =
-        "calibration part split by location (1 m checkerboard: even cells fit, odd cells scored)";
-  } else {
-    split = "path loss fitted on the calibration part, scored on the test part";
-  }
-  std::vector<Anchor> anchors = anchors_of(recs.front().site);
-  std::vector<const std::vector<Reading>*> sets;
-  for (const auto& c : calib) sets.push_back(&c);
-  const ranging::PathLossFit pooled = calibrate(sets, tag_z, &anchors);
-  Scores points, tracks;
-  std::uint64_t seed = 1;
-  for (const auto& t : test) {
-    score(frames_of(t, 0), anchors, tag_z, recs.front().site, &points);
-    score(frames_of(t, kWindowS), anchors, tag_z, recs.front().site, &tracks);
-    engine_tracks(t, anchors, recs.front().site, tag_z, seed++, &tracks);
-  }
-  const std::string proto = split + "; " + model_summary(pooled, anchors);
-  add_rows("kolakowski-ble-rss-flat", proto, "points (one frame each)", points, false, rows);
-  add_rows("kolakowski-ble-rss-flat", proto, "track (1 s windows)", tracks, true, rows);
-}
-
-void position_annotated_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
-  const std::vector<ImportedRecording> recs = import_dataset("position-annotated", dir);
-  std::vector<std::vector<Reading>> stat, trk;
-  std::vector<double> stat_z, trk_z;
-  std::vector<std::pair<double, double>> stat_xy;  // sets at the same spot are left out together
-  const ImportedRecording* any = &recs.front();
-  for (const ImportedRecording& r : recs) {
-    std::vector<Reading> rd = readings_of(r);
-    if (rd.empty()) continue;
-    if (comment_value(r, "part") == "static") {
-      std::istringstream p(comment_value(r, "static_position_m"));
-      double x = 0, y = 0, z = 1.8;
-      p >> x >> y >> z;
-      stat.push_back(std::move(rd));
-      stat_z.push_back(z);
-      stat_xy.push_back({x, y});
-    } else {
-      trk.push_back(std::move(rd));
-      trk_z.push_back(parse_or(comment_value(r, "truth_median_z_m"), 1.8));
-    }
-  }
-  auto mean_of = [](const std::vector<double>& v, std::size_t skip) {
-    double s = 0;
-    int n = 0;
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      if (i == skip) continue;
-      s += v[i];
-      ++n;
-    }
-    return n ? s / n : 1.8;
-  };
-  const Site& site = any->site;
-  // Static points: leave one position out (fit on the other static positions).
-  if (stat.size() >= 2) {
-    Scores s;
-    ranging::PathLossFit pooled;
-    std::vector<Anchor> anchors;
-    for (std::size_t i = 0; i < stat.size(); ++i) {
-      anchors = anchors_of(site);
-      std::vector<const std::vector<Reading>*> sets;
-      for (std::size_t j = 0; j < stat.size(); ++j) {
-        if (stat_xy[j] != stat_xy[i]) sets.push_back(&stat[j]);
-      }
-      if (sets.empty()) continue;
-      const double tag_z = mean_of(stat_z, i);
-      pooled = calibrate(sets, tag_z, &anchors);
-      score(frames_of(stat[i], kWindowS), anchors, tag_z, site, &s);
-    }
-    add_rows(
-        "position-annotated-ble-rssi",
-        "static points, path loss fitted leave-one-position-out on the static part, 1 s windows",
-        "static points", s, false, rows);
-  }
-  if (trk.empty()) return;
-  // Tracks: fit on the whole static part (the dataset's calibration part); without one, leave
-  // one track out.
-  Scores s;
-  std::string proto;
-  for (std::size_t i = 0; i < trk.size(); ++i) {
-    std::vector<Anchor> anchors = anchors_of(site);
-    std::vector<const std::vector<Reading>*> sets;
-    double tag_z = 0;
-    if (!stat.empty()) {
-      for (const auto& st : stat) sets.push_back(&st);
-      tag_z = mean_of(stat_z, stat_z.size());
-    } else {
-      for (std::size_t j = 0; j < trk.size(); ++j) {
-        if (j != i) sets.push_back(&trk[j]);
-      }
-      tag_z = mean_of(trk_z, i);
-    }
-    if (sets.empty()) return;
-    const ranging::PathLossFit pooled = calibrate(sets, tag_z, &anchors);
-    if (proto.empty() || stat.empty()) {
-      proto = std::string(stat.empty() ? "tracks, path loss fitted leave-one-track-out"
-                                       : "tracks, path loss fitted on the static part") +
-              ", 1 s windows; " + model_summary(pooled, anchors);
-    }
-    score(frames_of(trk[i], kWindowS), anchors, tag_z, site, &s);
-    engine_tracks(trk[i], anchors, site, tag_z, i + 1, &s);
-  }
-  add_rows("position-annotated-ble-rssi", proto, "tracks", s, true, rows);
-}
-
-}  // namespace indoorfuse::host::detail
+}  // namespace indoorfuse::host::detail::rss_protocol
