@@ -27,13 +27,23 @@ inline bool path_exists(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0;
 }
 
+/// CI=true in the environment.
+inline bool on_ci() {
+  const char* ci = std::getenv("CI");
+  return ci != nullptr && std::string(ci) == "true";
+}
+
 }  // namespace indoorfuse::test
 
-/// Skips the test, loudly, when a dataset is missing.
-#define INDOORFUSE_REQUIRE_DATA(path)                                                  \
-  do {                                                                                 \
-    if (!::indoorfuse::test::path_exists(path)) {                                      \
-      GTEST_SKIP() << "DATA MISSING: " << (path)                                       \
-                   << " not found; set INDOORFUSE_DATA_DIR to the shared data folder"; \
-    }                                                                                  \
+/// Skips loudly when the shared data is missing; under CI=true (a CI machine, which has the
+/// data beside the clone) a missing dataset fails instead, so a CI run never passes on skips.
+#define INDOORFUSE_REQUIRE_DATA(path)                                                              \
+  do {                                                                                             \
+    if (!::indoorfuse::test::path_exists(path)) {                                                  \
+      if (::indoorfuse::test::on_ci()) {                                                           \
+        FAIL() << "DATA MISSING under CI=true: " << (path);                                        \
+      }                                                                                            \
+      GTEST_SKIP() << "DATA MISSING: " << (path)                                                   \
+                   << " not found; set INDOORFUSE_DATA_DIR to the shared data folder";             \
+    }                                                                                              \
   } while (0)

@@ -86,8 +86,8 @@ int run_accuracy_cli(const AccuracyOptions& opt) {
              "../shared/data --out "
           << opt.out
           << "`; the JSON twin is `docs/accuracy.json` (`--json`), against which `make test` fails "
-             "on "
-             "any metric more than 5 % worse. How to read it, and what is missed: "
+             "on any metric more than 5 % worse (a percentage: half a point) and on a row that no longer "
+             "comes out; a row made worse is named in `docs/accuracy-changes.md`. How to read it, and what is missed: "
              "`docs/accuracy-notes.md`.\n\n"
           << host::rows_to_markdown(rows);
     }
