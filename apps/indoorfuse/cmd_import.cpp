@@ -3,11 +3,14 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "output_paths.hpp"
 #include "indoorfuse/host/import/importers.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/io/output_file.hpp"
+#include "indoorfuse/host/io/site.hpp"
 
 namespace indoorfuse::apps {
 namespace {
@@ -25,17 +28,6 @@ void make_parent(const std::string& path) {
   if (!parent.empty()) std::filesystem::create_directories(parent);
 }
 
-void write_one(const host::ImportedRecording& r, const std::string& path) {
-  make_parent(path);
-  if (!r.csv.empty()) {
-    std::ofstream out(path);
-    if (!out) throw host::InputError(path, 0, "cannot write file");
-    for (const std::string& line : r.csv) out << line << "\n";
-  } else {
-    host::write_recording_log(path, r);
-  }
-}
-
 int run_import(const ImportOptions& opt) {
   try {
     refuse_overwrite({{"--input", opt.input}}, {{"--out", opt.out}, {"--site-out", opt.site_out}});
@@ -45,28 +37,42 @@ int run_import(const ImportOptions& opt) {
     std::error_code ec;
     const bool to_folder = recs.size() != 1 || (!opt.out.empty() && opt.out.back() == '/') ||
                            std::filesystem::is_directory(opt.out, ec);
+    if (!opt.site_out.empty() && !to_folder && (recs.empty() || recs[0].site.beacons.empty())) {
+      throw host::InputError(opt.input, 0, "this format has no beacons: no site to write");
+    }
+    // Every output is written to its part file first and committed at the end: a failure
+    // leaves none of them.
+    std::vector<host::OutputFile> outputs;
+    std::vector<std::string> lines;
     if (!to_folder) {
-      write_one(recs[0], opt.out);
-      std::printf("%s: %s -> %s (%zu events)\n", opt.format.c_str(), recs[0].source.c_str(),
-                  opt.out.c_str(), recs[0].events.size());
+      make_parent(opt.out);
+      outputs.emplace_back(opt.out);
+      outputs.back().stream() << host::recording_log_text(recs[0]);
+      lines.push_back(opt.format + ": " + recs[0].source + " -> " + opt.out + " (" +
+                      std::to_string(recs[0].events.size()) + " events)");
+      if (!opt.site_out.empty()) {
+        make_parent(opt.site_out);
+        outputs.emplace_back(opt.site_out);
+        outputs.back().stream() << host::site_to_json(recs[0].site);
+        lines.push_back("site -> " + opt.site_out);
+      }
     } else {
       std::filesystem::create_directories(opt.out);
       for (const auto& r : recs) {
         const std::string path = opt.out + "/" + r.name + (r.csv.empty() ? ".log" : ".csv");
-        write_one(r, path);
-        std::printf("%s: %s -> %s (%zu events)\n", opt.format.c_str(), r.source.c_str(),
-                    path.c_str(), r.events.size());
-        if (!r.site.beacons.empty()) host::save_site(opt.out + "/" + r.name + ".site.json", r.site);
+        outputs.emplace_back(path);
+        outputs.back().stream() << host::recording_log_text(r);
+        outputs.back().finish();
+        lines.push_back(opt.format + ": " + r.source + " -> " + path + " (" + std::to_string(r.events.size()) + " events)");
+        if (!r.site.beacons.empty()) {
+          outputs.emplace_back(opt.out + "/" + r.name + ".site.json");
+          outputs.back().stream() << host::site_to_json(r.site);
+          outputs.back().finish();
+        }
       }
     }
-    if (!opt.site_out.empty() && !to_folder) {
-      if (recs.empty() || recs[0].site.beacons.empty()) {
-        throw host::InputError(opt.input, 0, "this format has no beacons: no site to write");
-      }
-      make_parent(opt.site_out);
-      host::save_site(opt.site_out, recs[0].site);
-      std::printf("site -> %s\n", opt.site_out.c_str());
-    }
+    for (host::OutputFile& f : outputs) f.commit();
+    for (const std::string& l : lines) std::printf("%s\n", l.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "indoorfuse import: %s\n", e.what());

@@ -14,6 +14,7 @@
 #include "indoorfuse/host/io/event_log.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/host/io/localizer_config.hpp"
+#include "indoorfuse/host/io/output_file.hpp"
 #include "indoorfuse/host/eval/scoring.hpp"
 #include "indoorfuse/host/runtime/replay.hpp"
 #include "indoorfuse/host/eval/report.hpp"
@@ -43,25 +44,30 @@ int run_simulate(const SimulateOptions& opt) {
     refuse_overwrite({{"--scenario", opt.scenario}}, {{"--out", opt.out}, {"--site-out", opt.site_out}});
     const host::sim::Scenario sc = host::sim::load_scenario(opt.scenario, scenario_dir(opt.dir));
     const host::sim::SimulationOutput sim = host::sim::simulate(sc, opt.seed);
+    // Both outputs are written to part files and committed together: a failure leaves neither.
+    host::OutputFile out(opt.out);
+    std::optional<host::OutputFile> site_out;
+    if (!opt.site_out.empty()) site_out.emplace(opt.site_out);
     if (sc.kind == "pathloss_sweep") {
-      std::ofstream out(opt.out);
-      if (!out) throw host::InputError(opt.out, 0, "cannot write file");
-      out << "beacon_id,distance_m,rssi_dbm,rssi_filtered_dbm\n";
-      for (const std::string& row : sim.sweep_csv_rows) out << row << "\n";
+      out.stream() << "beacon_id,distance_m,rssi_dbm,rssi_filtered_dbm\n";
+      for (const std::string& row : sim.sweep_csv_rows) out.stream() << row << "\n";
+    } else {
+      host::write_event_log(out.stream(), sim.events);
+    }
+    if (site_out) site_out->stream() << host::site_to_json(sim.engine_site);
+    out.commit();
+    if (site_out) site_out->commit();
+    if (sc.kind == "pathloss_sweep") {
       std::printf("%s (seed %llu): %zu readings -> %s (calibrate each beacon with\n"
                   "  indoorfuse calibrate pathloss --input %s --beacon ID)\n",
                   sc.name.c_str(), static_cast<unsigned long long>(opt.seed), sim.sweep_csv_rows.size(),
                   opt.out.c_str(), opt.out.c_str());
     } else {
-      host::write_event_log_file(opt.out, sim.events);
       std::printf("%s (seed %llu): %.1f s, %d steps, %zu events -> %s\n", sc.name.c_str(),
                   static_cast<unsigned long long>(opt.seed), sim.duration_s, sim.true_steps,
                   sim.events.size(), opt.out.c_str());
     }
-    if (!opt.site_out.empty()) {
-      host::save_site(opt.site_out, sim.engine_site);
-      std::printf("engine site -> %s\n", opt.site_out.c_str());
-    }
+    if (site_out) std::printf("engine site -> %s\n", opt.site_out.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "indoorfuse simulate: %s\n", e.what());

@@ -170,6 +170,34 @@ TEST(Cli, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
   EXPECT_EQ(fs::file_size(log), size);
 }
 
+TEST(Cli, AFailingCommandLeavesNoPartialOutput) {
+  namespace fs = std::filesystem;
+  const std::string dir = ::testing::TempDir() + "indoorfuse_partial/";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // simulate: the site cannot be written (its folder is a file), so the log is not left either.
+  const std::string blocker = dir + "not_a_folder";
+  std::ofstream(blocker) << "x";
+  const Result sim = run_cli("simulate --scenario fc132 --out " + dir + "walk.log --site-out " + blocker + "/site.json");
+  EXPECT_EQ(sim.exit_code, 2) << sim.out;
+  EXPECT_FALSE(fs::exists(dir + "walk.log"));
+  EXPECT_FALSE(fs::exists(dir + "walk.log.part"));
+  // import with --site-out for a format without beacons: refused, no log written.
+  const std::string xio = write_temp("partial_xio.csv", "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),"
+                                                        "Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g),"
+                                                        "Magnetometer X (uT),Magnetometer Y (uT),Magnetometer Z (uT)\n"
+                                                        "0,0,0,0,0,0,1,0,0,0\n0.01,0,0,0,0,0,1,0,0,0\n");
+  const Result imp = run_cli("import xio-fusion --input " + xio + " --out " + dir + "x.log --site-out " + dir + "x.site.json");
+  EXPECT_EQ(imp.exit_code, 2) << imp.out;
+  EXPECT_NE(imp.out.find("no site to write"), std::string::npos) << imp.out;
+  EXPECT_FALSE(fs::exists(dir + "x.log"));
+  // And when everything succeeds, no part file remains.
+  const Result ok = run_cli("simulate --scenario fc132 --out " + dir + "ok.log --site-out " + dir + "ok.site.json");
+  EXPECT_EQ(ok.exit_code, 0) << ok.out;
+  EXPECT_TRUE(fs::exists(dir + "ok.log") && fs::exists(dir + "ok.site.json"));
+  for (const auto& e : fs::directory_iterator(dir)) EXPECT_NE(e.path().extension(), ".part") << e.path();
+}
+
 TEST(Cli, ValuesWithoutAMeaningAreRefusedWithTheirName) {
   // A cutoff whose filter coefficients underflow (it printed -nan), a NaN time interval (an
   // undefined float-to-integer conversion).

@@ -7,6 +7,7 @@
 
 #include "formats.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/io/output_file.hpp"
 
 namespace indoorfuse::host {
 namespace {
@@ -89,6 +90,17 @@ std::vector<ImportedRecording> import_dataset(const std::string& format, const s
 }
 
 void write_recording_log(const std::string& path, const ImportedRecording& rec) {
+  OutputFile file(path);
+  file.stream() << recording_log_text(rec);
+  file.commit();
+}
+
+std::string recording_log_text(const ImportedRecording& rec) {
+  if (!rec.csv.empty()) {
+    std::string text;
+    for (const std::string& line : rec.csv) text += line + "\n";
+    return text;
+  }
   std::ostringstream body;
   write_event_log(body, rec.events);
   std::string text = body.str();
@@ -98,9 +110,7 @@ void write_recording_log(const std::string& path, const ImportedRecording& rec) 
   for (const std::string& c : rec.comments) comments += "# " + c + "\n";
   const auto second = text.find('\n', text.find('\n') + 1);
   text.insert(second + 1, comments);
-  std::ofstream out(path);
-  if (!out) throw InputError(path, 0, "cannot write file");
-  out << text;
+  return text;
 }
 
 }  // namespace indoorfuse::host

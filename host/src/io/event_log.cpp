@@ -7,6 +7,7 @@
 
 #include "indoorfuse/host/io/csv.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/io/output_file.hpp"
 
 namespace indoorfuse::host {
 namespace {
@@ -131,9 +132,9 @@ void write_event_log(std::ostream& out, std::vector<LogEvent> events) {
 }
 
 void write_event_log_file(const std::string& path, const std::vector<LogEvent>& events) {
-  std::ofstream out(path);
-  if (!out) throw InputError(path, 0, "cannot write file");
-  write_event_log(out, events);
+  OutputFile file(path);
+  write_event_log(file.stream(), events);
+  file.commit();
 }
 
 LogEvent make_event(double t_s, EventType type, double v1, double v2, double v3, double v4) {

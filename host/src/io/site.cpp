@@ -9,6 +9,7 @@
 
 #include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/host/io/json_reader.hpp"
+#include "indoorfuse/host/io/output_file.hpp"
 
 namespace indoorfuse::host {
 namespace {
@@ -207,9 +208,9 @@ std::string site_to_json(const Site& site) {
 }
 
 void save_site(const std::string& path, const Site& site) {
-  std::ofstream out(path);
-  if (!out) throw InputError(path, 0, "cannot write file");
-  out << site_to_json(site);
+  OutputFile file(path);
+  file.stream() << site_to_json(site);
+  file.commit();
 }
 
 Site load_site(const std::string& path) {

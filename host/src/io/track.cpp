@@ -5,12 +5,17 @@
 
 #include "indoorfuse/host/io/csv.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/io/output_file.hpp"
 
 namespace indoorfuse::host {
 
 void write_track_csv(const std::string& path, const std::vector<TrackPoint>& track) {
-  std::ofstream out(path);
-  if (!out) throw InputError(path, 0, "cannot write file");
+  OutputFile file(path);
+  write_track_csv(file.stream(), track);
+  file.commit();
+}
+
+void write_track_csv(std::ostream& out, const std::vector<TrackPoint>& track) {
   out << "t_s,x_m,y_m,status,source,cov_xx_m2,cov_xy_m2,cov_yy_m2\n";
   char line[256];
   for (const TrackPoint& p : track) {

@@ -38,7 +38,9 @@ std::vector<std::string> formats_found(const std::string& path);
 /// Throws std::invalid_argument for an unknown format, InputError for bad input.
 std::vector<ImportedRecording> import_dataset(const std::string& format, const std::string& path);
 
-/// Writes a recording's event log (with its comment lines after the header).
+/// Writes a recording's event log (with its comment lines after the header), whole or not at all.
 void write_recording_log(const std::string& path, const ImportedRecording& rec);
+/// The same log as text (a CSV-table recording: its CSV lines).
+std::string recording_log_text(const ImportedRecording& rec);
 
 }  // namespace indoorfuse::host

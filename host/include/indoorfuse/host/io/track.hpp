@@ -2,6 +2,7 @@
 // reads.
 #pragma once
 
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -20,7 +21,9 @@ struct TrackPoint {
 };
 
 /// Track CSV: `t_s,x_m,y_m,status,source,cov_xx_m2,cov_xy_m2,cov_yy_m2`.
+/// Written whole or not at all (io/output_file.hpp).
 void write_track_csv(const std::string& path, const std::vector<TrackPoint>& track);
+void write_track_csv(std::ostream& out, const std::vector<TrackPoint>& track);
 /// Reads `t_s,x_m,y_m` and, optionally, `status` (rows whose status is not a position estimate's
 /// are kept with status no_data and not scored).
 std::vector<TrackPoint> read_track_csv(const std::string& path);
