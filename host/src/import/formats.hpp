@@ -28,6 +28,13 @@ std::vector<std::string> find_files(const std::string& path, bool (*looks_right)
                                     const std::string& what);
 /// The file name without folder and extension.
 std::string stem(const std::string& path);
+/// An empty recording of `file`: its name (the stem) and source.
+inline ImportedRecording recording_from(const std::string& file) {
+  ImportedRecording r;
+  r.name = stem(file);
+  r.source = file;
+  return r;
+}
 LogEvent ev(double t, EventType type, double a = 0, double b = 0, double c = 0, double d = 0);
 /// An IMU log as a recording (accel, gyro, truth steps; its counts in comments; the log kept).
 ImportedRecording from_imu_log(const ImuLog& log);

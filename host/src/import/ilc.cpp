@@ -32,9 +32,7 @@ std::vector<ImportedRecording> import_ilc(const std::string& path) {
   std::vector<ImportedRecording> out;
   for (const std::string& file : find_files(path, ilc_first_line, "ILC 2.0 path files")) {
     std::ifstream in(file);
-    ImportedRecording r;
-    r.name = stem(file);
-    r.source = file;
+    ImportedRecording r = recording_from(file);
     std::string line;
     std::size_t n = 0;
     double t0 = -1;

@@ -121,9 +121,7 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
   for (const std::string& file : find_files(path, ipin_first_line, "IPIN 2023 logfiles")) {
     if (file == locations) continue;
     std::ifstream in(file);
-    ImportedRecording r;
-    r.name = stem(file);
-    r.source = file;
+    ImportedRecording r = recording_from(file);
     std::string line;
     std::size_t n = 0;
     std::set<int> floors;

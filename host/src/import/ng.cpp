@@ -29,9 +29,7 @@ std::vector<ImportedRecording> import_ng(const std::string& path) {
   std::vector<ImportedRecording> out;
   for (const std::string& file : find_files(path, ng_first_line, "Ng et al. RSS-distance tables")) {
     const CsvTable t = read_csv(file, {"device", "rss", "dist"});
-    ImportedRecording r;
-    r.name = stem(file);
-    r.source = file;
+    ImportedRecording r = recording_from(file);
     r.csv.push_back("beacon_id,distance_m,rssi_dbm");
     for (const CsvRow& row : t.rows) {
       const double rss = parse_finite(row.fields[1], file, row.line, "rss");

@@ -31,9 +31,7 @@ std::vector<ImportedRecording> import_xio(const std::string& path) {
     std::ifstream in(file);
     std::string line;
     std::getline(in, line);
-    ImportedRecording r;
-    r.name = stem(file);
-    r.source = file;
+    ImportedRecording r = recording_from(file);
     std::size_t line_no = 1;
     constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
     constexpr double kG = 9.80665;
