@@ -100,15 +100,24 @@ void apply_config_json(const json& j, const std::string& source, LocalizerConfig
   }
 }
 
-LocalizerConfig load_localizer_config(const std::string& path, fusion::Mode default_mode) {
-  const json j = read_json_file(path);
-  fusion::Mode mode = default_mode;
+namespace {
+
+/// The preset a config file starts from: the one its "mode" names, else `fallback`.
+LocalizerConfig preset_of(const json& j, const std::string& path, fusion::Mode fallback) {
+  fusion::Mode mode = fallback;
   if (j.is_object() && j.contains("mode") && j["mode"].is_string()) {
     if (fusion::parse_mode(j["mode"].get<std::string>().c_str(), &mode) != Status::kOk) {
       throw InputError(path, 0, "config mode: unknown mode '" + j["mode"].get<std::string>() + "'");
     }
   }
-  LocalizerConfig c = LocalizerConfig::preset(mode);
+  return LocalizerConfig::preset(mode);
+}
+
+}  // namespace
+
+LocalizerConfig load_localizer_config(const std::string& path, fusion::Mode default_mode) {
+  const json j = read_json_file(path);
+  LocalizerConfig c = preset_of(j, path, default_mode);
   apply_config_json(j, path, &c);
   return c;
 }
@@ -123,13 +132,11 @@ LocalizerConfig effective_config(const std::string& config_path, const std::opti
   LocalizerConfig c = LocalizerConfig::preset(mode);
   if (!config_path.empty()) {
     const json j = read_json_file(config_path);
-    if (!mode_flag) {
-      c = load_localizer_config(config_path, mode);
-    } else {
-      // The flag names the preset; the file's values still apply over it.
-      apply_config_json(j, config_path, &c);
-      c.mode = mode;
-    }
+    // The flag names the preset when given (the file's values still apply over it), else the
+    // file's mode does.
+    if (!mode_flag) c = preset_of(j, config_path, mode);
+    apply_config_json(j, config_path, &c);
+    if (mode_flag) c.mode = mode;
   }
   if (particles) c.pf.filter.particles = *particles;
   if (seed) c.pf.filter.seed = *seed;
