@@ -89,6 +89,8 @@ TEST(Site, RejectsMalformedFilesWithFileAndLine) {
   expect_input_error([&] { load_site(text_num); }, {"\"x_m\" must be a number"});
   const std::string empty = write_temp("empty.json", "  \n");
   expect_input_error([&] { load_site(empty); }, {"empty file"});
+  const std::string twice = write_temp("twice_site.json", "{\"beacons\": [{\"id\": \"a\", \"x_m\": 0,\n \"x_m\": 5, \"y_m\": 0}]}");
+  expect_input_error([&] { load_site(twice); }, {twice + ":2:", "\"x_m\" given twice"});
   // A misspelt calibration key would leave the beacon uncalibrated without a word: refused.
   const std::string typo = write_temp("typo_site.json", R"({"beacons": [
     {"id": "a", "x_m": 0, "y_m": 0, "rssi_at_1m_dbn": -60}]})");
@@ -171,6 +173,9 @@ TEST(LocalizerConfigJson, RefusesUnknownKeysAndBadTypes) {
   expect_input_error([&] { load_localizer_config(typo, fusion::Mode::kBest); }, {"pf.particels", "unknown key"});
   const std::string type = write_temp("type.json", R"({"kf": {"q_m2": "small"}})");
   expect_input_error([&] { load_localizer_config(type, fusion::Mode::kBest); }, {"kf.q_m2", "finite number"});
+  // A repeated key: nlohmann keeps the last one silently; refused with its name and line.
+  const std::string twice = write_temp("twice.json", "{\"pf\": {\"particles\": 10,\n \"particles\": 20}}");
+  expect_input_error([&] { load_localizer_config(twice, fusion::Mode::kBest); }, {twice + ":2:", "\"particles\" given twice"});
   const std::string mode = write_temp("mode.json", R"({"mode": "fastest"})");
   expect_input_error([&] { load_localizer_config(mode, fusion::Mode::kBest); }, {"unknown mode"});
 }

@@ -16,13 +16,6 @@ namespace {
 
 using nlohmann::json;
 
-std::size_t line_of_offset(const std::string& text, std::size_t offset) {
-  std::size_t line = 1;
-  for (std::size_t i = 0; i < offset && i < text.size(); ++i) {
-    if (text[i] == '\n') ++line;
-  }
-  return line;
-}
 
 /// nlohmann/json keeps no positions after parsing, so semantic errors point at the line where
 /// the offending beacon's id appears (found by searching the text), or at line 1.
@@ -31,13 +24,7 @@ class SiteParser {
   SiteParser(std::string path, std::string text) : path_(std::move(path)), text_(std::move(text)) {}
 
   Site parse() {
-    json doc;
-    try {
-      doc = json::parse(text_);
-    } catch (const json::parse_error& e) {
-      throw InputError(path_, line_of_offset(text_, e.byte > 0 ? e.byte - 1 : 0),
-                       std::string("malformed JSON: ") + e.what());
-    }
+    const json doc = parse_json_text(text_, path_);
     if (!doc.is_object()) fail(1, "expected a JSON object with a \"beacons\" array");
     if (!doc.contains("beacons") || !doc["beacons"].is_array()) {
       fail(1, "expected a \"beacons\" array");

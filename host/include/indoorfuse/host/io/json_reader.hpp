@@ -9,8 +9,12 @@
 
 namespace indoorfuse::host {
 
-/// A JSON file; InputError when it cannot be opened or parsed.
+/// A JSON file; InputError when it cannot be opened or parsed (with the line), or when an object
+/// repeats a key (nlohmann would keep the last one without a word).
 nlohmann::json read_json_file(const std::string& path);
+
+/// The same for JSON text from `source` (for messages).
+nlohmann::json parse_json_text(const std::string& text, const std::string& source);
 
 /// The first key of `object` that is not in `known`, or "" when every key is known.
 std::string first_unknown_key(const nlohmann::json& object, std::initializer_list<const char*> known);
