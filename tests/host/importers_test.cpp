@@ -141,6 +141,23 @@ std::string expect_input_error(const std::string& format, const std::string& pat
   return "";
 }
 
+TEST(Importers, AStepCountNoWalkHasIsRefusedBeforeAnythingIsAllocated) {
+  // An Oxford steps_ground_truth of 1e10 made the reader push ten billion step times; a
+  // Navigine TRUE_STEPS of 1e300 was converted to an integer (undefined). Both are refused with
+  // their line now.
+  const std::string ox = dir_with("ox_huge", {{"walk.csv", "1000000000,0.1,0.2,9.8,0,0,0\n"
+                                                           "1010000000,0.1,0.2,9.8,0,10000000000,0\n"}});
+  const std::string m = expect_input_error("oxford-steps", ox);
+  EXPECT_NE(m.find("walk.csv:2:"), std::string::npos) << m;
+  EXPECT_NE(m.find("steps_ground_truth"), std::string::npos) << m;
+  const std::string jump = dir_with("ox_jump", {{"walk.csv", "1000000000,0.1,0.2,9.8,0,0,0\n"
+                                                            "1010000000,0.1,0.2,9.8,0,500,0\n"}});
+  EXPECT_NE(expect_input_error("oxford-steps", jump).find("grows by 500 in one row"), std::string::npos);
+  const std::string nav = dir_with("nav_huge", {{"log.txt", "1e300 0.7\n"}});
+  const std::string n = expect_input_error("navigine-steps", nav);
+  EXPECT_NE(n.find("TRUE_STEPS"), std::string::npos) << n;
+}
+
 constexpr const char* kIpinLocations =
     "bleID,Lat,Lon,floor\n"
     "\"BLE1\",49.4610000,11.1110000,00\n"

@@ -1,6 +1,7 @@
 #include "indoorfuse/host/io/imu_logs.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -10,6 +11,12 @@
 #include "indoorfuse/host/io/input_error.hpp"
 
 namespace indoorfuse::host {
+
+namespace {
+/// Bounds of a step count in a log's ground truth: more is a corrupt value, not a walk.
+constexpr double kMaxTrueSteps = 1e7;
+constexpr double kMaxStepsPerRow = 10;
+}  // namespace
 namespace {
 
 Vec3 vec(double x, double y, double z) {
@@ -99,8 +106,9 @@ ImuLog read_navigine_log(const std::string& path) {
         throw InputError(path, line_no, "expected 'TRUE_STEPS TRUE_STEP_LENGTH_M' on the first line");
       }
       const double steps = parse_finite(t[0], path, line_no, "TRUE_STEPS");
-      if (steps < 0 || steps != static_cast<double>(static_cast<long long>(steps))) {
-        throw InputError(path, line_no, "TRUE_STEPS must be a whole number >= 0");
+      // Checked before any conversion: 1e300 steps is no count (and no integer).
+      if (!(steps >= 0 && steps <= kMaxTrueSteps) || steps != std::floor(steps)) {
+        throw InputError(path, line_no, "TRUE_STEPS must be a whole number in [0, 10000000]");
       }
       log.true_steps = static_cast<int>(steps);
       log.nominal_step_length_m = parse_finite(t[1], path, line_no, "TRUE_STEP_LENGTH_M");
@@ -234,6 +242,15 @@ ImuLog read_oxford_log(const std::string& path) {
     s.accel_mps2 = vec(parse_finite(t[1], path, line_no, "acc_x"), parse_finite(t[2], path, line_no, "acc_y"),
                        parse_finite(t[3], path, line_no, "acc_z"));
     const double truth = parse_finite(t[5], path, line_no, "steps_ground_truth");
+    // A cumulative count: whole, at most ten million, and at most kMaxStepsPerRow more than the
+    // row before (one sample cannot hold a walk; 1e10 here made the reader allocate without end).
+    if (!(truth >= 0 && truth <= kMaxTrueSteps) || truth != std::floor(truth)) {
+      throw InputError(path, line_no, "steps_ground_truth must be a whole number in [0, 10000000]");
+    }
+    if (last_truth >= 0 && truth - last_truth > kMaxStepsPerRow) {
+      throw InputError(path, line_no, "steps_ground_truth grows by " + std::to_string(static_cast<long long>(truth - last_truth)) +
+                                          " in one row (at most " + std::to_string(static_cast<int>(kMaxStepsPerRow)) + ")");
+    }
     if (last_truth >= 0 && truth > last_truth) {
       for (double k = last_truth; k < truth; k += 1) log.true_step_times_s.push_back(s.t_s);
     }
