@@ -73,6 +73,15 @@ ImportedRecording from_imu_log(const ImuLog& log) {
 }
 
 /// The whole token is a finite number.
+void scan_ends_until(double t, double* next_scan, std::vector<LogEvent>* events) {
+  constexpr double kLongSilence = 60;  // seconds
+  if (t - *next_scan > kLongSilence) {
+    events->push_back(ev(*next_scan, EventType::kScanEnd));  // closes the last heard window
+    *next_scan = std::floor(t);                               // the window t falls in
+  }
+  for (; *next_scan <= t; *next_scan += 1.0) events->push_back(ev(*next_scan, EventType::kScanEnd));
+}
+
 bool is_number(const std::string& token) {
   if (token.empty()) return false;
   char* end = nullptr;

@@ -41,6 +41,11 @@ ImportedRecording from_imu_log(const ImuLog& log);
 /// The whole token is a finite number.
 bool is_number(const std::string& token);
 
+/// Scan ends at whole seconds (next_scan, next_scan + 1, ...) up to t, into `events`; a silence
+/// longer than a minute gets one scan end at its start and one at its end, not one per second
+/// (a timestamp of 1e12 s made a reader emit a scan end per second up to it).
+void scan_ends_until(double t, double* next_scan, std::vector<LogEvent>* events);
+
 /// Calls fn(line_no, tokens) for each non-blank line of `file`, the tokens split at white space.
 template <typename Fn>
 void for_each_token_line(const std::string& file, Fn fn) {

@@ -172,7 +172,12 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
     for (const LogEvent& a : adverts) {
       if (r.site.find(a.beacon_id) != Site::npos) r.events.push_back(a);
     }
-    for (; next_scan <= last_t; next_scan += 1.0) r.events.push_back(ev(next_scan, EventType::kScanEnd));
+    std::stable_sort(r.events.begin(), r.events.end(), [](const LogEvent& x, const LogEvent& y) { return x.t_s < y.t_s; });
+    // Scan ends every second through the recording, one per long silence (not one per second).
+    std::vector<LogEvent> scan_ends;
+    for (const LogEvent& e : r.events) scan_ends_until(e.t_s, &next_scan, &scan_ends);
+    scan_ends_until(last_t, &next_scan, &scan_ends);
+    r.events.insert(r.events.end(), scan_ends.begin(), scan_ends.end());
     std::stable_sort(r.events.begin(), r.events.end(), [](const LogEvent& x, const LogEvent& y) { return x.t_s < y.t_s; });
     if (r.events.empty()) throw InputError(file, n, "no sensor lines");
     std::string floor_note = floors.empty() ? "floor unknown (no landmark): every beacon kept" : "floor";

@@ -74,7 +74,7 @@ std::vector<ImportedRecording> import_navigine_ble(const std::string& path) {
       if (t < last) throw InputError(mf, n, "time goes backwards");
       last = t;
       if (r.site.find(id) == Site::npos) return;  // a transmitter not on the map
-      for (; t >= next_scan; next_scan += 1.0) r.events.push_back(ev(next_scan, EventType::kScanEnd));
+      scan_ends_until(t, &next_scan, &r.events);
       r.events.push_back(make_advert(t, id, parse_finite(rssi, mf, n, "rssi_dbm")));
     });
     r.events.push_back(ev(next_scan, EventType::kScanEnd));
