@@ -189,16 +189,6 @@ TEST(Importers, Ipin2023LogfileWithLandmarks) {
   EXPECT_EQ(count(r, EventType::kGyro), 1);
   EXPECT_EQ(count(r, EventType::kTruthPos), 2);
   EXPECT_EQ(count(r, EventType::kScanEnd), 2);  // at 1 s and 2 s
-  // A timestamp a billion seconds on (a corrupt clock): one scan end for the silence, not a
-  // billion.
-  const std::string far = dir_with("ipin_far", {{"locations.csv", kIpinLocations},
-                                                {"trial.txt",
-                                                 "% ACCE;AppTimestamp(s);SensorTimestamp(s);Acc_X;Acc_Y;Acc_Z;Accuracy\n"
-                                                 "ACCE;0.10;100.10;0.1;0.2;9.8;3\n"
-                                                 "ACCE;1000000000.5;100.20;0.1;0.2;9.8;3\n"}});
-  const auto far_recs = import_dataset("ipin2023", far);
-  ASSERT_EQ(far_recs.size(), 1u);
-  EXPECT_LE(count(far_recs[0], EventType::kScanEnd), 3);
   // 0.0001 degree of longitude at 49.461 degrees north is about 7.23 m east; the landmarks
   // stand on the two beacons.
   const SiteBeacon& b1 = r.site.beacons[r.site.find("BLE1")];
@@ -218,6 +208,19 @@ TEST(Importers, Ipin2023LogfileWithLandmarks) {
   EXPECT_TRUE(std::is_sorted(r.events.begin(), r.events.end(),
                              [](const LogEvent& a, const LogEvent& b) { return a.t_s < b.t_s; }));
   EXPECT_NE(std::find(r.comments.begin(), r.comments.end(), "floor 0"), r.comments.end());
+}
+
+TEST(Importers, Ipin2023ALongSilenceIsOneScanEndNotOnePerSecond) {
+  // A timestamp a billion seconds on (a corrupt clock): one scan end for the silence, not a
+  // billion.
+  const std::string far = dir_with("ipin_far", {{"locations.csv", kIpinLocations},
+                                                {"trial.txt",
+                                                 "% ACCE;AppTimestamp(s);SensorTimestamp(s);Acc_X;Acc_Y;Acc_Z;Accuracy\n"
+                                                 "ACCE;0.10;100.10;0.1;0.2;9.8;3\n"
+                                                 "ACCE;1000000000.5;100.20;0.1;0.2;9.8;3\n"}});
+  const auto recs = import_dataset("ipin2023", far);
+  ASSERT_EQ(recs.size(), 1u);
+  EXPECT_LE(count(recs[0], EventType::kScanEnd), 3);
 }
 
 TEST(Importers, Ipin2023WithoutLandmarksKeepsEveryBeacon) {
