@@ -12,7 +12,7 @@ add_library(indoorfuse_host STATIC
     src/import/import_rss_table.cpp
     src/sim/simulator.cpp src/sim/walker.cpp src/sim/imu_model.cpp src/sim/radio_model.cpp src/sim/scenario.cpp
     src/eval/truth.cpp src/eval/scoring.cpp src/eval/beacon_fits.cpp src/eval/crlb.cpp src/eval/report.cpp src/eval/step_counting.cpp
-    src/eval/imu_calibration.cpp src/eval/demo.cpp
+    src/eval/imu_calibration.cpp src/eval/demo.cpp src/eval/html_report.cpp
     src/runtime/replay.cpp src/runtime/threaded_runtime.cpp)
 target_include_directories(indoorfuse_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(Threads REQUIRED)

@@ -10,16 +10,17 @@
 #include <string>
 
 #include "commands.hpp"
-#include "output_paths.hpp"
+#include "indoorfuse/host/eval/html_report.hpp"
+#include "indoorfuse/host/eval/report.hpp"
+#include "indoorfuse/host/eval/scoring.hpp"
 #include "indoorfuse/host/io/event_log.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/host/io/localizer_config.hpp"
 #include "indoorfuse/host/io/output_file.hpp"
-#include "indoorfuse/host/eval/scoring.hpp"
-#include "indoorfuse/host/runtime/replay.hpp"
-#include "indoorfuse/host/eval/report.hpp"
-#include "indoorfuse/host/sim/simulator.hpp"
 #include "indoorfuse/host/io/site.hpp"
+#include "indoorfuse/host/runtime/replay.hpp"
+#include "indoorfuse/host/sim/simulator.hpp"
+#include "output_paths.hpp"
 
 namespace indoorfuse::apps {
 
@@ -41,7 +42,8 @@ struct SimulateOptions {
 
 int run_simulate(const SimulateOptions& opt) {
   try {
-    refuse_overwrite({{"--scenario", opt.scenario}}, {{"--out", opt.out}, {"--site-out", opt.site_out}});
+    refuse_overwrite({{"--scenario", opt.scenario}},
+                     {{"--out", opt.out}, {"--site-out", opt.site_out}});
     const host::sim::Scenario sc = host::sim::load_scenario(opt.scenario, scenario_dir(opt.dir));
     const host::sim::SimulationOutput sim = host::sim::simulate(sc, opt.seed);
     // Both outputs are written to part files and committed together: a failure leaves neither.
@@ -58,10 +60,11 @@ int run_simulate(const SimulateOptions& opt) {
     out.commit();
     if (site_out) site_out->commit();
     if (sc.kind == "pathloss_sweep") {
-      std::printf("%s (seed %llu): %zu readings -> %s (calibrate each beacon with\n"
-                  "  indoorfuse calibrate pathloss --input %s --beacon ID)\n",
-                  sc.name.c_str(), static_cast<unsigned long long>(opt.seed), sim.sweep_csv_rows.size(),
-                  opt.out.c_str(), opt.out.c_str());
+      std::printf(
+          "%s (seed %llu): %zu readings -> %s (calibrate each beacon with\n"
+          "  indoorfuse calibrate pathloss --input %s --beacon ID)\n",
+          sc.name.c_str(), static_cast<unsigned long long>(opt.seed), sim.sweep_csv_rows.size(),
+          opt.out.c_str(), opt.out.c_str());
     } else {
       std::printf("%s (seed %llu): %.1f s, %d steps, %zu events -> %s\n", sc.name.c_str(),
                   static_cast<unsigned long long>(opt.seed), sim.duration_s, sim.true_steps,
@@ -91,22 +94,26 @@ std::string cdf_lines(const std::vector<double>& sorted) {
 struct RunOptions {
   std::string site;
   std::string log;
-  std::optional<std::string> mode;         ///< Given: the preset, over the config's `mode`.
-  std::optional<std::size_t> particles;    ///< Given: over the config's pf.particles.
-  std::optional<std::uint64_t> seed;       ///< Given: over the config's pf.seed.
+  std::optional<std::string> mode;       ///< Given: the preset, over the config's `mode`.
+  std::optional<std::size_t> particles;  ///< Given: over the config's pf.particles.
+  std::optional<std::uint64_t> seed;     ///< Given: over the config's pf.seed.
   std::string out;
   std::string config;
+  std::string report;
+  std::size_t particles_every = 0;
   bool json = false;
 };
 
 int run_run(const RunOptions& opt) {
   try {
     if (opt.particles && (*opt.particles < 1 || *opt.particles > host::kMaxReplayParticles)) {
-      throw std::invalid_argument("--particles must be 1.." + std::to_string(host::kMaxReplayParticles));
+      throw std::invalid_argument("--particles must be 1.." +
+                                  std::to_string(host::kMaxReplayParticles));
     }
-    refuse_overwrite({{"--site", opt.site}, {"--log", opt.log}, {"--config", opt.config}}, {{"--out", opt.out}});
-    const fusion::LocalizerConfig cfg = host::effective_config(opt.config, opt.mode, opt.particles, opt.seed,
-                                                         host::kMaxReplayParticles);
+    refuse_overwrite({{"--site", opt.site}, {"--log", opt.log}, {"--config", opt.config}},
+                     {{"--out", opt.out}, {"--report", opt.report}});
+    const fusion::LocalizerConfig cfg = host::effective_config(opt.config, opt.mode, opt.particles,
+                                                               opt.seed, host::kMaxReplayParticles);
     const host::Site site = host::load_site(opt.site);
     const host::EventLog log = host::read_event_log(opt.log);
     host::ReplayOptions ro;
@@ -114,12 +121,32 @@ int run_run(const RunOptions& opt) {
     if (bar) {
       ro.progress = [](double f) {
         const int w = 40, n = static_cast<int>(f * w);
-        std::fprintf(stderr, "\r[%.*s%*s] %3.0f%%", n, "========================================", w - n, "", f * 100);
+        std::fprintf(stderr, "\r[%.*s%*s] %3.0f%%", n,
+                     "========================================", w - n, "", f * 100);
       };
+    }
+    std::vector<host::report::ParticleSnapshot> particles;
+    if (!opt.report.empty() && opt.particles_every > 0) {
+      ro.on_update = host::report::particle_recorder(opt.particles_every, &particles);
     }
     const host::ReplayResult r = host::replay(log, site, cfg, ro);
     if (bar) std::fprintf(stderr, "\r%60s\r", "");
     if (!opt.out.empty()) host::write_track_csv(opt.out, r.track);
+    if (!opt.report.empty()) {
+      host::report::Report page;
+      page.title =
+          std::string("indoorfuse run: ") + fusion::to_string(r.config.mode) + " on " + opt.log;
+      page.paragraphs.push_back("Site " + opt.site + "; " + std::to_string(r.updates) +
+                                " estimates" +
+                                (log.has_truth() ? ", scored against the log's truth_pos events."
+                                                 : "; the log has no ground truth."));
+      host::report::Section s = host::report::log_section(
+          "Track on the site", site, log, {{fusion::to_string(r.config.mode), r.track}});
+      s.particles = std::move(particles);
+      page.sections.push_back(std::move(s));
+      host::report::write_html(opt.report, page);
+      if (!opt.json) std::printf("report -> %s\n", opt.report.c_str());
+    }
     const bool truth = log.has_truth();
     const host::TrackErrors err = truth ? host::score_track(r.track, log) : host::TrackErrors{};
     // Statistics only when there is something to score: zeros would read as a perfect track.
@@ -146,14 +173,19 @@ int run_run(const RunOptions& opt) {
                 opt.out.empty() ? "" : (", track -> " + opt.out).c_str());
     if (r.refused_events) std::printf("  %zu events refused by the engine\n", r.refused_events);
     if (scored) {
-      std::printf("position error [m] against the log's ground truth\n%s\n%s\n%s", host::stats_table_header().c_str(),
+      std::printf("position error [m] against the log's ground truth\n%s\n%s\n%s",
+                  host::stats_table_header().c_str(),
                   host::stats_table_row(fusion::to_string(r.config.mode), err.stats).c_str(),
                   cdf_lines(err.sorted).c_str());
       const host::Coverage c = host::coverage(err.mahalanobis2);
-      std::printf("errors inside the estimate's 1-sigma / 2-sigma ellipse: %.1f %% / %.1f %% (calibrated: 39.3 / 86.5)\n",
-                  c.one_sigma_pct, c.two_sigma_pct);
+      std::printf(
+          "errors inside the estimate's 1-sigma / 2-sigma ellipse: %.1f %% / %.1f %% (calibrated: "
+          "39.3 / 86.5)\n",
+          c.one_sigma_pct, c.two_sigma_pct);
     } else if (truth) {
-      std::printf("  (no position estimate falls within the ground truth's time span: no error statistics)\n");
+      std::printf(
+          "  (no position estimate falls within the ground truth's time span: no error "
+          "statistics)\n");
     } else {
       std::printf("  (the log has no ground truth: no error statistics)\n");
     }
@@ -177,8 +209,9 @@ int run_eval(const EvalOptions& opt) {
     if (!log.has_truth()) throw host::InputError(opt.truth, 0, "the log has no truth_pos events");
     const host::TrackErrors err = host::score_track(track, log);
     if (err.stats.n == 0) {
-      throw host::InputError(opt.track, 0,
-                             "no position estimate falls within the truth's time span: nothing to score");
+      throw host::InputError(
+          opt.track, 0,
+          "no position estimate falls within the truth's time span: nothing to score");
     }
     if (opt.json) {
       nlohmann::json j = host::stats_to_json(err.stats, "m");
@@ -186,8 +219,10 @@ int run_eval(const EvalOptions& opt) {
       std::cout << j.dump(2) << "\n";
       return 0;
     }
-    std::printf("%s against %s\n%s\n%s\n%s", opt.track.c_str(), opt.truth.c_str(), host::stats_table_header().c_str(),
-                host::stats_table_row("error [m]", err.stats).c_str(), cdf_lines(err.sorted).c_str());
+    std::printf("%s against %s\n%s\n%s\n%s", opt.track.c_str(), opt.truth.c_str(),
+                host::stats_table_header().c_str(),
+                host::stats_table_row("error [m]", err.stats).c_str(),
+                cdf_lines(err.sorted).c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "indoorfuse eval: %s\n", e.what());
@@ -199,10 +234,14 @@ int run_eval(const EvalOptions& opt) {
 
 void add_replay_commands(CLI::App& app, int& exit_code) {
   auto sim = std::make_shared<SimulateOptions>();
-  CLI::App* s = app.add_subcommand("simulate", "Simulate a scenario into an event log and a site file");
-  s->add_option("--scenario", sim->scenario, "Scenario name (scenarios/NAME.json) or file")->required();
+  CLI::App* s =
+      app.add_subcommand("simulate", "Simulate a scenario into an event log and a site file");
+  s->add_option("--scenario", sim->scenario, "Scenario name (scenarios/NAME.json) or file")
+      ->required();
   s->add_option("--seed", sim->seed, "Random seed")->capture_default_str();
-  s->add_option("--out", sim->out, "Event log to write (sweeps: CSV beacon_id,distance_m,rssi_dbm,...)")->required();
+  s->add_option("--out", sim->out,
+                "Event log to write (sweeps: CSV beacon_id,distance_m,rssi_dbm,...)")
+      ->required();
   s->add_option("--site-out", sim->site_out, "Site file the engine is given");
   s->add_option("--scenario-dir", sim->dir, "Where scenario names are looked up");
   s->callback([sim, &exit_code] { exit_code = run_simulate(*sim); });
@@ -211,17 +250,25 @@ void add_replay_commands(CLI::App& app, int& exit_code) {
   CLI::App* r = app.add_subcommand("run", "Replay an event log through the engine and score it");
   r->add_option("--site", run->site, "Site JSON")->required();
   r->add_option("--log", run->log, "Event log")->required();
-  r->add_option("--mode", run->mode, "lsq, pdr, kf, pf, seed-kf, seed-pf or best (default: the config's mode, else best)")
+  r->add_option(
+       "--mode", run->mode,
+       "lsq, pdr, kf, pf, seed-kf, seed-pf or best (default: the config's mode, else best)")
       ->check(CLI::IsMember({"lsq", "pdr", "kf", "pf", "seed-kf", "seed-pf", "best"}));
-  r->add_option("--particles", run->particles, "Particles (pf modes; default: the config's pf.particles, 5000 in the presets)");
+  r->add_option("--particles", run->particles,
+                "Particles (pf modes; default: the config's pf.particles, 5000 in the presets)");
   r->add_option("--seed", run->seed, "Particle filter seed (default: the config's pf.seed)");
   r->add_option("--out", run->out, "Track CSV to write");
   r->add_option("--config", run->config, "Engine config JSON (overrides the mode's preset)");
+  r->add_option("--report", run->report,
+                "Also write a self-contained HTML report (docs/report.md)");
+  r->add_option("--particles-every", run->particles_every,
+                "With --report: the particle cloud every N updates (pf modes)");
   r->add_flag("--json", run->json, "Print JSON: statistics, compute_us_per_update, cdf");
   r->callback([run, &exit_code] { exit_code = run_run(*run); });
 
   auto ev = std::make_shared<EvalOptions>();
-  CLI::App* e = app.add_subcommand("eval", "Score a track CSV (t_s,x_m,y_m[,status]) against a log's truth");
+  CLI::App* e =
+      app.add_subcommand("eval", "Score a track CSV (t_s,x_m,y_m[,status]) against a log's truth");
   e->add_option("--track", ev->track, "Track CSV")->required();
   e->add_option("--truth", ev->truth, "Event log with truth_pos events")->required();
   e->add_flag("--json", ev->json, "Print JSON");

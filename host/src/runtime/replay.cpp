@@ -102,6 +102,7 @@ ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConf
       result.track.push_back({est.t.seconds(), static_cast<double>(est.x_m), static_cast<double>(est.y_m),
                               static_cast<double>(est.covariance_m2.a), static_cast<double>(est.covariance_m2.b),
                               static_cast<double>(est.covariance_m2.d), est.status, est.source});
+      if (options.on_update) options.on_update(*engine);
     }
   }
   result.compute_us_per_update = result.updates ? compute_us / static_cast<double>(result.updates) : 0;

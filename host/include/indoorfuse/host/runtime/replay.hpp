@@ -44,6 +44,9 @@ struct ReplayOptions {
   bool rate_from_log = true;
   /// Called with the fraction done (0..1) every ~1 % of the events, when set.
   std::function<void(double)> progress;
+  /// Called after each event that produced an estimate (the engine as it is then), when set:
+  /// the report's particle snapshots.
+  std::function<void(const fusion::Localizer&)> on_update;
 };
 
 constexpr std::size_t kMaxReplayParticles = kMaxValidatedParticles;
