@@ -1,18 +1,16 @@
 #include "indoorfuse/host/eval/demo.hpp"
 
-#include "indoorfuse/host/eval/beacon_fits.hpp"
-
 #include <algorithm>
 #include <map>
 #include <stdexcept>
 
-#include "indoorfuse/trilateration/trilaterator.hpp"
-
-#include "indoorfuse/host/io/localizer_config.hpp"
-#include "indoorfuse/host/eval/scoring.hpp"
-#include "indoorfuse/host/runtime/replay.hpp"
+#include "indoorfuse/host/eval/beacon_fits.hpp"
 #include "indoorfuse/host/eval/report.hpp"
+#include "indoorfuse/host/eval/scoring.hpp"
+#include "indoorfuse/host/io/localizer_config.hpp"
+#include "indoorfuse/host/runtime/replay.hpp"
 #include "indoorfuse/ranging/path_loss_fit.hpp"
+#include "indoorfuse/trilateration/trilaterator.hpp"
 
 namespace indoorfuse::host {
 namespace {
@@ -60,7 +58,8 @@ EventLog as_log(const sim::SimulationOutput& sim, const std::string& name) {
 
 }  // namespace
 
-Site calibrate_site_by_sweep(const sim::Scenario& scenario, const Site& engine_site, std::uint64_t seed) {
+Site calibrate_site_by_sweep(const sim::Scenario& scenario, const Site& engine_site,
+                             std::uint64_t seed) {
   sim::Scenario sweep = scenario;
   sweep.kind = "pathloss_sweep";
   sweep.sweep_distances_m.clear();
@@ -91,9 +90,10 @@ Site calibrate_site_by_sweep(const sim::Scenario& scenario, const Site& engine_s
 
 nlohmann::json run_demo(const DemoOptions& opt) {
   if (opt.runs < 1) throw std::invalid_argument("demo: runs must be at least 1");
-  const Method methods[] = {{"lsq", fusion::Mode::kLsq, false},         {"lsq-omega", fusion::Mode::kLsq, false},
-                            {"pdr", fusion::Mode::kPdr, false},         {"seed-kf", fusion::Mode::kSeedKf, false},
-                            {"seed-pf", fusion::Mode::kSeedPf, false},  {"best", fusion::Mode::kBest, true}};
+  const Method methods[] = {
+      {"lsq", fusion::Mode::kLsq, false},        {"lsq-omega", fusion::Mode::kLsq, false},
+      {"pdr", fusion::Mode::kPdr, false},        {"seed-kf", fusion::Mode::kSeedKf, false},
+      {"seed-pf", fusion::Mode::kSeedPf, false}, {"best", fusion::Mode::kBest, true}};
   nlohmann::json out = nlohmann::json::object();
   for (const std::string& name : opt.scenarios) {
     const sim::Scenario sc = sim::load_scenario(name, opt.scenario_dir);
@@ -103,6 +103,8 @@ nlohmann::json run_demo(const DemoOptions& opt) {
     std::map<std::string, std::vector<double>> seed_protocol_run_means;
     std::map<std::string, double> compute;
     std::string best_config;
+    DemoFigure figure;
+    figure.scenario = name;
     // Seed eq. 17: Omega from the experiments without rejection, the floor of the largest upper
     // quartile of x and of y over the runs. First pass: those experiments.
     trilateration::OmegaEstimator omega_estimator;
@@ -117,12 +119,14 @@ nlohmann::json run_demo(const DemoOptions& opt) {
       const ReplayResult r = replay(as_log(simulated, name), simulated.engine_site, cfg, ro);
       std::vector<Vec2> fixes;
       for (const TrackPoint& p : r.track) {
-        if (is_position_estimate(p.status)) fixes.push_back({static_cast<Real>(p.x_m), static_cast<Real>(p.y_m)});
+        if (is_position_estimate(p.status))
+          fixes.push_back({static_cast<Real>(p.x_m), static_cast<Real>(p.y_m)});
       }
       std::vector<Real> scratch(fixes.size());
       Vec2 p75;
       if (trilateration::upper_quartiles(Span<const Vec2>(fixes.data(), fixes.size()),
-                                         Span<Real>(scratch.data(), scratch.size()), &p75) == Status::kOk) {
+                                         Span<Real>(scratch.data(), scratch.size()),
+                                         &p75) == Status::kOk) {
         (void)omega_estimator.add_experiment(p75);
       }
     }
@@ -130,7 +134,8 @@ nlohmann::json run_demo(const DemoOptions& opt) {
     (void)omega_estimator.omega(&omega);
     for (int run = 0; run < opt.runs; ++run) {
       const std::uint64_t seed = opt.first_seed + static_cast<std::uint64_t>(run);
-      if (opt.progress) opt.progress(name + " run " + std::to_string(run + 1) + "/" + std::to_string(opt.runs));
+      if (opt.progress)
+        opt.progress(name + " run " + std::to_string(run + 1) + "/" + std::to_string(opt.runs));
       const sim::SimulationOutput simulated = sim::simulate(sc, seed);
       const EventLog log = as_log(simulated, name);
       const Site calibrated = calibrate_site_by_sweep(sc, simulated.engine_site, seed + 1000);
@@ -150,15 +155,28 @@ nlohmann::json run_demo(const DemoOptions& opt) {
         }
         ReplayOptions ro;
         ro.seed = seed;
-        const ReplayResult r = replay(log, m.calibrated_site ? calibrated : simulated.engine_site, cfg, ro);
+        const ReplayResult r =
+            replay(log, m.calibrated_site ? calibrated : simulated.engine_site, cfg, ro);
         const TrackErrors e = score_track(r.track, log);
         for (double v : e.sorted) pooled[key].push_back(static_cast<Real>(v));
+        if (opt.figures && run == 0) {
+          if (figure.first_run.empty()) {
+            figure.site = simulated.engine_site;
+            for (const LogEvent& ev : log.events) {
+              if (ev.type == EventType::kTruthPos) figure.truth.push_back(ev);
+            }
+          }
+          figure.first_run.emplace_back(key, r.track);
+        }
         run_means[key].push_back(static_cast<double>(e.stats.mean));
         const TrackErrors first = score_track(r.track, log, kSeedMeasurementsPerTest);
         for (double v : first.sorted) seed_protocol[key].push_back(static_cast<Real>(v));
         seed_protocol_run_means[key].push_back(static_cast<double>(first.stats.mean));
         compute[key] += r.compute_us_per_update / opt.runs;
-        if (key == "best") best_config = "tight-coupled PF on per-beacon RSSI, heading-bias and step-scale states, site bounds, ESS resampling; beacons calibrated by a simulated sweep";
+        if (key == "best")
+          best_config =
+              "tight-coupled PF on per-beacon RSSI, heading-bias and step-scale states, site "
+              "bounds, ESS resampling; beacons calibrated by a simulated sweep";
       }
     }
     nlohmann::json scen = nlohmann::json::object();
@@ -181,6 +199,14 @@ nlohmann::json run_demo(const DemoOptions& opt) {
       scen[key] = j;
     }
     out[name] = scen;
+    if (opt.figures) {
+      for (const Method& m : methods) {
+        std::vector<double> v(pooled[m.key].begin(), pooled[m.key].end());
+        std::sort(v.begin(), v.end());
+        figure.pooled_sorted_m.emplace_back(m.key, std::move(v));
+      }
+      opt.figures->push_back(std::move(figure));
+    }
   }
   return out;
 }

@@ -526,12 +526,15 @@ void render_bars(std::ostringstream& o, const BarGroup& g) {
     const double y = 4 + row_h * static_cast<double>(i);
     const double top = std::max(std::fabs(b.value), b.peer ? std::fabs(*b.peer) : 0.0);
     const double len = top > 0 ? bar_w * std::fabs(b.value) / top : 0;
-    const bool ahead = !b.peer || (b.higher_is_better ? b.value >= *b.peer : b.value <= *b.peer);
+    const char* standing = !b.peer ? "no-peer"
+                           : (b.higher_is_better ? b.value >= *b.peer : b.value <= *b.peer)
+                               ? "ahead"
+                               : "behind";
     std::string metric = b.metric;
     if (metric.size() > 52) metric = metric.substr(0, 50) + "…";
     o << "<g class=\"bar-row\" data-metric=\"" << esc(b.metric) << "\"><title>" << esc(b.metric)
       << " — " << esc(b.protocol) << "</title><text class=\"bar-label\" x=\"0\" y=\"" << num(y + 15)
-      << "\">" << esc(metric) << "</text><rect class=\"bar ours " << (ahead ? "ahead" : "behind")
+      << "\">" << esc(metric) << "</text><rect class=\"bar ours " << standing
       << "\" x=\"" << num(label_w) << "\" y=\"" << num(y + 3) << "\" width=\"" << num(len)
       << "\" height=\"14\"/>";
     o << "<text class=\"bar-value\" x=\"" << num(label_w + bar_w + 8) << "\" y=\"" << num(y + 15)
@@ -662,7 +665,7 @@ figure { margin: 12px 0; } svg { max-width: 100%; height: auto; display: block; 
 table { border-collapse: collapse; margin: 10px 0; font-size: 13px; }
 th, td { border-bottom: 1px solid #ddd; padding: 3px 10px; text-align: right; }
 th:first-child, td:first-child { text-align: left; }
-.bar.ours.ahead { fill: #009e73; } .bar.ours.behind { fill: #d55e00; } .bar.peer { fill: #aaa; }
+.bar.ours.ahead { fill: #009e73; } .bar.ours.behind { fill: #d55e00; } .bar.ours.no-peer { fill: #56b4e9; } .bar.peer { fill: #aaa; }
 .bar-label { font-size: 12px; } .bar-value, .bar-note { font-size: 11px; fill: #555; }
 )CSS";
 
