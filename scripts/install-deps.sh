@@ -6,7 +6,7 @@ set -eu
 PACKAGES="g++ make cmake libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev \
 python3 python3-numpy python3-scipy \
 gcc-arm-none-eabi binutils-arm-none-eabi picolibc-arm-none-eabi libstdc++-arm-none-eabi-picolibc \
-qemu-system-arm"
+qemu-system-arm chromium"
 
 missing=""
 for pkg in $PACKAGES; do
@@ -15,16 +15,28 @@ for pkg in $PACKAGES; do
   fi
 done
 
-if [ -z "$missing" ]; then
-  exit 0
+# Node.js for the browser tests' driver: any Debian nodejs (18 and later) runs it.
+command -v node > /dev/null 2>&1 || missing="$missing nodejs"
+command -v npm > /dev/null 2>&1 || missing="$missing npm"
+
+if [ -n "$missing" ]; then
+  echo "install-deps: installing:$missing"
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "install-deps: need root to run apt-get (or install these packages yourself):$missing" >&2
+    exit 1
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  # shellcheck disable=SC2086
+  apt-get install -y -qq --no-install-recommends $missing
 fi
 
-echo "install-deps: installing:$missing"
-if [ "$(id -u)" -ne 0 ]; then
-  echo "install-deps: need root to run apt-get (or install these packages yourself):$missing" >&2
-  exit 1
+# playwright-core (the pinned version in tests/browser/package-lock.json) drives Debian's
+# Chromium in the browser tests; it downloads no browser.
+here=$(cd "$(dirname "$0")/.." && pwd)
+if [ ! -f "$here/tests/browser/node_modules/playwright-core/package.json" ] ||
+   ! grep -q "\"version\": \"$(sed -n 's/.*"playwright-core": "\(.*\)".*/\1/p' "$here/tests/browser/package.json")\"" \
+     "$here/tests/browser/node_modules/playwright-core/package.json"; then
+  echo "install-deps: npm ci in tests/browser (playwright-core)"
+  (cd "$here/tests/browser" && npm ci --no-audit --no-fund --loglevel=error)
 fi
-export DEBIAN_FRONTEND=noninteractive
-apt-get update -qq
-# shellcheck disable=SC2086
-apt-get install -y -qq --no-install-recommends $missing

@@ -70,3 +70,11 @@ add_test(NAME package.consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer
                  -DCXX_COMPILER=${CMAKE_CXX_COMPILER} "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
                  "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}" -P ${CMAKE_CURRENT_SOURCE_DIR}/package/consumer.cmake)
+
+# The HTML reports in headless Chromium (tests/browser; docs/report.md).
+foreach(case report run demo accuracy long broken)
+  add_test(NAME browser.report.${case}
+           COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/report_test.sh ${case} $<TARGET_FILE:indoorfuse>
+                   ${CMAKE_CURRENT_BINARY_DIR}/browser ${PROJECT_SOURCE_DIR}/../shared/data)
+  set_tests_properties(browser.report.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endforeach()
