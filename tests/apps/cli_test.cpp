@@ -645,3 +645,78 @@ TEST(Cli, BenchAccuracyWithNoDatasetFailsAndKeepsItsOutFile) {
   std::getline(in, first);
   EXPECT_EQ(first, "kept");
 }
+
+namespace report_tests {
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST(Cli, ReportRefusesBadInputAndWritesNothing) {
+  const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  const std::string site = data + "golden.site.json", log = data + "golden.log";
+  const std::string out = ::testing::TempDir() + "indoorfuse_report_bad.html";
+  std::filesystem::remove(out);
+  // One label per track.
+  Result r = run_cli("report --site " + site + " --log " + log + " --track " + data + "golden.lsq.track.csv --label a --label b --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("one --label per --track"), std::string::npos) << r.out;
+  // A track that does not exist, a malformed one.
+  r = run_cli("report --site " + site + " --log " + log + " --track " + data + "no-such.csv --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  const std::string bad = write_temp("bad_track.csv", "t_s,x_m,y_m\n1.0,2.0\n");
+  r = run_cli("report --site " + site + " --log " + log + " --track " + bad + " --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("bad_track.csv:2"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_FALSE(std::filesystem::exists(out + ".part"));
+  // --out may not be an input.
+  const std::string keep = ::testing::TempDir() + "indoorfuse_report_keep.csv";
+  std::filesystem::copy_file(data + "golden.lsq.track.csv", keep, std::filesystem::copy_options::overwrite_existing);
+  r = run_cli("report --site " + site + " --log " + log + " --track " + keep + " --out " + keep);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(read_all(keep), read_all(data + "golden.lsq.track.csv"));
+  // An unknown mode is a usage error.
+  r = run_cli("report --site " + site + " --log " + log + " --mode fastest --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+TEST(Cli, ReportTableHoldsTheNumbersOfRunJson) {
+  const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  const std::string site = data + "golden.site.json", log = data + "golden.log";
+  const std::string out = ::testing::TempDir() + "indoorfuse_report_table.html";
+  const Result j = run_cli_stdout("run --site " + site + " --log " + log + " --mode pdr --json");
+  ASSERT_EQ(j.exit_code, 0);
+  const nlohmann::json stats = nlohmann::json::parse(j.out);
+  const Result r = run_cli("report --site " + site + " --log " + log + " --mode pdr --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const std::string html = read_all(out);
+  char row[256];
+  std::snprintf(row, sizeof row, "<tr><td>pdr</td><td>%d</td><td>%.3f</td><td>%.3f</td><td>%.3f</td><td>%.3f</td><td>%.3f</td><td>%.3f</td></tr>",
+                stats["n"].get<int>(), stats["mean_m"].get<double>(), stats["std_m"].get<double>(),
+                stats["p50_m"].get<double>(), stats["p75_m"].get<double>(), stats["p90_m"].get<double>(),
+                stats["max_m"].get<double>());
+  EXPECT_NE(html.find(row), std::string::npos) << row;
+  // Self-contained: nothing fetched from elsewhere.
+  EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/2000/svg"));
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  EXPECT_EQ(html.find(" src="), std::string::npos);
+}
+
+TEST(Cli, ReportEscapesBeaconIdsAndLabels) {
+  const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  const std::string site = write_temp("report_site.json", R"({"beacons": [
+    {"id": "<b>&1", "x_m": 0, "y_m": 0}, {"id": "b\"2", "x_m": 4, "y_m": 0}, {"id": "b3", "x_m": 2, "y_m": 4}]})");
+  const std::string log = write_temp("report.log", "# indoorfuse event log v1\nt_s,type,v1,v2,v3,v4\n0,truth_pos,0,0,,\n2,truth_pos,2,2,,\n");
+  const std::string track = write_temp("report_track.csv", "t_s,x_m,y_m,status\n0.5,0.4,0.6,ok\n1.5,1.4,1.6,ok\n");
+  const std::string out = ::testing::TempDir() + "indoorfuse_report_escape.html";
+  const Result r = run_cli("report --site " + site + " --log " + log + " --track " + track + " --label '</script><i>x' --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const std::string html = read_all(out);
+  EXPECT_EQ(html.find("<b>&1"), std::string::npos);
+  EXPECT_NE(html.find("&lt;b&gt;&amp;1"), std::string::npos);
+  EXPECT_EQ(html.find("</script><i>"), std::string::npos);  // neither in the markup nor in the data
+}
+
+}  // namespace report_tests
