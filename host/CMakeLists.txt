@@ -31,3 +31,14 @@ else()
   target_link_libraries(indoorfuse_speed PUBLIC indoorfuse_host)
 endif()
 indoorfuse_set_warnings(indoorfuse_speed)
+
+# serve/: the live service over MQTT (libmosquitto), its ESPresense-companion config.yaml
+# (yaml-cpp) and its device snapshot (SQLite). Debian: libmosquitto-dev libyaml-cpp-dev
+# libsqlite3-dev.
+find_package(yaml-cpp REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
+add_library(indoorfuse_serve STATIC src/serve/serve_config.cpp src/serve/tracker.cpp src/serve/service.cpp)
+target_link_libraries(indoorfuse_serve PUBLIC indoorfuse_host PRIVATE yaml-cpp SQLite::SQLite3 PkgConfig::MOSQUITTO)
+indoorfuse_set_warnings(indoorfuse_serve)
