@@ -2,10 +2,11 @@
 #   make demo   - build and run the default scenario end to end
 #   make test   - build and run every test (host, both precisions, CLI, MCU link check)
 #   make build  - build only
+#   make serve-demo - a Mosquitto broker, indoorfuse serve and a replayed walk (under a minute)
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CLI := build/bin/indoorfuse
 
-.PHONY: deps build demo test test-sanitize test-tsan mcu mcu-qemu device-report bench format clean
+.PHONY: deps build demo serve-demo test test-sanitize test-tsan mcu mcu-qemu device-report bench format clean
 
 deps:
 	@./scripts/install-deps.sh
@@ -16,6 +17,9 @@ build: deps
 
 demo: build
 	./$(CLI) demo
+
+serve-demo: build
+	./scripts/serve-demo.sh
 
 mcu: deps
 	cmake --preset mcu-cortex-m4
