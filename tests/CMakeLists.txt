@@ -78,3 +78,16 @@ foreach(case report run demo accuracy long broken)
                    ${CMAKE_CURRENT_BINARY_DIR}/browser ${PROJECT_SOURCE_DIR}/../shared/data)
   set_tests_properties(browser.report.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
+
+# indoorfuse serve against a real Mosquitto broker (tests/serve; docs/serve.md).
+foreach(case equivalence faults restart auth tls snapshot config)
+  add_test(NAME serve.broker.${case}
+           COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/serve/serve_test.sh ${case} $<TARGET_FILE:indoorfuse>
+                   ${CMAKE_CURRENT_BINARY_DIR}/serve)
+  set_tests_properties(serve.broker.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
+endforeach()
+
+add_executable(serve_tests serve/tracker_test.cpp)
+target_compile_definitions(serve_tests PRIVATE ${INDOORFUSE_TEST_DEFINITIONS})
+target_link_libraries(serve_tests PRIVATE indoorfuse_serve GTest::gtest_main)
+gtest_discover_tests(serve_tests DISCOVERY_TIMEOUT 60)

@@ -224,7 +224,7 @@ void Tracker::on_message(const std::string& topic, const std::string& payload, d
     d->t0 = t;
     d->window_end = t + config_.window_s;
   }
-  if (d->open && t >= d->window_end) close_window(*d, now_s, out);
+  if (d->open && t >= d->window_end) close_window(*d, d->window_end, now_s, out);
   if (t >= d->window_end) {
     // The next window of the grid t0 + k * window that holds t.
     d->window_end = d->t0 + (std::floor((t - d->t0) / config_.window_s) + 1) * config_.window_s;
@@ -243,16 +243,17 @@ void Tracker::on_message(const std::string& topic, const std::string& payload, d
   ++metrics_.accepted;
 }
 
-void Tracker::close_window(Device& d, double now_s, std::vector<OutMessage>* out) {
+void Tracker::close_window(Device& d, double at_s, double now_s, std::vector<OutMessage>* out) {
   const auto started = std::chrono::steady_clock::now();
   d.open = false;
-  d.last_t = std::max(d.last_t, d.window_end);  // a later reading before this end is out of order
-  const Status st = d.engine->on_scan_end(Timestamp::from_seconds(d.window_end));
+  const Status st = d.engine->on_scan_end(Timestamp::from_seconds(at_s));
   d.last_fixes = d.heard;
   d.heard = 0;
   if (st != Status::kOk) {
     reject("engine_refused", d.id + ": scan end " + to_string(st), now_s);
-  } else if (d.engine->updated()) {
+  } else if (d.engine->updated() && (d.has_start || d.engine->diagnostics().fixes_ok > 0)) {
+    // Published once the engine has placed the device: a first fix, or a restored state
+    // (before that its estimate is only the configured start).
     publish(d, now_s, out);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
     if (latencies_ms_.size() < kLatencyRing) {
@@ -366,8 +367,9 @@ void Tracker::publish(Device& d, double now_s, std::vector<OutMessage>* out) {
 void Tracker::tick(double now_s, std::vector<OutMessage>* out) {
   for (auto it = devices_.begin(); it != devices_.end();) {
     Device& d = *it->second;
-    // A device that went quiet: its open window is fused at its end.
-    if (d.engine && d.open && now_s - d.last_arrival_s >= 2 * config_.window_s) close_window(d, now_s, out);
+    // A device that went quiet: its open window is fused at its last reading (readings that
+    // come later, at or after it, go on in the same grid).
+    if (d.engine && d.open && now_s - d.last_arrival_s >= 2 * config_.window_s) close_window(d, d.last_t, now_s, out);
     if (now_s - d.last_seen_s >= config_.timeout_s && d.state != "not_home" && d.discovered) {
       d.state = "not_home";
       out->push_back({config_.output_prefix + "/" + d.id, "not_home", true});
@@ -388,7 +390,7 @@ void Tracker::tick(double now_s, std::vector<OutMessage>* out) {
 
 void Tracker::close_windows(double now_s, std::vector<OutMessage>* out) {
   for (auto& [id, d] : devices_) {
-    if (d->engine && d->open) close_window(*d, now_s, out);
+    if (d->engine && d->open) close_window(*d, d->last_t, now_s, out);
   }
 }
 

@@ -86,7 +86,8 @@ class Tracker {
   struct Device;
   void reject(const std::string& reason, const std::string& detail, double now_s);
   Device* device_for(const std::string& id, const std::string& name, double now_s);
-  void close_window(Device& d, double now_s, std::vector<OutMessage>* out);
+  /// Fuses the device's open window with a scan end at `at_s` (message time).
+  void close_window(Device& d, double at_s, double now_s, std::vector<OutMessage>* out);
   void publish(Device& d, double now_s, std::vector<OutMessage>* out);
   std::string room_at(double x, double y, const std::string& floor_hint, std::string* floor) const;
 
