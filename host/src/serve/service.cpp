@@ -37,6 +37,7 @@ class MqttClient {
     init_library();
     m_ = mosquitto_new(client_id.c_str(), true, this);
     if (!m_) throw std::runtime_error("cannot create an MQTT client");
+    mosquitto_int_option(m_, MOSQ_OPT_TCP_NODELAY, 1);  // a position is one small packet: no Nagle delay
     if (!s.username.empty() &&
         mosquitto_username_pw_set(m_, s.username.c_str(), s.password.empty() ? nullptr : s.password.c_str()) != MOSQ_ERR_SUCCESS) {
       throw InputError(source, 0, "mqtt: cannot use this username / password");
