@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -226,6 +227,39 @@ TEST(Tracker, SnapshotRoundTripsThroughSqlite) {
   Tracker late(config());
   late.restore(back, 0, 1100);  // 101 s later: away
   EXPECT_EQ(late.devices(), 0u);
+}
+
+TEST(Tracker, NodeReadingsCalibrateTheReceiversPathLossWhenAskedTo) {
+  // The receivers at (0,0,1), (5,4,1), (10,0,1) hear each other: RSSI(1 m) -65 dBm, gamma 2.5.
+  std::string yaml = kConfig;
+  yaml += "  node_calibration: true\n";
+  const ServeConfig c = indoorfuse::host::serve::load_serve_config(write_yaml("calib.yaml", yaml));
+  Tracker tr(c);
+  Tracker off(config());
+  std::vector<OutMessage> out;
+  unsigned seed = 1;
+  const auto noise = [&seed] {  // a small deterministic spread, +-1 dB
+    seed = seed * 1103515245u + 12345u;
+    return static_cast<double>((seed >> 16) % 2001) / 1000.0 - 1.0;
+  };
+  for (int k = 0; k < 60; ++k) {
+    for (const char* tx : {"middle", "east_corner"}) {
+      const std::size_t a = c.find_node("west_corner"), b = c.find_node(tx);
+      const double d = std::hypot(c.nodes[a].x - c.nodes[b].x, c.nodes[a].y - c.nodes[b].y);
+      const double rssi = -65 - 25 * std::log10(d) + noise();
+      const std::string topic = std::string("espresense/devices/node:") + tx + "/west_corner";
+      tr.on_message(topic, reading(std::string("node:") + tx, rssi, k), k, &out);
+      off.on_message(topic, reading(std::string("node:") + tx, rssi, k), k, &out);
+    }
+  }
+  EXPECT_EQ(tr.devices(), 0u);  // node readings are not devices
+  EXPECT_EQ(tr.metrics().node_readings, 120u);
+  EXPECT_EQ(tr.metrics().node_calibrations, 2u);
+  const auto& m = tr.node_model(c.find_node("west_corner"));
+  EXPECT_NEAR(m.rssi_at_1m_dbm, -65, 1.5);
+  EXPECT_NEAR(m.exponent, 2.5, 0.2);
+  EXPECT_EQ(off.metrics().node_calibrations, 0u);  // opt-in
+  EXPECT_EQ(off.node_model(0).rssi_at_1m_dbm, -59);
 }
 
 TEST(ServeConfig, RefusesWhatItCannotUse) {

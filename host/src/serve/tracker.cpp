@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -15,6 +16,9 @@ constexpr double kLogEveryS = 60;
 /// Readings outside this range are not a BLE receiver's (dBm).
 constexpr double kMinRssiDbm = -130, kMaxRssiDbm = 20;
 constexpr std::size_t kMaxTopicBytes = 256;
+/// Node calibration: samples kept per node, and a refit every kRefitEvery new ones.
+constexpr std::size_t kNodeSamples = 600;
+constexpr std::size_t kRefitEvery = 50;
 
 std::vector<std::string> split_topic(const std::string& t) {
   std::vector<std::string> parts(1);
@@ -101,6 +105,41 @@ Tracker::Tracker(const ServeConfig& config) : config_(config), site_(config.site
     throw InputError(config_.path, 0, std::string("the engine refuses the indoorfuse.engine settings: ") + to_string(st));
   }
   latencies_ms_.reserve(kLatencyRing);
+  node_samples_.resize(config_.nodes.size());
+  node_new_samples_.assign(config_.nodes.size(), 0);
+}
+
+void Tracker::calibrate_node(std::size_t rx, std::size_t tx, double rssi, double now_s) {
+  const Node &a = config_.nodes[rx], &b = config_.nodes[tx];
+  const double d = std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z));
+  if (!(d > 0.3) || rx == tx) return;
+  std::vector<ranging::RssiDistanceSample>& v = node_samples_[rx];
+  if (v.size() >= kNodeSamples) v.erase(v.begin());
+  v.push_back({static_cast<Real>(d), static_cast<Real>(rssi)});
+  if (++node_new_samples_[rx] < kRefitEvery) return;
+  node_new_samples_[rx] = 0;
+  // Two or more distances: P0 and gamma; one: gamma with the node's P0.
+  bool distinct = false;
+  for (const auto& s : v) distinct = distinct || std::fabs(static_cast<double>(s.distance_m - v.front().distance_m)) > 0.5;
+  ranging::PathLossFit fit;
+  const Span<const ranging::RssiDistanceSample> span(v.data(), v.size());
+  const Status st = distinct ? ranging::fit_joint(span, &fit) : ranging::fit_exponent(span, node_model(rx).rssi_at_1m_dbm, &fit);
+  const double g = static_cast<double>(fit.model.exponent), p0 = static_cast<double>(fit.model.rssi_at_1m_dbm);
+  if (st != Status::kOk || !(g >= 1 && g <= 6) || !(p0 >= -100 && p0 <= -20)) {
+    if (log) log("node calibration of " + a.id + ": no usable fit yet (" + std::to_string(v.size()) + " samples)");
+    return;
+  }
+  ranging::PathLossModel m = fit.model;
+  m.shadowing_sigma_db = std::max(Real(2), fit.model.shadowing_sigma_db);
+  engine_site_->set_model(rx, m);
+  ++metrics_.node_calibrations;
+  if (log && now_s - last_logged_["node_calibration"] >= kLogEveryS) {
+    last_logged_["node_calibration"] = now_s;
+    char line[160];
+    std::snprintf(line, sizeof line, "node calibration of %s: RSSI(1 m) %.1f dBm, gamma %.2f, sigma %.1f dB from %zu readings",
+                  a.id.c_str(), p0, g, static_cast<double>(m.shadowing_sigma_db), v.size());
+    log(line);
+  }
 }
 
 Tracker::~Tracker() = default;
@@ -172,8 +211,12 @@ void Tracker::on_message(const std::string& topic, const std::string& payload, d
   const std::size_t node = config_.find_node(node_id);
   if (node == ServeConfig::npos) return reject("unknown_node", topic, now_s);
   if (device_id.rfind("node:", 0) == 0) {
-    ++metrics_.node_readings;  // node-to-node readings are not tracked as devices
+    // One receiver hearing another: never a tracked device; with node_calibration, a sample of
+    // the receiver's path loss at the known distance between the two.
+    ++metrics_.node_readings;
     ++metrics_.accepted;
+    const std::size_t tx = config_.find_node(device_id.substr(5));
+    if (config_.node_calibration && tx != ServeConfig::npos) calibrate_node(node, tx, rssi, now_s);
     return;
   }
   const std::string name = j.contains("name") && j["name"].is_string() ? j["name"].get<std::string>() : "";
@@ -406,6 +449,7 @@ std::string Tracker::metrics_json() const {
                       {"devices_tracked", devices_.size()},
                       {"devices_created", metrics_.devices_created},
                       {"devices_dropped", metrics_.devices_dropped},
+                      {"node_calibrations", metrics_.node_calibrations},
                       {"update_latency_ms", {{"p50", percentile(latencies_ms_, 0.5)}, {"p99", percentile(latencies_ms_, 0.99)},
                                              {"samples", latencies_ms_.size()}}}};
   return j.dump();

@@ -24,6 +24,8 @@ class EngineSite {
   EngineSite& operator=(const EngineSite&) = delete;
   const fusion::SiteInfo& info() const { return info_; }
   bool uncalibrated() const { return uncalibrated_; }
+  /// Replaces beacon i's path loss (the engines using info() see it at their next reading).
+  void set_model(std::size_t i, const ranging::PathLossModel& model) { beacons_.at(i).model = model; }
 
  private:
   std::vector<fusion::BeaconInfo> beacons_;

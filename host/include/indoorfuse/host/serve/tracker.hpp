@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "indoorfuse/fusion/localizer.hpp"
+#include "indoorfuse/ranging/path_loss_fit.hpp"
 #include "indoorfuse/host/runtime/replay.hpp"
 #include "indoorfuse/host/serve/serve_config.hpp"
 
@@ -42,6 +43,7 @@ struct ServeMetrics {
   std::uint64_t node_readings = 0;
   std::uint64_t devices_created = 0;
   std::uint64_t devices_dropped = 0;
+  std::uint64_t node_calibrations = 0;  ///< Path-loss refits from node-to-node readings.
 };
 
 class Tracker {
@@ -67,6 +69,8 @@ class Tracker {
   std::string metrics_json() const;
   const ServeMetrics& metrics() const { return metrics_; }
   std::size_t devices() const { return devices_.size(); }
+  /// Node i's path loss as the engines use it now.
+  const ranging::PathLossModel& node_model(std::size_t i) const { return engine_site_->info().beacons[i].model; }
 
   std::string status_topic() const;
   std::string metrics_topic() const;
@@ -90,6 +94,7 @@ class Tracker {
   void close_window(Device& d, double at_s, double now_s, std::vector<OutMessage>* out);
   void publish(Device& d, double now_s, std::vector<OutMessage>* out);
   std::string room_at(double x, double y, const std::string& floor_hint, std::string* floor) const;
+  void calibrate_node(std::size_t receiver, std::size_t transmitter, double rssi, double now_s);
 
   ServeConfig config_;
   Site site_;
@@ -100,6 +105,10 @@ class Tracker {
   std::vector<double> latencies_ms_;  ///< Ring of the last updates' latencies.
   std::size_t latency_next_ = 0;
   double next_metrics_s_ = -1;
+  /// Per node: node-to-node samples (distance, RSSI), the newest kNodeSamples, and how many
+  /// arrived since its last fit.
+  std::vector<std::vector<ranging::RssiDistanceSample>> node_samples_;
+  std::vector<std::size_t> node_new_samples_;
 };
 
 }  // namespace indoorfuse::host::serve
