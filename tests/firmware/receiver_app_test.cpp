@@ -77,13 +77,23 @@ class FakeImu : public Imu {
   int k_ = 0;
 };
 
+/// The card: what was flushed survives a reboot; what was only written is lost with it.
 class StringStorage : public Storage {
  public:
   bool write(const char* data, std::size_t size) override {
-    text.append(data, size);
+    pending.append(data, size);
     return true;
   }
+  bool flush() override {
+    text += pending;
+    pending.clear();
+    ++flushes;
+    return true;
+  }
+  bool empty() override { return text.empty() && pending.empty(); }
   std::string text;
+  std::string pending;
+  int flushes = 0;
 };
 
 const char* const kIds[3] = {"uuid-a", "uuid-b", "uuid-c"};
@@ -113,8 +123,11 @@ TEST(ReceiverApp, TasksFeedTheEngineAndTheLogReplaysToTheSameEstimate) {
     imu.refill(250);
     EXPECT_EQ(app.imu_task_iteration(imu), 250u);
     app.ble_task_iteration(scanner);
+    app.flush_log();
   }
   const ReceiverStats st = app.stats();
+  EXPECT_EQ(st.log_dropped, 0u);
+  EXPECT_EQ(sd.flushes, 20);
   EXPECT_EQ(st.windows, 20u);
   EXPECT_EQ(st.adverts_used, 20u * 9u);
   EXPECT_EQ(st.adverts_ignored, 20u * 3u);
@@ -141,6 +154,118 @@ TEST(ReceiverApp, TasksFeedTheEngineAndTheLogReplaysToTheSameEstimate) {
   ASSERT_FALSE(replayed.track.empty());
   EXPECT_NEAR(replayed.track.back().x_m, static_cast<double>(on_device.x_m), 1e-4);
   EXPECT_NEAR(replayed.track.back().y_m, static_cast<double>(on_device.y_m), 1e-4);
+}
+
+host::Site host_site3() {
+  host::Site site;
+  for (const char* id : {"uuid-a", "uuid-b", "uuid-c"}) site.beacons.push_back({id, 0, 0, std::nullopt, -59.0, 2.0, 4.0});
+  site.beacons[1].x_m = 3.5;
+  site.beacons[2].x_m = 1.75;
+  site.beacons[2].y_m = 4.6;
+  return site;
+}
+
+host::ReplayResult replay_text(const std::string& text, const std::string& name, const fusion::LocalizerConfig& cfg,
+                               host::EventLog* log_out = nullptr) {
+  const std::string path = ::testing::TempDir() + "indoorfuse_" + name + ".log";
+  std::ofstream(path) << text;
+  const host::EventLog log = host::read_event_log(path);
+  if (log_out) *log_out = log;
+  host::ReplayOptions ro;
+  ro.start_from_truth = false;
+  ro.rate_from_log = false;
+  return host::replay(log, host_site3(), cfg, ro);
+}
+
+/// A walk of `windows` scan windows through one app, flushing the log after each.
+void walk(ReceiverApp& app, FakeScanner& scanner, FakeImu& imu, int windows) {
+  for (int w = 0; w < windows; ++w) {
+    imu.refill(250);
+    (void)app.imu_task_iteration(imu);
+    app.ble_task_iteration(scanner);
+    app.flush_log();
+  }
+}
+
+TEST(ReceiverApp, ARebootMidWalkAppendsAndTheLogReplaysAsOneUninterruptedRun) {
+  const fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kKf);
+  ReceiverConfig rc;
+  rc.beacon_ids = kIds;
+  rc.beacon_count = 3;
+  MutexLock lock;
+  // Uninterrupted: 20 windows.
+  StringStorage whole;
+  {
+    fusion::Localizer engine(cfg, site3(), fusion::ParticleBuffers{});
+    FakeClock clock;
+    FakeScanner scanner;
+    FakeImu imu;
+    ReceiverApp app(rc, engine, lock, clock, &whole);
+    walk(app, scanner, imu, 20);
+  }
+  // The same walk with a reboot after 10 windows: a new engine, a clock from 0, the same card.
+  StringStorage card;
+  FakeScanner scanner;
+  FakeImu imu;
+  {
+    fusion::Localizer engine(cfg, site3(), fusion::ParticleBuffers{});
+    FakeClock clock;
+    ReceiverApp app(rc, engine, lock, clock, &card);
+    walk(app, scanner, imu, 10);
+    // Events after the last flush die with the power: the buffer holds them, the card does not.
+    imu.refill(30);
+    (void)app.imu_task_iteration(imu);
+    card.pending.clear();
+  }
+  {
+    fusion::Localizer engine(cfg, site3(), fusion::ParticleBuffers{});
+    FakeClock clock;
+    ReceiverApp app(rc, engine, lock, clock, &card);
+    walk(app, scanner, imu, 10);
+  }
+  EXPECT_EQ(card.text.find("# indoorfuse event log v1"), 0u);
+  EXPECT_NE(card.text.find("\n# boot\n"), std::string::npos);
+  host::EventLog joined;
+  const host::ReplayResult a = replay_text(whole.text, "uninterrupted", cfg);
+  const host::ReplayResult b = replay_text(card.text, "rebooted", cfg, &joined);
+  EXPECT_EQ(joined.boots, 1u);
+  ASSERT_EQ(a.track.size(), b.track.size());
+  // The IMU samples lost with the power shift the second half's clock by 30 ms; the filter's
+  // track is otherwise the same run.
+  double worst = 0;
+  for (std::size_t i = 0; i < a.track.size(); ++i) {
+    worst = std::max(worst, std::hypot(a.track[i].x_m - b.track[i].x_m, a.track[i].y_m - b.track[i].y_m));
+  }
+  EXPECT_LT(worst, 0.05);
+}
+
+TEST(ReceiverApp, AFullLogBufferDropsEventsAndSaysSoInTheLog) {
+  const fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kKf);
+  fusion::Localizer engine(cfg, site3(), fusion::ParticleBuffers{});
+  FakeClock clock;
+  MutexLock lock;
+  StringStorage sd;
+  ReceiverConfig rc;
+  rc.beacon_ids = kIds;
+  rc.beacon_count = 3;
+  ReceiverApp app(rc, engine, lock, clock, &sd);
+  FakeScanner scanner;
+  FakeImu imu;
+  // Ten seconds without a flush: far more than the buffer holds.
+  for (int w = 0; w < 10; ++w) {
+    imu.refill(250);
+    (void)app.imu_task_iteration(imu);
+    app.ble_task_iteration(scanner);
+  }
+  app.flush_log();
+  walk(app, scanner, imu, 2);
+  const ReceiverStats st = app.stats();
+  EXPECT_GT(st.log_dropped, 0u);
+  EXPECT_EQ(st.refused, 0u);  // the engine saw every event; only the log lost some
+  host::EventLog log;
+  (void)replay_text(sd.text, "dropped", cfg, &log);
+  EXPECT_EQ(log.dropped_events, st.log_dropped);
+  EXPECT_EQ(log.events.size() + st.log_dropped, st.imu_samples + st.adverts_used + st.windows);
 }
 
 TEST(ReceiverApp, TwoTasksOnTwoThreads) {

@@ -88,11 +88,17 @@ class SdStorage : public firmware::Storage {
  public:
   bool begin() {
     if (!SD.begin()) return false;
-    file_ = SD.open("/indoorfuse.log", FILE_WRITE);
+    // Append: a reboot or brown-out must not erase the walk recorded so far (the app writes
+    // "# boot" before the new run; the host's reader joins the two).
+    file_ = SD.open("/indoorfuse.log", FILE_APPEND);
     return static_cast<bool>(file_);
   }
   bool write(const char* data, std::size_t size) override { return file_.write(reinterpret_cast<const uint8_t*>(data), size) == size; }
-  void flush() { file_.flush(); }
+  bool flush() override {
+    file_.flush();
+    return true;
+  }
+  bool empty() override { return file_.size() == 0; }
 
  private:
   File file_;
@@ -144,11 +150,14 @@ void setup() {
 }
 
 void loop() {
+  // Every 250 ms: the log buffer to the card (under the tasks' lock, inside flush_log); once a
+  // second: the estimate to the serial port.
+  static std::uint32_t ticks = 0;
+  if (g_app) g_app->flush_log();
   fusion::Estimate e;
   char line[96];
-  if (g_app && g_app->latest(&e)) {
+  if (g_app && ++ticks % 4 == 0 && g_app->latest(&e)) {
     Serial.write(line, static_cast<std::size_t>(firmware::ReceiverApp::format_estimate(e, line, sizeof line)));
   }
-  g_sd.flush();
-  delay(1000);
+  delay(250);
 }

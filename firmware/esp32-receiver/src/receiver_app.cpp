@@ -36,11 +36,39 @@ int ReceiverApp::beacon_index(const char* id) const {
 void ReceiverApp::log_line(const char* line, int length) {
   if (!storage_ || length <= 0) return;
   if (!header_written_) {
+    // A new log starts with the header; a log that holds a run already gets a boot marker.
     static const char kHeader[] = "# indoorfuse event log v1\nt_s,type,v1,v2,v3,v4\n";
-    if (!storage_->write(kHeader, sizeof kHeader - 1)) ++stats_.log_errors;
+    static const char kBoot[] = "# boot\n";
+    const bool fresh = storage_->empty();
+    const char* first = fresh ? kHeader : kBoot;
+    const std::size_t n = fresh ? sizeof kHeader - 1 : sizeof kBoot - 1;
+    std::memcpy(log_buffer_ + log_used_, first, n);
+    log_used_ += n;
     header_written_ = true;
   }
-  if (!storage_->write(line, static_cast<std::size_t>(length))) ++stats_.log_errors;
+  const auto len = static_cast<std::size_t>(length);
+  if (log_used_ + len > kLogBufferBytes) {
+    ++stats_.log_dropped;
+    ++dropped_pending_;
+    return;
+  }
+  std::memcpy(log_buffer_ + log_used_, line, len);
+  log_used_ += len;
+}
+
+void ReceiverApp::flush_log() {
+  if (!storage_) return;
+  Held held(lock_);
+  if (log_used_ > 0 && !storage_->write(log_buffer_, log_used_)) ++stats_.log_errors;
+  log_used_ = 0;
+  if (dropped_pending_ > 0) {
+    char note[48];
+    const int n = std::snprintf(note, sizeof note, "# dropped %lu events\n", static_cast<unsigned long>(dropped_pending_));
+    if (!storage_->write(note, static_cast<std::size_t>(n))) ++stats_.log_errors;
+    dropped_pending_ = 0;
+  }
+  if (!storage_->flush()) ++stats_.log_errors;
+  ++stats_.log_flushes;
 }
 
 void ReceiverApp::log_event(const char* type, Timestamp t, const char* id, const float* v, int count) {

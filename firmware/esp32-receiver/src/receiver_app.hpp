@@ -6,8 +6,12 @@
 // configured beacons and the end of the window; the IMU task drains the IMU (BNO085 game
 // rotation vector + accelerometer, seed Algorithm 4) and feeds each sample under the lock.
 // Every event is stamped from the one clock inside the lock, so the engine sees time in order
-// whichever task runs. Optionally every event is also written to storage in the host's event-log
-// format (docs/event-log.md), so a field run can be replayed with `indoorfuse run`.
+// whichever task runs. Optionally every event is also logged in the host's event-log format
+// (docs/event-log.md), so a field run can be replayed with `indoorfuse run`: the tasks append
+// lines to a bounded buffer under the lock, and flush_log() (the Arduino loop, every 250 ms)
+// writes and flushes it to the card under the same lock. A full buffer drops events and says so
+// in the log ("# dropped N events"); a log that already holds a run gets "# boot" and the new
+// run after it, which the host's reader joins into one timeline.
 #pragma once
 
 #include <cstddef>
@@ -65,6 +69,11 @@ class Storage {
  public:
   virtual ~Storage() = default;
   virtual bool write(const char* data, std::size_t size) = 0;
+  /// Pushes what was written to the medium.
+  virtual bool flush() { return true; }
+  /// True when the log holds nothing yet (a new card or file): the app writes the header;
+  /// otherwise it appends "# boot" and carries on after the previous run.
+  virtual bool empty() { return true; }
 };
 
 // --- the application ---
@@ -84,6 +93,8 @@ struct ReceiverStats {
   std::uint32_t imu_samples = 0;
   std::uint32_t refused = 0;          ///< Events the engine refused.
   std::uint32_t log_errors = 0;
+  std::uint32_t log_dropped = 0;      ///< Events not logged: the buffer was full.
+  std::uint32_t log_flushes = 0;
 };
 
 class ReceiverApp {
@@ -104,6 +115,13 @@ class ReceiverApp {
 
   ReceiverStats stats();
 
+  /// Writes the buffered log lines to storage and flushes it, under the lock (call it from one
+  /// task, every 250 ms: at 125 Hz IMU + 100 Hz orientation + 1 Hz scans the log grows about
+  /// 14 KB/s, a quarter of the buffer per second).
+  void flush_log();
+
+  static constexpr std::size_t kLogBufferBytes = 32768;
+
  private:
   int beacon_index(const char* id) const;
   void log_line(const char* line, int length);
@@ -116,6 +134,9 @@ class ReceiverApp {
   Storage* storage_;
   bool header_written_ = false;
   ReceiverStats stats_;
+  char log_buffer_[kLogBufferBytes];
+  std::size_t log_used_ = 0;
+  std::uint32_t dropped_pending_ = 0;  ///< Dropped since the last flush (written as a note).
   ScanResult results_[128];
 };
 

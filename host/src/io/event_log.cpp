@@ -1,6 +1,7 @@
 #include "indoorfuse/host/io/event_log.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -63,10 +64,24 @@ EventLog read_event_log(const std::string& path) {
     throw InputError(path, line_no, "expected the header 't_s,type,v1,v2,v3,v4'");
   }
   double last_t = -1e300;
+  double offset_s = 0;  // after "# boot": the recorder's clock restarted at 0
   while (std::getline(in, line)) {
     ++line_no;
     const auto first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos || line[first] == '#') continue;
+    if (first == std::string::npos) continue;
+    if (line[first] == '#') {
+      if (line.compare(first, 6, "# boot") == 0) {
+        // The receiver restarted and appended: its times start again from 0 and are joined
+        // after the last event before the marker (the restart itself counts as no time).
+        ++log.boots;
+        if (!log.events.empty()) offset_s = log.events.back().t_s;
+      } else if (line.compare(first, 10, "# dropped ") == 0) {
+        char* end = nullptr;
+        const unsigned long long n = std::strtoull(line.c_str() + first + 10, &end, 10);
+        if (end != line.c_str() + first + 10 && n < 1000000000ULL) log.dropped_events += static_cast<std::size_t>(n);
+      }
+      continue;
+    }
     bool unterminated = false;
     const std::vector<std::string> f = split_fields(line, ',', &unterminated);
     if (unterminated) throw InputError(path, line_no, "a quoted field has no closing '\"'");
@@ -75,7 +90,7 @@ EventLog read_event_log(const std::string& path) {
     }
     LogEvent e;
     e.line = line_no;
-    e.t_s = parse_finite(f[0], path, line_no, "t_s");
+    e.t_s = offset_s + parse_finite(f[0], path, line_no, "t_s");
     const TypeInfo* info = nullptr;
     for (const TypeInfo& t : kTypes) {
       if (f[1] == t.name) info = &t;

@@ -47,6 +47,8 @@ LogEvent make_advert(double t_s, const std::string& beacon_id, double rssi_dbm);
 
 struct EventLog {
   std::string path;
+  std::size_t boots = 0;           ///< "# boot" markers: the recorder restarted (times joined).
+  std::size_t dropped_events = 0;  ///< Summed "# dropped N events" notes of the recorder.
   std::vector<LogEvent> events;
 
   bool has_truth() const;
