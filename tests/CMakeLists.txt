@@ -12,7 +12,8 @@ set(INDOORFUSE_CORE_TEST_SOURCES
     fusion/kalman_filter_test.cpp
     fusion/particle_filter_test.cpp
     fusion/localizer_test.cpp
-    fusion/radio_monitor_test.cpp)
+    fusion/radio_monitor_test.cpp
+    fusion/site_image_test.cpp)
 
 set(INDOORFUSE_TEST_DEFINITIONS
     INDOORFUSE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"

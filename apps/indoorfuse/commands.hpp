@@ -21,6 +21,7 @@ void add_import_command(CLI::App& app, int& exit_code);
 void add_config_command(CLI::App& app, int& exit_code);
 void add_report_command(CLI::App& app, int& exit_code);
 void add_serve_commands(CLI::App& app, int& exit_code);
+void add_site_command(CLI::App& app, int& exit_code);
 /// Scenario folder: the flag, else $INDOORFUSE_SCENARIOS, else the source tree's scenarios/.
 std::string scenario_dir(const std::string& flag);
 

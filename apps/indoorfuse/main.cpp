@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   indoorfuse::apps::add_config_command(app, exit_code);
   indoorfuse::apps::add_report_command(app, exit_code);
   indoorfuse::apps::add_serve_commands(app, exit_code);
+  indoorfuse::apps::add_site_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -720,3 +720,39 @@ TEST(Cli, ReportEscapesBeaconIdsAndLabels) {
 }
 
 }  // namespace report_tests
+
+TEST(Cli, SiteCompilesToAnImageTheInspectorReadsBack) {
+  const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  const std::string bin = ::testing::TempDir() + "indoorfuse_site.bin";
+  std::filesystem::remove(bin);
+  const std::string cfg = write_temp("site_engine.json", R"({"mode": "pf", "pf": {"particles": 1500, "seed": 9}})");
+  Result r = run_cli("site --compile " + data + "golden.site.json --config " + cfg + " --out " + bin);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = run_cli_stdout("site --inspect " + bin + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  std::ifstream site_in(data + "golden.site.json");
+  const nlohmann::json site = nlohmann::json::parse(site_in);
+  EXPECT_EQ(j["mode"], "pf");
+  EXPECT_EQ(j["particles"], 1500);
+  EXPECT_EQ(j["seed"], 9);
+  ASSERT_EQ(j["beacons"].size(), site["beacons"].size());
+  for (std::size_t i = 0; i < site["beacons"].size(); ++i) {
+    EXPECT_EQ(j["beacons"][i]["id"], site["beacons"][i]["id"]);
+    EXPECT_NEAR(j["beacons"][i]["x_m"].get<double>(), site["beacons"][i]["x_m"].get<double>(), 1e-6);
+  }
+  // A damaged image is refused.
+  std::fstream f(bin, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekp(50);
+  f.put('\x7f');
+  f.close();
+  r = run_cli("site --inspect " + bin);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("not a valid site image"), std::string::npos) << r.out;
+  // An id longer than the image holds.
+  const std::string long_id = write_temp("site_long.json", R"({"beacons": [{"id": "0123456789012345678901234567890123456789x", "x_m": 0, "y_m": 0},
+    {"id": "b", "x_m": 1, "y_m": 0}, {"id": "c", "x_m": 0, "y_m": 1}]})");
+  r = run_cli("site --compile " + long_id + " --out " + bin + ".2");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("longer than 39 bytes"), std::string::npos) << r.out;
+}

@@ -5,6 +5,7 @@
 #include <NimBLEDevice.h>
 #include <SD.h>
 
+#include "indoorfuse/fusion/site_image.hpp"
 #include "receiver_app.hpp"
 
 namespace {
@@ -12,6 +13,7 @@ namespace {
 using namespace indoorfuse;
 
 constexpr std::size_t kParticles = 5000;
+constexpr std::size_t kMaxSiteBeacons = 256;  // site.bin capacity: 64 bytes of RAM each
 const char* const kBeaconUuids[] = {"6e400001-b5a3-f393-e0a9-e50e24dcca9e",
                                     "6e400002-b5a3-f393-e0a9-e50e24dcca9e",
                                     "6e400003-b5a3-f393-e0a9-e50e24dcca9e"};
@@ -122,18 +124,67 @@ void imu_task(void*) {
   }
 }
 
+/// The site and engine settings from /site.bin on the card (`indoorfuse site --compile`), else
+/// the compiled-in placeholder; either way a status line on the serial port.
+struct BootSite {
+  fusion::SiteInfo site;
+  fusion::LocalizerConfig config = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+  const char* const* ids = nullptr;
+  std::size_t count = 0;
+};
+
+BootSite load_site() {
+  static fusion::SiteImageBeacon image_beacons[kMaxSiteBeacons];
+  static fusion::BeaconInfo infos[kMaxSiteBeacons];
+  static const char* ids[kMaxSiteBeacons];
+  static std::uint8_t bytes[fusion::site_image_size(kMaxSiteBeacons)];
+  BootSite out;
+  File f = SD.open("/site.bin", FILE_READ);
+  if (f) {
+    const std::size_t n = f.read(bytes, sizeof bytes);
+    f.close();
+    fusion::SiteImageHeader h;
+    const Status st = fusion::decode_site_image(bytes, n, &h, image_beacons, kMaxSiteBeacons);
+    if (st == Status::kOk && h.particles <= kParticles) {
+      for (std::size_t i = 0; i < h.beacons; ++i) {
+        infos[i] = image_beacons[i].info;
+        ids[i] = image_beacons[i].id;
+      }
+      out.site.beacons = Span<const fusion::BeaconInfo>(infos, h.beacons);
+      out.site.has_bounds = h.has_bounds;
+      out.site.bounds_min_m = h.bounds_min_m;
+      out.site.bounds_max_m = h.bounds_max_m;
+      out.config = fusion::LocalizerConfig::preset(h.mode);
+      if (h.particles > 0) out.config.pf.filter.particles = h.particles;
+      out.config.pf.filter.seed = h.seed;
+      out.ids = ids;
+      out.count = h.beacons;
+      Serial.printf("indoorfuse: site.bin: %u beacons, mode %s, %u particles\n", static_cast<unsigned>(h.beacons),
+                    fusion::to_string(h.mode), static_cast<unsigned>(out.config.pf.filter.particles));
+      return out;
+    }
+    Serial.printf("indoorfuse: site.bin refused (%s%s); using the compiled-in site\n", to_string(st),
+                  h.particles > kParticles ? ", too many particles" : "");
+  } else {
+    Serial.println("indoorfuse: no site.bin on the card; using the compiled-in site");
+  }
+  // The placeholder: three beacons of the seed's room, from `indoorfuse calibrate pathloss`.
+  static const fusion::BeaconInfo kSiteBeacons[3] = {{{0.0f, 0.0f}, {-59.0f, 1.6f, 4.0f}},
+                                                     {{3.5f, 0.0f}, {-61.0f, 1.6f, 4.0f}},
+                                                     {{1.75f, 4.6f}, {-58.0f, 1.6f, 4.0f}}};
+  out.site.beacons = kSiteBeacons;
+  out.ids = kBeaconUuids;
+  out.count = 3;
+  return out;
+}
+
 }  // namespace
 
 void setup() {
   Serial.begin(115200);
-  // From `indoorfuse calibrate pathloss`; constant data, which the engine points at.
-  static const fusion::BeaconInfo kSiteBeacons[3] = {{{0.0f, 0.0f}, {-59.0f, 1.6f, 4.0f}},
-                                                     {{3.5f, 0.0f}, {-61.0f, 1.6f, 4.0f}},
-                                                     {{1.75f, 4.6f}, {-58.0f, 1.6f, 4.0f}}};
-  fusion::SiteInfo site;
-  site.beacons = kSiteBeacons;
-  fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
-  static fusion::LocalizerWithStorage<kParticles> engine(cfg, site);
+  const bool sd = g_sd.begin();
+  static const BootSite boot = load_site();
+  static fusion::LocalizerWithStorage<kParticles> engine(boot.config, boot.site);
   g_engine = &engine;
   static FreeRtosLock lock;
   g_lock = &lock;
@@ -141,9 +192,9 @@ void setup() {
   g_scanner = &scanner;
   g_imu.begin();
   firmware::ReceiverConfig rc;
-  rc.beacon_ids = kBeaconUuids;
-  rc.beacon_count = 3;
-  static firmware::ReceiverApp app(rc, engine.engine(), lock, g_clock, g_sd.begin() ? &g_sd : nullptr);
+  rc.beacon_ids = boot.ids;
+  rc.beacon_count = boot.count;
+  static firmware::ReceiverApp app(rc, engine.engine(), lock, g_clock, sd ? &g_sd : nullptr);
   g_app = &app;
   xTaskCreatePinnedToCore(ble_task, "ble", 8192, nullptr, 1, nullptr, 0);
   xTaskCreatePinnedToCore(imu_task, "imu", 8192, nullptr, 2, nullptr, 1);

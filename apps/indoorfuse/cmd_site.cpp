@@ -1,0 +1,125 @@
+// indoorfuse site --compile / --inspect: the binary site image a receiver reads from its SD card
+// (core/include/indoorfuse/fusion/site_image.hpp).
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "output_paths.hpp"
+#include "indoorfuse/fusion/site_image.hpp"
+#include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/io/localizer_config.hpp"
+#include "indoorfuse/host/io/output_file.hpp"
+#include "indoorfuse/host/io/site.hpp"
+#include "indoorfuse/host/runtime/replay.hpp"
+
+namespace indoorfuse::apps {
+namespace {
+
+struct SiteOptions {
+  std::string compile;
+  std::string inspect;
+  std::string config;
+  std::string out;
+  bool json = false;
+};
+
+int run_site(const SiteOptions& opt) {
+  try {
+    if (opt.compile.empty() == opt.inspect.empty()) throw std::invalid_argument("give --compile SITE.json or --inspect SITE.bin");
+    if (!opt.compile.empty()) {
+      if (opt.out.empty()) throw std::invalid_argument("--compile needs --out SITE.bin");
+      refuse_overwrite({{"--compile", opt.compile}, {"--config", opt.config}}, {{"--out", opt.out}});
+      const host::Site site = host::load_site(opt.compile);
+      const fusion::LocalizerConfig cfg =
+          host::effective_config(opt.config, std::nullopt, std::nullopt, std::nullopt, host::kMaxReplayParticles);
+      const host::EngineSite engine_site(site);
+      fusion::SiteImageHeader h;
+      h.beacons = site.beacons.size();
+      h.has_bounds = engine_site.info().has_bounds;
+      h.bounds_min_m = engine_site.info().bounds_min_m;
+      h.bounds_max_m = engine_site.info().bounds_max_m;
+      h.mode = cfg.mode;
+      h.particles = static_cast<std::uint32_t>(cfg.pf.filter.particles);
+      h.seed = cfg.pf.filter.seed;
+      std::vector<fusion::SiteImageBeacon> beacons(site.beacons.size());
+      for (std::size_t i = 0; i < site.beacons.size(); ++i) {
+        const std::string& id = site.beacons[i].id;
+        if (id.size() >= fusion::kSiteImageIdBytes) {
+          throw host::InputError(opt.compile, 0, "beacon id '" + id + "' is longer than " +
+                                                     std::to_string(fusion::kSiteImageIdBytes - 1) + " bytes (the image's limit)");
+        }
+        std::memcpy(beacons[i].id, id.data(), id.size());
+        beacons[i].info = engine_site.info().beacons[i];
+      }
+      std::vector<std::uint8_t> bytes(fusion::site_image_size(h.beacons));
+      std::size_t written = 0;
+      const Status st = fusion::encode_site_image(h, beacons.data(), bytes.data(), bytes.size(), &written);
+      if (st != Status::kOk) throw host::InputError(opt.compile, 0, std::string("cannot encode the site: ") + to_string(st));
+      host::OutputFile out(opt.out);
+      out.stream().write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(written));
+      out.commit();
+      std::printf("%s: %zu beacons, %s, %s with %u particles -> %s (%zu bytes)\n", opt.compile.c_str(), h.beacons,
+                  h.has_bounds ? "bounds" : "no bounds", fusion::to_string(h.mode), h.particles, opt.out.c_str(), written);
+      return 0;
+    }
+    std::ifstream in(opt.inspect, std::ios::binary);
+    if (!in) throw host::InputError(opt.inspect, 0, "cannot open file");
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (bytes.size() > fusion::site_image_size(0xFFFF)) throw host::InputError(opt.inspect, 0, "too large for a site image");
+    fusion::SiteImageHeader h;
+    const std::size_t n = bytes.size() >= 8 ? static_cast<std::size_t>(bytes[6] | (bytes[7] << 8)) : 0;
+    std::vector<fusion::SiteImageBeacon> beacons(n);
+    const Status st = fusion::decode_site_image(bytes.data(), bytes.size(), &h, beacons.data(), beacons.size());
+    if (st != Status::kOk) {
+      throw host::InputError(opt.inspect, 0, std::string("not a valid site image (") + to_string(st) +
+                                                 "): wrong magic, version, length or CRC, or unusable values");
+    }
+    nlohmann::json j;
+    j["mode"] = fusion::to_string(h.mode);
+    j["particles"] = h.particles;
+    j["seed"] = h.seed;
+    if (h.has_bounds) {
+      j["bounds"] = {{"min_x_m", h.bounds_min_m.x}, {"min_y_m", h.bounds_min_m.y}, {"max_x_m", h.bounds_max_m.x},
+                     {"max_y_m", h.bounds_max_m.y}};
+    }
+    j["beacons"] = nlohmann::json::array();
+    for (const fusion::SiteImageBeacon& b : beacons) {
+      j["beacons"].push_back({{"id", b.id}, {"x_m", b.info.position_m.x}, {"y_m", b.info.position_m.y},
+                              {"z_m", b.info.height_m}, {"rssi_at_1m_dbm", b.info.model.rssi_at_1m_dbm},
+                              {"path_loss_exponent", b.info.model.exponent},
+                              {"shadowing_sigma_db", b.info.model.shadowing_sigma_db}});
+    }
+    if (opt.json) {
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::printf("%s: a valid site image: %zu beacons, %s, %s with %u particles (seed %llu)\n", opt.inspect.c_str(), n,
+                  h.has_bounds ? "bounds" : "no bounds", fusion::to_string(h.mode), h.particles,
+                  static_cast<unsigned long long>(h.seed));
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "indoorfuse site: %s\n", e.what());
+    return kExitBadInput;
+  }
+}
+
+}  // namespace
+
+void add_site_command(CLI::App& app, int& exit_code) {
+  auto opt = std::make_shared<SiteOptions>();
+  CLI::App* s = app.add_subcommand("site", "Compile a site JSON into the binary image a receiver reads from its SD card");
+  s->add_option("--compile", opt->compile, "Site JSON to compile");
+  s->add_option("--config", opt->config, "Engine config JSON: its mode, pf.particles and pf.seed go into the image");
+  s->add_option("--out", opt->out, "Image to write (site.bin on the card)");
+  s->add_option("--inspect", opt->inspect, "Check an image and print what it holds");
+  s->add_flag("--json", opt->json, "With --inspect: print it as JSON (the site format)");
+  s->callback([opt, &exit_code] { exit_code = run_site(*opt); });
+}
+
+}  // namespace indoorfuse::apps

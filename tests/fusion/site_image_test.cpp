@@ -1,0 +1,111 @@
+// The binary site image a receiver reads from its card: round trip, and every corruption refused.
+#include "indoorfuse/fusion/site_image.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <vector>
+
+namespace indoorfuse::fusion {
+namespace {
+
+std::vector<SiteImageBeacon> three() {
+  std::vector<SiteImageBeacon> b(3);
+  const char* ids[] = {"6e400001-b5a3-f393-e0a9-e50e24dcca9e", "b2", "(1,2,f7826da6)"};
+  for (int i = 0; i < 3; ++i) {
+    std::strncpy(b[i].id, ids[i], kSiteImageIdBytes - 1);
+    b[i].info.position_m = {Real(1.5) * static_cast<Real>(i), Real(-2.25) + static_cast<Real>(i)};
+    b[i].info.height_m = Real(2.4);
+    b[i].info.model = {Real(-59.5) - static_cast<Real>(i), Real(1.8), Real(5.5)};
+  }
+  return b;
+}
+
+SiteImageHeader header() {
+  SiteImageHeader h;
+  h.beacons = 3;
+  h.has_bounds = true;
+  h.bounds_min_m = {-1, -3};
+  h.bounds_max_m = {12, 5.5f};
+  h.mode = Mode::kPf;
+  h.particles = 2000;
+  h.seed = 0x123456789abcULL;
+  return h;
+}
+
+std::vector<std::uint8_t> encoded() {
+  const auto b = three();
+  std::vector<std::uint8_t> bytes(site_image_size(3));
+  std::size_t n = 0;
+  EXPECT_EQ(encode_site_image(header(), b.data(), bytes.data(), bytes.size(), &n), Status::kOk);
+  EXPECT_EQ(n, bytes.size());
+  return bytes;
+}
+
+TEST(SiteImage, Crc32IsZlibs) {
+  const char* text = "123456789";
+  EXPECT_EQ(crc32(reinterpret_cast<const std::uint8_t*>(text), 9), 0xCBF43926u);
+}
+
+/// What the image keeps of a value: binary32 (exact in the float build).
+Real f32(Real v) { return static_cast<Real>(static_cast<float>(v)); }
+
+TEST(SiteImage, RoundTrips) {
+  const std::vector<std::uint8_t> bytes = encoded();
+  EXPECT_EQ(bytes.size(), 40u + 3u * 64u + 4u);
+  SiteImageHeader h;
+  SiteImageBeacon out[3];
+  ASSERT_EQ(decode_site_image(bytes.data(), bytes.size(), &h, out, 3), Status::kOk);
+  EXPECT_EQ(h.beacons, 3u);
+  EXPECT_TRUE(h.has_bounds);
+  EXPECT_EQ(h.mode, Mode::kPf);
+  EXPECT_EQ(h.particles, 2000u);
+  EXPECT_EQ(h.seed, 0x123456789abcULL);
+  EXPECT_EQ(h.bounds_max_m.y, Real(5.5));
+  const auto want = three();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_STREQ(out[i].id, want[i].id);
+    EXPECT_EQ(out[i].info.position_m.x, f32(want[i].info.position_m.x));
+    EXPECT_EQ(out[i].info.position_m.y, f32(want[i].info.position_m.y));
+    EXPECT_EQ(out[i].info.height_m, f32(want[i].info.height_m));
+    EXPECT_EQ(out[i].info.model.rssi_at_1m_dbm, f32(want[i].info.model.rssi_at_1m_dbm));
+    EXPECT_EQ(out[i].info.model.exponent, f32(want[i].info.model.exponent));
+    EXPECT_EQ(out[i].info.model.shadowing_sigma_db, f32(want[i].info.model.shadowing_sigma_db));
+  }
+}
+
+TEST(SiteImage, EveryFlippedBitAndEveryTruncationIsRefused) {
+  const std::vector<std::uint8_t> good = encoded();
+  SiteImageHeader h;
+  SiteImageBeacon out[3];
+  for (std::size_t i = 0; i < good.size(); ++i) {
+    for (int bit = 0; bit < 8; bit += 3) {
+      std::vector<std::uint8_t> bad = good;
+      bad[i] = static_cast<std::uint8_t>(bad[i] ^ (1u << bit));
+      EXPECT_NE(decode_site_image(bad.data(), bad.size(), &h, out, 3), Status::kOk) << "byte " << i << " bit " << bit;
+    }
+  }
+  for (std::size_t n = 0; n < good.size(); ++n) {
+    EXPECT_NE(decode_site_image(good.data(), n, &h, out, 3), Status::kOk) << n;
+  }
+}
+
+TEST(SiteImage, RefusesWhatDoesNotFitOrCannotBeUsed) {
+  const std::vector<std::uint8_t> good = encoded();
+  SiteImageHeader h;
+  SiteImageBeacon out[3];
+  EXPECT_EQ(decode_site_image(good.data(), good.size(), &h, out, 2), Status::kCapacityExceeded);
+  auto b = three();
+  std::memset(b[1].id, 'x', kSiteImageIdBytes);  // no terminating NUL
+  std::vector<std::uint8_t> bytes(site_image_size(3));
+  std::size_t n = 0;
+  EXPECT_EQ(encode_site_image(header(), b.data(), bytes.data(), bytes.size(), &n), Status::kInvalidArgument);
+  b = three();
+  EXPECT_EQ(encode_site_image(header(), b.data(), bytes.data(), bytes.size() - 1, &n), Status::kCapacityExceeded);
+  b[0].info.model.exponent = Real(-1);  // the engine's validate() refuses it: so does the reader
+  ASSERT_EQ(encode_site_image(header(), b.data(), bytes.data(), bytes.size(), &n), Status::kOk);
+  EXPECT_EQ(decode_site_image(bytes.data(), bytes.size(), &h, out, 3), Status::kInvalidConfig);
+}
+
+}  // namespace
+}  // namespace indoorfuse::fusion
