@@ -179,27 +179,59 @@ fusion::Event to_event(const device::EmbeddedEvent& ev) {
   }
 }
 
-/// Replays the embedded log; returns the largest distance from the host's track.
-double replay_embedded(std::size_t* points) {
-  // The embedded site's table (its size is only known at link time: a fixed capacity here).
-  constexpr std::size_t kSiteCapacity = 16;
-  static fusion::BeaconInfo beacons[kSiteCapacity];
-  if (device::kBeaconCount > kSiteCapacity) return 1e9;
+/// The embedded site's table (its size is only known at link time: a fixed capacity here).
+constexpr std::size_t kSiteCapacity = 16;
+fusion::BeaconInfo g_site_beacons[kSiteCapacity];
+
+bool embedded_site(fusion::SiteInfo* site) {
+  if (device::kBeaconCount > kSiteCapacity) return false;
   for (std::size_t i = 0; i < device::kBeaconCount; ++i) {
     const device::EmbeddedBeacon& b = device::kBeacons[i];
-    beacons[i] = {{b.x_m, b.y_m}, {b.rssi_at_1m_dbm, b.path_loss_exponent, 0}};
+    g_site_beacons[i] = {{b.x_m, b.y_m}, {b.rssi_at_1m_dbm, b.path_loss_exponent, 0}};
   }
-  fusion::SiteInfo site;
-  site.beacons = Span<const fusion::BeaconInfo>(beacons, device::kBeaconCount);
-  site.has_bounds = true;
-  site.bounds_min_m = {device::kBounds[0], device::kBounds[1]};
-  site.bounds_max_m = {device::kBounds[2], device::kBounds[3]};
-  fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+  site->beacons = Span<const fusion::BeaconInfo>(g_site_beacons, device::kBeaconCount);
+  site->has_bounds = true;
+  site->bounds_min_m = {device::kBounds[0], device::kBounds[1]};
+  site->bounds_max_m = {device::kBounds[2], device::kBounds[3]};
+  return true;
+}
+
+fusion::LocalizerConfig embedded_config(fusion::Mode mode) {
+  fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(mode);
   cfg.inertial.steps.filter.rate_hz = device::kAccelRateHz;
   cfg.start_m = {device::kStartX, device::kStartY};
   cfg.inertial.frame.initial_heading_rad = device::kStartHeading;
   cfg.pf.filter.seed = 1;
   cfg.pf.filter.particles = 5000;
+  return cfg;
+}
+
+/// Instructions the engine spends per second of the embedded walk in `mode` (5000 particles
+/// in the particle modes), every event's on_event timed: the input of the power budget
+/// (docs/embedded.md).
+double engine_instructions_per_second(fusion::Mode mode) {
+  fusion::SiteInfo site;
+  if (!embedded_site(&site)) return 0;
+  Engine* engine = new (g_engine_memory) Engine(embedded_config(mode), site);
+  fusion::Localizer& e = engine->engine();
+  std::uint64_t ticks = 0;
+  for (std::size_t i = 0; i < device::kEventCount; ++i) {
+    const fusion::Event ev = to_event(device::kEvents[i]);
+    const std::uint32_t t0 = systick_now();
+    (void)e.on_event(ev);
+    const std::uint32_t t1 = systick_now();
+    ticks += (t0 - t1) & 0x00FFFFFF;
+  }
+  engine->~Engine();
+  const double walk_s = static_cast<double>(device::kEvents[device::kEventCount - 1].t_us - device::kEvents[0].t_us) * 1e-6;
+  return static_cast<double>(ticks) * 40.0 / walk_s;
+}
+
+/// Replays the embedded log; returns the largest distance from the host's track.
+double replay_embedded(std::size_t* points) {
+  fusion::SiteInfo site;
+  if (!embedded_site(&site)) return 1e9;
+  const fusion::LocalizerConfig cfg = embedded_config(fusion::Mode::kBest);
   Engine* engine = new (g_engine_memory) Engine(cfg, site);  // placement new: no heap
   fusion::Localizer& e = engine->engine();
   CHECK(e.init_status() == Status::kOk);
@@ -246,6 +278,10 @@ int main() {
   const double best_insn = pf_best_instructions_per_particle();
   std::size_t points = 0;
   const double diff = replay_embedded(&points);
+  const double ips_best = engine_instructions_per_second(fusion::Mode::kBest);
+  const double ips_seed_pf = engine_instructions_per_second(fusion::Mode::kSeedPf);
+  const double ips_seed_kf = engine_instructions_per_second(fusion::Mode::kSeedKf);
+  CHECK(ips_best > 0 && ips_seed_pf > 0 && ips_seed_kf > 0);
   // Tolerance 5 cm (docs/embedded.md): both FPUs are IEEE binary32, but picolibc's and glibc's
   // sinf/cosf/atan2f/powf/logf differ in the last bits and GCC may fuse multiply-adds (VFMA)
   // on the M4F; the particle filter's resampling can amplify such differences.
@@ -256,11 +292,15 @@ int main() {
       "\"localizer_bytes\": %u, \"pf_bytes_per_particle\": %u, \"pf_insn_per_particle\": %.1f, "
       "\"pf_step_insn\": %.0f, \"pf_step_ms_at_240mhz\": %.3f, \"host_track_points\": %u, "
       "\"host_track_max_diff_m\": %.6f, \"pf_best_insn_per_particle\": %.1f, "
-      "\"pf_best_step_ms_at_240mhz\": %.3f}\n",
+      "\"pf_best_step_ms_at_240mhz\": %.3f, \"engine_insn_per_s_best\": %.0f, "
+      "\"engine_insn_per_s_seed_pf\": %.0f, \"engine_insn_per_s_seed_kf\": %.0f, \"walk_s\": %.3f, "
+      "\"walk_accel_rate_hz\": %.1f}\n",
       g_passed, g_failed, static_cast<unsigned>(stack),
       static_cast<unsigned>(sizeof(fusion::LocalizerWithStorage<5000>)),
       static_cast<unsigned>(fusion::kParticleBytes), insn, insn * 5000, insn * 5000 / 240e6 * 1e3,
-      static_cast<unsigned>(points), diff, best_insn, best_insn * 5000 / 240e6 * 1e3);
+      static_cast<unsigned>(points), diff, best_insn, best_insn * 5000 / 240e6 * 1e3, ips_best, ips_seed_pf, ips_seed_kf,
+      static_cast<double>(device::kEvents[device::kEventCount - 1].t_us - device::kEvents[0].t_us) * 1e-6,
+      static_cast<double>(device::kAccelRateHz));
   std::printf("%d passed, %d failed\n", g_passed, g_failed);
   return g_failed;
 }
