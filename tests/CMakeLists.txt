@@ -60,6 +60,7 @@ gtest_discover_tests(runtime_tests DISCOVERY_TIMEOUT 60)
 add_executable(firmware_tests firmware/receiver_app_test.cpp
     ${PROJECT_SOURCE_DIR}/firmware/esp32-receiver/src/receiver_app.cpp)
 target_include_directories(firmware_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware/esp32-receiver/src)
+target_compile_definitions(firmware_tests PRIVATE ${INDOORFUSE_TEST_DEFINITIONS})
 target_link_libraries(firmware_tests PRIVATE indoorfuse_host GTest::gtest_main)
 gtest_discover_tests(firmware_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME PicoWBeacon.PayloadUnderCPython

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <memory>
 #include <mutex>
@@ -12,8 +14,11 @@
 #include <thread>
 #include <vector>
 
+#include "indoorfuse/host/eval/scoring.hpp"
+#include "indoorfuse/host/eval/truth.hpp"
 #include "indoorfuse/host/io/event_log.hpp"
 #include "indoorfuse/host/runtime/replay.hpp"
+#include "indoorfuse/host/sim/simulator.hpp"
 
 namespace indoorfuse::firmware {
 namespace {
@@ -266,6 +271,141 @@ TEST(ReceiverApp, AFullLogBufferDropsEventsAndSaysSoInTheLog) {
   (void)replay_text(sd.text, "dropped", cfg, &log);
   EXPECT_EQ(log.dropped_events, st.log_dropped);
   EXPECT_EQ(log.events.size() + st.log_dropped, st.imu_samples + st.adverts_used + st.windows);
+}
+
+/// The app's clock when a simulated walk is played to it: the time of the event being handled.
+class PlayClock : public Clock {
+ public:
+  Timestamp now() override { return t; }
+  Timestamp t;
+};
+
+/// One IMU reading at a time, as the BNO085 hands them over.
+class OneReadingImu : public Imu {
+ public:
+  bool read(ImuReading* r) override {
+    if (!pending) return false;
+    *r = reading;
+    pending = false;
+    return true;
+  }
+  ImuReading reading;
+  bool pending = false;
+};
+
+/// The scan's reports, handed over when the scan ends (NimBLE's scan->start(1, false) returns
+/// them all at once): the app stamps each with the scan's end, as on the device.
+class ScanBuffer : public BleScanner {
+ public:
+  std::size_t scan_window(ScanResult* out, std::size_t capacity) override {
+    const std::size_t n = std::min(capacity, reports.size());
+    for (std::size_t i = 0; i < n; ++i) out[i] = reports[i];
+    reports.clear();
+    return n;
+  }
+  std::vector<ScanResult> reports;
+};
+
+TEST(ReceiverApp, BestModeOnTheRealScanPatternTracksTheWalkAndItsLogReplays) {
+  // The simulated FC-132 walk as the receiver hears it: one report per beacon per 1 s scan
+  // (NimBLE's duplicate filter), delivered at the scan's end.
+  const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios";
+  const host::sim::Scenario sc = host::sim::load_scenario("fc132-nimble", dir);
+  const host::sim::SimulationOutput sim = host::sim::simulate(sc, 5);
+  host::EventLog truth_log;
+  truth_log.events = sim.events;
+  const host::TruthTrack truth = host::TruthTrack::of(truth_log);
+  ASSERT_GT(truth.size(), 10u);
+  std::vector<std::string> ids;
+  for (const host::SiteBeacon& b : sim.engine_site.beacons) ids.push_back(b.id);
+  std::vector<const char*> id_table;
+  for (const std::string& id : ids) id_table.push_back(id.c_str());
+  const host::EngineSite engine_site(sim.engine_site);
+
+  fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+  cfg.start_m = {static_cast<Real>(truth.x(0)), static_cast<Real>(truth.y(0))};
+  for (std::size_t i = 1; i < truth.size(); ++i) {
+    const double dx = truth.x(i) - truth.x(0), dy = truth.y(i) - truth.y(0);
+    if (dx * dx + dy * dy > 0.25) {
+      cfg.inertial.frame.initial_heading_rad = static_cast<Real>(std::atan2(dy, dx));
+      break;
+    }
+  }
+  cfg.inertial.steps.filter.rate_hz = sc.imu.accel_rate_hz;
+  auto engine = std::make_unique<fusion::LocalizerWithStorage<5000>>(cfg, engine_site.info());
+  ASSERT_EQ(engine->engine().init_status(), Status::kOk);
+  PlayClock clock;
+  MutexLock lock;
+  StringStorage sd;
+  ReceiverConfig rc;
+  rc.beacon_ids = id_table.data();
+  rc.beacon_count = id_table.size();
+  ReceiverApp app(rc, engine->engine(), lock, clock, &sd);
+  OneReadingImu imu;
+  ScanBuffer scanner;
+  std::vector<host::TrackPoint> track;
+  for (const host::LogEvent& e : sim.events) {
+    switch (e.type) {
+      case host::EventType::kAccel:
+      case host::EventType::kGyro:
+      case host::EventType::kQuat: {
+        clock.t = Timestamp::from_seconds(e.t_s);
+        ImuReading& r = imu.reading;
+        r.kind = e.type == host::EventType::kAccel  ? ImuReading::Kind::kAccel
+                 : e.type == host::EventType::kGyro ? ImuReading::Kind::kGyro
+                                                    : ImuReading::Kind::kQuaternion;
+        r.vector = {static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]), static_cast<Real>(e.v[2])};
+        r.q = {static_cast<Real>(e.v[0]), static_cast<Real>(e.v[1]), static_cast<Real>(e.v[2]), static_cast<Real>(e.v[3])};
+        imu.pending = true;
+        (void)app.imu_task_iteration(imu);
+        break;
+      }
+      case host::EventType::kAdvert: {
+        ScanResult res;
+        std::snprintf(res.id, sizeof res.id, "%s", e.beacon_id.c_str());
+        res.rssi_dbm = static_cast<float>(e.v[0]);
+        scanner.reports.push_back(res);
+        break;
+      }
+      case host::EventType::kScanEnd: {
+        clock.t = Timestamp::from_seconds(e.t_s);
+        app.ble_task_iteration(scanner);
+        app.flush_log();
+        fusion::Estimate est;
+        if (app.latest(&est)) {
+          track.push_back({est.t.seconds(), static_cast<double>(est.x_m), static_cast<double>(est.y_m), 0, 0, 0, est.status});
+        }
+        break;
+      }
+      default:
+        break;
+    }
+  }
+  const ReceiverStats st = app.stats();
+  EXPECT_EQ(st.refused, 0u);
+  EXPECT_EQ(st.adverts_ignored, 0u);
+  EXPECT_EQ(st.log_dropped, 0u);
+  EXPECT_GT(st.windows, 150u);
+  // Tracked: the estimate at each scan's end against the truth (host run of the same walk:
+  // `indoorfuse run --mode best` on fc132-nimble, about 1.1 m mean).
+  const host::TrackErrors err = host::score_track(track, truth_log);
+  ASSERT_GT(err.stats.n, 150u);
+  std::printf("best on the device's scan pattern: mean %.3f m, p75 %.3f m over %zu scans\n",
+              static_cast<double>(err.stats.mean), static_cast<double>(err.stats.p75), err.stats.n);
+  EXPECT_LT(err.stats.mean, 1.5) << "mean error on the device's scan pattern";
+  // The card's log replays on the host to the device's last estimate.
+  const std::string path = ::testing::TempDir() + "indoorfuse_receiver_nimble.log";
+  std::ofstream(path) << sd.text;
+  const host::EventLog log = host::read_event_log(path);
+  host::ReplayOptions ro;
+  ro.start_from_truth = false;
+  ro.rate_from_log = false;
+  const host::ReplayResult replayed = host::replay(log, sim.engine_site, cfg, ro);
+  ASSERT_FALSE(replayed.track.empty());
+  fusion::Estimate last;
+  ASSERT_TRUE(app.latest(&last));
+  EXPECT_NEAR(replayed.track.back().x_m, static_cast<double>(last.x_m), 0.05);
+  EXPECT_NEAR(replayed.track.back().y_m, static_cast<double>(last.y_m), 0.05);
 }
 
 TEST(ReceiverApp, TwoTasksOnTwoThreads) {

@@ -213,9 +213,29 @@ TEST(Simulator, RotationVectorDriftsAtTheConfiguredRate) {
   EXPECT_NEAR(drift, 0.5 * M_PI / 180 / 60 * last_t, 2e-3);
 }
 
+TEST(Simulator, ADuplicateFilteringScannerReportsEachBeaconOncePerScan) {
+  const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios";
+  const sim::SimulationOutput every = sim::simulate(sim::load_scenario("fc132", dir), 4);
+  const sim::SimulationOutput nimble = sim::simulate(sim::load_scenario("fc132-nimble", dir), 4);
+  std::map<std::pair<std::string, long>, int> per_scan;
+  std::size_t adverts_every = 0, adverts_nimble = 0;
+  for (const LogEvent& e : every.events) adverts_every += e.type == EventType::kAdvert;
+  for (const LogEvent& e : nimble.events) {
+    if (e.type != EventType::kAdvert) continue;
+    ++adverts_nimble;
+    ++per_scan[{e.beacon_id, static_cast<long>(std::floor(e.t_s / 1.0))}];
+  }
+  for (const auto& [key, n] : per_scan) EXPECT_EQ(n, 1) << key.first << " in scan " << key.second;
+  // Three beacons, about one report each per 1 s scan (some scans miss a beacon), against
+  // several packets per scan without the filter.
+  EXPECT_GT(adverts_nimble, 2.5 * nimble.duration_s);
+  EXPECT_LE(adverts_nimble, 3 * static_cast<std::size_t>(nimble.duration_s + 1));
+  EXPECT_GT(adverts_every, 3 * adverts_nimble);
+}
+
 TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
   const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios";
-  for (const char* name : {"fc132", "fc112", "hall-12x12", "multi-room", "tp-b08-sweep"}) {
+  for (const char* name : {"fc132", "fc132-nimble", "fc112", "hall-12x12", "multi-room", "tp-b08-sweep"}) {
     EXPECT_NO_THROW((void)sim::load_scenario(name, dir)) << name;
   }
   const std::string walk =
@@ -230,7 +250,8 @@ TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
                {R"("imu": {"accel_noise_mps2": -1})", "imu noise"},
                {R"("loops": 100000)", "20 km"},
                {R"("loop": 2)", "unknown key 'loop'"},
-               {R"("walker": {"cadence": 100})", "walker: unknown key 'cadence'"}};
+               {R"("walker": {"cadence": 100})", "walker: unknown key 'cadence'"},
+               {R"("radio": {"duplicate_filter": 1})", "duplicate_filter must be true or false"}};
   const std::string good = ::testing::TempDir() + "indoorfuse_good_scenario.json";
   std::ofstream(good) << "{" << walk << "}";
   EXPECT_NO_THROW((void)sim::load_scenario(good, dir));  // so each case below fails by its extra

@@ -75,6 +75,21 @@ void simulate_radio(const Scenario& sc, Walker& walker, Random& r, std::vector<L
       }
     }
   }
+  if (rad.duplicate_filter) {
+    // One report per beacon per scan: the first packet of each (beacon, scan) pair. Each
+    // beacon's packets are in time order here.
+    std::vector<Rx> kept;
+    long last_scan = -1;
+    std::size_t last_beacon = static_cast<std::size_t>(-1);
+    for (const Rx& rx : received) {
+      const auto scan = static_cast<long>(std::floor(rx.t / rad.scan_duration_s));
+      if (rx.beacon == last_beacon && scan == last_scan) continue;
+      last_beacon = rx.beacon;
+      last_scan = scan;
+      kept.push_back(rx);
+    }
+    received.swap(kept);
+  }
   for (const Rx& rx : received) ev.push_back(make_advert(rx.t, sc.site.beacons[rx.beacon].id, rx.rssi));
   for (double ts = rad.scan_duration_s; ts < duration; ts += rad.scan_duration_s) {
     push(ts, EventType::kScanEnd, 0, 0, 0, 0);

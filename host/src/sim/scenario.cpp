@@ -101,7 +101,15 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
   }
   RadioParams& r = sc.radio;
   if (j.contains("radio")) {
-    read_numbers(j["radio"], path, "radio",
+    json radio = j["radio"];
+    if (radio.is_object() && radio.contains("duplicate_filter")) {
+      if (!radio["duplicate_filter"].is_boolean()) {
+        throw InputError(path, 0, "scenario radio.duplicate_filter must be true or false");
+      }
+      r.duplicate_filter = radio["duplicate_filter"].get<bool>();
+      radio.erase("duplicate_filter");
+    }
+    read_numbers(radio, path, "radio",
                  {{"shadowing_sigma_db", &r.shadowing_sigma_db}, {"shadowing_corr_m", &r.shadowing_corr_m},
                   {"channel_sigma_db", &r.channel_sigma_db}, {"channel_corr_m", &r.channel_corr_m},
                   {"fading_sigma_db", &r.fading_sigma_db}, {"body_loss_db", &r.body_loss_db},

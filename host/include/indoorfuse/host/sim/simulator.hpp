@@ -27,6 +27,9 @@ struct RadioParams {
   double scan_window_s = 0.02;          ///< Seed: 20 ms.
   double scan_duration_s = 1.0;         ///< Seed: 1 s windows.
   double height_difference_m = 0.5;     ///< Beacon above the receiver (slant range).
+  /// A scanner with duplicate filtering (NimBLE's default, as the ESP32 receiver scans): each
+  /// beacon reported at most once per scan (scan_duration_s), its first packet heard.
+  bool duplicate_filter = false;
 };
 
 struct WalkerParams {
