@@ -267,3 +267,24 @@ TEST(ConfigReference, DocsConfigMdIsWhatTheTableGives) {
 
 }  // namespace
 }  // namespace indoorfuse::host
+
+namespace {
+
+TEST(EventLog, ABootMarkerJoinsTheRestartedClockAndOtherCommentsAreNotMarkers) {
+  const std::string path = ::testing::TempDir() + "indoorfuse_boot.log";
+  std::ofstream(path) << "# indoorfuse event log v1\nt_s,type,v1,v2,v3,v4\n# bootstrap: a comment, not a marker\n"
+                         "1.0,accel,0,0,9.8,\n2.5,accel,0,0,9.8,\n# dropped 7 events\n# boot\n0.25,accel,0,0,9.8,\n"
+                         "1.0,scan_end,,,,\n# boot\n0.5,accel,0,0,9.8,\n";
+  const indoorfuse::host::EventLog log = indoorfuse::host::read_event_log(path);
+  ASSERT_EQ(log.events.size(), 5u);
+  EXPECT_EQ(log.boots, 2u);
+  EXPECT_EQ(log.dropped_events, 7u);
+  EXPECT_DOUBLE_EQ(log.events[2].t_s, 2.75);
+  EXPECT_DOUBLE_EQ(log.events[3].t_s, 3.5);
+  EXPECT_DOUBLE_EQ(log.events[4].t_s, 4.0);
+  // Without a marker, a clock that goes back is still refused.
+  std::ofstream(path) << "# indoorfuse event log v1\nt_s,type,v1,v2,v3,v4\n1.0,accel,0,0,9.8,\n0.5,accel,0,0,9.8,\n";
+  EXPECT_THROW((void)indoorfuse::host::read_event_log(path), indoorfuse::host::InputError);
+}
+
+}  // namespace

@@ -70,7 +70,9 @@ EventLog read_event_log(const std::string& path) {
     const auto first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos) continue;
     if (line[first] == '#') {
-      if (line.compare(first, 6, "# boot") == 0) {
+      std::string comment = line.substr(first);
+      while (!comment.empty() && (comment.back() == '\r' || comment.back() == ' ' || comment.back() == '\t')) comment.pop_back();
+      if (comment == "# boot" || comment.rfind("# boot ", 0) == 0) {
         // The receiver restarted and appended: its times start again from 0 and are joined
         // after the last event before the marker (the restart itself counts as no time).
         ++log.boots;
