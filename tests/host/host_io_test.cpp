@@ -6,6 +6,7 @@
 #include <string>
 
 #include "indoorfuse/host/io/csv.hpp"
+#include "indoorfuse/host/io/event_log.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/host/io/readers.hpp"
 #include "indoorfuse/host/io/site.hpp"
