@@ -44,9 +44,7 @@ int run_site(const SiteOptions& opt) {
       h.has_bounds = engine_site.info().has_bounds;
       h.bounds_min_m = engine_site.info().bounds_min_m;
       h.bounds_max_m = engine_site.info().bounds_max_m;
-      h.mode = cfg.mode;
-      h.particles = static_cast<std::uint32_t>(cfg.pf.filter.particles);
-      h.seed = cfg.pf.filter.seed;
+      h.config = cfg;
       std::vector<fusion::SiteImageBeacon> beacons(site.beacons.size());
       for (std::size_t i = 0; i < site.beacons.size(); ++i) {
         const std::string& id = site.beacons[i].id;
@@ -57,21 +55,22 @@ int run_site(const SiteOptions& opt) {
         std::memcpy(beacons[i].id, id.data(), id.size());
         beacons[i].info = engine_site.info().beacons[i];
       }
-      std::vector<std::uint8_t> bytes(fusion::site_image_size(h.beacons));
+      std::vector<std::uint8_t> bytes(fusion::site_image_size(h.beacons, fusion::site_image_config_entries()));
       std::size_t written = 0;
       const Status st = fusion::encode_site_image(h, beacons.data(), bytes.data(), bytes.size(), &written);
       if (st != Status::kOk) throw host::InputError(opt.compile, 0, std::string("cannot encode the site: ") + to_string(st));
       host::OutputFile out(opt.out);
       out.stream().write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(written));
       out.commit();
-      std::printf("%s: %zu beacons, %s, %s with %u particles -> %s (%zu bytes)\n", opt.compile.c_str(), h.beacons,
-                  h.has_bounds ? "bounds" : "no bounds", fusion::to_string(h.mode), h.particles, opt.out.c_str(), written);
+      std::printf("%s: %zu beacons, %s, the %s engine config (%zu settings, %zu particles) -> %s (%zu bytes)\n",
+                  opt.compile.c_str(), h.beacons, h.has_bounds ? "bounds" : "no bounds", fusion::to_string(cfg.mode),
+                  fusion::site_image_config_entries(), cfg.pf.filter.particles, opt.out.c_str(), written);
       return 0;
     }
     std::ifstream in(opt.inspect, std::ios::binary);
     if (!in) throw host::InputError(opt.inspect, 0, "cannot open file");
     const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (bytes.size() > fusion::site_image_size(0xFFFF)) throw host::InputError(opt.inspect, 0, "too large for a site image");
+    if (bytes.size() > fusion::site_image_size(0xFFFF, 0xFFFF)) throw host::InputError(opt.inspect, 0, "too large for a site image");
     fusion::SiteImageHeader h;
     const std::size_t n = bytes.size() >= 8 ? static_cast<std::size_t>(bytes[6] | (bytes[7] << 8)) : 0;
     std::vector<fusion::SiteImageBeacon> beacons(n);
@@ -81,9 +80,8 @@ int run_site(const SiteOptions& opt) {
                                                  "): wrong magic, version, length or CRC, or unusable values");
     }
     nlohmann::json j;
-    j["mode"] = fusion::to_string(h.mode);
-    j["particles"] = h.particles;
-    j["seed"] = h.seed;
+    j["config"] = host::config_to_json(h.config);
+    if (h.unknown_entries) j["unknown_config_entries"] = h.unknown_entries;
     if (h.has_bounds) {
       j["bounds"] = {{"min_x_m", h.bounds_min_m.x}, {"min_y_m", h.bounds_min_m.y}, {"max_x_m", h.bounds_max_m.x},
                      {"max_y_m", h.bounds_max_m.y}};
@@ -98,9 +96,10 @@ int run_site(const SiteOptions& opt) {
     if (opt.json) {
       std::cout << j.dump(2) << "\n";
     } else {
-      std::printf("%s: a valid site image: %zu beacons, %s, %s with %u particles (seed %llu)\n", opt.inspect.c_str(), n,
-                  h.has_bounds ? "bounds" : "no bounds", fusion::to_string(h.mode), h.particles,
-                  static_cast<unsigned long long>(h.seed));
+      std::printf("%s: a valid site image: %zu beacons, %s, engine mode %s with %zu particles (seed %llu)%s\n",
+                  opt.inspect.c_str(), n, h.has_bounds ? "bounds" : "no bounds", fusion::to_string(h.config.mode),
+                  h.config.pf.filter.particles, static_cast<unsigned long long>(h.config.pf.filter.seed),
+                  h.unknown_entries ? (", " + std::to_string(h.unknown_entries) + " settings this build does not know").c_str() : "");
     }
     return 0;
   } catch (const std::exception& e) {
@@ -115,7 +114,7 @@ void add_site_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<SiteOptions>();
   CLI::App* s = app.add_subcommand("site", "Compile a site JSON into the binary image a receiver reads from its SD card");
   s->add_option("--compile", opt->compile, "Site JSON to compile");
-  s->add_option("--config", opt->config, "Engine config JSON: its mode, pf.particles and pf.seed go into the image");
+  s->add_option("--config", opt->config, "Engine config JSON (default: the best preset): every setting goes into the image");
   s->add_option("--out", opt->out, "Image to write (site.bin on the card)");
   s->add_option("--inspect", opt->inspect, "Check an image and print what it holds");
   s->add_flag("--json", opt->json, "With --inspect: print it as JSON (the site format)");

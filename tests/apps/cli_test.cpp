@@ -733,9 +733,11 @@ TEST(Cli, SiteCompilesToAnImageTheInspectorReadsBack) {
   const nlohmann::json j = nlohmann::json::parse(r.out);
   std::ifstream site_in(data + "golden.site.json");
   const nlohmann::json site = nlohmann::json::parse(site_in);
-  EXPECT_EQ(j["mode"], "pf");
-  EXPECT_EQ(j["particles"], 1500);
-  EXPECT_EQ(j["seed"], 9);
+  // The whole engine config comes back: the same JSON as `config --print` of the same file.
+  const Result printed = run_cli_stdout("config --print --config " + cfg);
+  ASSERT_EQ(printed.exit_code, 0) << printed.out;
+  EXPECT_EQ(j["config"], nlohmann::json::parse(printed.out));
+  EXPECT_EQ(j["config"]["pf"]["particles"], 1500);
   ASSERT_EQ(j["beacons"].size(), site["beacons"].size());
   for (std::size_t i = 0; i < site["beacons"].size(); ++i) {
     EXPECT_EQ(j["beacons"][i]["id"], site["beacons"][i]["id"]);

@@ -3,8 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <string>
 #include <vector>
+
+#include "indoorfuse/fusion/config_visit.hpp"
 
 namespace indoorfuse::fusion {
 namespace {
@@ -27,15 +31,43 @@ SiteImageHeader header() {
   h.has_bounds = true;
   h.bounds_min_m = {-1, -3};
   h.bounds_max_m = {12, 5.5f};
-  h.mode = Mode::kPf;
-  h.particles = 2000;
-  h.seed = 0x123456789abcULL;
+  h.config = LocalizerConfig::preset(Mode::kPf);
+  h.config.pf.filter.particles = 2000;
+  h.config.pf.filter.seed = 0x123456789abcULL;
+  h.config.inertial.steps.detector.weinberg_kappa = Real(0.47);
+  h.config.inertial.accel_calibration.matrix[1][2] = Real(0.013);
+  h.config.kf.filter.process_noise_m2.d = Real(0.03);
+  h.config.radio.rssi.stale_after = Duration::from_ms(2500);
+  h.config.trilateration.reference = trilateration::LinearReference::kLastBeacon;
+  h.config.pf.filter.resample = ResamplePolicy::kEveryUpdate;
+  h.config.kf.filter.innovation_gate = kRealInfinity;
+  h.config.start_m = {Real(1.25), Real(-0.5)};
   return h;
+}
+
+/// Every member of a config as text, each real as the binary32 the image keeps.
+struct Dump {
+  std::vector<std::string> lines;
+  void add(const char* name, int index, double v) { lines.push_back(std::string(name) + "[" + std::to_string(index) + "]=" + std::to_string(v)); }
+  void real(const char* name, int index, Real& v) { add(name, index, static_cast<double>(static_cast<float>(v))); }
+  void real64(const char* name, int index, double& v) { add(name, index, v); }
+  void flag(const char* name, int index, bool& v) { add(name, index, v ? 1 : 0); }
+  template <class I>
+  void integer(const char* name, int index, I& v) { add(name, index, static_cast<double>(v)); }
+  void duration(const char* name, int index, Duration& v) { add(name, index, static_cast<double>(v.us())); }
+  template <class E>
+  void enumeration(const char* name, int index, E& v) { add(name, index, static_cast<unsigned char>(v)); }
+};
+
+std::vector<std::string> dump(LocalizerConfig c) {
+  Dump d;
+  visit_config(c, d);
+  return d.lines;
 }
 
 std::vector<std::uint8_t> encoded() {
   const auto b = three();
-  std::vector<std::uint8_t> bytes(site_image_size(3));
+  std::vector<std::uint8_t> bytes(site_image_size(3, site_image_config_entries()));
   std::size_t n = 0;
   EXPECT_EQ(encode_site_image(header(), b.data(), bytes.data(), bytes.size(), &n), Status::kOk);
   EXPECT_EQ(n, bytes.size());
@@ -52,15 +84,22 @@ Real f32(Real v) { return static_cast<Real>(static_cast<float>(v)); }
 
 TEST(SiteImage, RoundTrips) {
   const std::vector<std::uint8_t> bytes = encoded();
-  EXPECT_EQ(bytes.size(), 40u + 3u * 64u + 4u);
+  EXPECT_GE(site_image_config_entries(), 78u);  // every config-file key, vectors by component
+  EXPECT_EQ(bytes.size(), 40u + 3u * 64u + 16u * site_image_config_entries() + 4u);
   SiteImageHeader h;
   SiteImageBeacon out[3];
   ASSERT_EQ(decode_site_image(bytes.data(), bytes.size(), &h, out, 3), Status::kOk);
   EXPECT_EQ(h.beacons, 3u);
   EXPECT_TRUE(h.has_bounds);
-  EXPECT_EQ(h.mode, Mode::kPf);
-  EXPECT_EQ(h.particles, 2000u);
-  EXPECT_EQ(h.seed, 0x123456789abcULL);
+  EXPECT_EQ(h.unknown_entries, 0u);
+  // The whole config comes back, member by member (reals as binary32).
+  EXPECT_EQ(dump(h.config), dump(header().config));
+  EXPECT_EQ(h.config.mode, Mode::kPf);
+  EXPECT_EQ(h.config.pf.filter.particles, 2000u);
+  EXPECT_EQ(h.config.pf.filter.seed, 0x123456789abcULL);
+  EXPECT_EQ(h.config.radio.rssi.stale_after.us(), 2500000);
+  EXPECT_EQ(h.config.trilateration.reference, trilateration::LinearReference::kLastBeacon);
+  EXPECT_TRUE(std::isinf(static_cast<double>(h.config.kf.filter.innovation_gate)));
   EXPECT_EQ(h.bounds_max_m.y, Real(5.5));
   const auto want = three();
   for (int i = 0; i < 3; ++i) {
@@ -97,7 +136,7 @@ TEST(SiteImage, RefusesWhatDoesNotFitOrCannotBeUsed) {
   EXPECT_EQ(decode_site_image(good.data(), good.size(), &h, out, 2), Status::kCapacityExceeded);
   auto b = three();
   std::memset(b[1].id, 'x', kSiteImageIdBytes);  // no terminating NUL
-  std::vector<std::uint8_t> bytes(site_image_size(3));
+  std::vector<std::uint8_t> bytes(site_image_size(3, site_image_config_entries()));
   std::size_t n = 0;
   EXPECT_EQ(encode_site_image(header(), b.data(), bytes.data(), bytes.size(), &n), Status::kInvalidArgument);
   b = three();

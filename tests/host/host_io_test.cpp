@@ -2,11 +2,14 @@
 
 #include <cstdio>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 
 #include "indoorfuse/host/io/csv.hpp"
 #include "indoorfuse/host/io/event_log.hpp"
+#include "indoorfuse/host/io/localizer_config.hpp"
+#include "indoorfuse/fusion/config_visit.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/host/io/readers.hpp"
 #include "indoorfuse/host/io/site.hpp"
@@ -286,6 +289,40 @@ TEST(EventLog, ABootMarkerJoinsTheRestartedClockAndOtherCommentsAreNotMarkers) {
   // Without a marker, a clock that goes back is still refused.
   std::ofstream(path) << "# indoorfuse event log v1\nt_s,type,v1,v2,v3,v4\n1.0,accel,0,0,9.8,\n0.5,accel,0,0,9.8,\n";
   EXPECT_THROW((void)indoorfuse::host::read_event_log(path), indoorfuse::host::InputError);
+}
+
+}  // namespace
+
+namespace {
+
+/// Collects the names the core's config visitor walks.
+struct Names {
+  std::set<std::string> names;
+  template <class T>
+  void real(const char* n, int, T&) { names.insert(n); }
+  template <class T>
+  void real64(const char* n, int, T&) { names.insert(n); }
+  template <class T>
+  void flag(const char* n, int, T&) { names.insert(n); }
+  template <class T>
+  void integer(const char* n, int, T&) { names.insert(n); }
+  template <class T>
+  void duration(const char* n, int, T&) { names.insert(n); }
+  template <class T>
+  void enumeration(const char* n, int, T&) { names.insert(n); }
+};
+
+TEST(ConfigVisit, TheCoreVisitorWalksEveryKeyOfTheConfigFileSchema) {
+  // The device's binary config (site image) is written and read through visit_config; a key
+  // the host's field table has and the visitor lacks would silently not reach the device.
+  indoorfuse::fusion::LocalizerConfig c;
+  Names v;
+  indoorfuse::fusion::visit_config(c, v);
+  std::set<std::string> host;
+  for (const indoorfuse::host::ConfigField& f : indoorfuse::host::config_fields()) {
+    host.insert(f.section.empty() ? f.key : f.section + "." + f.key);
+  }
+  EXPECT_EQ(v.names, host);
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "indoorfuse/fusion/config_visit.hpp"
+
 namespace indoorfuse::fusion {
 namespace {
 
@@ -32,9 +34,141 @@ Real get_f32(const std::uint8_t* p) {
   return static_cast<Real>(f);
 }
 bool finite(Real v) { return std::isfinite(static_cast<double>(v)); }
+void put_u64(std::uint8_t* p, std::uint64_t v) {
+  put_u32(p, static_cast<std::uint32_t>(v));
+  put_u32(p + 4, static_cast<std::uint32_t>(v >> 32));
+}
+std::uint64_t get_u64(const std::uint8_t* p) {
+  return static_cast<std::uint64_t>(get_u32(p)) | (static_cast<std::uint64_t>(get_u32(p + 4)) << 32);
+}
+std::uint32_t fnv1a(const char* s) {
+  std::uint32_t h = 2166136261u;
+  for (; *s; ++s) h = (h ^ static_cast<unsigned char>(*s)) * 16777619u;
+  return h;
+}
+std::uint32_t real_bits(Real v) {
+  const float f = static_cast<float>(v);
+  std::uint32_t bits = 0;
+  std::memcpy(&bits, &f, 4);
+  return bits;
+}
+Real from_bits(std::uint64_t v) {
+  const auto bits = static_cast<std::uint32_t>(v);
+  float f = 0;
+  std::memcpy(&f, &bits, 4);
+  return static_cast<Real>(f);
+}
+
+enum Kind : std::uint8_t { kReal = 0, kFlag = 1, kInteger = 2, kDuration = 3, kEnum = 4, kReal64 = 5 };
+
+std::uint64_t double_bits(double v) {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &v, 8);
+  return bits;
+}
+double double_from_bits(std::uint64_t bits) {
+  double v = 0;
+  std::memcpy(&v, &bits, 8);
+  return v;
+}
+
+/// Counts the config's entries.
+struct Counter {
+  std::size_t n = 0;
+  template <class T>
+  void real(const char*, int, T&) { ++n; }
+  template <class T>
+  void real64(const char*, int, T&) { ++n; }
+  template <class T>
+  void flag(const char*, int, T&) { ++n; }
+  template <class T>
+  void integer(const char*, int, T&) { ++n; }
+  template <class T>
+  void duration(const char*, int, T&) { ++n; }
+  template <class T>
+  void enumeration(const char*, int, T&) { ++n; }
+};
+
+/// Writes each member as an entry.
+struct Writer {
+  std::uint8_t* p;
+  void entry(const char* name, int index, Kind kind, std::uint64_t value) {
+    put_u32(p, fnv1a(name));
+    p[4] = kind;
+    p[5] = static_cast<std::uint8_t>(index);
+    p[6] = p[7] = 0;
+    put_u64(p + 8, value);
+    p += kSiteImageEntryBytes;
+  }
+  void real(const char* name, int index, Real& v) { entry(name, index, kReal, real_bits(v)); }
+  void real64(const char* name, int index, double& v) { entry(name, index, kReal64, double_bits(v)); }
+  void flag(const char* name, int index, bool& v) { entry(name, index, kFlag, v ? 1 : 0); }
+  template <class I>
+  void integer(const char* name, int index, I& v) {
+    entry(name, index, kInteger, static_cast<std::uint64_t>(static_cast<std::int64_t>(v)));
+  }
+  void duration(const char* name, int index, Duration& v) {
+    entry(name, index, kDuration, static_cast<std::uint64_t>(v.us()));
+  }
+  template <class E>
+  void enumeration(const char* name, int index, E& v) {
+    entry(name, index, kEnum, static_cast<std::uint64_t>(static_cast<unsigned char>(v)));
+  }
+};
+
+/// Applies the entries it finds for each member; counts the entries used.
+struct Reader {
+  const std::uint8_t* entries;
+  std::size_t count;
+  std::size_t used = 0;
+  bool find(const char* name, int index, Kind kind, std::uint64_t* value) const {
+    const std::uint32_t key = fnv1a(name);
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::uint8_t* e = entries + i * kSiteImageEntryBytes;
+      if (get_u32(e) == key && e[4] == kind && e[5] == index) {
+        *value = get_u64(e + 8);
+        return true;
+      }
+    }
+    return false;
+  }
+  void real(const char* name, int index, Real& v) {
+    std::uint64_t x = 0;
+    if (find(name, index, kReal, &x)) v = from_bits(x), ++used;
+  }
+  void real64(const char* name, int index, double& v) {
+    std::uint64_t x = 0;
+    if (find(name, index, kReal64, &x)) v = double_from_bits(x), ++used;
+  }
+  void flag(const char* name, int index, bool& v) {
+    std::uint64_t x = 0;
+    if (find(name, index, kFlag, &x)) v = x != 0, ++used;
+  }
+  template <class I>
+  void integer(const char* name, int index, I& v) {
+    std::uint64_t x = 0;
+    if (find(name, index, kInteger, &x)) v = static_cast<I>(static_cast<std::int64_t>(x)), ++used;
+  }
+  void duration(const char* name, int index, Duration& v) {
+    std::uint64_t x = 0;
+    if (find(name, index, kDuration, &x)) v = Duration::from_us(static_cast<std::int64_t>(x)), ++used;
+  }
+  template <class E>
+  void enumeration(const char* name, int index, E& v) {
+    std::uint64_t x = 0;
+    if (find(name, index, kEnum, &x)) v = static_cast<E>(static_cast<unsigned char>(x)), ++used;
+  }
+};
 bool id_terminated(const char* id) { return std::memchr(id, '\0', kSiteImageIdBytes) != nullptr; }
 
 }  // namespace
+
+std::size_t site_image_config_entries() {
+  Counter c;
+  LocalizerConfig config;
+  visit_config(config, c);
+  return c.n;
+}
 
 std::uint32_t crc32(const std::uint8_t* data, std::size_t size) {
   std::uint32_t c = 0xFFFFFFFFu;
@@ -48,7 +182,8 @@ std::uint32_t crc32(const std::uint8_t* data, std::size_t size) {
 Status encode_site_image(const SiteImageHeader& h, const SiteImageBeacon* beacons, std::uint8_t* out,
                          std::size_t capacity, std::size_t* written) {
   if (h.beacons > 0xFFFF || (h.beacons > 0 && !beacons) || !out || !written) return Status::kInvalidArgument;
-  const std::size_t size = site_image_size(h.beacons);
+  const std::size_t entries = site_image_config_entries();
+  const std::size_t size = site_image_size(h.beacons, entries);
   if (capacity < size) return Status::kCapacityExceeded;
   if (!finite(h.bounds_min_m.x) || !finite(h.bounds_min_m.y) || !finite(h.bounds_max_m.x) || !finite(h.bounds_max_m.y)) {
     return Status::kNonFiniteInput;
@@ -58,10 +193,7 @@ Status encode_site_image(const SiteImageHeader& h, const SiteImageBeacon* beacon
   put_u16(out + 4, kSiteImageVersion);
   put_u16(out + 6, static_cast<std::uint16_t>(h.beacons));
   out[8] = h.has_bounds ? 1 : 0;
-  out[9] = static_cast<std::uint8_t>(h.mode);
-  put_u32(out + 12, h.particles);
-  put_u32(out + 16, static_cast<std::uint32_t>(h.seed));
-  put_u32(out + 20, static_cast<std::uint32_t>(h.seed >> 32));
+  put_u16(out + 10, static_cast<std::uint16_t>(entries));
   put_f32(out + 24, h.bounds_min_m.x);
   put_f32(out + 28, h.bounds_min_m.y);
   put_f32(out + 32, h.bounds_max_m.x);
@@ -78,6 +210,9 @@ Status encode_site_image(const SiteImageHeader& h, const SiteImageBeacon* beacon
       put_f32(p + kSiteImageIdBytes + 4 * k, v[k]);
     }
   }
+  Writer w{out + kSiteImageHeaderBytes + h.beacons * kSiteImageBeaconBytes};
+  LocalizerConfig config = h.config;
+  visit_config(config, w);
   put_u32(out + size - 4, crc32(out, size - 4));
   *written = size;
   return Status::kOk;
@@ -85,19 +220,23 @@ Status encode_site_image(const SiteImageHeader& h, const SiteImageBeacon* beacon
 
 Status decode_site_image(const std::uint8_t* data, std::size_t size, SiteImageHeader* h, SiteImageBeacon* beacons,
                          std::size_t capacity) {
-  if (!data || !h || size < site_image_size(0) || std::memcmp(data, "IFSI", 4) != 0) return Status::kInvalidArgument;
+  if (!data || !h || size < site_image_size(0, 0) || std::memcmp(data, "IFSI", 4) != 0) return Status::kInvalidArgument;
   if (get_u16(data + 4) != kSiteImageVersion) return Status::kInvalidArgument;
   const std::size_t n = get_u16(data + 6);
-  if (size != site_image_size(n)) return Status::kInvalidArgument;
+  const std::size_t entries = get_u16(data + 10);
+  if (size != site_image_size(n, entries)) return Status::kInvalidArgument;
   if (crc32(data, size - 4) != get_u32(data + size - 4)) return Status::kInvalidArgument;
   if (n > capacity || (n > 0 && !beacons)) return Status::kCapacityExceeded;
   SiteImageHeader out;
   out.beacons = n;
   out.has_bounds = (data[8] & 1) != 0;
-  if (data[9] > static_cast<std::uint8_t>(Mode::kBest)) return Status::kInvalidConfig;
-  out.mode = static_cast<Mode>(data[9]);
-  out.particles = get_u32(data + 12);
-  out.seed = static_cast<std::uint64_t>(get_u32(data + 16)) | (static_cast<std::uint64_t>(get_u32(data + 20)) << 32);
+  // The config: the preset of its mode, then every entry this build knows.
+  Reader r{data + kSiteImageHeaderBytes + n * kSiteImageBeaconBytes, entries};
+  std::uint64_t mode = 0;
+  if (!r.find("mode", 0, kEnum, &mode) || mode > static_cast<std::uint64_t>(Mode::kBest)) return Status::kInvalidConfig;
+  out.config = LocalizerConfig::preset(static_cast<Mode>(mode));
+  visit_config(out.config, r);
+  out.unknown_entries = entries - r.used;
   out.bounds_min_m = {get_f32(data + 24), get_f32(data + 28)};
   out.bounds_max_m = {get_f32(data + 32), get_f32(data + 36)};
   if (!finite(out.bounds_min_m.x) || !finite(out.bounds_min_m.y) || !finite(out.bounds_max_m.x) ||

@@ -137,7 +137,7 @@ BootSite load_site() {
   static fusion::SiteImageBeacon image_beacons[kMaxSiteBeacons];
   static fusion::BeaconInfo infos[kMaxSiteBeacons];
   static const char* ids[kMaxSiteBeacons];
-  static std::uint8_t bytes[fusion::site_image_size(kMaxSiteBeacons)];
+  static std::uint8_t bytes[fusion::site_image_size(kMaxSiteBeacons, 256)];
   BootSite out;
   File f = SD.open("/site.bin", FILE_READ);
   if (f) {
@@ -145,7 +145,8 @@ BootSite load_site() {
     f.close();
     fusion::SiteImageHeader h;
     const Status st = fusion::decode_site_image(bytes, n, &h, image_beacons, kMaxSiteBeacons);
-    if (st == Status::kOk && h.particles <= kParticles) {
+    const bool fits = st == Status::kOk && h.config.validate(kParticles) == Status::kOk;
+    if (fits) {
       for (std::size_t i = 0; i < h.beacons; ++i) {
         infos[i] = image_beacons[i].info;
         ids[i] = image_beacons[i].id;
@@ -154,17 +155,16 @@ BootSite load_site() {
       out.site.has_bounds = h.has_bounds;
       out.site.bounds_min_m = h.bounds_min_m;
       out.site.bounds_max_m = h.bounds_max_m;
-      out.config = fusion::LocalizerConfig::preset(h.mode);
-      if (h.particles > 0) out.config.pf.filter.particles = h.particles;
-      out.config.pf.filter.seed = h.seed;
+      out.config = h.config;
       out.ids = ids;
       out.count = h.beacons;
-      Serial.printf("indoorfuse: site.bin: %u beacons, mode %s, %u particles\n", static_cast<unsigned>(h.beacons),
-                    fusion::to_string(h.mode), static_cast<unsigned>(out.config.pf.filter.particles));
+      Serial.printf("indoorfuse: site.bin: %u beacons, mode %s, %u particles, %u unknown settings\n",
+                    static_cast<unsigned>(h.beacons), fusion::to_string(h.config.mode),
+                    static_cast<unsigned>(out.config.pf.filter.particles), static_cast<unsigned>(h.unknown_entries));
       return out;
     }
-    Serial.printf("indoorfuse: site.bin refused (%s%s); using the compiled-in site\n", to_string(st),
-                  h.particles > kParticles ? ", too many particles" : "");
+    Serial.printf("indoorfuse: site.bin refused (%s); using the compiled-in site\n",
+                  st != Status::kOk ? to_string(st) : "its engine config does not fit this build");
   } else {
     Serial.println("indoorfuse: no site.bin on the card; using the compiled-in site");
   }

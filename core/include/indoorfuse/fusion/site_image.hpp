@@ -1,13 +1,17 @@
-// A site and the engine's basic settings as a small binary image that a receiver reads from its
-// SD card at boot, without heap or a JSON parser. Written by `indoorfuse site --compile`.
+// A site and the engine's whole configuration as a small binary image that a receiver reads
+// from its SD card at boot, without heap or a JSON parser. Written by `indoorfuse site --compile`.
 //
 // Layout, little-endian, IEEE-754 binary32 reals (docs/embedded.md):
 //   header, 40 bytes: "IFSI", u16 version (1), u16 beacon count, u8 flags (bit 0: bounds),
-//     u8 mode (fusion::Mode), u16 0, u32 particles, u32 seed low, u32 seed high,
-//     f32 min x, min y, max x, max y
+//     u8 0, u16 config entry count, 12 bytes 0, f32 min x, min y, max x, max y
 //   per beacon, 64 bytes: id (40 bytes, NUL-padded, NUL-terminated), f32 x, y, height,
 //     RSSI(1 m), exponent, shadowing sigma
+//   per config entry, 16 bytes: u32 key (FNV-1a of the config-file name, config_visit.hpp),
+//     u8 kind (0 real, 1 flag, 2 integer, 3 duration in us, 4 enumeration, 5 binary64 real),
+//     u8 component, u16 0, u64 value (a real's binary32 or binary64 bits, or the integer)
 //   u32 CRC-32 (IEEE 802.3) of every byte before it.
+// Every member of the config is written; a reader starts from the preset of the entry "mode"
+// and applies the entries it knows (an image from a newer host may hold keys it does not).
 #pragma once
 
 #include <cstddef>
@@ -33,29 +37,35 @@ struct SiteImageHeader {
   bool has_bounds = false;
   Vec2 bounds_min_m;
   Vec2 bounds_max_m;
-  Mode mode = Mode::kBest;
-  std::uint32_t particles = 0;
-  std::uint64_t seed = 0;
+  LocalizerConfig config;             ///< The engine's settings (start position included).
+  std::size_t unknown_entries = 0;    ///< Decoding: config entries this build does not know.
 };
 
-/// Bytes of an image with `beacons` beacons.
-constexpr std::size_t site_image_size(std::size_t beacons) {
-  return kSiteImageHeaderBytes + beacons * kSiteImageBeaconBytes + 4;
+constexpr std::size_t kSiteImageEntryBytes = 16;
+
+/// Config entries an image holds (every member of LocalizerConfig).
+std::size_t site_image_config_entries();
+
+/// Bytes of an image with `beacons` beacons and `entries` config entries.
+constexpr std::size_t site_image_size(std::size_t beacons, std::size_t entries) {
+  return kSiteImageHeaderBytes + beacons * kSiteImageBeaconBytes + entries * kSiteImageEntryBytes + 4;
 }
 
 /// CRC-32 (IEEE 802.3, reflected, as zlib computes it).
 std::uint32_t crc32(const std::uint8_t* data, std::size_t size);
 
-/// Writes the image; kCapacityExceeded when `capacity` < site_image_size(header.beacons),
+/// Writes the image (header.config whole); kCapacityExceeded when `capacity` is less than
+/// site_image_size(header.beacons, site_image_config_entries()),
 /// kInvalidArgument for an id without its terminating NUL or more than 65535 beacons,
 /// kNonFiniteInput for a non-finite value.
 [[nodiscard]] Status encode_site_image(const SiteImageHeader& header, const SiteImageBeacon* beacons,
                                        std::uint8_t* out, std::size_t capacity, std::size_t* written);
 
-/// Reads an image into `beacons` (room for `capacity`). kInvalidArgument for a wrong magic,
-/// version, length or CRC, or an id without its NUL; kCapacityExceeded for more beacons than
-/// `capacity`; kNonFiniteInput / kInvalidConfig for values the engine could not use (bounds
-/// not ordered, a path-loss model its validate() refuses, an unknown mode).
+/// Reads an image into `beacons` (room for `capacity`) and header->config. kInvalidArgument for
+/// a wrong magic, version, length or CRC, or an id without its NUL; kCapacityExceeded for more
+/// beacons than `capacity`; kNonFiniteInput / kInvalidConfig for values the engine could not
+/// use (bounds not ordered, a path-loss model its validate() refuses, no or an unknown mode).
+/// The config is not validated here: the caller checks it against its particle capacity.
 [[nodiscard]] Status decode_site_image(const std::uint8_t* data, std::size_t size, SiteImageHeader* header,
                                        SiteImageBeacon* beacons, std::size_t capacity);
 
