@@ -18,6 +18,7 @@
 #include "embedded_log.hpp"
 #include "indoorfuse/fusion/kalman_filter.hpp"
 #include "indoorfuse/fusion/localizer.hpp"
+#include "indoorfuse/fusion/site_image.hpp"
 #include "indoorfuse/fusion/particle_filter.hpp"
 #include "indoorfuse/imu/butterworth.hpp"
 #include "indoorfuse/imu/sos_filter.hpp"
@@ -179,6 +180,33 @@ fusion::Event to_event(const device::EmbeddedEvent& ev) {
   }
 }
 
+/// The site image as the receiver reads it from its card: encoded and decoded on the device
+/// (little-endian bytes, binary32 bits and the config entries on this FPU and ABI).
+void site_image_check() {
+  static fusion::SiteImageBeacon beacons[3];
+  static std::uint8_t bytes[fusion::site_image_size(3, 128)];
+  for (int i = 0; i < 3; ++i) {
+    beacons[i].id[0] = static_cast<char>('a' + i);
+    beacons[i].info = {{Real(1.5) * static_cast<Real>(i), Real(2)}, {Real(-60), Real(1.9), Real(4)}, Real(2.2)};
+  }
+  fusion::SiteImageHeader h;
+  h.beacons = 3;
+  h.config = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+  h.config.pf.filter.particles = 1234;
+  h.config.inertial.steps.detector.weinberg_kappa = Real(0.47);
+  std::size_t n = 0;
+  CHECK(fusion::site_image_config_entries() <= 128);
+  CHECK(fusion::encode_site_image(h, beacons, bytes, sizeof bytes, &n) == Status::kOk);
+  static fusion::SiteImageBeacon back[3];
+  fusion::SiteImageHeader got;
+  CHECK(fusion::decode_site_image(bytes, n, &got, back, 3) == Status::kOk);
+  CHECK(got.config.pf.filter.particles == 1234 && got.config.inertial.steps.detector.weinberg_kappa == Real(0.47));
+  CHECK(got.config.mode == fusion::Mode::kBest && got.unknown_entries == 0);
+  CHECK(back[2].info.position_m.x == Real(3) && back[1].id[0] == 'b' && back[0].info.height_m == Real(2.2));
+  bytes[n / 2] ^= 0x10;
+  CHECK(fusion::decode_site_image(bytes, n, &got, back, 3) != Status::kOk);
+}
+
 /// The embedded site's table (its size is only known at link time: a fixed capacity here).
 constexpr std::size_t kSiteCapacity = 16;
 fusion::BeaconInfo g_site_beacons[kSiteCapacity];
@@ -274,6 +302,7 @@ int main() {
   std::uint8_t* low = paint_stack();
   systick_start();
   unit_checks();
+  site_image_check();
   const double insn = pf_instructions_per_particle();
   const double best_insn = pf_best_instructions_per_particle();
   std::size_t points = 0;
