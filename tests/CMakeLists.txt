@@ -93,3 +93,13 @@ add_executable(serve_tests serve/tracker_test.cpp)
 target_compile_definitions(serve_tests PRIVATE ${INDOORFUSE_TEST_DEFINITIONS})
 target_link_libraries(serve_tests PRIVATE indoorfuse_serve GTest::gtest_main)
 gtest_discover_tests(serve_tests DISCOVERY_TIMEOUT 60)
+
+# Gates beside the accuracy one (tests/gates; docs/accuracy-changes.md): the gate's own tests,
+# and the demo's best and seed-pf figures on every scenario against docs/demo-gate.json (in the
+# Release build, whose figures the baseline was made with).
+add_test(NAME gates.selftest COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/gates/test_check_gate.py -v)
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_test(NAME gates.demo
+           COMMAND /bin/sh -c "$<TARGET_FILE:indoorfuse> demo --json > demo-gate-run.json && /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/gates/check_gate.py demo ${PROJECT_SOURCE_DIR}/docs/demo-gate.json demo-gate-run.json")
+  set_tests_properties(gates.demo PROPERTIES TIMEOUT 600)
+endif()

@@ -21,3 +21,9 @@ set(INDOORFUSE_QEMU_COMMAND ${QEMU_SYSTEM_ARM} -M mps2-an386 -nographic -monitor
     -semihosting-config enable=on,target=native -icount shift=0 -kernel $<TARGET_FILE:indoorfuse_device_tests>)
 add_test(NAME device_tests_under_qemu COMMAND ${INDOORFUSE_QEMU_COMMAND})
 set_tests_properties(device_tests_under_qemu PROPERTIES TIMEOUT 600 FAIL_REGULAR_EXPRESSION "FAIL ")
+
+# The device budgets against their committed baseline (docs/device-gate.json; docs/embedded.md).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME device_budget_gate
+         COMMAND /bin/sh -c "${PROJECT_SOURCE_DIR}/scripts/device-report.sh $<TARGET_FILE:indoorfuse_device_tests> > device-report.json && ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/gates/check_gate.py device ${PROJECT_SOURCE_DIR}/docs/device-gate.json device-report.json")
+set_tests_properties(device_budget_gate PROPERTIES TIMEOUT 600)
