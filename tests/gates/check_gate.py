@@ -16,10 +16,12 @@ import sys
 # The demo: `best` and the seed's PF preset on every scenario (mean and p75 error).
 DEMO_METHODS = ("best", "seed-pf")
 DEMO_STATS = ("mean_m", "p75_m")
-# The device: what an embedded user budgets for. Lower is better for all of them.
+# The device: what an embedded user budgets for the engine (not the test image's own flash and
+# RAM, which follow its checks; the host/device track agreement has its own 5 cm check in the
+# image). Lower is better for all of them.
 DEVICE_FIGURES = ("localizer_bytes", "pf_bytes_per_particle", "stack_bytes", "pf_insn_per_particle",
                   "pf_best_insn_per_particle", "engine_insn_per_s_best", "engine_insn_per_s_seed_pf",
-                  "engine_insn_per_s_seed_kf", "host_track_max_diff_m", "ram_bytes")
+                  "engine_insn_per_s_seed_kf")
 
 
 def demo_figures(run):
