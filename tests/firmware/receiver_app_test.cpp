@@ -103,12 +103,28 @@ class StringStorage : public Storage {
 
 const char* const kIds[3] = {"uuid-a", "uuid-b", "uuid-c"};
 
+ReceiverConfig three_beacons() {
+  ReceiverConfig rc;
+  rc.beacon_ids = kIds;
+  rc.beacon_count = 3;
+  return rc;
+}
+
 fusion::SiteInfo site3() {
   static const fusion::BeaconInfo beacons[3] = {
       {{0, 0}, {-59, 2, 4}}, {{3.5f, 0}, {-59, 2, 4}}, {{1.75f, 4.6f}, {-59, 2, 4}}};
   fusion::SiteInfo s;
   s.beacons = beacons;
   return s;
+}
+
+host::Site host_site3() {
+  host::Site site;
+  for (const char* id : {"uuid-a", "uuid-b", "uuid-c"}) site.beacons.push_back({id, 0, 0, std::nullopt, -59.0, 2.0, 4.0});
+  site.beacons[1].x_m = 3.5;
+  site.beacons[2].x_m = 1.75;
+  site.beacons[2].y_m = 4.6;
+  return site;
 }
 
 TEST(ReceiverApp, TasksFeedTheEngineAndTheLogReplaysToTheSameEstimate) {
@@ -118,9 +134,7 @@ TEST(ReceiverApp, TasksFeedTheEngineAndTheLogReplaysToTheSameEstimate) {
   FakeClock clock;
   MutexLock lock;
   StringStorage sd;
-  ReceiverConfig rc;
-  rc.beacon_ids = kIds;
-  rc.beacon_count = 3;
+  const ReceiverConfig rc = three_beacons();
   ReceiverApp app(rc, *engine, lock, clock, &sd);
   FakeScanner scanner;
   FakeImu imu;
@@ -146,11 +160,7 @@ TEST(ReceiverApp, TasksFeedTheEngineAndTheLogReplaysToTheSameEstimate) {
   const std::string path = ::testing::TempDir() + "indoorfuse_receiver.log";
   std::ofstream(path) << sd.text;
   const host::EventLog log = host::read_event_log(path);
-  host::Site site;
-  for (const char* id : {"uuid-a", "uuid-b", "uuid-c"}) site.beacons.push_back({id, 0, 0, std::nullopt, -59.0, 2.0, 4.0});
-  site.beacons[1].x_m = 3.5;
-  site.beacons[2].x_m = 1.75;
-  site.beacons[2].y_m = 4.6;
+  const host::Site site = host_site3();
   host::ReplayOptions ro;
   ro.start_from_truth = false;
   ro.rate_from_log = false;  // the device's config, not the log's mean rate
@@ -159,15 +169,6 @@ TEST(ReceiverApp, TasksFeedTheEngineAndTheLogReplaysToTheSameEstimate) {
   ASSERT_FALSE(replayed.track.empty());
   EXPECT_NEAR(replayed.track.back().x_m, static_cast<double>(on_device.x_m), 1e-4);
   EXPECT_NEAR(replayed.track.back().y_m, static_cast<double>(on_device.y_m), 1e-4);
-}
-
-host::Site host_site3() {
-  host::Site site;
-  for (const char* id : {"uuid-a", "uuid-b", "uuid-c"}) site.beacons.push_back({id, 0, 0, std::nullopt, -59.0, 2.0, 4.0});
-  site.beacons[1].x_m = 3.5;
-  site.beacons[2].x_m = 1.75;
-  site.beacons[2].y_m = 4.6;
-  return site;
 }
 
 host::ReplayResult replay_text(const std::string& text, const std::string& name, const fusion::LocalizerConfig& cfg,
@@ -194,9 +195,7 @@ void walk(ReceiverApp& app, FakeScanner& scanner, FakeImu& imu, int windows) {
 
 TEST(ReceiverApp, ARebootMidWalkAppendsAndTheLogReplaysAsOneUninterruptedRun) {
   const fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kKf);
-  ReceiverConfig rc;
-  rc.beacon_ids = kIds;
-  rc.beacon_count = 3;
+  const ReceiverConfig rc = three_beacons();
   MutexLock lock;
   // Uninterrupted: 20 windows.
   StringStorage whole;
@@ -250,9 +249,7 @@ TEST(ReceiverApp, AFullLogBufferDropsEventsAndSaysSoInTheLog) {
   FakeClock clock;
   MutexLock lock;
   StringStorage sd;
-  ReceiverConfig rc;
-  rc.beacon_ids = kIds;
-  rc.beacon_count = 3;
+  const ReceiverConfig rc = three_beacons();
   ReceiverApp app(rc, engine, lock, clock, &sd);
   FakeScanner scanner;
   FakeImu imu;
@@ -413,9 +410,7 @@ TEST(ReceiverApp, TwoTasksOnTwoThreads) {
   fusion::Localizer engine(cfg, site3(), fusion::ParticleBuffers{});
   FakeClock clock;
   MutexLock lock;
-  ReceiverConfig rc;
-  rc.beacon_ids = kIds;
-  rc.beacon_count = 3;
+  const ReceiverConfig rc = three_beacons();
   ReceiverApp app(rc, engine, lock, clock, nullptr);
   std::thread ble([&] {
     FakeScanner scanner;
