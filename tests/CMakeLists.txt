@@ -32,9 +32,15 @@ foreach(precision float double)
   gtest_discover_tests(core_tests_${precision} TEST_PREFIX "${precision}." DISCOVERY_TIMEOUT 60)
 endforeach()
 
-add_executable(no_alloc_test base/no_alloc_test.cpp)
-target_link_libraries(no_alloc_test PRIVATE indoorfuse_core GTest::gtest_main)
-gtest_discover_tests(no_alloc_test DISCOVERY_TIMEOUT 60)
+# The no-heap check replaces the global allocator, which clang's AddressSanitizer owns: it runs
+# in every build but that one (the Release build is where it matters).
+if(NOT (CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND CMAKE_CXX_FLAGS MATCHES "sanitize=[a-z,-]*address"))
+  add_executable(no_alloc_test base/no_alloc_test.cpp)
+  target_link_libraries(no_alloc_test PRIVATE indoorfuse_core GTest::gtest_main)
+  gtest_discover_tests(no_alloc_test DISCOVERY_TIMEOUT 60)
+else()
+  message(STATUS "no_alloc_test not built: clang's AddressSanitizer owns the allocator it replaces")
+endif()
 
 add_executable(host_tests host/host_io_test.cpp host/imu_data_test.cpp host/sim_replay_test.cpp
     host/accuracy_regression_test.cpp host/importers_test.cpp host/importers_rss_test.cpp

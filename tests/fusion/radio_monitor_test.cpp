@@ -99,7 +99,7 @@ TEST(RadioMonitor, GateRefusesARadioThatContradictsTheCloud) {
   EXPECT_TRUE(a.consistent);
   EXPECT_EQ(adjusted[1].rssi_dbm, -95);
   // Bad input and config.
-  EXPECT_EQ(m.assess(at_s(2), far, index, {std::nan(""), 1}, Mat2::diagonal(1, 1), true, adjusted, &a),
+  EXPECT_EQ(m.assess(at_s(2), far, index, {static_cast<Real>(std::nan("")), 1}, Mat2::diagonal(1, 1), true, adjusted, &a),
             Status::kNonFiniteInput);
   RadioMonitorConfig bad;
   bad.gate_z = 0;

@@ -325,7 +325,7 @@ void render_plan(std::ostringstream& o, const Section& s, const std::vector<Draw
     o << "<g class=\"particles\" data-index=\"" << k << "\" data-t=\"" << num(p.t_s, 3)
       << "\" style=\"display:none\">";
     for (const auto& [x, y] : p.xy_m) {
-      o << "<circle cx=\"" << num(ps.px(x), 1) << "\" cy=\"" << num(ps.py(y), 1)
+      o << "<circle cx=\"" << num(ps.px(static_cast<double>(x)), 1) << "\" cy=\"" << num(ps.py(static_cast<double>(y)), 1)
         << "\" r=\"1.3\"/>";
     }
     o << "</g>";
