@@ -7,7 +7,8 @@ PACKAGES="g++ make cmake libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
 python3 python3-numpy python3-scipy \
 gcc-arm-none-eabi binutils-arm-none-eabi picolibc-arm-none-eabi libstdc++-arm-none-eabi-picolibc \
 qemu-system-arm chromium \
-libyaml-cpp-dev libmosquitto-dev libsqlite3-dev pkg-config mosquitto mosquitto-clients openssl"
+libyaml-cpp-dev libmosquitto-dev libsqlite3-dev pkg-config mosquitto mosquitto-clients openssl \
+clang libclang-rt-14-dev"
 
 missing=""
 for pkg in $PACKAGES; do
