@@ -245,7 +245,7 @@ void Tracker::on_message(const std::string& topic, const std::string& payload, d
   if (j.contains("rssi@1m") && j["rssi@1m"].is_number()) {
     const double ref = j["rssi@1m"].get<double>();
     if (std::isfinite(ref) && ref > kMinRssiDbm && ref < kMaxRssiDbm) {
-      rssi -= ref - site_.beacons[node].rssi_at_1m_dbm.value_or(config_.default_rssi_at_1m_dbm);
+      rssi -= ref - static_cast<double>(node_model(node).rssi_at_1m_dbm);  // as the engines use it now
     }
   }
   Device* d = device_for(device_id, name, now_s);
