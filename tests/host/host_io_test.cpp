@@ -326,3 +326,18 @@ TEST(ConfigVisit, TheCoreVisitorWalksEveryKeyOfTheConfigFileSchema) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(JsonReader, ANumberTooLargeForTheParserIsARefusalWithItsLine) {
+  // Found by fuzz_site: nlohmann's out_of_range escaped parse_json_text (not an InputError).
+  const std::string text = "{\n  \"beacons\": [\n    {\"id\": \"a\", \"x_m\": 0, \"y_m\": -57.30169e38720788856}\n  ]\n}\n";
+  try {
+    (void)indoorfuse::host::parse_site_text(text, "big.site.json");
+    FAIL() << "accepted";
+  } catch (const indoorfuse::host::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("big.site.json:3:"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace

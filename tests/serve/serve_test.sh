@@ -37,7 +37,9 @@ port=$(free_port)
 
 # broker [extra config lines...]: starts mosquitto on $port, waits until it listens.
 broker() {
-  { echo "listener $port 127.0.0.1"; echo "persistence false"; echo "user $(id -un)"; printf '%s\n' "$@"
+  # max_queued_messages: a slow subscriber (the sanitizer build) must not have QoS 1 messages
+  # dropped by the broker's default queue of 1000 while a replay publishes at full speed.
+  { echo "listener $port 127.0.0.1"; echo "persistence false"; echo "user $(id -un)"; echo "max_queued_messages 0"; printf '%s\n' "$@"
     case " $* " in *allow_anonymous*) ;; *) echo "allow_anonymous true" ;; esac; } > broker.conf
   mosquitto -c broker.conf >> broker.log 2>&1 &
   broker_pid=$!

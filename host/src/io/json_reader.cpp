@@ -44,6 +44,12 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& sourc
     return json::parse(text, check);
   } catch (const json::parse_error& e) {
     throw InputError(source, line_at(text, e.byte > 0 ? e.byte - 1 : 0), std::string("malformed JSON: ") + e.what());
+  } catch (const json::out_of_range& e) {
+    // A number the parser cannot hold ("1e99999"): named with the line of the token it quotes.
+    const std::string what = e.what();
+    const std::size_t q1 = what.find('\''), q2 = q1 == std::string::npos ? q1 : what.find('\'', q1 + 1);
+    const std::size_t at = q2 == std::string::npos ? q2 : text.find(what.substr(q1 + 1, q2 - q1 - 1));
+    throw InputError(source, at == std::string::npos ? 0 : line_at(text, at), std::string("malformed JSON: ") + e.what());
   } catch (const DuplicateKey& d) {
     const std::size_t at = text.find("\"" + d.key + "\"");
     const std::size_t again = at == std::string::npos ? at : text.find("\"" + d.key + "\"", at + 1);
