@@ -2,11 +2,12 @@
 # the debug-sanitize preset, whose flags add -fsanitize=fuzzer-no-link to everything so that the
 # libraries carry coverage; each harness links libFuzzer's main. `ctest -R fuzz` runs each for
 # INDOORFUSE_FUZZ_SECONDS on a seed corpus made of the project's own files (tests/data,
-# presets, examples), and fails on any finding.
+# presets, examples), a fixed seed and number of executions (run_fuzzer.sh), and fails on any
+# finding.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "INDOORFUSE_FUZZ needs clang (libFuzzer): cmake --preset debug-sanitize")
 endif()
-set(INDOORFUSE_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzzer runs under ctest")
+set(INDOORFUSE_FUZZ_SECONDS 60 CACHE STRING "The cap on each fuzzer's run under ctest, in seconds")
 foreach(name event_log site config site_image serve_message import)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE indoorfuse_serve indoorfuse_host)

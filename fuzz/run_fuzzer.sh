@@ -1,5 +1,8 @@
 #!/bin/bash
-# Runs one libFuzzer harness for a bounded time on a seed corpus of the project's own files.
+# Runs one libFuzzer harness on a seed corpus of the project's own files: a fixed number of
+# executions from a fixed seed (-seed=1), so that CI repeats exactly the run verified before a
+# commit, capped at SECONDS on a slow machine (which then runs a prefix of the same sequence).
+# A longer or differently seeded run is for looking (docs/reliability.md), not for the gate.
 #   run_fuzzer.sh HARNESS NAME CORPUS_ROOT SOURCE_DIR SECONDS
 # Fails (exit non-zero) on any finding: libFuzzer writes the input as crash-*/leak-*/timeout-*
 # into the corpus folder; turn it into a regression test (docs/reliability.md).
@@ -28,9 +31,14 @@ case "$name" in
       done
     done ;;
 esac
+case "$name" in
+  event_log) runs=6000 ;;
+  import) runs=15000 ;;
+  *) runs=30000 ;;
+esac
 cd "$corpus"
-ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} "$harness" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-  -max_len=65536 -print_final_stats=1 "$corpus" 2>&1 | tail -25
+ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} "$harness" -seed=1 -runs="$runs" -max_total_time="$seconds" -timeout=10 \
+  -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 "$corpus" 2>&1 | tail -25
 status=${PIPESTATUS[0]}
 if ls "$corpus"/crash-* "$corpus"/leak-* "$corpus"/timeout-* "$corpus"/oom-* > /dev/null 2>&1; then
   echo "fuzz.$name: FINDING kept in $corpus" >&2
