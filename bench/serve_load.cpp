@@ -41,7 +41,6 @@ struct Shared {
   long quiet_closes = 0;  ///< Positions of the windows fused when the load stopped (not latency).
   std::vector<double> latency_ms;
   std::atomic<long> positions{0};
-  std::vector<int> index_of_topic_cache;
 };
 
 int device_of(const char* topic) {

@@ -252,6 +252,17 @@ double quantile(const std::vector<double>& sorted, double f) {
   return lo + 1 < sorted.size() ? sorted[lo] + frac * (sorted[lo + 1] - sorted[lo]) : sorted.back();
 }
 
+/// Where the error axes end: past every method's p98 (and 1.2 x its p90); 0 without errors.
+double error_axis_top(const std::vector<ErrorSeries>& series) {
+  double top = 0;
+  for (const ErrorSeries& s : series) {
+    if (!s.sorted_m.empty()) {
+      top = std::max(top, std::max(quantile(s.sorted_m, 0.98), 1.2 * quantile(s.sorted_m, 0.9)));
+    }
+  }
+  return top;
+}
+
 void render_legend(std::ostringstream& o, const std::vector<std::string>& labels) {
   o << "<div class=\"legend\">";
   for (std::size_t i = 0; i < labels.size(); ++i) {
@@ -412,11 +423,7 @@ void render_plan(std::ostringstream& o, const Section& s, const std::vector<Draw
 void render_cdf(std::ostringstream& o, const std::vector<ErrorSeries>& series,
                 std::size_t section) {
   Chart c;
-  double top = 0;
-  for (const ErrorSeries& s : series) {
-    if (!s.sorted_m.empty())
-      top = std::max(top, std::max(quantile(s.sorted_m, 0.98), 1.2 * quantile(s.sorted_m, 0.9)));
-  }
+  const double top = error_axis_top(series);
   c.xmax = top > 0 ? std::ceil(top / nice_step(top, 8)) * nice_step(top, 8) : 1;
   const std::string clip = "cdf-clip-" + std::to_string(section);
   o << "<figure><svg class=\"cdf\" xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 "
@@ -687,11 +694,7 @@ void render_section(std::ostringstream& o, const Section& s, std::size_t index) 
   }
   if (!series.empty()) {
     render_cdf(o, series, index);
-    double top = 0;
-    for (const ErrorSeries& e : series) {
-      if (!e.sorted_m.empty())
-        top = std::max(top, std::max(quantile(e.sorted_m, 0.98), 1.2 * quantile(e.sorted_m, 0.9)));
-    }
+    const double top = error_axis_top(series);
     if (!s.truth.empty() && !s.tracks.empty()) render_error_time(o, s, drawn, top, index);
     render_table(o, stats_table(series), "stats");
   }

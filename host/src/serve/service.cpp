@@ -77,7 +77,6 @@ class MqttClient {
       *error = rc == MOSQ_ERR_ERRNO ? std::strerror(errno) : mosquitto_strerror(rc);
       return false;
     }
-    started_ = true;
     return true;
   }
   bool reconnect() { return mosquitto_reconnect(m_) == MOSQ_ERR_SUCCESS; }
@@ -109,7 +108,6 @@ class MqttClient {
   MqttSettings settings_;
   mosquitto* m_ = nullptr;
   bool connected_ = false;
-  bool started_ = false;
   int last_connack_ = -1;
   std::uint64_t sent_ = 0, acked_ = 0;
 };

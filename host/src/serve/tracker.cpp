@@ -96,8 +96,8 @@ struct Tracker::Device {
   int last_fixes = 0;
 };
 
-Tracker::Tracker(const ServeConfig& config) : config_(config), site_(config.site()) {
-  engine_site_ = std::make_unique<EngineSite>(site_);
+Tracker::Tracker(const ServeConfig& config) : config_(config) {
+  engine_site_ = std::make_unique<EngineSite>(config_.site());
   // The engine settings are checked once, here, not on the first device.
   const std::size_t n = fusion::back_end_of(config_.engine.mode) == fusion::BackEnd::kPf ? config_.engine.pf.filter.particles : 0;
   const Status st = config_.engine.validate(n);

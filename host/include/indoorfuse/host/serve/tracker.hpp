@@ -97,7 +97,6 @@ class Tracker {
   void calibrate_node(std::size_t receiver, std::size_t transmitter, double rssi, double now_s);
 
   ServeConfig config_;
-  Site site_;
   std::unique_ptr<EngineSite> engine_site_;
   std::map<std::string, std::unique_ptr<Device>> devices_;
   ServeMetrics metrics_;
