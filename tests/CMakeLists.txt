@@ -65,7 +65,7 @@ gtest_discover_tests(runtime_tests DISCOVERY_TIMEOUT 60)
 # The ESP32 receiver's logic with fakes, and the Pico W payload under CPython.
 add_executable(firmware_tests firmware/receiver_app_test.cpp
     ${PROJECT_SOURCE_DIR}/firmware/esp32-receiver/src/receiver_app.cpp)
-target_include_directories(firmware_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware/esp32-receiver/src)
+target_include_directories(firmware_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware/esp32-receiver/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(firmware_tests PRIVATE ${INDOORFUSE_TEST_DEFINITIONS})
 target_link_libraries(firmware_tests PRIVATE indoorfuse_host GTest::gtest_main)
 gtest_discover_tests(firmware_tests DISCOVERY_TIMEOUT 60)
@@ -96,6 +96,7 @@ foreach(case equivalence faults restart auth tls snapshot config)
 endforeach()
 
 add_executable(serve_tests serve/tracker_test.cpp)
+target_include_directories(serve_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(serve_tests PRIVATE ${INDOORFUSE_TEST_DEFINITIONS})
 target_link_libraries(serve_tests PRIVATE indoorfuse_serve GTest::gtest_main)
 gtest_discover_tests(serve_tests DISCOVERY_TIMEOUT 60)

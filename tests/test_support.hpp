@@ -2,8 +2,10 @@
 #pragma once
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include "indoorfuse/base/real.hpp"
@@ -25,6 +27,24 @@ inline std::string data_dir() {
 inline bool path_exists(const std::string& path) {
   struct stat st {};
   return ::stat(path.c_str(), &st) == 0;
+}
+
+/// A scratch folder of this test process's own, removed when the process exits. ctest runs
+/// the tests in parallel, one process per test: files under a shared name (TempDir() plus a
+/// fixed name) were written by one test while another read them.
+inline std::string temp_dir() {
+  struct Scratch {
+    std::string path;
+    Scratch() : path(std::filesystem::temp_directory_path().string() + "/indoorfuse_test_" + std::to_string(::getpid()) + "/") {
+      std::filesystem::create_directories(path);
+    }
+    ~Scratch() {
+      std::error_code ignored;
+      std::filesystem::remove_all(path, ignored);
+    }
+  };
+  static const Scratch scratch;
+  return scratch.path;
 }
 
 /// CI=true in the environment.

@@ -36,7 +36,7 @@ Result run_cli(const std::string& args) { return run(args, true); }
 Result run_cli_stdout(const std::string& args) { return run(args, false); }
 
 std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "indoorfuse_cli_" + name;
+  const std::string path = indoorfuse::test::temp_dir() + "cli_" + name;
   std::ofstream(path) << text;
   return path;
 }
@@ -154,14 +154,14 @@ TEST(Cli, TrilaterateFromRssiWithTheSitesPathLoss) {
 TEST(Cli, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
   namespace fs = std::filesystem;
   const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
-  const std::string log = ::testing::TempDir() + "indoorfuse_keep.log";
+  const std::string log = indoorfuse::test::temp_dir() + "keep.log";
   fs::copy_file(data + "golden.log", log, fs::copy_options::overwrite_existing);
   const auto size = fs::file_size(log);
   const Result run = run_cli("run --site " + data + "golden.site.json --log " + log + " --out " + log);
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.out.find("--out " + log + " is the --log input"), std::string::npos) << run.out;
   EXPECT_EQ(fs::file_size(log), size);
-  const std::string twin = ::testing::TempDir() + "indoorfuse_twin.out";
+  const std::string twin = indoorfuse::test::temp_dir() + "twin.out";
   const Result sim = run_cli("simulate --scenario fc132 --out " + twin + " --site-out " + twin);
   EXPECT_EQ(sim.exit_code, 2);
   EXPECT_NE(sim.out.find("--out and --site-out name the same file"), std::string::npos) << sim.out;
@@ -172,7 +172,7 @@ TEST(Cli, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
 
 TEST(Cli, AFailingCommandLeavesNoPartialOutput) {
   namespace fs = std::filesystem;
-  const std::string dir = ::testing::TempDir() + "indoorfuse_partial/";
+  const std::string dir = indoorfuse::test::temp_dir() + "partial/";
   fs::remove_all(dir);
   fs::create_directories(dir);
   // simulate: the site cannot be written (its folder is a file), so the log is not left either.
@@ -505,7 +505,7 @@ TEST(Cli, EveryImporterOutputIsReadBackByRun) {
       std::printf("DATA MISSING: %s (importer %s not checked)\n", input.c_str(), c.format);
       continue;
     }
-    const std::string out = ::testing::TempDir() + "indoorfuse_rt_" + c.format + "/";
+    const std::string out = indoorfuse::test::temp_dir() + "rt_" + c.format + "/";
     fs::remove_all(out);
     for (int pass = 0; pass < 2; ++pass) {  // the second pass finds the folder there
       const Result imp = run_cli(std::string("import ") + c.format + " --input " + input + " --out " + out);
@@ -532,7 +532,7 @@ TEST(Cli, BenchAccuracyScoresAnRssTableFolderAndNamesWhatItCannot) {
   // A data folder holding a user's own RSS table (wide form, truth, a calibrated beacon list)
   // and a folder no importer reads: the first is scored, the second named.
   namespace fs = std::filesystem;
-  const std::string d = ::testing::TempDir() + "indoorfuse_cli_acc";
+  const std::string d = indoorfuse::test::temp_dir() + "cli_acc";
   fs::remove_all(d);
   fs::create_directories(d + "/my-office");
   fs::create_directories(d + "/notes");
@@ -567,7 +567,7 @@ TEST(Cli, BenchAccuracyScoresAnRssTableFolderAndNamesWhatItCannot) {
 TEST(Cli, ImportRssDatasetThenReplayIt) {
   // Fixed receivers and a moving tag: import, then replay the imported log and site.
   namespace fs = std::filesystem;
-  const std::string d = ::testing::TempDir() + "indoorfuse_cli_pa";
+  const std::string d = indoorfuse::test::temp_dir() + "cli_pa";
   fs::remove_all(d);
   fs::create_directories(d + "/cnf");
   fs::create_directories(d + "/trk");
@@ -586,7 +586,7 @@ TEST(Cli, ImportRssDatasetThenReplayIt) {
         << ",1.8,1,0,0,0,1,0,0,0,1\n";
     }
   }
-  const std::string out = ::testing::TempDir() + "indoorfuse_cli_pa_out";
+  const std::string out = indoorfuse::test::temp_dir() + "cli_pa_out";
   fs::remove_all(out);  // the importer makes the output folder
   const Result imp = run_cli("import position-annotated --input " + d + " --out " + out +
                              "/walk.log --site-out " + out + "/walk.site.json");
@@ -609,7 +609,7 @@ TEST(Cli, BenchAccuracyGoesOnPastABrokenDataset) {
   // One good dataset and one malformed one: the good one's rows are printed, the broken one is
   // named with file:line on stderr, and the exit status says something was skipped.
   namespace fs = std::filesystem;
-  const std::string d = ::testing::TempDir() + "indoorfuse_cli_acc";
+  const std::string d = indoorfuse::test::temp_dir() + "cli_acc";
   fs::remove_all(d);
   fs::create_directories(d + "/ng-ble-rss-distance");
   fs::create_directories(d + "/uji-ble-rss/rss");
@@ -633,7 +633,7 @@ TEST(Cli, BenchAccuracyGoesOnPastABrokenDataset) {
 }
 
 TEST(Cli, BenchAccuracyWithNoDatasetFailsAndKeepsItsOutFile) {
-  const std::string d = ::testing::TempDir() + "indoorfuse_cli_acc_empty";
+  const std::string d = indoorfuse::test::temp_dir() + "cli_acc_empty";
   std::filesystem::create_directories(d);
   const std::string out = d + "/accuracy.md";
   std::ofstream(out) << "kept\n";
@@ -656,7 +656,7 @@ std::string read_all(const std::string& path) {
 TEST(Cli, ReportRefusesBadInputAndWritesNothing) {
   const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
   const std::string site = data + "golden.site.json", log = data + "golden.log";
-  const std::string out = ::testing::TempDir() + "indoorfuse_report_bad.html";
+  const std::string out = indoorfuse::test::temp_dir() + "report_bad.html";
   std::filesystem::remove(out);
   // One label per track.
   Result r = run_cli("report --site " + site + " --log " + log + " --track " + data + "golden.lsq.track.csv --label a --label b --out " + out);
@@ -672,7 +672,7 @@ TEST(Cli, ReportRefusesBadInputAndWritesNothing) {
   EXPECT_FALSE(std::filesystem::exists(out));
   EXPECT_FALSE(std::filesystem::exists(out + ".part"));
   // --out may not be an input.
-  const std::string keep = ::testing::TempDir() + "indoorfuse_report_keep.csv";
+  const std::string keep = indoorfuse::test::temp_dir() + "report_keep.csv";
   std::filesystem::copy_file(data + "golden.lsq.track.csv", keep, std::filesystem::copy_options::overwrite_existing);
   r = run_cli("report --site " + site + " --log " + log + " --track " + keep + " --out " + keep);
   EXPECT_EQ(r.exit_code, 2);
@@ -685,7 +685,7 @@ TEST(Cli, ReportRefusesBadInputAndWritesNothing) {
 TEST(Cli, ReportTableHoldsTheNumbersOfRunJson) {
   const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
   const std::string site = data + "golden.site.json", log = data + "golden.log";
-  const std::string out = ::testing::TempDir() + "indoorfuse_report_table.html";
+  const std::string out = indoorfuse::test::temp_dir() + "report_table.html";
   const Result j = run_cli_stdout("run --site " + site + " --log " + log + " --mode pdr --json");
   ASSERT_EQ(j.exit_code, 0);
   const nlohmann::json stats = nlohmann::json::parse(j.out);
@@ -710,7 +710,7 @@ TEST(Cli, ReportEscapesBeaconIdsAndLabels) {
     {"id": "<b>&1", "x_m": 0, "y_m": 0}, {"id": "b\"2", "x_m": 4, "y_m": 0}, {"id": "b3", "x_m": 2, "y_m": 4}]})");
   const std::string log = write_temp("report.log", "# indoorfuse event log v1\nt_s,type,v1,v2,v3,v4\n0,truth_pos,0,0,,\n2,truth_pos,2,2,,\n");
   const std::string track = write_temp("report_track.csv", "t_s,x_m,y_m,status\n0.5,0.4,0.6,ok\n1.5,1.4,1.6,ok\n");
-  const std::string out = ::testing::TempDir() + "indoorfuse_report_escape.html";
+  const std::string out = indoorfuse::test::temp_dir() + "report_escape.html";
   const Result r = run_cli("report --site " + site + " --log " + log + " --track " + track + " --label '</script><i>x' --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const std::string html = read_all(out);
@@ -723,7 +723,7 @@ TEST(Cli, ReportEscapesBeaconIdsAndLabels) {
 
 TEST(Cli, SiteCompilesToAnImageTheInspectorReadsBack) {
   const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
-  const std::string bin = ::testing::TempDir() + "indoorfuse_site.bin";
+  const std::string bin = indoorfuse::test::temp_dir() + "site.bin";
   std::filesystem::remove(bin);
   const std::string cfg = write_temp("site_engine.json", R"({"mode": "pf", "pf": {"particles": 1500, "seed": 9}})");
   Result r = run_cli("site --compile " + data + "golden.site.json --config " + cfg + " --out " + bin);

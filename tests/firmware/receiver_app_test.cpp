@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "test_support.hpp"
 #include "indoorfuse/host/eval/scoring.hpp"
 #include "indoorfuse/host/eval/truth.hpp"
 #include "indoorfuse/host/io/event_log.hpp"
@@ -157,7 +158,7 @@ TEST(ReceiverApp, TasksFeedTheEngineAndTheLogReplaysToTheSameEstimate) {
   EXPECT_GT(ReceiverApp::format_estimate(on_device, line, sizeof line), 10);
 
   // The SD log is a valid event log; replaying it on the host gives the same final estimate.
-  const std::string path = ::testing::TempDir() + "indoorfuse_receiver.log";
+  const std::string path = indoorfuse::test::temp_dir() + "receiver.log";
   std::ofstream(path) << sd.text;
   const host::EventLog log = host::read_event_log(path);
   const host::Site site = host_site3();
@@ -173,7 +174,7 @@ TEST(ReceiverApp, TasksFeedTheEngineAndTheLogReplaysToTheSameEstimate) {
 
 host::ReplayResult replay_text(const std::string& text, const std::string& name, const fusion::LocalizerConfig& cfg,
                                host::EventLog* log_out = nullptr) {
-  const std::string path = ::testing::TempDir() + "indoorfuse_" + name + ".log";
+  const std::string path = indoorfuse::test::temp_dir() + name + ".log";
   std::ofstream(path) << text;
   const host::EventLog log = host::read_event_log(path);
   if (log_out) *log_out = log;
@@ -391,7 +392,7 @@ TEST(ReceiverApp, BestModeOnTheRealScanPatternTracksTheWalkAndItsLogReplays) {
               static_cast<double>(err.stats.mean), static_cast<double>(err.stats.p75), err.stats.n);
   EXPECT_LT(err.stats.mean, 1.5) << "mean error on the device's scan pattern";
   // The card's log replays on the host to the device's last estimate.
-  const std::string path = ::testing::TempDir() + "indoorfuse_receiver_nimble.log";
+  const std::string path = indoorfuse::test::temp_dir() + "receiver_nimble.log";
   std::ofstream(path) << sd.text;
   const host::EventLog log = host::read_event_log(path);
   host::ReplayOptions ro;

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "test_support.hpp"
 #include "indoorfuse/host/io/csv.hpp"
 #include "indoorfuse/host/io/event_log.hpp"
 #include "indoorfuse/host/io/localizer_config.hpp"
@@ -18,7 +19,7 @@ namespace indoorfuse::host {
 namespace {
 
 std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "indoorfuse_" + name;
+  const std::string path = indoorfuse::test::temp_dir() + "indoorfuse_" + name;
   std::ofstream(path) << text;
   return path;
 }
@@ -127,6 +128,27 @@ TEST(Csv, PicksColumnsByNameAndReportsLines) {
   expect_input_error([&] { read_pathloss_csv(no_rows); }, {"no data rows"});
   const std::string zero = write_temp("zero.csv", "distance_m,rssi_dbm\n0,-60\n");
   expect_input_error([&] { read_pathloss_csv(zero); }, {zero + ":2:", "distance > 0"});
+}
+
+TEST(Csv, ALineOfSeparatorsIsSplitOnlyAsFarAsTheCallerNeeds) {
+  // Issue 14: a 10 MB line of commas cost 566 MB (a string per field before the count was
+  // checked). Splitting stops one field past the caller's limit; the rest stays one field.
+  const std::string commas(1000000, ',');
+  const std::vector<std::string> f = split_fields(commas, ',', nullptr, 6);
+  ASSERT_EQ(f.size(), 7u);
+  EXPECT_EQ(f.back().size(), commas.size() - 6);
+  EXPECT_EQ(split_plain(commas, ',', 10).size(), 11u);
+  // Below the limit nothing changes: a trailing separator is a trailing empty field for
+  // split_fields (CSV), none for split_plain (the bare sensor formats); quoting still works.
+  EXPECT_EQ(split_fields("a, b ,", ','), (std::vector<std::string>{"a", "b", ""}));
+  EXPECT_EQ(split_plain("a;b;", ';', 64), (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(split_fields(R"(x,"a,""b""",y)", ','), (std::vector<std::string>{"x", "a,\"b\"", "y"}));
+  EXPECT_TRUE(split_fields("", ',').empty());
+
+  const std::string log = write_temp("commas.log", std::string(kEventLogMagic) + "\nt_s,type,v1,v2,v3,v4\n" + commas + "\n");
+  expect_input_error([&] { read_event_log(log); }, {log + ":3:", "expected 6 fields", "found more"});
+  const std::string csv = write_temp("commas.csv", "distance_m,rssi_dbm\n" + commas + "\n");
+  expect_input_error([&] { read_pathloss_csv(csv); }, {csv + ":2:", "expected 2 fields, found more"});
 }
 
 TEST(Ranges, GroupsByTimeAndRejectsBadRows) {
@@ -275,7 +297,7 @@ TEST(ConfigReference, DocsConfigMdIsWhatTheTableGives) {
 namespace {
 
 TEST(EventLog, ABootMarkerJoinsTheRestartedClockAndOtherCommentsAreNotMarkers) {
-  const std::string path = ::testing::TempDir() + "indoorfuse_boot.log";
+  const std::string path = indoorfuse::test::temp_dir() + "boot.log";
   std::ofstream(path) << "# indoorfuse event log v1\nt_s,type,v1,v2,v3,v4\n# bootstrap: a comment, not a marker\n"
                          "1.0,accel,0,0,9.8,\n2.5,accel,0,0,9.8,\n# dropped 7 events\n# boot\n0.25,accel,0,0,9.8,\n"
                          "1.0,scan_end,,,,\n# boot\n0.5,accel,0,0,9.8,\n";

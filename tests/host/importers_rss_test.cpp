@@ -17,7 +17,7 @@ namespace {
 
 std::string tree(const std::string& name,
                  std::initializer_list<std::pair<const char*, const char*>> files) {
-  const std::string d = ::testing::TempDir() + "indoorfuse_rss_" + name;
+  const std::string d = indoorfuse::test::temp_dir() + "rss_" + name;
   std::filesystem::remove_all(d);
   for (const auto& [f, text] : files) {
     const std::filesystem::path p = std::filesystem::path(d) / f;

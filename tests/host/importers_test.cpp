@@ -14,7 +14,7 @@ namespace indoorfuse::host {
 namespace {
 
 std::string dir_with(const std::string& name, std::initializer_list<std::pair<const char*, const char*>> files) {
-  const std::string d = ::testing::TempDir() + "indoorfuse_import_" + name;
+  const std::string d = indoorfuse::test::temp_dir() + "import_" + name;
   std::filesystem::create_directories(d);
   for (const auto& [f, text] : files) std::ofstream(d + "/" + f) << text;
   return d;
@@ -91,7 +91,7 @@ TEST(Importers, RefusesMalformedInput) {
 
 TEST(Importers, OxfordOptimisationLayout) {
   // One folder per trial: accelerometer `ts_ns,accuracy,x,y,z` and foot contacts `ts_ns,left,right`.
-  const std::string d = ::testing::TempDir() + "indoorfuse_import_oxopt/Pixel_X_Hard_InHand_1";
+  const std::string d = indoorfuse::test::temp_dir() + "import_oxopt/Pixel_X_Hard_InHand_1";
   std::filesystem::create_directories(d);
   {
     std::ofstream a(d + "/accelerometer.csv");

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "test_support.hpp"
 #include "indoorfuse/base/rng.hpp"
 #include "indoorfuse/host/io/event_log.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
@@ -18,7 +19,7 @@ namespace indoorfuse::host {
 namespace {
 
 std::string temp(const std::string& name, const std::string& text) {
-  const std::string p = ::testing::TempDir() + "indoorfuse_sim_" + name;
+  const std::string p = indoorfuse::test::temp_dir() + "sim_" + name;
   std::ofstream(p) << text;
   return p;
 }
@@ -58,7 +59,7 @@ TEST(EventLog, RoundTrips) {
   tp.v[0] = 1.5;
   tp.v[1] = -2.25;
   events = {a, q, ad, s, tp};
-  const std::string path = ::testing::TempDir() + "indoorfuse_roundtrip.log";
+  const std::string path = indoorfuse::test::temp_dir() + "roundtrip.log";
   write_event_log_file(path, events);
   const EventLog log = read_event_log(path);
   ASSERT_EQ(log.events.size(), 5u);
@@ -252,11 +253,11 @@ TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
                {R"("loop": 2)", "unknown key 'loop'"},
                {R"("walker": {"cadence": 100})", "walker: unknown key 'cadence'"},
                {R"("radio": {"duplicate_filter": 1})", "duplicate_filter must be true or false"}};
-  const std::string good = ::testing::TempDir() + "indoorfuse_good_scenario.json";
+  const std::string good = indoorfuse::test::temp_dir() + "good_scenario.json";
   std::ofstream(good) << "{" << walk << "}";
   EXPECT_NO_THROW((void)sim::load_scenario(good, dir));  // so each case below fails by its extra
   for (const auto& c : cases) {
-    const std::string path = ::testing::TempDir() + "indoorfuse_bad_scenario.json";
+    const std::string path = indoorfuse::test::temp_dir() + "bad_scenario.json";
     std::ofstream(path) << "{" << walk << ", " << c.extra << "}";
     try {
       (void)sim::load_scenario(path, dir);

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "indoorfuse/host/io/input_error.hpp"
+#include "test_support.hpp"
 #include "indoorfuse/host/serve/service.hpp"
 
 namespace {
@@ -19,7 +20,7 @@ using indoorfuse::host::serve::ServeConfig;
 using indoorfuse::host::serve::Tracker;
 
 std::string write_yaml(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "indoorfuse_serve_" + name;
+  const std::string path = indoorfuse::test::temp_dir() + "serve_" + name;
   std::ofstream(path) << text;
   return path;
 }
@@ -213,7 +214,7 @@ TEST(Tracker, SnapshotRoundTripsThroughSqlite) {
   near_west_corner(tr, 3, &out);
   const std::vector<DeviceSnapshot> snaps = tr.snapshot(3, 1000);
   ASSERT_EQ(snaps.size(), 1u);
-  const std::string db = ::testing::TempDir() + "indoorfuse_serve_state.sqlite";
+  const std::string db = indoorfuse::test::temp_dir() + "serve_state.sqlite";
   std::remove(db.c_str());
   indoorfuse::host::serve::save_snapshot(db, snaps);
   const std::vector<DeviceSnapshot> back = indoorfuse::host::serve::load_snapshot(db);

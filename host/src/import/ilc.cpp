@@ -39,10 +39,7 @@ std::vector<ImportedRecording> import_ilc(const std::string& path) {
     while (std::getline(in, line)) {
       ++n;
       if (line.empty() || line[0] == '#') continue;
-      std::vector<std::string> f;
-      std::string tok;
-      std::istringstream ls(line);
-      while (std::getline(ls, tok, '\t')) f.push_back(tok);
+      const std::vector<std::string> f = split_plain(line, '\t', 64);
       if (f.size() < 2) throw InputError(file, n, "expected '<time ms> <TYPE> values'");
       const std::string& type = f[1];
       const bool waypoint = type == "TYPE_WAYPOINT", acc = type == "TYPE_ACCELEROMETER",

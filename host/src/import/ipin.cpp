@@ -130,10 +130,7 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
     while (std::getline(in, line)) {
       ++n;
       if (line.empty() || line[0] == '%' || line[0] == '\r') continue;
-      std::vector<std::string> f;
-      std::string tok;
-      std::istringstream ls(line);
-      while (std::getline(ls, tok, ';')) f.push_back(tok);
+      const std::vector<std::string> f = split_plain(line, ';', 64);
       const std::string& type = f[0];
       auto num = [&](std::size_t i, const char* what) {
         if (i >= f.size()) throw InputError(file, n, type + ": missing field " + what);

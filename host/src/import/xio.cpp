@@ -39,11 +39,10 @@ std::vector<ImportedRecording> import_xio(const std::string& path) {
     while (std::getline(in, line)) {
       ++line_no;
       if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-      std::vector<std::string> f;
-      std::string tok;
-      std::istringstream ls(line);
-      while (std::getline(ls, tok, ',')) f.push_back(tok);
-      if (f.size() != 10) throw InputError(file, line_no, "expected 10 fields, found " + std::to_string(f.size()));
+      const std::vector<std::string> f = split_plain(line, ',', 10);
+      if (f.size() != 10) {
+        throw InputError(file, line_no, "expected 10 fields, found " + (f.size() > 10 ? std::string("more") : std::to_string(f.size())));
+      }
       double v[10];
       for (int i = 0; i < 10; ++i) v[i] = parse_finite(f[static_cast<std::size_t>(i)], file, line_no, "field " + std::to_string(i + 1));
       if (v[0] < last_t) throw InputError(file, line_no, "time goes backwards");

@@ -10,16 +10,16 @@
 namespace indoorfuse::host {
 namespace {
 
-std::string trim(const std::string& s) {
+std::string_view trim(std::string_view s) {
   const auto begin = s.find_first_not_of(" \t\r");
-  if (begin == std::string::npos) return {};
+  if (begin == std::string_view::npos) return {};
   const auto end = s.find_last_not_of(" \t\r");
   return s.substr(begin, end - begin + 1);
 }
 
 
 bool skippable(const std::string& line) {
-  const std::string t = trim(line);
+  const std::string_view t = trim(line);
   return t.empty() || t[0] == '#';
 }
 
@@ -31,22 +31,21 @@ std::string join(const std::vector<std::string>& names) {
 
 }  // namespace
 
-std::vector<std::string> split_fields(const std::string& line, char sep, bool* unterminated) {
+std::vector<std::string> split_fields(std::string_view line, char sep, bool* unterminated,
+                                      std::size_t max_fields) {
   std::vector<std::string> out;
   if (unterminated) *unterminated = false;
-  if (line.find('"') == std::string::npos) {  // the common case: no quoting anywhere
-    std::string field;
-    std::istringstream in(line);
-    while (std::getline(in, field, sep)) out.push_back(trim(field));
-    if (!line.empty() && line.back() == sep) out.emplace_back();
-    return out;
-  }
+  if (line.empty()) return out;
   std::size_t i = 0;
   const std::size_t n = line.size();
   while (true) {
+    if (out.size() == max_fields) {  // one more field holds the rest: the caller refuses it
+      out.emplace_back(trim(line.substr(i)));
+      break;
+    }
     while (i < n && (line[i] == ' ' || line[i] == '\t')) ++i;
-    std::string field;
     if (i < n && line[i] == '"') {
+      std::string field;
       bool closed = false;
       for (++i; i < n; ++i) {
         if (line[i] != '"') {
@@ -63,16 +62,32 @@ std::vector<std::string> split_fields(const std::string& line, char sep, bool* u
       if (!closed && unterminated) *unterminated = true;
       // Anything between the closing quote and the separator is kept, trimmed.
       const std::size_t end = line.find(sep, i);
-      field += trim(line.substr(i, end == std::string::npos ? std::string::npos : end - i));
-      out.push_back(field);
-      if (end == std::string::npos) break;
+      field += trim(line.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i));
+      out.push_back(std::move(field));
+      if (end == std::string_view::npos) break;
       i = end + 1;
     } else {
       const std::size_t end = line.find(sep, i);
-      out.push_back(trim(line.substr(i, end == std::string::npos ? std::string::npos : end - i)));
-      if (end == std::string::npos) break;
+      out.emplace_back(trim(line.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i)));
+      if (end == std::string_view::npos) break;
       i = end + 1;
     }
+  }
+  return out;
+}
+
+std::vector<std::string> split_plain(std::string_view line, char sep, std::size_t max_fields) {
+  std::vector<std::string> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    if (out.size() == max_fields) {
+      out.emplace_back(line.substr(i));
+      break;
+    }
+    const std::size_t end = line.find(sep, i);
+    out.emplace_back(line.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i));
+    if (end == std::string_view::npos) break;
+    i = end + 1;
   }
   return out;
 }
@@ -134,12 +149,12 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
     ++line_no;
     if (skippable(line)) continue;
     bool unterminated = false;
-    const std::vector<std::string> fields = split_fields(line, ',', &unterminated);
+    const std::vector<std::string> fields = split_fields(line, ',', &unterminated, header.size());
     if (unterminated) throw InputError(path, line_no, "a quoted field has no closing '\"'");
     if (fields.size() != header.size()) {
       throw InputError(path, line_no,
                        "expected " + std::to_string(header.size()) + " fields, found " +
-                           std::to_string(fields.size()));
+                           (fields.size() > header.size() ? "more" : std::to_string(fields.size())));
     }
     CsvRow row;
     row.line = line_no;
@@ -149,7 +164,7 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
   return table;
 }
 
-double parse_finite(const std::string& text, const std::string& path, std::size_t line,
+double parse_finite(std::string_view text, const std::string& path, std::size_t line,
                     const std::string& column) {
   double value = 0;
   const char* begin = text.data();
@@ -158,11 +173,11 @@ double parse_finite(const std::string& text, const std::string& path, std::size_
   const auto [ptr, ec] = std::from_chars(begin, end, value);
   if (text.empty() || ec != std::errc() || ptr != end) {
     throw InputError(path, line,
-                     "column '" + column + "': expected a number, found '" + text + "'");
+                     "column '" + column + "': expected a number, found '" + std::string(text) + "'");
   }
   if (!std::isfinite(value)) {
     throw InputError(path, line,
-                     "column '" + column + "': expected a finite number, found '" + text + "'");
+                     "column '" + column + "': expected a finite number, found '" + std::string(text) + "'");
   }
   return value;
 }

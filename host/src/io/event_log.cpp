@@ -85,10 +85,11 @@ EventLog read_event_log(const std::string& path) {
       continue;
     }
     bool unterminated = false;
-    const std::vector<std::string> f = split_fields(line, ',', &unterminated);
+    const std::vector<std::string> f = split_fields(line, ',', &unterminated, 6);
     if (unterminated) throw InputError(path, line_no, "a quoted field has no closing '\"'");
     if (f.size() != 6) {
-      throw InputError(path, line_no, "expected 6 fields 't_s,type,v1,v2,v3,v4', found " + std::to_string(f.size()));
+      throw InputError(path, line_no, "expected 6 fields 't_s,type,v1,v2,v3,v4', found " +
+                                          (f.size() > 6 ? std::string("more") : std::to_string(f.size())));
     }
     LogEvent e;
     e.line = line_no;

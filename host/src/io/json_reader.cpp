@@ -24,24 +24,48 @@ struct DuplicateKey {
   std::string key;
 };
 
+/// A SAX pass that only watches keys: it refuses the first key repeated within one object.
+/// (nlohmann's parser callback could do the same while building the document, but it scans the
+/// enclosing array at every object's end, which makes an array of n objects cost O(n^2): a site
+/// of 160,000 beacons took 10 s. Two linear passes cost less.)
+class DuplicateKeyCheck : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override {
+    keys_.emplace_back();
+    return true;
+  }
+  bool key(string_t& k) override {
+    if (!keys_.empty() && !keys_.back().insert(k).second) throw DuplicateKey{k};
+    return true;
+  }
+  bool end_object() override {
+    if (!keys_.empty()) keys_.pop_back();
+    return true;
+  }
+  bool start_array(std::size_t) override { return true; }
+  bool end_array() override { return true; }
+  // A syntax error stops this pass; the document pass below reports it with its position.
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override { return false; }
+
+ private:
+  std::vector<std::set<std::string>> keys_;  // one set per open object
+};
+
 }  // namespace
 
 nlohmann::json parse_json_text(const std::string& text, const std::string& source) {
   using json = nlohmann::json;
-  std::vector<std::set<std::string>> keys;  // one set per open object
-  const json::parser_callback_t check = [&keys](int, json::parse_event_t event, json& parsed) {
-    if (event == json::parse_event_t::object_start) {
-      keys.emplace_back();
-    } else if (event == json::parse_event_t::object_end) {
-      if (!keys.empty()) keys.pop_back();
-    } else if (event == json::parse_event_t::key && !keys.empty()) {
-      const std::string key = parsed.get<std::string>();
-      if (!keys.back().insert(key).second) throw DuplicateKey{key};
-    }
-    return true;
-  };
   try {
-    return json::parse(text, check);
+    DuplicateKeyCheck check;
+    json::sax_parse(text, &check);
+    return json::parse(text);
   } catch (const json::parse_error& e) {
     throw InputError(source, line_at(text, e.byte > 0 ? e.byte - 1 : 0), std::string("malformed JSON: ") + e.what());
   } catch (const json::out_of_range& e) {

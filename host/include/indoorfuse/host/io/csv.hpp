@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace indoorfuse::host {
@@ -32,12 +33,23 @@ struct CsvTable {
 CsvTable read_csv(const std::string& path, const std::vector<std::string>& required,
                   const std::vector<std::string>& optional = {});
 
+/// More fields than any indoorfuse input has in one line (a wide RSSI table has a few hundred).
+inline constexpr std::size_t kMaxFieldsPerLine = 65536;
+
 /// The fields of one line split at `sep`, each trimmed of spaces, tabs and '\r'; a trailing
 /// separator gives a trailing empty field. A field that starts with '"' is quoted as RFC 4180
 /// says: separators inside it are text and '""' is one quote; the quotes are removed. A quoted
 /// field left open sets *unterminated (when given) and runs to the end of the line.
-std::vector<std::string> split_fields(const std::string& line, char sep = ',',
-                                      bool* unterminated = nullptr);
+/// Splitting stops after `max_fields` fields: a line with more gives max_fields + 1, the last
+/// one the rest of the line unsplit, so a hostile line costs its length, not a string per
+/// separator (callers that expect N fields pass N and refuse a longer result).
+std::vector<std::string> split_fields(std::string_view line, char sep = ',', bool* unterminated = nullptr,
+                                      std::size_t max_fields = kMaxFieldsPerLine);
+
+/// `line` split at every `sep` with no trimming and no quoting (the layout of the datasets
+/// whose fields are bare: tab- or semicolon-separated sensor lines); a trailing separator
+/// gives no trailing empty field. At most `max_fields` + 1 fields, as split_fields.
+std::vector<std::string> split_plain(std::string_view line, char sep, std::size_t max_fields);
 
 /// `field` as one CSV field: unchanged when it needs no quoting, else in double quotes with
 /// each '"' doubled (it holds the separator, a quote, or leading/trailing blanks).
@@ -48,7 +60,7 @@ std::string quote_field(const std::string& field, char sep = ',');
 std::vector<std::vector<double>> read_number_table(const std::string& path);
 
 /// Parses a finite decimal number; throws InputError naming `column` otherwise.
-double parse_finite(const std::string& text, const std::string& path, std::size_t line,
+double parse_finite(std::string_view text, const std::string& path, std::size_t line,
                     const std::string& column);
 
 }  // namespace indoorfuse::host
