@@ -30,16 +30,22 @@ HOSTILE_SECONDS = 2.0
 HOSTILE_EXTRA_MIB = 300.0
 
 
+GNU_TIME = "/usr/bin/time"  # Debian package `time`
+
+
 def measure(cmd):
-    """(seconds, peak RSS in MiB, exit status, last stderr line) of one command."""
-    start = time.monotonic()
-    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    err = p.stderr.read()
-    _, status, usage = os.wait4(p.pid, 0)
-    p.returncode = os.waitstatus_to_exitcode(status)
-    seconds = time.monotonic() - start
-    last = (err.decode(errors="replace").strip().splitlines() or [""])[-1]
-    return seconds, usage.ru_maxrss / 1024.0, p.returncode, last[:160]
+    """(seconds, peak RSS in MiB, exit status, last stderr line) of one command.
+
+    The peak is GNU time's %M: a child forked straight from this script would start from the
+    script's own high-water mark (Linux keeps it across exec), so it is taken one process away."""
+    with tempfile.NamedTemporaryFile("r") as rss:
+        start = time.monotonic()
+        p = subprocess.run([GNU_TIME, "-q", "-o", rss.name, "-f", "%M"] + cmd,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        seconds = time.monotonic() - start
+        kib = float((rss.read().strip().splitlines() or ["0"])[-1])
+    last = (p.stderr.decode(errors="replace").strip().splitlines() or [""])[-1]
+    return seconds, kib / 1024.0, p.returncode, last[:160]
 
 
 def size_mib(path):
@@ -103,6 +109,9 @@ def main():
     args = ap.parse_args()
     if not os.access(args.bin, os.X_OK):
         print(f"reader-cost: {args.bin} not built (make build)", file=sys.stderr)
+        return 2
+    if not os.access(GNU_TIME, os.X_OK):
+        print(f"reader-cost: {GNU_TIME} missing (apt-get install time)", file=sys.stderr)
         return 2
     b = args.bin
     rows = []
@@ -195,16 +204,15 @@ def main():
                             [b, "import", "ipin2023", "--input", work, "--out", j("ipin-gap-out") + "/"], 0))
         p = j("oxford")
         os.makedirs(p)
-        with open(os.path.join(p, "Walk_steps_ground_truth.txt"), "w") as f:
-            f.write("10000000000\n")
-        with open(os.path.join(p, "Walk.csv"), "w") as f:
-            f.write("".join(f"{i * 10},0.1,0.2,9.8\n" for i in range(2000)))
+        with open(os.path.join(p, "user9_hand_1.csv"), "w") as f:  # the validation layout
+            f.write("".join(f"{1000000000 + i * 10000000},0.1,0.2,9.8,0,0,0\n" for i in range(2000)))
+            f.write("1020000000000,0.1,0.2,9.8,0,10000000000,0\n")
         hostile.append(("Oxford step count of 1e10 (`import oxford-steps`)", p,
                         [b, "import", "oxford-steps", "--input", p, "--out", j("oxford-out") + "/"], 2))
         p = j("huge-config.json")
         with open(p, "w") as f:
             f.write("{" + " " * (10 * 2**20) + "\"pf\": {\"particles\": 1e300}}")
-        hostile.append(("engine config padded to 10 MiB with a count of 1e300 (`config`)", p, [b, "config", "--config", p], 2))
+        hostile.append(("engine config padded to 10 MiB with a count of 1e300 (`config`)", p, [b, "config", "--config", p, "--print"], 2))
 
         for name, path, cmd, want in hostile:
             s, rss, rc, last = measure(cmd)
