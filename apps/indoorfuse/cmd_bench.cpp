@@ -6,6 +6,7 @@
 
 #include "accuracy/accuracy.hpp"
 #include "commands.hpp"
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "indoorfuse/host/eval/html_report.hpp"
 #include "indoorfuse/host/eval/speed_bench.hpp"
 #include "indoorfuse/host/io/output_file.hpp"
@@ -39,7 +40,7 @@ int run_speed(const SpeedOptions& opt) {
     } else {
       j["mrpt_ns_per_particle"] = nullptr;
     }
-    std::cout << j.dump(2) << "\n";
+    std::cout << host::json_text(j) << "\n";
     return 0;
   }
   std::printf("Particle filter step (predict + fix weight + systematic resampling), one core\n");
@@ -137,7 +138,7 @@ int run_accuracy_cli(const AccuracyOptions& opt) {
       std::fprintf(stderr, "indoorfuse bench accuracy: report -> %s\n", opt.report.c_str());
     }
     if (opt.json) {
-      std::cout << host::rows_to_json(rows).dump(2) << "\n";
+      std::cout << host::json_text(host::rows_to_json(rows)) << "\n";
     } else {
       std::cout << host::rows_to_markdown(rows);
     }

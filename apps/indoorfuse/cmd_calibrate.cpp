@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "indoorfuse/host/eval/imu_calibration.hpp"
 #include "indoorfuse/host/io/imu_logs.hpp"
 #include "indoorfuse/host/eval/step_counting.hpp"
@@ -58,7 +59,7 @@ int run_pathloss(const PathlossOptions& opt) {
       j["method"] = method;
       j["n"] = fit.n;
       j["residual"] = host::stats_to_json(stats, "db", /*include_rmse=*/true);
-      std::cout << j.dump(2) << "\n";
+      std::cout << host::json_text(j) << "\n";
     } else {
       std::printf("Path-loss fit (%s least squares) of %s, %zu samples\n",
                   opt.rssi_at_1m_dbm ? "exponent-only, seed eq. 3" : "joint", opt.input.c_str(),
@@ -120,7 +121,7 @@ int run_accel(const ImuCalibrateOptions& opt) {
       j["poses"] = r.poses;
       j["before"] = host::stats_to_json(r.before, "mps2", true);
       j["after"] = host::stats_to_json(r.after, "mps2", true);
-      std::cout << j.dump(2) << "\n";
+      std::cout << host::json_text(j) << "\n";
       return 0;
     }
     std::printf("Accelerometer calibration of %s: %s fit over %zu still poses\n", opt.input.c_str(),
@@ -154,7 +155,7 @@ int run_gyro(const ImuCalibrateOptions& opt) {
       j["samples"] = r.samples;
       j["before"] = axis_stats_json(r.before);
       j["after"] = axis_stats_json(r.after);
-      std::cout << j.dump(2) << "\n";
+      std::cout << host::json_text(j) << "\n";
       return 0;
     }
     std::printf("Gyroscope bias of %s from %zu still periods (%zu samples)\n", opt.input.c_str(),
@@ -219,7 +220,7 @@ int run_weinberg(const WeinbergOptions& opt) {
       j["kappa"] = kappa;
       j["steps"] = samples.size();
       j["walks"] = walks;
-      std::cout << j.dump(2) << "\n";
+      std::cout << host::json_text(j) << "\n";
     } else {
       std::printf("Weinberg kappa (least absolute deviations, seed eq. 36): %.4f from %zu steps "
                   "in %zu walk(s)\n",

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "indoorfuse/host/io/localizer_config.hpp"
 #include "indoorfuse/host/runtime/replay.hpp"
 
@@ -27,7 +28,7 @@ int run_config(const ConfigOptions& opt) {
     if (!opt.print) throw std::invalid_argument("say what to do: --print or --reference");
     const fusion::LocalizerConfig c =
         host::effective_config(opt.config, opt.mode, std::nullopt, std::nullopt, host::kMaxReplayParticles);
-    std::cout << host::config_to_json(c).dump(2) << "\n";
+    std::cout << host::json_text(host::config_to_json(c)) << "\n";
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "indoorfuse config: %s\n", e.what());

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "indoorfuse/host/eval/demo.hpp"
 #include "indoorfuse/host/eval/html_report.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
@@ -104,7 +105,7 @@ int run_demo_cli(const DemoCliOptions& opt) {
       host::report::write_html(opt.report, demo_page(opt, j, figures));
     }
     if (opt.json) {
-      std::cout << j.dump(2) << "\n";
+      std::cout << host::json_text(j) << "\n";
       return 0;
     }
     if (d.progress) std::fprintf(stderr, "\r%60s\r", "");

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "commands.hpp"
 #include "indoorfuse/imu/butterworth.hpp"
 
@@ -47,7 +48,7 @@ int run_butterworth(const DesignOptions& opt) {
     j["a"] = a;
     j["sos"] = sos;
     j["gain_at_cutoff"] = gain_at_cutoff;
-    std::cout << j.dump(2) << "\n";
+    std::cout << host::json_text(j) << "\n";
     return 0;
   }
   std::printf("Butterworth low-pass, order %d, cutoff %g Hz, rate %g Hz, %s\n", d.order,

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "commands.hpp"
 #include "indoorfuse/host/eval/html_report.hpp"
 #include "indoorfuse/host/eval/report.hpp"
@@ -72,6 +73,10 @@ int run_simulate(const SimulateOptions& opt) {
     }
     if (site_out) std::printf("engine site -> %s\n", opt.site_out.c_str());
     return 0;
+  } catch (const host::NonFiniteOutput& e) {
+    std::fprintf(stderr, "indoorfuse simulate: %s: the simulation overflowed, nothing written: %s; a scenario value is too large\n",
+                 opt.scenario.c_str(), e.what());
+    return kExitBadInput;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "indoorfuse simulate: %s\n", e.what());
     return kExitBadInput;
@@ -165,7 +170,7 @@ int run_run(const RunOptions& opt) {
         j["coverage"] = {{"one_sigma_pct", c.one_sigma_pct}, {"two_sigma_pct", c.two_sigma_pct}};
       }
       j["config"] = host::config_to_json(r.config);
-      std::cout << j.dump(2) << "\n";
+      std::cout << host::json_text(j) << "\n";
       return 0;
     }
     std::printf("%s on %s: %zu estimates, %.1f us per update%s\n", fusion::to_string(r.config.mode),
@@ -216,7 +221,7 @@ int run_eval(const EvalOptions& opt) {
     if (opt.json) {
       nlohmann::json j = host::stats_to_json(err.stats, "m");
       j["cdf"] = host::cdf_json(err.sorted);
-      std::cout << j.dump(2) << "\n";
+      std::cout << host::json_text(j) << "\n";
       return 0;
     }
     std::printf("%s against %s\n%s\n%s\n%s", opt.track.c_str(), opt.truth.c_str(),

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "commands.hpp"
 #include "output_paths.hpp"
 #include "indoorfuse/fusion/site_image.hpp"
@@ -94,7 +95,7 @@ int run_site(const SiteOptions& opt) {
                               {"shadowing_sigma_db", b.info.model.shadowing_sigma_db}});
     }
     if (opt.json) {
-      std::cout << j.dump(2) << "\n";
+      std::cout << host::json_text(j) << "\n";
     } else {
       std::printf("%s: a valid site image: %zu beacons, %s, engine mode %s with %zu particles (seed %llu)%s\n",
                   opt.inspect.c_str(), n, h.has_bounds ? "bounds" : "no bounds", fusion::to_string(h.config.mode),

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "commands.hpp"
 #include "indoorfuse/host/io/imu_logs.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
@@ -43,7 +44,7 @@ int run_steps(const StepsOptions& opt) {
         j["true_steps"] = *log.true_steps;
         j["error_steps"] = static_cast<long>(result.steps.size()) - *log.true_steps;
       }
-      std::cout << j.dump(2) << "\n";
+      std::cout << host::json_text(j) << "\n";
     } else {
       double distance = 0;
       for (const auto& s : result.steps) distance += static_cast<double>(s.length_m);

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "commands.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/host/io/readers.hpp"
@@ -135,7 +136,7 @@ int run_trilaterate(const TrilaterateOptions& opt) {
         std::printf("%10.3f %10s %10s %-16s %4zu\n", fix.t_s, "-", "-", to_string(st), obs.size());
       }
     }
-    if (opt.json) std::cout << out.dump(2) << "\n";
+    if (opt.json) std::cout << host::json_text(out) << "\n";
     return 0;
   } catch (const host::InputError& e) {
     std::fprintf(stderr, "indoorfuse trilaterate: %s\n", e.what());

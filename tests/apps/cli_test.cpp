@@ -170,6 +170,33 @@ TEST(Cli, AnOutputThatIsAnInputIsRefusedAndTheInputKept) {
   EXPECT_EQ(fs::file_size(log), size);
 }
 
+TEST(Cli, NoCommandWritesANonFiniteNumber) {
+  // Issue 14: a reading finite in its file but not in the log's units (1e308 g in m/s^2), and
+  // scenario values that overflow the simulation, were written as inf / nan with exit 0.
+  namespace fs = std::filesystem;
+  const std::string dir = indoorfuse::test::temp_dir() + "nonfinite/";
+  fs::create_directories(dir);
+  const std::string xio = write_temp("huge_xio.csv", "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),"
+                                                     "Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g),"
+                                                     "Magnetometer X (uT),Magnetometer Y (uT),Magnetometer Z (uT)\n"
+                                                     "0,0,0,0,0,0,1,0,0,0\n0.01,0,0,0,1e308,0,1,0,0,0\n");
+  const Result imp = run_cli("import xio-fusion --input " + xio + " --out " + dir + "x.log");
+  EXPECT_EQ(imp.exit_code, 2) << imp.out;
+  EXPECT_NE(imp.out.find(xio + ": v1 of the accel event at t = 0.01 s would be written as inf"), std::string::npos) << imp.out;
+  EXPECT_FALSE(fs::exists(dir + "x.log"));
+
+  std::ifstream in(std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios/fc132.json");
+  nlohmann::json sc = nlohmann::json::parse(in);
+  sc["walker"] = {{"sway_mps2", 1e300}, {"kappa_true", 1e-300}};
+  const std::string scenario = write_temp("overflow_scenario.json", sc.dump());
+  const Result sim = run_cli("simulate --scenario " + scenario + " --out " + dir + "s.log --site-out " + dir + "s.site.json");
+  EXPECT_EQ(sim.exit_code, 2) << sim.out;
+  EXPECT_NE(sim.out.find("the simulation overflowed, nothing written"), std::string::npos) << sim.out;
+  EXPECT_NE(sim.out.find("would be written as nan"), std::string::npos) << sim.out;
+  EXPECT_FALSE(fs::exists(dir + "s.log"));
+  EXPECT_FALSE(fs::exists(dir + "s.site.json"));
+}
+
 TEST(Cli, AFailingCommandLeavesNoPartialOutput) {
   namespace fs = std::filesystem;
   const std::string dir = indoorfuse::test::temp_dir() + "partial/";

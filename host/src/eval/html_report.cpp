@@ -1,3 +1,4 @@
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "indoorfuse/host/eval/html_report.hpp"
 
 #include <algorithm>
@@ -72,7 +73,7 @@ double nice_step(double span, int ticks) {
 }
 
 std::string json_for_script(const nlohmann::json& j) {
-  std::string s = j.dump();
+  std::string s = json_text(j, -1);
   // Inside <script>, "</" would end the element.
   std::string out;
   out.reserve(s.size());

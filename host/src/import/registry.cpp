@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "formats.hpp"
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/host/io/output_file.hpp"
 
@@ -102,7 +103,11 @@ std::string recording_log_text(const ImportedRecording& rec) {
     return text;
   }
   std::ostringstream body;
-  write_event_log(body, rec.events);
+  try {
+    write_event_log(body, rec.events);
+  } catch (const NonFiniteOutput& e) {
+    throw InputError(rec.source, e.line(), e.what());
+  }
   std::string text = body.str();
   // Comments go right after the two header lines.
   std::string comments;

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "indoorfuse/host/io/csv.hpp"
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/host/io/output_file.hpp"
 
@@ -127,6 +128,12 @@ EventLog read_event_log(const std::string& path) {
 }
 
 void write_event_log(std::ostream& out, std::vector<LogEvent> events) {
+  for (const LogEvent& e : events) {  // all checked before the first line is written
+    char at[64];
+    std::snprintf(at, sizeof at, " of the %s event at t = %.6g s", to_string(e.type), e.t_s);
+    require_finite(e.t_s, std::string("the time") + at, e.line);
+    for (int k = 0; k < 4; ++k) require_finite(e.v[k], "v" + std::to_string(k + 1) + at, e.line);
+  }
   std::stable_sort(events.begin(), events.end(),
                    [](const LogEvent& a, const LogEvent& b) { return a.t_s < b.t_s; });
   out << kEventLogMagic << "\nt_s,type,v1,v2,v3,v4\n";

@@ -1,3 +1,4 @@
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "indoorfuse/host/io/site.hpp"
 
 #include <cmath>
@@ -191,7 +192,7 @@ std::string site_to_json(const Site& site) {
                             {"attenuation_db", w.attenuation_db}});
     }
   }
-  return j.dump(2) + "\n";
+  return json_text(j) + "\n";
 }
 
 void save_site(const std::string& path, const Site& site) {

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "indoorfuse/host/io/csv.hpp"
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/host/io/output_file.hpp"
 
@@ -16,6 +17,13 @@ void write_track_csv(const std::string& path, const std::vector<TrackPoint>& tra
 }
 
 void write_track_csv(std::ostream& out, const std::vector<TrackPoint>& track) {
+  for (const TrackPoint& p : track) {
+    const std::string at = " of the track point at t = " + std::to_string(p.t_s) + " s";
+    for (const auto& [v, name] : {std::pair{p.t_s, "t_s"}, {p.x_m, "x_m"}, {p.y_m, "y_m"}, {p.cov_xx, "cov_xx_m2"},
+                                  {p.cov_xy, "cov_xy_m2"}, {p.cov_yy, "cov_yy_m2"}}) {
+      require_finite(v, name + at);
+    }
+  }
   out << "t_s,x_m,y_m,status,source,cov_xx_m2,cov_xy_m2,cov_yy_m2\n";
   char line[256];
   for (const TrackPoint& p : track) {

@@ -1,5 +1,6 @@
 // The simulator (docs/simulation.md): a scenario's walk observed by an IMU and a radio of its
 // own models (models.hpp: walker.cpp, imu_model.cpp, radio_model.cpp), not the engine's.
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "indoorfuse/host/sim/simulator.hpp"
 
 #include <algorithm>
@@ -43,6 +44,8 @@ SimulationOutput simulate_sweep(const Scenario& sc, std::uint64_t seed) {
         (void)smoother.update(0, static_cast<Real>(rssi), Timestamp::from_us(k * 1000000LL));
         rssi::SmoothedRssi s;
         (void)smoother.smoothed(0, Timestamp::from_us(k * 1000000LL), &s);
+        require_finite(rssi, "a simulated RSSI of beacon '" + b.id + "'");
+        require_finite(static_cast<double>(s.rssi_dbm), "a smoothed RSSI of beacon '" + b.id + "'");
         char row[160];
         std::snprintf(row, sizeof row, "%s,%.3f,%.0f,%.4f", b.id.c_str(), d, rssi, static_cast<double>(s.rssi_dbm));
         out.sweep_csv_rows.push_back(row);
