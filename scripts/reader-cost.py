@@ -103,7 +103,7 @@ def rss_table(path, seconds):
 def main():
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--data", default=os.path.join(root, "..", "shared", "data"))
+    ap.add_argument("--data", default=os.environ.get("INDOORFUSE_DATA_DIR", os.path.join(root, "..", "shared", "data")))
     ap.add_argument("--bin", default=os.path.join(root, "build", "bin", "indoorfuse"))
     ap.add_argument("--json", action="store_true", help="print the rows as JSON")
     args = ap.parse_args()

@@ -109,4 +109,10 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_test(NAME gates.demo
            COMMAND /bin/sh -c "$<TARGET_FILE:indoorfuse> demo --json > demo-gate-run.json && /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/gates/check_gate.py demo ${PROJECT_SOURCE_DIR}/docs/demo-gate.json demo-gate-run.json")
   set_tests_properties(gates.demo PROPERTIES TIMEOUT 600)
+  # Damaged copies of every public dataset through its importer (scripts/fuzz-importers.py):
+  # exit 0 with finite outputs or exit 2 naming an existing file, nothing else.
+  add_test(NAME importers.mutation_fuzz
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/fuzz-importers.py --iterations 3 --seed 1
+                   --bin $<TARGET_FILE:indoorfuse>)
+  set_tests_properties(importers.mutation_fuzz PROPERTIES TIMEOUT 300)
 endif()

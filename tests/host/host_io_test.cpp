@@ -130,6 +130,12 @@ TEST(Csv, PicksColumnsByNameAndReportsLines) {
   expect_input_error([&] { read_pathloss_csv(zero); }, {zero + ":2:", "distance > 0"});
 }
 
+TEST(InputError, ControlCharactersInTheReasonAreShownAsEscapes) {
+  // A refusal that quotes a line of binary garbage stays one readable line.
+  const InputError e("f.csv", 3, std::string("found 'a\x01\nb\x7f'"));
+  EXPECT_STREQ(e.what(), "f.csv:3: found 'a\\x01\\x0ab\\x7f'");
+}
+
 TEST(Csv, ALineOfSeparatorsIsSplitOnlyAsFarAsTheCallerNeeds) {
   // Issue 14: a 10 MB line of commas cost 566 MB (a string per field before the count was
   // checked). Splitting stops one field past the caller's limit; the rest stays one field.
