@@ -101,8 +101,9 @@ host::report::Report accuracy_page(const AccuracyOptions& opt,
 
 int run_accuracy_cli(const AccuracyOptions& opt) {
   try {
-    std::vector<std::string> missing, failures;
-    const auto rows = host::run_accuracy(opt.data, &missing, &failures);
+    std::vector<std::string> missing, failures, skipped;
+    const auto rows = host::run_accuracy(opt.data, &missing, &failures, &skipped);
+    for (const std::string& s : skipped) std::fprintf(stderr, "indoorfuse bench accuracy: skipped %s\n", s.c_str());
     for (const std::string& m : missing) {
       std::fprintf(stderr, "indoorfuse bench accuracy: DATA MISSING: %s/%s (skipped)\n",
                    opt.data.c_str(), m.c_str());

@@ -31,6 +31,7 @@ void make_parent(const std::string& path) {
 int run_import(const ImportOptions& opt) {
   try {
     refuse_overwrite({{"--input", opt.input}}, {{"--out", opt.out}, {"--site-out", opt.site_out}});
+    host::SkippedFiles skipped;
     const auto recs = host::import_dataset(opt.format, opt.input);
     // --out is a folder when it says so (a trailing '/' or an existing folder) or when there
     // are several recordings; a folder gets NAME.log (or .csv) and NAME.site.json each.
@@ -73,6 +74,10 @@ int run_import(const ImportOptions& opt) {
     }
     for (host::OutputFile& f : outputs) f.commit();
     for (const std::string& l : lines) std::printf("%s\n", l.c_str());
+    // Every file under --input that became no recording and fed none, with why.
+    const std::vector<host::SkippedFile> left_out = skipped.files();
+    for (const host::SkippedFile& f : left_out) std::printf("skipped %s: %s\n", f.path.c_str(), f.reason.c_str());
+    if (!left_out.empty()) std::printf("%zu file(s) under %s skipped\n", left_out.size(), opt.input.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "indoorfuse import: %s\n", e.what());

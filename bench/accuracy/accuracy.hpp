@@ -24,8 +24,11 @@ struct AccuracyRow {
 /// that do not. A dataset whose files are malformed does not stop the others: with `failures`
 /// given, each such dataset adds "folder: file:line: reason" there and the run goes on;
 /// without it the first InputError propagates.
+/// With `skipped` given, every file a protocol's import passed over is added there as
+/// "folder: file: why" (SkippedFiles), so that no file is left out silently.
 std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<std::string>* missing,
-                                      std::vector<std::string>* failures = nullptr);
+                                      std::vector<std::string>* failures = nullptr,
+                                      std::vector<std::string>* skipped = nullptr);
 
 /// The folders under `data_dir` that no protocol scores, each as "folder: why" (the importer
 /// that recognises it, if one does, or that none does), so that nothing is skipped silently.

@@ -134,7 +134,8 @@ std::vector<std::string> unscored_folders(const std::string& data_dir) {
 
 std::vector<AccuracyRow> run_accuracy(const std::string& data_dir,
                                       std::vector<std::string>* missing,
-                                      std::vector<std::string>* failures) {
+                                      std::vector<std::string>* failures,
+                                      std::vector<std::string>* skipped) {
   std::vector<AccuracyRow> rows;
   for (const Protocol& p : kProtocols) {
     const std::string dir = data_dir + "/" + p.folder;
@@ -142,6 +143,16 @@ std::vector<AccuracyRow> run_accuracy(const std::string& data_dir,
       if (missing) missing->push_back(p.folder);
       continue;
     }
+    SkippedFiles passed_over;
+    struct Report {  // on every way out of this dataset, failed or not
+      const SkippedFiles& files;
+      std::vector<std::string>* out;
+      const char* folder;
+      ~Report() {
+        if (!out) return;
+        for (const SkippedFile& f : files.files()) out->push_back(std::string(folder) + ": " + f.path + ": " + f.reason);
+      }
+    } report{passed_over, skipped, p.folder};
     if (!failures) {
       p.run(dir, &rows);
       continue;

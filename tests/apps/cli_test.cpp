@@ -197,6 +197,29 @@ TEST(Cli, NoCommandWritesANonFiniteNumber) {
   EXPECT_FALSE(fs::exists(dir + "s.site.json"));
 }
 
+TEST(Cli, AFolderImportNamesEveryFileItSkippedAndRefusesAnUnreadableOne) {
+  // Issue 14: a folder import dropped a file it could not use or read, silently (6 recordings
+  // instead of 7, exit 0).
+  namespace fs = std::filesystem;
+  const std::string dir = indoorfuse::test::temp_dir() + "skips/";
+  fs::create_directories(dir + "in");
+  const std::string header = "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),"
+                             "Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g),"
+                             "Magnetometer X (uT),Magnetometer Y (uT),Magnetometer Z (uT)\n";
+  std::ofstream(dir + "in/a.csv") << header << "0,0,0,0,0,0,1,0,0,0\n0.01,0,0,0,0,0,1,0,0,0\n";
+  std::ofstream(dir + "in/notes.txt") << "taken on a Tuesday\n";
+  const Result ok = run_cli("import xio-fusion --input " + dir + "in --out " + dir + "out/");
+  EXPECT_EQ(ok.exit_code, 0) << ok.out;
+  EXPECT_NE(ok.out.find("skipped " + dir + "in/notes.txt: not one of the x-io Fusion sensor logs"), std::string::npos) << ok.out;
+  EXPECT_NE(ok.out.find("1 file(s) under " + dir + "in skipped"), std::string::npos) << ok.out;
+  // A file that cannot be read at all is an error naming it, and nothing is written.
+  fs::create_symlink(dir + "in/gone.csv", dir + "in/b.csv");
+  const Result bad = run_cli("import xio-fusion --input " + dir + "in --out " + dir + "out2/");
+  EXPECT_EQ(bad.exit_code, 2) << bad.out;
+  EXPECT_NE(bad.out.find(dir + "in/b.csv: cannot read: a broken link"), std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(dir + "out2/a.log"));
+}
+
 TEST(Cli, AFailingCommandLeavesNoPartialOutput) {
   namespace fs = std::filesystem;
   const std::string dir = indoorfuse::test::temp_dir() + "partial/";

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -15,25 +16,73 @@
 #include "indoorfuse/host/io/imu_logs.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 
+namespace indoorfuse::host {
+namespace {
+thread_local SkippedFiles* innermost = nullptr;
+}  // namespace
+
+SkippedFiles::SkippedFiles() : outer_(innermost) { innermost = this; }
+SkippedFiles::~SkippedFiles() { innermost = outer_; }
+void SkippedFiles::note(const std::string& path, const std::string& reason) {
+  if (innermost) innermost->files_.push_back({path, reason});
+}
+void SkippedFiles::used(const std::string& path) {
+  if (innermost) innermost->used_.insert(path);
+}
+std::vector<SkippedFile> SkippedFiles::files() const {
+  std::vector<SkippedFile> out;
+  std::set<std::string> listed;
+  for (const SkippedFile& f : files_) {
+    if (!used_.count(f.path) && listed.insert(f.path).second) out.push_back(f);
+  }
+  return out;
+}
+}  // namespace indoorfuse::host
+
 namespace indoorfuse::host::detail {
 
 namespace fs = std::filesystem;
 
-/// Files under `path` (or `path` itself) whose content starts like the format expects.
-std::vector<std::string> find_files(const std::string& path, bool (*looks_right)(const std::string& first_line),
-                                    const std::string& what) {
+std::string readable_first_line(const fs::directory_entry& entry) {
+  std::error_code ec;
+  if (!entry.is_regular_file(ec)) {
+    throw InputError(entry.path().string(), 0,
+                     fs::is_symlink(entry.symlink_status(ec)) ? "cannot read: a broken link" : "cannot read: not a regular file");
+  }
+  std::ifstream in(entry.path());
+  if (!in) throw InputError(entry.path().string(), 0, "cannot open file");
+  std::string first;
+  std::getline(in, first);
+  if (in.bad()) throw InputError(entry.path().string(), 1, "read error");
+  if (!first.empty() && first.back() == '\r') first.pop_back();
+  return first;
+}
+
+std::vector<std::string> files_under(const std::string& path, const std::function<bool(const std::string&)>& looks_right,
+                                     const std::string& what) {
   std::vector<std::string> out;
   std::error_code ec;
   if (fs::is_regular_file(path, ec)) return {path};
   if (!fs::is_directory(path, ec)) throw InputError(path, 0, "no such file or directory");
-  for (const auto& entry : fs::recursive_directory_iterator(path, ec)) {
-    if (!entry.is_regular_file()) continue;
-    std::ifstream in(entry.path());
-    std::string first;
-    std::getline(in, first);
-    if (looks_right(first)) out.push_back(entry.path().string());
+  for (auto it = fs::recursive_directory_iterator(path, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    if (it->is_directory(ec)) continue;
+    const std::string file = it->path().string();
+    if (looks_right(readable_first_line(*it))) {
+      out.push_back(file);
+    } else {
+      SkippedFiles::note(file, "not one of the " + what + ": its first line does not match");
+    }
   }
+  if (ec) throw InputError(path, 0, "cannot list the folder: " + ec.message());
   std::sort(out.begin(), out.end());
+  return out;
+}
+
+/// Files under `path` (or `path` itself) whose content starts like the format expects.
+std::vector<std::string> find_files(const std::string& path, bool (*looks_right)(const std::string& first_line),
+                                    const std::string& what) {
+  const std::vector<std::string> out = files_under(path, looks_right, what);
   if (out.empty()) throw InputError(path, 0, "no " + what + " found under this folder");
   return out;
 }

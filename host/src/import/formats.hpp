@@ -10,7 +10,9 @@
 //   static_position_m x y z   for a static recording
 #pragma once
 
+#include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -24,6 +26,13 @@ namespace indoorfuse::host::detail {
 
 /// Files under `path` (or `path` itself) whose first line looks like the format; sorted.
 /// InputError when there is no such path or no such file.
+/// The first line of a file met in a folder scan (without a trailing '\r'); InputError when it
+/// cannot be read at all (a broken link, a device, a read error).
+std::string readable_first_line(const std::filesystem::directory_entry& entry);
+/// Files under `path` whose first line passes `looks_right` (`path` itself when it is a file),
+/// sorted; each other file is noted in SkippedFiles as "not one of the `what`".
+std::vector<std::string> files_under(const std::string& path, const std::function<bool(const std::string&)>& looks_right,
+                                     const std::string& what);
 std::vector<std::string> find_files(const std::string& path, bool (*looks_right)(const std::string& first_line),
                                     const std::string& what);
 /// The file name without folder and extension.

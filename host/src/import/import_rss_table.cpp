@@ -200,6 +200,7 @@ std::vector<ImportedRecording> import_rss_table(const std::string& path) {
     const std::vector<std::string> h = header_of(file);
     if (is_beacon_list(h)) lists.push_back(file);
     else if (is_table(h)) tables.push_back(file);
+    else SkippedFiles::note(file, "neither an RSS table (t_s or point column) nor a beacon list");
   };
   if (fs::is_regular_file(path, ec)) {
     classify(path);
@@ -213,7 +214,13 @@ std::vector<ImportedRecording> import_rss_table(const std::string& path) {
     }
   } else if (fs::is_directory(path, ec)) {
     for (const auto& e : fs::recursive_directory_iterator(path, fs::directory_options::skip_permission_denied, ec)) {
-      if (e.is_regular_file(ec) && e.path().extension() == ".csv") classify(e.path().string());
+      if (e.is_directory(ec)) continue;
+      (void)readable_first_line(e);  // an unreadable file is an error, not a file left out
+      if (e.path().extension() == ".csv") {
+        classify(e.path().string());
+      } else {
+        SkippedFiles::note(e.path().string(), "not a .csv file");
+      }
     }
   } else {
     throw InputError(path, 0, "no such file or directory");
@@ -226,6 +233,7 @@ std::vector<ImportedRecording> import_rss_table(const std::string& path) {
     throw InputError(lists[1], 0, "a second beacon list (beacon_id,x_m,y_m) beside " + lists[0] + ": keep one");
   }
   const Site beacons = lists.empty() ? Site{} : read_beacon_list(lists[0]);
+  if (!lists.empty()) SkippedFiles::used(lists[0]);
   std::vector<ImportedRecording> out;
   for (const std::string& table : tables) out.push_back(import_table(table, beacons));
   return out;

@@ -82,6 +82,7 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
     }
   }
   if (bles.empty()) throw InputError(locations, 0, "no beacons");
+  SkippedFiles::used(locations);
   double lat0 = 0, lon0 = 0;
   for (const Ble& b : bles) {
     lat0 += b.lat / static_cast<double>(bles.size());
@@ -102,6 +103,7 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
     if (first.rfind("pointID,Lat,Lon", 0) != 0) continue;
     const std::string refs = entry.path().string();
     const CsvTable t = read_csv(refs, {"pointID", "Lat", "Lon"});
+    SkippedFiles::used(refs);
     for (const CsvRow& row : t.rows) {
       const double x = east(parse_finite(row.fields[2], refs, row.line, "Lon"));
       const double y = north(parse_finite(row.fields[1], refs, row.line, "Lat"));

@@ -42,7 +42,7 @@ std::vector<ImportedRecording> import_kolakowski(const std::string& path) {
     if (bb.max_x_m > bb.min_x_m && bb.max_y_m > bb.min_y_m) site.bounds = bb;
   }
 
-  const std::vector<std::string> tables = files_where(path, is_rss_frame_table);
+  const std::vector<std::string> tables = files_where(path, is_rss_frame_table, "RSS frame tables");
   if (tables.empty())
     throw InputError(path, 0, "no RSS frame tables (header with 'ts' and 'rssi_<id>') found");
   std::vector<ImportedRecording> out;

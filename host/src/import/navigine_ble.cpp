@@ -27,7 +27,8 @@ std::vector<ImportedRecording> import_navigine_ble(const std::string& path) {
   if (!fs::is_directory(path, ec)) throw InputError(path, 0, "navigine-ble expects a folder with transmitters, measurements and benchmarks files");
   std::vector<std::string> tx_files, meas_files, bench_files;
   for (const auto& entry : fs::recursive_directory_iterator(path, ec)) {
-    if (!entry.is_regular_file()) continue;
+    if (entry.is_directory(ec)) continue;
+    (void)readable_first_line(entry);  // an unreadable file is an error, not a file left out
     std::ifstream in(entry.path());
     std::string l;
     while (std::getline(in, l) && l.find_first_not_of(" \t\r") == std::string::npos) {
@@ -38,11 +39,14 @@ std::vector<ImportedRecording> import_navigine_ble(const std::string& path) {
     if (!a.empty() && a.front() == '(' && d == "BEACON") tx_files.push_back(entry.path().string());
     else if (!b.empty() && b.front() == '(' && d == "BEACON") meas_files.push_back(entry.path().string());
     else if (is_number(a) && is_number(b) && is_number(c)) bench_files.push_back(entry.path().string());
-    // Anything else (a README, notes, images) is not part of the layout and is ignored.
+    // Anything else (a README, notes, images) is not part of the layout: listed as skipped.
+    else SkippedFiles::note(entry.path().string(), "not a transmitters, measurements or benchmarks file");
   }
   if (tx_files.size() != 1 || meas_files.empty()) {
     throw InputError(path, 0, "expected one transmitters file ('(major,minor,UUID) x y BEACON') and measurement logs");
   }
+  SkippedFiles::used(tx_files[0]);
+  for (const std::string& b : bench_files) SkippedFiles::used(b);
   ImportedRecording base;
   for_each_token_line(tx_files[0], [&](std::size_t n, std::istringstream& ls) {
     std::string id, x, y, kind;

@@ -116,7 +116,8 @@ std::vector<ImportedRecording> import_position_annotated(const std::string& path
   std::map<std::string, std::array<double, 3>> static_at;
   std::map<std::string, std::string> source_of, part_of;
   std::map<std::string, bool> from_parts;
-  for (const std::string& file : files_where(path, is_mbd_line)) {
+  for (const std::string& file : files_where(path, is_mbd_line, "measurement tables")) {
+    SkippedFiles::used(file);
     const fs::path fp(file);
     // Static sets are named by their two folders (hst/set_1 and fpt/set_1 are different sets).
     const std::string folder = fp.parent_path().parent_path().filename().string() + "_" +

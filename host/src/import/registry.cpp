@@ -85,7 +85,10 @@ std::vector<std::string> formats_found(const std::string& path) {
 
 std::vector<ImportedRecording> import_dataset(const std::string& format, const std::string& path) {
   for (const Importer& i : kImporters) {
-    if (format == i.name) return i.read(path);
+    if (format != i.name) continue;
+    std::vector<ImportedRecording> recs = i.read(path);
+    for (const ImportedRecording& r : recs) SkippedFiles::used(r.source);
+    return recs;
   }
   throw std::invalid_argument("unknown import format '" + format + "'");
 }

@@ -30,17 +30,17 @@ inline std::string first_line(const fs::path& p) {
   return l;
 }
 
-/// Regular files under `dir` (recursively) whose first line passes `test`, sorted.
-inline std::vector<std::string> files_where(const std::string& dir, bool (*test)(const std::string&)) {
-  std::vector<std::string> out;
+/// Regular files under `dir` (recursively) whose first line passes `test`, sorted; the others
+/// are noted as skipped (unless another scan uses them), an unreadable one is an InputError.
+inline std::vector<std::string> files_where(const std::string& dir, bool (*test)(const std::string&),
+                                            const std::string& what) {
   std::error_code ec;
-  if (fs::is_regular_file(dir, ec))
-    return test(first_line(dir)) ? std::vector<std::string>{dir} : out;
-  for (const auto& e : fs::recursive_directory_iterator(dir, ec)) {
-    if (e.is_regular_file() && test(first_line(e.path()))) out.push_back(e.path().string());
+  if (fs::is_regular_file(dir, ec)) {
+    if (test(first_line(dir))) return {dir};
+    SkippedFiles::note(dir, "not one of the " + what + ": its first line does not match");
+    return {};
   }
-  std::sort(out.begin(), out.end());
-  return out;
+  return files_under(dir, test, what);
 }
 
 /// The dataset root to search for side files: the folder itself, or up to two levels above a
@@ -62,8 +62,11 @@ inline std::vector<std::vector<std::string>> side_files(
   for (const std::string& root : roots_of(path)) {
     if (root.empty()) continue;
     std::size_t k = 0;
-    for (auto test : tests) out[k++] = files_where(root, test);
+    for (auto test : tests) out[k++] = files_where(root, test, "side tables");
     if (!out[0].empty()) break;
+  }
+  for (const auto& files : out) {
+    for (const std::string& f : files) SkippedFiles::used(f);
   }
   return out;
 }

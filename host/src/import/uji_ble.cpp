@@ -23,9 +23,13 @@ std::vector<ImportedRecording> import_uji_ble(const std::string& path) {
   std::vector<std::string> rss_files;
   std::error_code ec;
   (void)roots_of(path);  // a clear error for a missing path
-  for (const std::string& f : files_where(path, is_uji_rss)) {
+  for (const std::string& f : files_where(path, is_uji_rss, "UJI RSS tables")) {
     const std::string s = fs::path(f).stem().string();
-    if (s.size() > 4 && s.compare(s.size() - 4, 4, "_rss") == 0) rss_files.push_back(f);
+    if (s.size() > 4 && s.compare(s.size() - 4, 4, "_rss") == 0) {
+      rss_files.push_back(f);
+    } else {
+      SkippedFiles::note(f, "not read: a zone is its '<zone>_rss.csv' with the _crd and _ids tables beside it and ../dep/<zone>.csv");
+    }
   }
   if (rss_files.empty()) throw InputError(path, 0, "no '<zone>_rss.csv' tables found");
   const char* phones[] = {"", "samsung-a5", "bq", "samsung-s6"};
@@ -41,6 +45,7 @@ std::vector<ImportedRecording> import_uji_ble(const std::string& path) {
     for (const std::string& f : {crd_file, ids_file, dep_file}) {
       if (!fs::is_regular_file(f, ec))
         throw InputError(rss_file, 0, "expected " + f + " beside it (UJI layout)");
+      SkippedFiles::used(f);
     }
     const CsvTable dep = read_csv(dep_file, {"id", "x", "y"});
     Site site;

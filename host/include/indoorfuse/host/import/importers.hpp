@@ -6,6 +6,7 @@
 #pragma once
 
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -35,8 +36,40 @@ std::vector<std::string> importer_formats();
 /// the formats with a detector.
 std::vector<std::string> formats_found(const std::string& path);
 
-/// Throws std::invalid_argument for an unknown format, InputError for bad input.
+/// Throws std::invalid_argument for an unknown format, InputError for bad input. A file under
+/// the folder that cannot be read at all (a broken link, a device, a read error) is an
+/// InputError too: a recording is never dropped because it could not be opened.
 std::vector<ImportedRecording> import_dataset(const std::string& format, const std::string& path);
+
+/// A file an import looked at and did not take as a recording, and why (its first line is not
+/// the format's: a README, a side table such as a beacon list, another format).
+struct SkippedFile {
+  std::string path;
+  std::string reason;
+};
+
+/// While one of these lives, every import on its thread lists the files it passed over in it,
+/// so that a folder import (and `bench accuracy`, through its protocols' imports) can say
+/// what it left out instead of dropping it silently. Scopes nest; the innermost collects.
+class SkippedFiles {
+ public:
+  SkippedFiles();
+  ~SkippedFiles();
+  SkippedFiles(const SkippedFiles&) = delete;
+  SkippedFiles& operator=(const SkippedFiles&) = delete;
+  /// The files passed over and not used otherwise (a beacon list read beside the recordings
+  /// is not skipped), in the order they were met, each once.
+  std::vector<SkippedFile> files() const;
+  /// Adds to the innermost live scope on this thread (none: nothing happens).
+  static void note(const std::string& path, const std::string& reason);
+  /// `path` was read after all (a side table, a recording found by another scan).
+  static void used(const std::string& path);
+
+ private:
+  std::vector<SkippedFile> files_;
+  std::set<std::string> used_;
+  SkippedFiles* outer_;
+};
 
 /// Writes a recording's event log (with its comment lines after the header), whole or not at all.
 void write_recording_log(const std::string& path, const ImportedRecording& rec);
