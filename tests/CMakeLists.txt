@@ -43,7 +43,7 @@ else()
 endif()
 
 add_executable(host_tests host/host_io_test.cpp host/imu_data_test.cpp host/sim_replay_test.cpp
-    host/accuracy_regression_test.cpp host/importers_test.cpp host/importers_rss_test.cpp
+    host/accuracy_regression_test.cpp host/importers_test.cpp host/importers_rss_test.cpp host/fault_suite_test.cpp
     ranging/ng_dataset_test.cpp)
 target_include_directories(host_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(host_tests PRIVATE ${INDOORFUSE_TEST_DEFINITIONS})

@@ -54,7 +54,7 @@ void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
       if (e.type == EventType::kTruthPos) tr.waypoints.push_back({e.t_s, e.v[0], e.v[1]});
       const auto event = to_engine_event(e, r.source, [](const std::string&, std::uint32_t*) { return false; });
       if (!event) continue;
-      if (const fusion::OrientationSample* o = event->as_orientation()) (void)inertial.on_orientation(o->ref_q_body);
+      if (const fusion::OrientationSample* o = event->as_orientation()) (void)inertial.on_orientation(event->t(), o->ref_q_body);
       const fusion::AccelSample* a = event->as_accel();
       bool step = false;
       fusion::Step st;

@@ -265,7 +265,7 @@ Status Localizer::accept_gyro(Timestamp t, const Vec3& gyro) {
 Status Localizer::accept_orientation(Timestamp t, const Quaternion& q) {
   const Status admitted = admit(t);
   if (admitted != Status::kOk) return admitted;
-  const Status st = inertial_.on_orientation(q);
+  const Status st = inertial_.on_orientation(t, q);
   if (st != Status::kOk) return refuse(st);
   started_ = true;
   last_t_ = t;

@@ -45,7 +45,7 @@ StepCountResult count_steps(const ImuLog& log, const StepCountOptions& options) 
   for (std::size_t i = 0; i < log.samples.size(); ++i) {
     const ImuSample& s = log.samples[i];
     const Timestamp t = Timestamp::from_seconds(s.t_s);
-    Status st = vertical ? inertial.on_orientation(*s.ref_q_body) : Status::kOk;
+    Status st = vertical ? inertial.on_orientation(t, *s.ref_q_body) : Status::kOk;
     bool step = false;
     fusion::Step unused;
     if (st == Status::kOk) st = inertial.on_accel(t, s.accel_mps2, &step, &unused);

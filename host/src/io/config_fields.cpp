@@ -144,6 +144,9 @@ std::vector<ConfigField> make_fields() {
                    [](C& c) -> Real& { return c.inertial.frame.forward_yaw_offset_rad; }));
   f.push_back(real("orientation", "max_norm_error", "Quaternions whose norm is off by more than this are refused.",
                    [](C& c) -> Real& { return c.inertial.frame.max_norm_error; }));
+  f.push_back(real("orientation", "gap_s",
+                   "After this long without a good quaternion, the gyro carries the orientation until one returns [s].",
+                   [](C& c) -> Real& { return c.inertial.orientation_gap_s; }));
   f.push_back(real("orientation", "ahrs_kp", "Mahony AHRS proportional gain [rad/s] (no quaternion stream).",
                    [](C& c) -> Real& { return c.inertial.ahrs.kp; }));
   f.push_back(real("orientation", "ahrs_ki", "Mahony AHRS integral gain [rad/s^2].", [](C& c) -> Real& { return c.inertial.ahrs.ki; }));

@@ -38,6 +38,7 @@ void visit_config(LocalizerConfig& c, V& v) {
   v.real("imu.gyro_full_scale_rps", 0, c.inertial.gyro_full_scale_rps);
   v.real("orientation.forward_yaw_offset_rad", 0, c.inertial.frame.forward_yaw_offset_rad);
   v.real("orientation.max_norm_error", 0, c.inertial.frame.max_norm_error);
+  v.real("orientation.gap_s", 0, c.inertial.orientation_gap_s);
   v.real("orientation.ahrs_kp", 0, c.inertial.ahrs.kp);
   v.real("orientation.ahrs_ki", 0, c.inertial.ahrs.ki);
   v.real("orientation.ahrs_accel_rejection_mps2", 0, c.inertial.ahrs.accel_rejection_mps2);

@@ -39,6 +39,10 @@ struct InertialFrontEndConfig {
   /// A step longer than this is not a step (a spike through the Weinberg fourth root): it is
   /// dropped and counted, the dead reckoning does not jump.
   Real max_step_length_m = Real(2.0);
+  /// A quaternion stream that stops, or turns to garbage the frame refuses, for longer than
+  /// this is bridged by the gyro (the last accepted orientation turned by the gyro's rate) until
+  /// good quaternions return: the heading keeps turning with the walker instead of freezing.
+  Real orientation_gap_s = Real(0.25);
 
   [[nodiscard]] Status validate() const;
 };
@@ -64,8 +68,14 @@ class InertialFrontEnd {
   [[nodiscard]] Status on_accel(Timestamp t, const Vec3& raw_accel_body_mps2, bool* step_detected, Step* step);
   /// A finite gyro sample (the caller checks); kept for the AHRS's next accelerometer sample.
   void on_gyro(const Vec3& raw_gyro_body_rps);
-  /// Refuses (state untouched) a quaternion the ENU frame refuses.
-  [[nodiscard]] Status on_orientation(const Quaternion& ref_q_body);
+  /// Refuses (state untouched) a quaternion the ENU frame refuses, and one that turned from the
+  /// last accepted orientation faster than the gyro's full scale allows (a valid-looking unit
+  /// quaternion that is garbage).
+  [[nodiscard]] Status on_orientation(Timestamp t, const Quaternion& ref_q_body);
+  /// Quaternions refused as a turn no gyro could measure.
+  std::uint32_t orientation_jumps() const { return orientation_jumps_; }
+  /// Whether the heading is being carried by the gyro (the quaternion stream has a gap).
+  bool bridging() const { return bridging_; }
 
   /// The detector's record of the last step (peak, trough, length), from whichever detector
   /// found it.
@@ -87,6 +97,22 @@ class InertialFrontEnd {
   bool have_quaternion_stream_ = false;
   bool have_accel_ = false;
   std::uint32_t steps_dropped_ = 0;
+  // The quaternion stream: the last accepted (or gyro-bridged) orientation and when the last
+  // good one came.
+  Quaternion last_ref_q_;
+  Timestamp last_quat_t_;
+  Timestamp ref_t_;            ///< last_ref_q_ is the orientation at this time.
+  Timestamp previous_quat_t_;  ///< The last quaternion's time, accepted or not.
+  Timestamp last_accel_t_;
+  bool bridging_ = false;
+  std::uint32_t orientation_jumps_ = 0;
+  // Refused quaternions: the last one, and since when they have been consistent with each other.
+  Quaternion candidate_q_;
+  Timestamp candidate_t_;
+  Timestamp consistent_since_;
+  bool have_candidate_ = false;
+
+  bool turns_too_fast(const Quaternion& from, Timestamp from_t, const Quaternion& to, Timestamp t) const;
 };
 
 }  // namespace indoorfuse::fusion
