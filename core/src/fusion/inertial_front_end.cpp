@@ -1,6 +1,8 @@
 #include "indoorfuse/fusion/inertial_front_end.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace indoorfuse::fusion {
 namespace {
@@ -38,7 +40,9 @@ InertialFrontEnd::InertialFrontEnd(const InertialFrontEndConfig& config)
       ahrs_(config.ahrs),
       vertical_steps_(config.steps),
       magnitude_steps_(magnitude_config(config)),
-      heading_rad_(config.frame.initial_heading_rad) {}
+      heading_rad_(config.frame.initial_heading_rad),
+      // (clamped: a gap of a million seconds is "never"; no conversion overflows)
+      gap_us_(static_cast<std::int64_t>(std::fmin(static_cast<double>(config.orientation_gap_s), 1e6) * 1e6)) {}
 
 namespace {
 bool within(const Vec3& v, Real limit) {
@@ -56,14 +60,15 @@ Status InertialFrontEnd::on_accel(Timestamp t, const Vec3& raw_accel, bool* step
   bool detected = false;
   if (have_quaternion_stream_ && have_gyro_ && have_accel_) {
     // The last orientation turned by the gyro over the time since the previous accelerometer
-    // sample (body rates: q <- q * exp(w dt / 2)): what the next quaternion should be near.
-    const Real dt = std::fmin(static_cast<Real>((t - last_accel_t_).seconds()), Real(0.1));
-    const Real rate = last_gyro_rps_.norm();
-    if (rate > Real(0) && dt > Real(0)) {
-      last_ref_q_ = (last_ref_q_ * Quaternion::from_axis_angle(last_gyro_rps_ * (Real(1) / rate), rate * dt)).normalized();
+    // sample (body rates: q <- q * exp(w dt / 2), to first order and renormalised: a turn of
+    // at most 0.35 rad per 10 ms sample, no trigonometry per sample on the MCU).
+    const Real h = Real(0.5e-6) * static_cast<Real>(std::min<std::int64_t>((t - last_accel_t_).us(), 100000));
+    if (h > Real(0)) {
+      const Quaternion dq{Real(1), last_gyro_rps_.x * h, last_gyro_rps_.y * h, last_gyro_rps_.z * h};
+      last_ref_q_ = (last_ref_q_ * dq).normalized();
     }
     ref_t_ = t;
-    if ((t - last_quat_t_).seconds() > static_cast<double>(config_.orientation_gap_s)) {
+    if ((t - last_quat_t_).us() > gap_us_) {
       // No good quaternion for a while: the gyro carries the orientation.
       bridging_ = true;
       if (frame_.update_orientation(last_ref_q_) == Status::kOk) heading_rad_ = frame_.heading_rad();
@@ -102,10 +107,15 @@ void InertialFrontEnd::on_gyro(const Vec3& raw_gyro) {
 }
 
 namespace {
-/// The angle of the rotation between two unit quaternions: 2 acos |<a, b>|.
-Real angle_between(const Quaternion& a, const Quaternion& b) {
-  const Real dot = std::fabs(a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z);
-  return Real(2) * std::acos(std::fmin(dot, Real(1)));
+/// Whether the rotation between two unit quaternions, 2 acos |<a, b>|, is larger than
+/// `angle`: |<a, b>| < cos(angle / 2), the cosine by its Taylor series to x^4 (above the true
+/// cosine by at most 0.02 on [0, pi/2], so the test errs towards "larger"; no libm).
+bool rotation_exceeds(const Quaternion& a, const Quaternion& b, Real angle) {
+  const Real x = Real(0.5) * angle;
+  if (!(x < Real(1.5707963))) return false;  // any rotation is within pi
+  const Real x2 = x * x;
+  const Real cos_x = Real(1) - x2 * Real(0.5) + x2 * x2 * Real(1.0 / 24);
+  return std::fabs(a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z) < cos_x;
 }
 }  // namespace
 
@@ -113,9 +123,9 @@ bool InertialFrontEnd::turns_too_fast(const Quaternion& from, Timestamp from_t, 
   // Beyond what the gyro's full scale turns in the time between them, plus 0.25 rad of noise
   // (and 0.05 rad/s of gyro drift since the last accepted quaternion when `from` was carried
   // by the gyro), a change of orientation is no motion.
-  const Real dt = static_cast<Real>((t - from_t).seconds());
-  const Real drift = have_gyro_ ? Real(0.05) * static_cast<Real>((t - last_quat_t_).seconds()) : Real(0);
-  return angle_between(from, to) > config_.gyro_full_scale_rps * dt + Real(0.25) + drift;
+  const Real dt = Real(1e-6) * static_cast<Real>((t - from_t).us());
+  const Real drift = have_gyro_ ? Real(0.05e-6) * static_cast<Real>((t - last_quat_t_).us()) : Real(0);
+  return rotation_exceeds(from, to, config_.gyro_full_scale_rps * dt + Real(0.25) + drift);
 }
 
 Status InertialFrontEnd::on_orientation(Timestamp t, const Quaternion& q) {
@@ -133,7 +143,7 @@ Status InertialFrontEnd::on_orientation(Timestamp t, const Quaternion& q) {
       have_candidate_ = true;
       candidate_q_ = n;
       candidate_t_ = t;
-      if ((t - consistent_since_).seconds() < 0.5) {
+      if ((t - consistent_since_).us() < 500000) {
         ++orientation_jumps_;
         return Status::kInvalidArgument;
       }

@@ -93,6 +93,7 @@ class InertialFrontEnd {
   Vec3 last_gyro_rps_;
   steps::StepEvent last_step_event_;
   Real heading_rad_ = 0;
+  std::int64_t gap_us_;  ///< orientation_gap_s in microseconds (no double arithmetic per sample).
   bool have_gyro_ = false;
   bool have_quaternion_stream_ = false;
   bool have_accel_ = false;
