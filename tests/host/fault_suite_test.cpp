@@ -1,7 +1,8 @@
 // The fault-scenario suite (issue 14): a simulated walk replayed in `best` with one fault at a
 // time, from 60 s to 75 s. Each case asserts that no estimate is non-finite, that no estimate
 // claims `ok` outside the site's bounds, and that within 30 s of walking after the fault the
-// error is back within twice the same walk's error without the fault.
+// error is back within twice the same walk's error without the fault (issue 14's bound; what
+// each fault reaches is in docs/reliability.md, mostly within 15 % of the no-fault walk).
 //
 // The walk: fc132 (the shipped scenario, three beacons) at seed 7, which no default was chosen
 // on, cut to 150 s. The no-fault error is the mean over [105 s, 150 s]: the recovery window.
@@ -121,9 +122,10 @@ void erase_if(std::vector<LogEvent>* events, const std::function<bool(const LogE
 }
 
 TEST(FaultSuite, TheWalkWithoutAFaultIsTheYardstick) {
-  // The yardstick must itself be a working track, or "twice it" would prove nothing.
+  // The yardstick must itself be a working track, or "twice it" would prove nothing (the walk
+  // scores 0.85 m here; the bound is within 25 % of that).
   EXPECT_GT(baseline().scored, 50u);
-  EXPECT_LT(baseline().recovery_error_m, 1.5);
+  EXPECT_LT(baseline().recovery_error_m, 1.05);
 }
 
 TEST(FaultSuite, OneBeaconSilent) {
