@@ -152,7 +152,7 @@ void add_demo_command(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "demo", "Run the seed's experiments in simulation and print the seed's figures beside ours");
   cmd->add_flag("--json", opt->json, "Print JSON keyed by scenario, then method");
-  cmd->add_option("--seed", opt->seed, "First seed")->capture_default_str();
+  cmd->add_option("--seed", opt->seed, "First seed")->capture_default_str()->check(unsigned_64());
   cmd->add_option("--runs", opt->runs, "Seeded runs per scenario")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));

@@ -243,7 +243,7 @@ void add_replay_commands(CLI::App& app, int& exit_code) {
       app.add_subcommand("simulate", "Simulate a scenario into an event log and a site file");
   s->add_option("--scenario", sim->scenario, "Scenario name (scenarios/NAME.json) or file")
       ->required();
-  s->add_option("--seed", sim->seed, "Random seed")->capture_default_str();
+  s->add_option("--seed", sim->seed, "Random seed")->capture_default_str()->check(unsigned_64());
   s->add_option("--out", sim->out,
                 "Event log to write (sweeps: CSV beacon_id,distance_m,rssi_dbm,...)")
       ->required();
@@ -261,7 +261,7 @@ void add_replay_commands(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"lsq", "pdr", "kf", "pf", "seed-kf", "seed-pf", "best"}));
   r->add_option("--particles", run->particles,
                 "Particles (pf modes; default: the config's pf.particles, 5000 in the presets)");
-  r->add_option("--seed", run->seed, "Particle filter seed (default: the config's pf.seed)");
+  r->add_option("--seed", run->seed, "Particle filter seed (default: the config's pf.seed)")->check(unsigned_64());
   r->add_option("--out", run->out, "Track CSV to write");
   r->add_option("--config", run->config, "Engine config JSON (overrides the mode's preset)");
   r->add_option("--report", run->report,

@@ -261,6 +261,12 @@ TEST(Cli, ValuesWithoutAMeaningAreRefusedWithTheirName) {
     EXPECT_EQ(r.exit_code, 2) << v;
     EXPECT_NE(r.out.find("--min-interval-ms"), std::string::npos) << v << "\n" << r.out;
   }
+  // Seeds that wrapped: -1 became 2^64 - 1, 2^64 something else, silently.
+  for (const char* v : {"-1", "18446744073709551616", "+3", "1e3"}) {
+    const Result r = run_cli(std::string("simulate --scenario fc132 --out ") + indoorfuse::test::temp_dir() + "seed.log --seed " + v);
+    EXPECT_EQ(r.exit_code, 2) << v;
+    EXPECT_NE(r.out.find("--seed: expected a whole number from 0 to 18446744073709551615"), std::string::npos) << v << "\n" << r.out;
+  }
 }
 
 TEST(Cli, BadInputExitsTwoWithFileAndLine) {
