@@ -261,6 +261,15 @@ TEST(Cli, ValuesWithoutAMeaningAreRefusedWithTheirName) {
     EXPECT_EQ(r.exit_code, 2) << v;
     EXPECT_NE(r.out.find("--min-interval-ms"), std::string::npos) << v << "\n" << r.out;
   }
+  // Still-period windows: NaN or negative meant the largest window.
+  const std::string imu = write_temp("still.csv", "t_s,ax_mps2,ay_mps2,az_mps2,gx_rps,gy_rps,gz_rps\n0,0,0,9.8,0,0,0\n0.01,0,0,9.8,0,0,0\n");
+  for (const char* flag : {"--still-window-s", "--still-min-s", "--still-std"}) {
+    for (const char* v : {"nan", "-1"}) {
+      const Result r = run_cli("calibrate gyro --input " + imu + " " + flag + " " + v);
+      EXPECT_EQ(r.exit_code, 2) << flag << " " << v;
+      EXPECT_NE(r.out.find(std::string(flag) + " must be in"), std::string::npos) << flag << " " << v << "\n" << r.out;
+    }
+  }
   // Seeds that wrapped: -1 became 2^64 - 1, 2^64 something else, silently.
   for (const char* v : {"-1", "18446744073709551616", "+3", "1e3"}) {
     const Result r = run_cli(std::string("simulate --scenario fc132 --out ") + indoorfuse::test::temp_dir() + "seed.log --seed " + v);

@@ -57,6 +57,12 @@ std::vector<imu::StillSegment> find_still_segments(const ImuLog& log, bool gyro,
   if (gyro && !log.has_gyro) throw InputError(log.path, 0, "the log has no gyroscope columns");
   if (!gyro && !log.has_accel) throw InputError(log.path, 0, "the log has no accelerometer columns");
   const double rate = log.rate_hz();
+  // Checked before any conversion: a NaN or negative window meant "the largest window".
+  const auto within = [](double v, double lo, double hi) { return v > lo && v <= hi; };  // false for NaN
+  if (!within(options.window_s, 0, 3600)) throw std::invalid_argument("--still-window-s must be in (0, 3600] s");
+  if (!within(options.min_segment_s, 0, 86400)) throw std::invalid_argument("--still-min-s must be in (0, 86400] s");
+  if (!within(options.std_threshold, 0, 1e6)) throw std::invalid_argument("--still-std must be in (0, 1e6]");
+  if (!within(rate, 0, 1e6)) throw InputError(log.path, 0, "no sampling rate can be taken from the timestamps");
   imu::StillSegmenterConfig cfg;
   cfg.window_samples = static_cast<std::size_t>(std::lround(options.window_s * rate));
   if (cfg.window_samples > imu::kMaxStillWindow) cfg.window_samples = imu::kMaxStillWindow;
