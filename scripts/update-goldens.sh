@@ -9,9 +9,9 @@ data=tests/data
 for mode in lsq pdr kf pf seed-kf seed-pf best; do
   rm -f "$data/golden.$mode.track.csv"
   "$cli" run --site "$data/golden.site.json" --log "$data/golden.log" --mode "$mode" \
-      --particles 500 --seed 1 --out "$data/golden.$mode.track.csv" > /dev/null
+      --particles 500 --seed 1 --start truth --out "$data/golden.$mode.track.csv" > /dev/null
 done
 rm -f "$data/device.best.track.csv"
 "$cli" run --site "$data/golden.site.json" --log "$data/golden.log" --mode best \
-    --particles 5000 --seed 1 --out "$data/device.best.track.csv" > /dev/null
+    --particles 5000 --seed 1 --start truth --out "$data/device.best.track.csv" > /dev/null
 echo "golden tracks regenerated in $data/ (git diff --stat $data)"

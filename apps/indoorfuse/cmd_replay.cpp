@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "indoorfuse/host/io/json_reader.hpp"
 #include "indoorfuse/host/io/finite_output.hpp"
 #include "commands.hpp"
 #include "indoorfuse/host/eval/html_report.hpp"
@@ -107,7 +108,28 @@ struct RunOptions {
   std::string report;
   std::size_t particles_every = 0;
   bool json = false;
+  std::string start;  ///< truth, first-fix, unknown; empty: the default (start_policy()).
 };
+
+/// `run --start`: what it was given, else the config's own start when the config file sets
+/// one, else first-fix for the modes that hear the radio and truth for dead reckoning alone
+/// (which has no absolute reference: it cannot find where it is, only be told).
+struct RunStart {
+  std::string name;  ///< truth, first-fix, unknown, config
+  std::string why;
+};
+RunStart start_policy(const RunOptions& opt, const fusion::LocalizerConfig& cfg, bool log_has_truth) {
+  if (!opt.start.empty()) return {opt.start, "--start"};
+  if (!opt.config.empty()) {
+    const nlohmann::json j = host::read_json_file(opt.config);
+    if (j.is_object() && (j.contains("start") || j.contains("start_m"))) return {"config", "the config file's start"};
+  }
+  if (fusion::back_end_of(cfg.mode) == fusion::BackEnd::kPdr) {
+    if (!log_has_truth) return {"config", "pdr on a log without truth: the config's start_m"};
+    return {"truth", "the default for pdr: dead reckoning cannot find a start, only be given one"};
+  }
+  return {"first-fix", "the default for modes with radio"};
+}
 
 int run_run(const RunOptions& opt) {
   try {
@@ -117,11 +139,21 @@ int run_run(const RunOptions& opt) {
     }
     refuse_overwrite({{"--site", opt.site}, {"--log", opt.log}, {"--config", opt.config}},
                      {{"--out", opt.out}, {"--report", opt.report}});
-    const fusion::LocalizerConfig cfg = host::effective_config(opt.config, opt.mode, opt.particles,
-                                                               opt.seed, host::kMaxReplayParticles);
+    fusion::LocalizerConfig cfg = host::effective_config(opt.config, opt.mode, opt.particles,
+                                                         opt.seed, host::kMaxReplayParticles);
     const host::Site site = host::load_site(opt.site);
     const host::EventLog log = host::read_event_log(opt.log);
+    const RunStart start = start_policy(opt, cfg, log.has_truth());
+    if (start.name != "truth" && start.name != "config" && fusion::back_end_of(cfg.mode) == fusion::BackEnd::kPdr) {
+      throw std::invalid_argument("--start " + start.name + ": pdr (dead reckoning alone) needs a known start: --start truth, or start_m in a config");
+    }
+    if (start.name == "first-fix") cfg.start = fusion::StartPolicy::kFirstFix;
+    if (start.name == "unknown") cfg.start = fusion::StartPolicy::kUnknown;
     host::ReplayOptions ro;
+    ro.start_from_truth = start.name == "truth";
+    if (ro.start_from_truth && !log.has_truth()) {
+      throw std::invalid_argument("--start truth: " + opt.log + " has no truth_pos events to start from");
+    }
     const bool bar = !opt.json && isatty(STDERR_FILENO);
     if (bar) {
       ro.progress = [](double f) {
@@ -159,6 +191,7 @@ int run_run(const RunOptions& opt) {
     if (opt.json) {
       nlohmann::json j = scored ? host::stats_to_json(err.stats, "m") : nlohmann::json::object();
       j["mode"] = fusion::to_string(r.config.mode);
+      j["start"] = start.name;
       j["compute_us_per_update"] = r.compute_us_per_update;
       j["updates"] = r.updates;
       j["refused_events"] = r.refused_events;
@@ -176,6 +209,7 @@ int run_run(const RunOptions& opt) {
     std::printf("%s on %s: %zu estimates, %.1f us per update%s\n", fusion::to_string(r.config.mode),
                 opt.log.c_str(), r.updates, r.compute_us_per_update,
                 opt.out.empty() ? "" : (", track -> " + opt.out).c_str());
+    std::printf("  start: %s (%s)\n", start.name.c_str(), start.why.c_str());
     if (r.refused_events) std::printf("  %zu events refused by the engine\n", r.refused_events);
     if (scored) {
       std::printf("position error [m] against the log's ground truth\n%s\n%s\n%s",
@@ -269,6 +303,11 @@ void add_replay_commands(CLI::App& app, int& exit_code) {
   r->add_option("--particles-every", run->particles_every,
                 "With --report: the particle cloud every N updates (pf modes)");
   r->add_flag("--json", run->json, "Print JSON: statistics, compute_us_per_update, cdf");
+  r->add_option("--start", run->start,
+                "truth (the log's first truth position and heading), first-fix (the radio's first accepted fix; the "
+                "default for modes with radio), unknown (particles over the site's bounds). Default: the config's "
+                "start when the config file sets one; truth for pdr")
+      ->check(CLI::IsMember({"truth", "first-fix", "unknown"}));
   r->callback([run, &exit_code] { exit_code = run_run(*run); });
 
   auto ev = std::make_shared<EvalOptions>();

@@ -325,10 +325,25 @@ TEST(Cli, TheConfigOwnsTheParticleCountAndConfigPrintReadsBack) {
   const Result printed = run_cli_stdout("config --print --mode best");
   ASSERT_EQ(printed.exit_code, 0) << printed.out;
   const std::string full = write_temp("printed.json", printed.out);
-  const auto a = nlohmann::json::parse(run_cli_stdout("run " + input + "--config " + full + " --particles 500 --seed 1 --json").out);
-  const auto b = nlohmann::json::parse(run_cli_stdout("run " + input + "--mode best --particles 500 --seed 1 --json").out);
+  // (The printed file says where to start, "start": "known" at start_m, and a config's start
+  // is honoured; both runs are given the same --start.)
+  const auto a = nlohmann::json::parse(run_cli_stdout("run " + input + "--config " + full + " --particles 500 --seed 1 --start first-fix --json").out);
+  const auto b = nlohmann::json::parse(run_cli_stdout("run " + input + "--mode best --particles 500 --seed 1 --start first-fix --json").out);
   EXPECT_EQ(a["mean_m"], b["mean_m"]);
   EXPECT_EQ(a["config"], b["config"]);
+  EXPECT_EQ(a["start"], "first-fix");
+  // Without --start: a config file that sets a start is honoured, else first-fix for radio modes.
+  const auto honoured = nlohmann::json::parse(run_cli_stdout("run " + input + "--config " + full + " --json").out);
+  EXPECT_EQ(honoured["start"], "config");
+  EXPECT_EQ(honoured["config"]["start"], "known");
+  const auto by_default = nlohmann::json::parse(run_cli_stdout("run " + input + "--config " + cfg + " --json").out);
+  EXPECT_EQ(by_default["start"], "first-fix");
+  EXPECT_EQ(by_default["config"]["start"], "first_fix");
+  const auto pdr = nlohmann::json::parse(run_cli_stdout("run " + input + "--mode pdr --json").out);
+  EXPECT_EQ(pdr["start"], "truth");
+  const Result no = run_cli("run " + input + "--mode pdr --start first-fix");
+  EXPECT_EQ(no.exit_code, 2);
+  EXPECT_NE(no.out.find("pdr (dead reckoning alone) needs a known start"), std::string::npos) << no.out;
   // A bad value is refused with its key, before anything runs.
   const std::string bad = write_temp("bad_eta.json", R"({"rssi": {"eta": 0}})");
   const Result refused = run_cli("run " + input + "--config " + bad);
@@ -340,7 +355,7 @@ TEST(Cli, TheConfigOwnsTheParticleCountAndConfigPrintReadsBack) {
 TEST(Cli, EvalScoresATrackAsRunDoes) {
   const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
   const std::string args = "--site " + data + "golden.site.json --log " + data +
-                           "golden.log --mode best --particles 500 --seed 1 --json";
+                           "golden.log --mode best --particles 500 --seed 1 --start truth --json";
   const auto ran = nlohmann::json::parse(run_cli_stdout("run " + args).out);
   ASSERT_TRUE(ran.contains("coverage"));
   EXPECT_GT(ran["coverage"]["two_sigma_pct"].get<double>(), ran["coverage"]["one_sigma_pct"].get<double>());

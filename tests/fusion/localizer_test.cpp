@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <memory>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "support/synthetic_walk.hpp"
@@ -54,6 +55,74 @@ TEST(Localizer, ModeNamesRoundTrip) {
   }
   Mode m;
   EXPECT_EQ(parse_mode("nope", &m), Status::kInvalidArgument);
+}
+
+TEST(StartPolicy, NamesRoundTripAndDeadReckoningNeedsAKnownStart) {
+  for (const char* name : {"known", "first_fix", "unknown"}) {
+    StartPolicy p;
+    ASSERT_EQ(parse_start(name, &p), Status::kOk);
+    EXPECT_STREQ(to_string(p), name);
+  }
+  StartPolicy p;
+  EXPECT_EQ(parse_start("first-fix", &p), Status::kInvalidArgument);  // the CLI's spelling is its own
+  LocalizerConfig cfg = LocalizerConfig::preset(Mode::kPdr);
+  cfg.start = StartPolicy::kFirstFix;
+  EXPECT_EQ(Engine(cfg, test::fc132_site()).engine().init_status(), Status::kInvalidConfig);
+  cfg.start = static_cast<StartPolicy>(7);  // a byte from an image or a cast
+  cfg.mode = Mode::kKf;
+  EXPECT_EQ(Engine(cfg, test::fc132_site()).engine().init_status(), Status::kInvalidConfig);
+}
+
+/// Mean error of a walk whose engine was given a start 50 m off, under `start`; the first
+/// published estimate in *first.
+Errors run_from_wrong_start(Mode mode, StartPolicy start, Estimate* first, double skip_s = 0) {
+  LocalizerConfig cfg = LocalizerConfig::preset(mode);
+  cfg.start = start;
+  cfg.start_m = {50, 50};
+  auto engine = std::make_unique<Engine>(cfg, test::fc132_site());
+  EXPECT_EQ(engine->engine().init_status(), Status::kOk);
+  Errors e;
+  double sum = 0;
+  bool any = false;
+  test::replay(engine->engine(), test::synthetic_walk(60, 4, 3), [&](Vec2 truth, const Estimate& est) {
+    if (!any) *first = est;
+    any = true;
+    if (!is_position_estimate(est.status) || est.t.seconds() < skip_s) return;
+    const double err = static_cast<double>((Vec2{est.x_m, est.y_m} - truth).norm());
+    sum += err;
+    e.max = std::max(e.max, err);
+    ++e.n;
+  });
+  e.mean = e.n ? sum / e.n : 0;
+  return e;
+}
+
+TEST(StartPolicy, AFirstFixStartIgnoresAWrongStartAndPublishesNothingBeforeTheFix) {
+  // Bounds 25 % above what each reaches here (kf 0.66, best 0.46, seed-pf 1.57 m).
+  const std::pair<Mode, double> cases[] = {{Mode::kKf, 0.83}, {Mode::kBest, 0.58}, {Mode::kSeedPf, 1.96}};
+  for (const auto& [mode, bound] : cases) {
+    Estimate first;
+    const Errors told = run_from_wrong_start(mode, StartPolicy::kKnown, &first);
+    const Errors fix = run_from_wrong_start(mode, StartPolicy::kFirstFix, &first);
+    std::printf("%-8s start 50 m off: known %.2f m, first_fix %.2f m mean\n", to_string(mode), told.mean, fix.mean);
+    EXPECT_GT(fix.n, 100) << to_string(mode);
+    EXPECT_LT(fix.mean, bound) << to_string(mode);  // a walk that starts where the radio says
+    EXPECT_GT(told.mean, 2 * fix.mean) << to_string(mode);  // and the wrong start did matter
+    // The first estimate is a position from the first fix, not the configured start.
+    EXPECT_TRUE(is_position_estimate(first.status)) << to_string(mode);
+    EXPECT_LT(std::hypot(static_cast<double>(first.x_m), static_cast<double>(first.y_m)), 10.0) << to_string(mode);
+  }
+}
+
+TEST(StartPolicy, AnUnknownStartSpreadsTheCloudOverTheSiteAndSaysSo) {
+  Estimate first;
+  const Errors e = run_from_wrong_start(Mode::kBest, StartPolicy::kUnknown, &first, 20);
+  std::printf("best from an unknown start: %.2f m mean after 20 s\n", e.mean);
+  EXPECT_GT(e.n, 50);
+  EXPECT_LT(e.mean, 0.57);  // 25 % above the 0.45 m it reaches
+  // Its first estimate admits it does not know: the spread of the site (4.5 x 5.6 m), not of
+  // a known start (0.01 m^2).
+  EXPECT_GT(static_cast<double>(first.covariance_m2.a + first.covariance_m2.d), 1.0);
 }
 
 TEST(Event, OnlyTheLivePayloadIsReadable) {

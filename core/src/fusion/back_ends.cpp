@@ -112,6 +112,16 @@ void PfBackEnd::reset(Vec2 start_m) {
   (void)refresh_estimate();
 }
 
+void PfBackEnd::reset_at(Vec2 at_m, Real radius_m) {
+  (void)pf_.reset(at_m, radius_m);
+  (void)refresh_estimate();
+}
+
+const ParticleEstimate& PfBackEnd::reset_uniform(Vec2 lo_m, Vec2 hi_m) {
+  (void)pf_.reset_uniform(lo_m, hi_m);
+  return refresh_estimate();
+}
+
 const ParticleEstimate& PfBackEnd::refresh_estimate() {
   estimate_ = pf_.estimate();
   estimate_fresh_ = true;

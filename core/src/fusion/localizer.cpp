@@ -29,6 +29,26 @@ Status parse_mode(const char* name, Mode* mode) {
 }
 
 
+const char* to_string(StartPolicy start) {
+  switch (start) {
+    case StartPolicy::kKnown: return "known";
+    case StartPolicy::kFirstFix: return "first_fix";
+    case StartPolicy::kUnknown: return "unknown";
+  }
+  return "invalid";
+}
+
+Status parse_start(const char* name, StartPolicy* start) {
+  const StartPolicy all[] = {StartPolicy::kKnown, StartPolicy::kFirstFix, StartPolicy::kUnknown};
+  for (StartPolicy s : all) {
+    if (std::strcmp(name, to_string(s)) == 0) {
+      *start = s;
+      return Status::kOk;
+    }
+  }
+  return Status::kInvalidArgument;
+}
+
 BackEnd back_end_of(Mode mode) {
   switch (mode) {
     case Mode::kLsq: return BackEnd::kLsq;
@@ -126,6 +146,11 @@ Status LocalizerConfig::validate(std::size_t particle_capacity) const {
   if (!is_finite(start_m.x) || !is_finite(start_m.y) || !(start_var_m2 >= 0) || !is_finite(start_var_m2)) {
     return Status::kInvalidConfig;
   }
+  if (start != StartPolicy::kKnown && start != StartPolicy::kFirstFix && start != StartPolicy::kUnknown) {
+    return Status::kInvalidConfig;  // (an image or a cast can hold any byte)
+  }
+  // Dead reckoning has no absolute reference: it cannot find a start it was not given.
+  if (back_end_of(mode) == BackEnd::kPdr && start != StartPolicy::kKnown) return Status::kInvalidConfig;
   if (inertial.validate() != Status::kOk || radio.validate() != Status::kOk ||
       trilateration.validate() != Status::kOk || pdr.validate() != Status::kOk || kf.validate() != Status::kOk) {
     return Status::kInvalidConfig;
@@ -201,6 +226,38 @@ Localizer::Localizer(const LocalizerConfig& config, const SiteInfo& site, Partic
   estimate_.covariance_m2 = start_cov;
   estimate_.status = Status::kOk;
   estimate_.source = EstimateSource::kStart;
+  if (config.start == StartPolicy::kUnknown && back_end_ == BackEnd::kPf && site.has_bounds) {
+    // Anywhere in the building: the cloud over the bounds, its mean and spread the estimate.
+    const ParticleEstimate& e = pf_.reset_uniform(site.bounds_min_m, site.bounds_max_m);
+    estimate_.x_m = e.mean_m.x;
+    estimate_.y_m = e.mean_m.y;
+    estimate_.covariance_m2 = e.covariance_m2;
+  } else if (config.start != StartPolicy::kKnown) {
+    awaiting_fix_ = true;
+    estimate_.status = Status::kNoData;
+    estimate_.source = EstimateSource::kNone;
+  }
+}
+
+bool Localizer::start_at_fix(const Fix& fix) {
+  if (!fix.ok()) return false;
+  const Vec2 at = fix.result.position_m;
+  switch (back_end_) {
+    case BackEnd::kLsq: break;
+    case BackEnd::kPdr: break;  // (refused by validate)
+    case BackEnd::kKf: kf_.reset(at); break;
+    case BackEnd::kPf: {
+      // A disc as wide as the fix is uncertain (two standard deviations), at least the
+      // configured start radius.
+      const Mat2& c = fix.result.covariance_m2;
+      const Real sd = std::sqrt(std::fmax(Real(0), Real(0.5) * (c.a + c.d)));
+      const Real radius = std::fmax(config_.pf.filter.init_radius_m, Real(2) * (is_finite(sd) ? sd : Real(0)));
+      (void)pf_.reset_at(at, radius);
+      break;
+    }
+  }
+  awaiting_fix_ = false;
+  return true;
 }
 
 Status Localizer::admit(Timestamp t) {
@@ -285,6 +342,7 @@ Status Localizer::accept_advert(Timestamp t, std::size_t beacon_index, Real rssi
 
 void Localizer::on_step(const Step& step) {
   ++diag_.steps;
+  if (awaiting_fix_) return;  // no position to move yet
   switch (back_end_) {
     case BackEnd::kLsq: return;
     case BackEnd::kPdr: return publish(step.t, pdr_.on_step(step, estimate_.covariance_m2));
@@ -311,6 +369,7 @@ Status Localizer::accept_scan_end(Timestamp t) {
   } else {
     ++diag_.fixes_refused;
   }
+  if (awaiting_fix_ && !start_at_fix(fix)) return Status::kOk;  // still nowhere: nothing to publish
   switch (back_end_) {
     case BackEnd::kLsq:
       publish(t, lsq_.on_scan(fix, {estimate_.x_m, estimate_.y_m}, estimate_.covariance_m2));

@@ -125,6 +125,20 @@ Status ParticleFilter::reset(Vec2 start, Real radius) {
   return Status::kOk;
 }
 
+Status ParticleFilter::reset_uniform(Vec2 lo, Vec2 hi) {
+  if (!ok_) return Status::kInvalidConfig;
+  if (!is_finite(lo.x) || !is_finite(lo.y) || !is_finite(hi.x) || !is_finite(hi.y)) return Status::kNonFiniteInput;
+  if (!(lo.x <= hi.x) || !(lo.y <= hi.y)) return Status::kInvalidArgument;
+  spread({lo.x, lo.y}, Real(0), /*keep_states=*/false);  // the states; positions below
+  for (std::size_t i = 0; i < n_; ++i) {
+    p_.x_m[i] = lo.x + (hi.x - lo.x) * rng_.uniform();
+    p_.y_m[i] = lo.y + (hi.y - lo.y) * rng_.uniform();
+  }
+  diag_ = ParticleDiagnostics{};
+  diag_.last_ess = static_cast<Real>(n_);
+  return Status::kOk;
+}
+
 namespace {
 
 /// The prediction loop, specialised at compile time on which states are estimated so that the

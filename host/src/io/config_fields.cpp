@@ -110,7 +110,19 @@ std::vector<ConfigField> make_fields() {
                       }
                       c->mode = m;
                     }));
-  f.push_back(vec2("", "start_m", "Start position [m] (replay sets it from the log's truth when it has one).",
+  f.push_back(field("", "start", "string",
+                    "Where the engine starts: known (at start_m), first_fix (at the radio's first accepted fix; "
+                    "nothing before), unknown (the particle cloud over the site's bounds; else as first_fix). "
+                    "pdr needs known.",
+                    [](const C& c) { return json(fusion::to_string(c.start)); },
+                    [](const json& v, const std::string& s, const std::string& w, C* c) {
+                      fusion::StartPolicy p;
+                      if (!v.is_string() || fusion::parse_start(v.get<std::string>().c_str(), &p) != Status::kOk) {
+                        fail(s, w, "must be \"known\", \"first_fix\" or \"unknown\"");
+                      }
+                      c->start = p;
+                    }));
+  f.push_back(vec2("", "start_m", "Start position [m] with start known (`run --start truth` sets it from the log's truth).",
                    [](C& c) -> Vec2& { return c.start_m; }));
   f.push_back(real("", "start_var_m2", "Variance of x and y at the start [m^2] (lsq, pdr, pf; kf: kf.p0_m2).",
                    [](C& c) -> Real& { return c.start_var_m2; }));

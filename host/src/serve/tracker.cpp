@@ -254,8 +254,13 @@ void Tracker::on_message(const std::string& topic, const std::string& payload, d
   if (!d->engine) {
     fusion::LocalizerConfig cfg = config_.engine;
     if (d->has_start) {
+      cfg.start = fusion::StartPolicy::kKnown;
       cfg.start_m = {static_cast<Real>(d->start_x), static_cast<Real>(d->start_y)};
       cfg.start_var_m2 = static_cast<Real>(d->start_var);
+    } else if (cfg.start == fusion::StartPolicy::kKnown && fusion::back_end_of(cfg.mode) != fusion::BackEnd::kPdr) {
+      // Nobody knows where a tag first heard is: it starts at its first fix (as `run` does by
+      // default), not at the config's start_m blended into that fix.
+      cfg.start = fusion::StartPolicy::kFirstFix;
     }
     fusion::ParticleBuffers buffers;
     if (fusion::back_end_of(cfg.mode) == fusion::BackEnd::kPf) {

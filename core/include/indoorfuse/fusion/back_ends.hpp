@@ -123,6 +123,10 @@ class PfBackEnd {
   PfBackEnd(const PfBackEndConfig& config, ParticleBuffers particles, bool has_bounds, Vec2 bounds_min_m,
             Vec2 bounds_max_m);
   void reset(Vec2 start_m);
+  /// The cloud in a disc of `radius_m` around `at_m` (the start at a first fix).
+  void reset_at(Vec2 at_m, Real radius_m);
+  /// The cloud over [lo, hi] (a start nobody knows); returns its estimate.
+  const ParticleEstimate& reset_uniform(Vec2 lo_m, Vec2 hi_m);
   Output on_step(const Step& step);
   /// `moving`: steps carry the position (an accelerometer has been heard); without, the no-IMU
   /// random walk predicts and the radio monitor learns no offsets.

@@ -19,6 +19,7 @@ namespace indoorfuse::fusion {
 template <class V>
 void visit_config(LocalizerConfig& c, V& v) {
   v.enumeration("mode", 0, c.mode);
+  v.enumeration("start", 0, c.start);
   v.real("start_m", 0, c.start_m.x);
   v.real("start_m", 1, c.start_m.y);
   v.real("start_var_m2", 0, c.start_var_m2);

@@ -46,6 +46,17 @@ const char* to_string(Mode mode);
 /// The back end a preset runs.
 BackEnd back_end_of(Mode mode);
 
+/// Where the engine starts. kKnown: at start_m (the caller knows it: a surveyed entrance, the
+/// truth in an evaluation). kFirstFix: nowhere until the radio gives a first accepted fix, then
+/// there (steps before it move nothing; no estimate is published). kUnknown: the particle
+/// filter spreads its cloud over the site's bounds and lets the radio find the walker (the
+/// other back ends, or a site without bounds: as kFirstFix). Dead reckoning alone needs kKnown.
+enum class StartPolicy : unsigned char { kKnown, kFirstFix, kUnknown };
+/// "known", "first_fix", "unknown".
+const char* to_string(StartPolicy start);
+/// kInvalidArgument for an unknown name.
+[[nodiscard]] Status parse_start(const char* name, StartPolicy* start);
+
 /// The site as the engine sees it. The beacon table belongs to the caller (constant data on a
 /// microcontroller, a vector on a host) and must outlive the engine: a site of any size costs
 /// the engine nothing until its beacons are heard (the working set is kMaxHeardBeacons).
@@ -59,7 +70,8 @@ struct SiteInfo {
 /// Every parameter, by the component that owns it.
 struct LocalizerConfig {
   Mode mode = Mode::kBest;  ///< The preset this config started from; its back end runs.
-  Vec2 start_m;
+  StartPolicy start = StartPolicy::kKnown;
+  Vec2 start_m;               ///< With StartPolicy::kKnown.
   Real start_var_m2 = Real(0.01);  ///< Variance of x and y of the start (lsq, pdr, pf estimates).
   InertialFrontEndConfig inertial;
   RadioFrontEndConfig radio;
@@ -147,6 +159,9 @@ class Localizer {
   Status accept_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm);
   Status accept_scan_end(Timestamp t);
   void on_step(const Step& step);
+  /// kFirstFix (or kUnknown without a cloud to spread): starts the back end at the first
+  /// accepted fix. False while there is none.
+  bool start_at_fix(const Fix& fix);
   /// Publishes a back end's output (when it has one), marking estimates outside the bounds.
   void publish(Timestamp t, const Output& out);
 
@@ -161,6 +176,7 @@ class Localizer {
   KfBackEnd kf_;
   PfBackEnd pf_;
   bool started_ = false;
+  bool awaiting_fix_ = false;  ///< No position yet (StartPolicy kFirstFix): nothing published.
   Timestamp last_t_;
   bool updated_ = false;
   Estimate estimate_;

@@ -152,6 +152,9 @@ class ParticleFilter {
   /// Spreads the particles uniformly in a disc of radius_m around start_m, equal weights.
   [[nodiscard]] Status reset(Vec2 start_m, Real radius_m);
   [[nodiscard]] Status reset(Vec2 start_m) { return reset(start_m, config_.init_radius_m); }
+  /// Spreads the particles uniformly over the box [lo, hi] (a start nobody knows), equal
+  /// weights, fresh heading-bias and step-scale states.
+  [[nodiscard]] Status reset_uniform(Vec2 lo_m, Vec2 hi_m);
 
   /// Step-triggered prediction. kNonFiniteInput / kInvalidArgument (negative length).
   [[nodiscard]] Status predict_step(Real length_m, Real heading_rad);
