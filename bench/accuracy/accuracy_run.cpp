@@ -76,12 +76,12 @@ std::vector<ImportedRecording> scorable_rss_tables(const std::string& dir) {
 }
 
 /// Such a folder scored: the engine (`best`, no IMU) and the trilaterator (`lsq`) replay each
-/// table as `indoorfuse run` does (started at the first truth position), every estimate scored.
+/// table as `indoorfuse run` does (started at its first accepted fix), every estimate scored.
 /// False when the folder is not such a folder.
 bool rss_table_protocol(const std::string& dir, const std::string& name, std::vector<AccuracyRow>* rows) {
   const std::vector<ImportedRecording> recs = scorable_rss_tables(dir);
   if (recs.empty()) return false;
-  const std::string proto = "rss-table: each table replayed from its first truth position, every estimate scored";
+  const std::string proto = "rss-table: each table replayed from its first accepted fix, every estimate scored";
   for (fusion::Mode mode : {fusion::Mode::kBest, fusion::Mode::kLsq}) {
     std::vector<Real> errors;
     std::vector<double> m2;
@@ -91,7 +91,10 @@ bool rss_table_protocol(const std::string& dir, const std::string& name, std::ve
       log.events = r.events;
       ReplayOptions ro;
       ro.seed = 1;
-      const TrackErrors e = score_track(replay(log, r.site, fusion::LocalizerConfig::preset(mode), ro).track, log);
+      ro.start_from_truth = false;
+      fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(mode);
+      cfg.start = fusion::StartPolicy::kFirstFix;
+      const TrackErrors e = score_track(replay(log, r.site, cfg, ro).track, log);
       for (double v : e.sorted) errors.push_back(static_cast<Real>(v));
       m2.insert(m2.end(), e.mahalanobis2.begin(), e.mahalanobis2.end());
     }

@@ -259,9 +259,10 @@ inline void score(const std::vector<Frame>& frames, const std::vector<Anchor>& a
 }
 
 /// The engine on the same readings, in a mode's preset with no IMU (its back end's random-walk
-/// motion model) and heights, each receiver's fitted model in the site, started at the first
-/// truth position (as `indoorfuse run` does); errors of every estimate against the interpolated
-/// truth. The tracking rows are all the engine's: `best`, the kf back end (RSSI-only KF) and
+/// motion model) and heights, each receiver's fitted model in the site, started at its first
+/// accepted fix (as `indoorfuse run` does by default: a radio-only track told where it starts
+/// would score its first seconds on the truth); errors of every estimate against the
+/// interpolated truth. The tracking rows are all the engine's: `best`, the kf back end (RSSI-only KF) and
 /// the pf back end tightly coupled without the radio monitor (RSSI-only PF).
 inline void engine_errors(const std::vector<Reading>& readings, const std::vector<Anchor>& anchors,
                    const Site& site, double tag_z, std::uint64_t seed, fusion::LocalizerConfig cfg,
@@ -291,6 +292,8 @@ inline void engine_errors(const std::vector<Reading>& readings, const std::vecto
   cfg.radio.device_height_m = static_cast<Real>(tag_z);
   ReplayOptions ro;
   ro.seed = seed;
+  ro.start_from_truth = false;
+  cfg.start = fusion::StartPolicy::kFirstFix;
   const TrackErrors scored = score_track(replay(log, calibrated, cfg, ro).track, log);
   for (double e : scored.sorted) errors->push_back(static_cast<Real>(e));
   if (mahalanobis2) mahalanobis2->insert(mahalanobis2->end(), scored.mahalanobis2.begin(), scored.mahalanobis2.end());
