@@ -96,6 +96,8 @@ int run_demo_cli(const DemoCliOptions& opt) {
           "scenario (seeds %llu..%llu); errors pooled over the runs; the seed's published mean\n"
           "error range beside ours over the seed's own protocol (each test's first 200 "
           "estimates).\n"
+          "Every filter starts at the walk's true start and heading, as the seed's do (seed\n"
+          "report eq. 45); `run` starts at the first radio fix instead (--start).\n"
           "See docs/simulation.md for the simulator and its realism check.\n",
           opt.runs, static_cast<unsigned long long>(opt.seed),
           static_cast<unsigned long long>(opt.seed + static_cast<std::uint64_t>(opt.runs) - 1));
