@@ -15,6 +15,7 @@ case "$name" in
   event_log) head -c 20000 "$src/tests/data/golden.log" > "$corpus/seed-golden-head.log" ;;
   site) seed "$src/tests/data/golden.site.json" ;;
   config) seed "$src"/presets/*.json ;;
+  scenario) seed "$src"/scenarios/*.json "$src/tests/data/golden-scenario.json" ;;
   site_image)
     bin=$(dirname "$harness")/../bin/indoorfuse
     [ -x "$bin" ] || bin=$(dirname "$harness")/../../bin/indoorfuse
@@ -32,7 +33,7 @@ case "$name" in
     done ;;
 esac
 case "$name" in
-  event_log) runs=6000 ;;
+  event_log | scenario) runs=6000 ;;  # each input replayed / simulated
   import) runs=15000 ;;
   *) runs=30000 ;;
 esac
