@@ -30,21 +30,30 @@ struct Errors {
   int n = 0;
 };
 
+/// The errors of the position estimates a walk's replay publishes from skip_s on; the first
+/// estimate published (of any status) in *first when given.
+Errors score_walk(Localizer& engine, const std::vector<test::WalkEvent>& walk, double skip_s = 0,
+                  Estimate* first = nullptr) {
+  Errors e;
+  double sum = 0;
+  bool any = false;
+  test::replay(engine, walk, [&](Vec2 truth, const Estimate& est) {
+    if (first && !any) *first = est;
+    any = true;
+    if (!is_position_estimate(est.status) || est.t.seconds() < skip_s) return;
+    const double err = static_cast<double>((Vec2{est.x_m, est.y_m} - truth).norm());
+    sum += err;
+    e.max = std::max(e.max, err);
+    ++e.n;
+  });
+  e.mean = e.n ? sum / e.n : 0;
+  return e;
+}
+
 Errors run(Mode mode, Real rssi_sigma, double seconds = 60, std::uint64_t seed = 3) {
   auto engine = make(mode);
   EXPECT_EQ(engine->engine().init_status(), Status::kOk) << to_string(mode);
-  Errors e;
-  double sum = 0;
-  test::replay(engine->engine(), test::synthetic_walk(seconds, rssi_sigma, seed),
-               [&](Vec2 truth, const Estimate& est) {
-                 if (!is_position_estimate(est.status)) return;
-                 const double err = static_cast<double>((Vec2{est.x_m, est.y_m} - truth).norm());
-                 sum += err;
-                 e.max = std::max(e.max, err);
-                 ++e.n;
-               });
-  e.mean = e.n ? sum / e.n : 0;
-  return e;
+  return score_walk(engine->engine(), test::synthetic_walk(seconds, rssi_sigma, seed));
 }
 
 TEST(Localizer, ModeNamesRoundTrip) {
@@ -81,20 +90,7 @@ Errors run_from_wrong_start(Mode mode, StartPolicy start, Estimate* first, doubl
   cfg.start_m = {50, 50};
   auto engine = std::make_unique<Engine>(cfg, test::fc132_site());
   EXPECT_EQ(engine->engine().init_status(), Status::kOk);
-  Errors e;
-  double sum = 0;
-  bool any = false;
-  test::replay(engine->engine(), test::synthetic_walk(60, 4, 3), [&](Vec2 truth, const Estimate& est) {
-    if (!any) *first = est;
-    any = true;
-    if (!is_position_estimate(est.status) || est.t.seconds() < skip_s) return;
-    const double err = static_cast<double>((Vec2{est.x_m, est.y_m} - truth).norm());
-    sum += err;
-    e.max = std::max(e.max, err);
-    ++e.n;
-  });
-  e.mean = e.n ? sum / e.n : 0;
-  return e;
+  return score_walk(engine->engine(), test::synthetic_walk(60, 4, 3), skip_s, first);
 }
 
 TEST(StartPolicy, AFirstFixStartIgnoresAWrongStartAndPublishesNothingBeforeTheFix) {
