@@ -130,6 +130,20 @@ TEST(Csv, PicksColumnsByNameAndReportsLines) {
   expect_input_error([&] { read_pathloss_csv(zero); }, {zero + ":2:", "distance > 0"});
 }
 
+TEST(EventLog, ATimeBeyondTheEnginesClockIsRefusedWithItsLine) {
+  // Issue 14: t = 1e13 s overflowed the microsecond counter (undefined; a track row at
+  // t = -9223372036854.8). The reader refuses it; the conversion saturates besides.
+  const std::string head = std::string(kEventLogMagic) + "\nt_s,type,v1,v2,v3,v4\n0,accel,0,0,9.8,\n";
+  const std::string late = write_temp("late.log", head + "10000000000000,accel,0,0,9.8,\n");
+  expect_input_error([&] { read_event_log(late); }, {late + ":4:", "t_s beyond +-1e12 s"});
+  const std::string booted = write_temp("late_boot.log", head + "999999999999,accel,0,0,9.8,\n# boot\n2,accel,0,0,9.8,\n");
+  expect_input_error([&] { read_event_log(booted); }, {booted + ":6:", "t_s beyond"});
+  EXPECT_EQ(Timestamp::from_seconds(1e13).us(), Timestamp::from_seconds(9.2e12).us());
+  EXPECT_EQ(Timestamp::from_seconds(-1e300).us(), Timestamp::from_seconds(-9.2e12).us());
+  EXPECT_EQ(Timestamp::from_seconds(std::nan("")).us(), Timestamp::from_seconds(9.2e12).us());
+  EXPECT_EQ(Timestamp::from_seconds(1.5).us(), 1500000);
+}
+
 TEST(InputError, ControlCharactersInTheReasonAreShownAsEscapes) {
   // A refusal that quotes a line of binary garbage stays one readable line.
   const InputError e("f.csv", 3, std::string("found 'a\x01\nb\x7f'"));

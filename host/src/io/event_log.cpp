@@ -1,6 +1,7 @@
 #include "indoorfuse/host/io/event_log.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstdio>
 #include <fstream>
@@ -95,6 +96,11 @@ EventLog read_event_log(const std::string& path) {
     LogEvent e;
     e.line = line_no;
     e.t_s = offset_s + parse_finite(f[0], path, line_no, "t_s");
+    // The engine's clock counts microseconds in 64 bits: 9.2e12 s. A time beyond 1e12 s
+    // (31,700 years) is no recording's.
+    if (!(std::fabs(e.t_s) <= kMaxLogTimeS)) {
+      throw InputError(path, line_no, "t_s beyond +-1e12 s (the engine's clock; no recording spans it)");
+    }
     const TypeInfo* info = nullptr;
     for (const TypeInfo& t : kTypes) {
       if (f[1] == t.name) info = &t;

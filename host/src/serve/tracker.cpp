@@ -236,8 +236,8 @@ void Tracker::on_message(const std::string& topic, const std::string& payload, d
   // The reading's time: the publisher's (indoorfuse publish), else its arrival.
   double t = now_s;
   if (j.contains("indoorfuse_t_s")) {
-    if (!j["indoorfuse_t_s"].is_number() || !std::isfinite(j["indoorfuse_t_s"].get<double>())) {
-      return reject("bad_time", topic, now_s);
+    if (!j["indoorfuse_t_s"].is_number() || !(std::fabs(j["indoorfuse_t_s"].get<double>()) <= kMaxLogTimeS)) {
+      return reject("bad_time", topic, now_s);  // (NaN, infinity and times no clock holds)
     }
     t = j["indoorfuse_t_s"].get<double>();
   }

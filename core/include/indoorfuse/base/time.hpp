@@ -16,7 +16,12 @@ class Duration {
   static constexpr Duration from_us(std::int64_t us) { return Duration(us); }
   static constexpr Duration from_ms(std::int64_t ms) { return Duration(ms * 1000); }
   /// Rounds to the nearest microsecond.
+  /// Saturates at +-9.2e12 s (about 292,000 years, the microsecond counter's reach; NaN gives
+  /// the upper end): a value beyond it is no time, and converting it would be undefined.
   static constexpr Duration from_seconds(double s) {
+    constexpr double kReach = 9.2e12;
+    if (!(s < kReach)) s = kReach;
+    if (s < -kReach) s = -kReach;
     return Duration(static_cast<std::int64_t>(s * 1e6 + (s >= 0 ? 0.5 : -0.5)));
   }
   constexpr std::int64_t us() const { return us_; }

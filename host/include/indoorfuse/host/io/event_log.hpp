@@ -66,8 +66,12 @@ std::optional<fusion::Event> to_engine_event(const LogEvent& e, const std::strin
 /// over the segments between the jumps; nullopt with fewer than two or no time between them.
 std::optional<double> accel_rate_hz(const std::vector<LogEvent>& events);
 
+/// Times a log may hold: |t_s| <= 1e12 s (the engine's microsecond clock reaches 9.2e12).
+inline constexpr double kMaxLogTimeS = 1e12;
+
 /// Reads a log; throws InputError with file:line on a missing magic line or header, an unknown
-/// type, a wrong field count, non-finite numbers, an empty beacon id, or time going backwards.
+/// type, a wrong field count, non-finite numbers, a time beyond kMaxLogTimeS, an empty beacon
+/// id, or time going backwards.
 EventLog read_event_log(const std::string& path);
 
 /// Writes events (time order is the caller's; write_event_log sorts stably by time first).
