@@ -118,8 +118,6 @@ def main():
         e = sorted(windows[k])
         rows.append({"from_min": k * WINDOW_S / 60, "to_min": (k + 1) * WINDOW_S / 60, "n": len(e),
                      "mean_m": sum(e) / len(e), "p75_m": e[min(len(e) - 1, int(0.75 * len(e)))], "max_m": e[-1]})
-    if os.environ.get("SOAK_RSS_TRACE"):
-        print(" ".join(f"{t:.2f}:{r:.0f}" for t, r in samples[::10]), file=sys.stderr)
     # Loaded: where the samples reach, for good, within 2 MiB of the replay's plateau (the
     # median of the last quarter of the samples; the log is read whole before the replay
     # starts, streaming it is issue 19's). Flat: what the samples from then to the last one on

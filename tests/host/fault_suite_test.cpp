@@ -11,7 +11,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <functional>
 #include <string>
 #include <vector>
@@ -101,14 +100,6 @@ void expect_fault_proof(const std::string& fault, const EventLog& faulty, double
   // The figures of docs/reliability.md's fault table.
   std::printf("fault-suite: %-20s recovery-window mean error %.3f m (no fault %.3f m), %zu estimates\n", fault.c_str(),
               o.recovery_error_m, baseline().recovery_error_m, o.scored);
-  if (std::getenv("FAULT_SUITE_TRACE")) {
-    const TruthTrack truth = TruthTrack::of(faulty);
-    for (const TrackPoint& p : o.track) {
-      double x = 0, y = 0;
-      truth.at(p.t_s, &x, &y);
-      std::printf("%.2f %s %.2f %.2f err %.2f sd %.2f\n", p.t_s, to_string(p.status), p.x_m, p.y_m, std::hypot(p.x_m - x, p.y_m - y), std::sqrt(p.cov_xx + p.cov_yy));
-    }
-  }
 }
 
 EventLog with(const std::function<void(std::vector<LogEvent>*)>& fault) {

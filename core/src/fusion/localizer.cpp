@@ -323,6 +323,7 @@ Status Localizer::accept_orientation(Timestamp t, const Quaternion& q) {
   const Status admitted = admit(t);
   if (admitted != Status::kOk) return admitted;
   const Status st = inertial_.on_orientation(t, q);
+  diag_.orientation_jumps = inertial_.orientation_jumps();
   if (st != Status::kOk) return refuse(st);
   started_ = true;
   last_t_ = t;

@@ -74,8 +74,6 @@ class InertialFrontEnd {
   [[nodiscard]] Status on_orientation(Timestamp t, const Quaternion& ref_q_body);
   /// Quaternions refused as a turn no gyro could measure.
   std::uint32_t orientation_jumps() const { return orientation_jumps_; }
-  /// Whether the heading is being carried by the gyro (the quaternion stream has a gap).
-  bool bridging() const { return bridging_; }
 
   /// The detector's record of the last step (peak, trough, length), from whichever detector
   /// found it.

@@ -109,6 +109,7 @@ struct LocalizerDiagnostics {
   std::uint32_t outside_bounds = 0;   ///< Estimates published outside the site's bounds.
   std::uint32_t imu_out_of_range = 0; ///< IMU samples beyond the sensor's full scale (refused).
   std::uint32_t steps_dropped = 0;    ///< Steps longer than the inertial max_step_length_m.
+  std::uint32_t orientation_jumps = 0;  ///< Quaternions refused as turning faster than the gyro can.
   Status last_fix_status = Status::kNoData;
   Real heading_rad = 0;
 };
