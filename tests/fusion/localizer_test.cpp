@@ -169,12 +169,16 @@ TEST(Localizer, PdrFollowsTheWalkFromTheStart) {
 }
 
 TEST(Localizer, FiltersTrackANoisyWalk) {
-  for (Mode mode : {Mode::kKf, Mode::kPf, Mode::kSeedKf, Mode::kSeedPf, Mode::kBest}) {
+  // Bounds 25 % above what each mode reaches on this walk (float and double builds agree to
+  // 0.01 m): kf 0.65, pf 0.58, seed-kf 1.14, seed-pf 1.13, best 0.51 m mean.
+  const std::pair<Mode, double> cases[] = {
+      {Mode::kKf, 0.82}, {Mode::kPf, 0.73}, {Mode::kSeedKf, 1.43}, {Mode::kSeedPf, 1.42}, {Mode::kBest, 0.64}};
+  for (const auto& [mode, bound] : cases) {
     const Errors e = run(mode, 4);
     std::printf("%-8s mean %.2f m max %.2f m over %d estimates\n", to_string(mode), e.mean, e.max,
                 e.n);
     EXPECT_GT(e.n, 100) << to_string(mode);
-    EXPECT_LT(e.mean, 2.5) << to_string(mode);
+    EXPECT_LT(e.mean, bound) << to_string(mode);
   }
 }
 
