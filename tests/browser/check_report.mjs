@@ -182,14 +182,23 @@ try {
     const target = await page.evaluate(() => {
       const plan = document.querySelector('svg.plan');
       const data = JSON.parse(plan.closest('section').querySelector('script.section-data').textContent);
-      const tr = data.tracks.find((t) => t.x.length > 0);
-      if (!tr) return null;
-      const i = Math.floor(tr.x.length / 2);
-      const pt = plan.createSVGPoint();
-      pt.x = tr.x[i]; pt.y = tr.y[i];
-      const s = pt.matrixTransform(plan.getScreenCTM());
-      return { x: s.x, y: s.y };
+      // A vertex from the middle of a track that lies inside the drawn plan (a track may
+      // leave the plan's view: an unfiltered LSQ fix tens of metres away).
+      const box = plan.getBoundingClientRect();
+      for (const tr of data.tracks) {
+        for (let k = 0; k < tr.x.length; k++) {
+          const i = (Math.floor(tr.x.length / 2) + k) % tr.x.length;
+          const pt = plan.createSVGPoint();
+          pt.x = tr.x[i]; pt.y = tr.y[i];
+          const s = pt.matrixTransform(plan.getScreenCTM());
+          if (s.x > box.left + 5 && s.x < box.right - 5 && s.y > box.top + 5 && s.y < box.bottom - 5) {
+            return { x: s.x, y: s.y };
+          }
+        }
+      }
+      return null;
     });
+    if (!target) fail('no track vertex lies inside the drawn plan');
     if (target) {
       await page.mouse.move(target.x, target.y);
       const tip = sec.locator('.tooltip');

@@ -131,6 +131,7 @@ TEST(Simulator, DeterministicForASeed) {
 TEST(Simulator, StepCountFollowsCadenceAndPathLength) {
   sim::Scenario sc = small_walk();
   sc.walker.step_length_sd_m = 0;
+  sc.walker.cadence_sd = 0;
   const auto out = sim::simulate(sc, 1);
   // 3 loops of 20 m at 0.7 m per step: ceil(60 / 0.7) steps, one every 60/110 s.
   int truth_steps = 0;
@@ -154,6 +155,11 @@ TEST(Simulator, RssiMeanFollowsThePathLossModel) {
   for (int k = 0; k < 41; ++k) sc.sweep_distances_m.push_back(0.25 * (k + 1));
   sc.sweep_readings = 50;
   sc.radio.shadowing_sigma_db = 1.0;
+  // One slope, one room, one receiver: what the fit's model is.
+  sc.radio.far_exponent_extra = 0;
+  sc.radio.receiver_offset_db = 0;
+  sc.calibration.exponent_sd = 0;
+  sc.calibration.body_loss_share = 0;
   const auto out = sim::simulate(sc, 2);
   std::map<std::string, std::vector<ranging::RssiDistanceSample>> samples;
   for (const std::string& row : out.sweep_csv_rows) {
@@ -173,12 +179,43 @@ TEST(Simulator, RssiMeanFollowsThePathLossModel) {
   }
 }
 
+TEST(Simulator, PathLossSteepensBeyondTheBreakpoint) {
+  // Two slopes: fitted apart, the readings beyond radio.breakpoint_m fall far_exponent_extra
+  // faster than those before it; one log-distance curve cannot fit both.
+  sim::Scenario sc = small_walk();
+  sc.kind = "pathloss_sweep";
+  for (int k = 0; k < 80; ++k) sc.sweep_distances_m.push_back(0.5 + 0.25 * k);
+  sc.sweep_readings = 40;
+  sc.radio.breakpoint_m = 5;
+  sc.radio.far_exponent_extra = 1.0;
+  sc.calibration.exponent_sd = 0;
+  const auto out = sim::simulate(sc, 2);
+  std::vector<ranging::RssiDistanceSample> near, far;
+  for (const std::string& row : out.sweep_csv_rows) {
+    if (row.rfind("a,", 0) != 0) continue;
+    std::stringstream in(row);
+    std::string id, d, r;
+    std::getline(in, id, ',');
+    std::getline(in, d, ',');
+    std::getline(in, r, ',');
+    const ranging::RssiDistanceSample s{static_cast<Real>(std::stod(d)), static_cast<Real>(std::stod(r))};
+    (std::stod(d) <= 5 ? near : far).push_back(s);
+  }
+  ranging::PathLossFit fn, ff;
+  ASSERT_EQ(ranging::fit_joint(Span<const ranging::RssiDistanceSample>(near.data(), near.size()), &fn), Status::kOk);
+  ASSERT_EQ(ranging::fit_joint(Span<const ranging::RssiDistanceSample>(far.data(), far.size()), &ff), Status::kOk);
+  EXPECT_NEAR(fn.model.exponent, 2.0, 0.25);
+  EXPECT_NEAR(ff.model.exponent - fn.model.exponent, 1.0, 0.5);
+}
+
 TEST(Simulator, GyroIntegratesToTheTrueHeadingPlusScaleAndBias) {
   sim::Scenario sc = small_walk();
   sc.imu.gyro_noise_rps = 0;
   sc.imu.gyro_bias_rps = 0;
   sc.imu.yaw_scale_error = 0;
   sc.imu.initial_yaw_error_deg = 0;
+  sc.imu.device_pitch_deg = 0;  // level: the body z axis is the vertical
+  sc.imu.tilt_sway_deg = 0;
   const auto out = sim::simulate(sc, 3);
   double yaw = 0, last_t = -1;
   for (const LogEvent& e : out.events) {
@@ -196,6 +233,8 @@ TEST(Simulator, RotationVectorDriftsAtTheConfiguredRate) {
   sc.imu.yaw_scale_error = 0;
   sc.imu.initial_yaw_error_deg = 0;
   sc.imu.quat_noise_rad = 0;
+  sc.imu.yaw_wander_deg = 0;
+  sc.imu.quat_tilt_error_deg = 0;
   sc.imu.yaw_drift_deg_per_min = 0.5;
   const auto out = sim::simulate(sc, 4);
   // Unwrapped reported yaw change minus the true heading change (11 quarter turns) is the
@@ -212,6 +251,99 @@ TEST(Simulator, RotationVectorDriftsAtTheConfiguredRate) {
   }
   const double drift = std::fabs(unwrapped - 11 * M_PI / 2);
   EXPECT_NEAR(drift, 0.5 * M_PI / 180 / 60 * last_t, 2e-3);
+}
+
+// Rotates a body-frame vector into the reference frame of a reported quaternion (w, x, y, z).
+void rotate_by(const double q[4], const double v[3], double out[3]) {
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  out[0] = (1 - 2 * (y * y + z * z)) * v[0] + 2 * (x * y - w * z) * v[1] + 2 * (x * z + w * y) * v[2];
+  out[1] = 2 * (x * y + w * z) * v[0] + (1 - 2 * (x * x + z * z)) * v[1] + 2 * (y * z - w * x) * v[2];
+  out[2] = 2 * (x * z - w * y) * v[0] + 2 * (y * z + w * x) * v[1] + (1 - 2 * (x * x + y * y)) * v[2];
+}
+
+TEST(Simulator, TheDeviceIsTiltedAndItsSensorsAreInItsFrame) {
+  // Held at 25 degrees of pitch: gravity shows on the body x axis; the gyro turns with the
+  // body, so only its rates taken into the vertical integrate to the route's 11 quarter turns.
+  sim::Scenario sc = small_walk();
+  sc.imu.device_pitch_deg = 25;
+  sc.imu.gyro_noise_rps = 0;
+  sc.imu.gyro_bias_rps = 0;
+  sc.imu.yaw_scale_error = 0;
+  sc.imu.initial_yaw_error_deg = 0;
+  sc.imu.quat_tilt_error_deg = 0;
+  sc.imu.accel_bias_mps2 = 0;
+  sc.imu.accel_scale_error = 0;
+  const auto out = sim::simulate(sc, 3);
+  double mean_f[3] = {0, 0, 0}, q[4] = {1, 0, 0, 0}, world_yaw = 0, body_yaw = 0, last_t = -1;
+  int n_accel = 0;
+  for (const LogEvent& e : out.events) {
+    if (e.type == EventType::kAccel) {
+      for (int a = 0; a < 3; ++a) mean_f[a] += e.v[static_cast<std::size_t>(a)];
+      ++n_accel;
+    } else if (e.type == EventType::kQuat) {
+      for (int a = 0; a < 4; ++a) q[a] = e.v[static_cast<std::size_t>(a)];
+    } else if (e.type == EventType::kGyro) {
+      const double w_body[3] = {e.v[0], e.v[1], e.v[2]};
+      double w_ref[3];
+      rotate_by(q, w_body, w_ref);
+      if (last_t >= 0) {
+        world_yaw += w_ref[2] * (e.t_s - last_t);
+        body_yaw += e.v[2] * (e.t_s - last_t);
+      }
+      last_t = e.t_s;
+    }
+  }
+  for (double& f : mean_f) f /= n_accel;
+  const double g = 9.80665, pitch = 25 * M_PI / 180;
+  EXPECT_NEAR(mean_f[0], -g * std::sin(pitch), 0.15);
+  EXPECT_NEAR(mean_f[1], 0, 0.15);
+  EXPECT_NEAR(mean_f[2], g * std::cos(pitch), 0.15);
+  EXPECT_NEAR(world_yaw, 11 * M_PI / 2, 0.1);
+  EXPECT_NEAR(body_yaw, 11 * M_PI / 2 * std::cos(pitch), 0.3);  // what a level-device model would take
+}
+
+TEST(Simulator, TheSwingOfAStepIsNotTheInverseOfItsLength) {
+  // The walker's swing follows its Weinberg law only with noise of its own: the length that law
+  // gives back from each swing errs by about walker.step_model_noise.
+  sim::Scenario sc = small_walk();
+  sc.walker.step_model_noise = 0.07;
+  sc.walker.gait_harmonic = 0;
+  sc.imu.device_pitch_deg = 0;
+  sc.imu.tilt_sway_deg = 0;
+  sc.imu.accel_noise_mps2 = 0;
+  sc.imu.accel_scale_error = 0;
+  const auto out = sim::simulate(sc, 9);
+  // Per true step: the vertical specific force's peak-to-trough within the step's time.
+  std::vector<std::pair<double, double>> steps;  // end time, length
+  for (const LogEvent& e : out.events) {
+    if (e.type == EventType::kTruthStep) steps.push_back({e.t_s, e.v[0]});
+  }
+  std::size_t k = 0;
+  double lo = 1e9, hi = -1e9, sum_sq = 0;
+  int n = 0;
+  const double period = 60.0 / 110.0;
+  for (const LogEvent& e : out.events) {
+    if (e.type != EventType::kAccel || k >= steps.size()) continue;
+    if (e.t_s > steps[k].first) {
+      const double weinberg = sc.walker.kappa_true * std::pow(std::max(hi - lo, 1e-9), 0.25);
+      if (steps[k].second > 0.6) {  // whole steps only (not one cut at a corner's pause)
+        const double rel = weinberg / steps[k].second - 1;
+        sum_sq += rel * rel;
+        ++n;
+      }
+      ++k;
+      lo = 1e9;
+      hi = -1e9;
+    }
+    if (k < steps.size() && e.t_s > steps[k].first - period * 0.97) {
+      lo = std::min(lo, e.v[2]);
+      hi = std::max(hi, e.v[2]);
+    }
+  }
+  ASSERT_GT(n, 50);
+  const double rms = std::sqrt(sum_sq / n);
+  EXPECT_GT(rms, 0.04);  // with no noise of its own, the law inverts the swing exactly (< 1 %)
+  EXPECT_LT(rms, 0.11);
 }
 
 TEST(Simulator, ADuplicateFilteringScannerReportsEachBeaconOncePerScan) {

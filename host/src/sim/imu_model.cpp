@@ -1,11 +1,46 @@
-// The IMU observing the walker: accelerometer (scale, bias, noise), the device's fused
-// quaternion (its own yaw reference, drift and gyro scale error) and the gyroscope.
+// The IMU observing the walker: the device's true orientation (its heading, and the tilt of
+// how it is carried), the accelerometer (scale, bias, noise) in that tilted frame, the device's
+// fused quaternion (its own yaw reference, drift, gyro scale error, a slow heading wander and a
+// slow tilt error) and the three-axis gyroscope.
 #include <cmath>
 
-#include "indoorfuse/base/quaternion.hpp"
 #include "models.hpp"
 
 namespace indoorfuse::host::sim::model {
+namespace {
+
+constexpr double kDeg = kPiD / 180;
+
+/// The device's true orientation over a walk (world from body).
+class DeviceAttitude {
+ public:
+  DeviceAttitude(const Scenario& sc, Random& r) : imu_(sc.imu) {
+    align_error_ = r.gaussian(imu_.initial_yaw_error_deg * kDeg);
+    sway_phase_ = 2 * kPiD * r.uniform();
+    roll_phase_ = 2 * kPiD * r.uniform();
+  }
+  double yaw(double t, const Pose& p) const {
+    // At power-on the device points align_error off the walking direction, then settles.
+    const double settle = std::max(0.0, 1.0 - t / 2.0);
+    return p.heading + align_error_ * settle;
+  }
+  QuatD at(double t, const Pose& p) const {
+    // Hand: the tilt bobs with each step; pocket: it swings with the leg, once per stride
+    // (two steps). The roll sways once per stride either way (the body's lateral sway).
+    const bool pocket = imu_.carry == "pocket";
+    const double cycles = pocket ? p.step_phase / 2 : p.step_phase;
+    const double sway = imu_.tilt_sway_deg * kDeg * p.gait_level;
+    const double pitch = imu_.device_pitch_deg * kDeg + sway * std::sin(2 * kPiD * cycles + sway_phase_);
+    const double roll = imu_.device_roll_deg * kDeg + 0.3 * sway * std::sin(kPiD * p.step_phase + roll_phase_);
+    return QuatD::axis_angle(0, 0, 1, yaw(t, p)) * QuatD::axis_angle(0, 1, 0, pitch) * QuatD::axis_angle(1, 0, 0, roll);
+  }
+
+ private:
+  const ImuParams& imu_;
+  double align_error_ = 0, sway_phase_ = 0, roll_phase_ = 0;
+};
+
+}  // namespace
 
 void simulate_imu(const Scenario& sc, Walker& walker, Random& r, double start_heading, std::vector<LogEvent>* events) {
   const ImuParams& imu = sc.imu;
@@ -15,69 +50,82 @@ void simulate_imu(const Scenario& sc, Walker& walker, Random& r, double start_he
     ev.push_back(make_event(tt, type, a, b, c, d));
   };
   // IMU errors, fixed per run.
-  const Vec3 accel_bias{static_cast<Real>(r.gaussian(imu.accel_bias_mps2)), static_cast<Real>(r.gaussian(imu.accel_bias_mps2)),
-                        static_cast<Real>(r.gaussian(imu.accel_bias_mps2))};
-  const double scale[3] = {1 + r.gaussian(imu.accel_scale_error), 1 + r.gaussian(imu.accel_scale_error),
-                           1 + r.gaussian(imu.accel_scale_error)};
-  const double gyro_bias_z = r.gaussian(imu.gyro_bias_rps);
-  const double align_error = r.gaussian(imu.initial_yaw_error_deg * kPiD / 180);
+  double accel_bias[3], scale[3], gyro_bias[3];
+  for (double& b : accel_bias) b = r.gaussian(imu.accel_bias_mps2);
+  for (double& s : scale) s = 1 + r.gaussian(imu.accel_scale_error);
+  for (double& b : gyro_bias) b = r.gaussian(imu.gyro_bias_rps);
+  const DeviceAttitude attitude(sc, r);
   const double ref_yaw = 2 * kPiD * r.uniform();  // the DMP's own, arbitrary yaw reference
-  const double drift_rps = (r.uniform() < 0.5 ? -1 : 1) * imu.yaw_drift_deg_per_min * kPiD / 180 / 60;
+  const double drift_rps = (r.uniform() < 0.5 ? -1 : 1) * imu.yaw_drift_deg_per_min * kDeg / 60;
   const double yaw_scale = 1 + r.gaussian(imu.yaw_scale_error);
+  const SlowError wander(r, imu.yaw_wander_deg * kDeg, imu.yaw_wander_corr_s);
+  const SlowError tilt_error_x(r, imu.quat_tilt_error_deg * kDeg, imu.tilt_error_corr_s);
+  const SlowError tilt_error_y(r, imu.quat_tilt_error_deg * kDeg, imu.tilt_error_corr_s);
 
-  auto device_yaw = [&](double tt, double walking_heading) {
-    // At power-on the device points align_error off the walking direction, then settles.
-    const double settle = std::max(0.0, 1.0 - tt / 2.0);
-    return walking_heading + align_error * settle;
-  };
-
-
-  // Accelerometer and quaternion at their rates.
+  // Accelerometer: the specific force (acceleration plus the gravity reaction) in the tilted
+  // device frame; the lever arm of the device's own swing is left out.
   const int n_accel = static_cast<int>(duration * imu.accel_rate_hz);
   for (int k = 0; k < n_accel; ++k) {
     const double tt = k / imu.accel_rate_hz;
     const Pose p = walker.pose_at(tt);
-    const double yaw = device_yaw(tt, p.heading);
     const double alat = p.walking ? sc.walker.sway_mps2 * std::sin(kPiD * tt / walker.step_period_s()) : 0;
-    // World-frame acceleration (forward along the walking direction) plus the gravity reaction.
-    const double ax_w = p.a_fwd * std::cos(p.heading) - alat * std::sin(p.heading);
-    const double ay_w = p.a_fwd * std::sin(p.heading) + alat * std::cos(p.heading);
-    const Quaternion enu_q_body = Quaternion::from_yaw(static_cast<Real>(yaw));
-    const Vec3 f_body = enu_q_body.conjugate().rotate({static_cast<Real>(ax_w), static_cast<Real>(ay_w), static_cast<Real>(p.a_z + kG)});
-    const double meas[3] = {scale[0] * static_cast<double>(f_body.x) + static_cast<double>(accel_bias.x) + r.gaussian(imu.accel_noise_mps2),
-                            scale[1] * static_cast<double>(f_body.y) + static_cast<double>(accel_bias.y) + r.gaussian(imu.accel_noise_mps2),
-                            scale[2] * static_cast<double>(f_body.z) + static_cast<double>(accel_bias.z) + r.gaussian(imu.accel_noise_mps2)};
+    const double f_world[3] = {p.a_fwd * std::cos(p.heading) - alat * std::sin(p.heading),
+                               p.a_fwd * std::sin(p.heading) + alat * std::cos(p.heading), p.a_z + kG};
+    double f_body[3];
+    attitude.at(tt, p).conjugate().rotate(f_world, f_body);
+    double meas[3];
+    for (int a = 0; a < 3; ++a) meas[a] = scale[a] * f_body[a] + accel_bias[a] + r.gaussian(imu.accel_noise_mps2);
     push(tt, EventType::kAccel, meas[0], meas[1], meas[2], 0);
   }
+  // The fused quaternion: the true orientation seen from the DMP's own yaw reference, with a
+  // heading error (gyro scale error on every turn, drift, a slow wander, noise) and a slow
+  // tilt error, both applied in the world frame.
   const int n_quat = static_cast<int>(duration * imu.quat_rate_hz);
   walker.rewind();
   double unwrapped = 0, prev_q_yaw = 0;
   for (int k = 0; k < n_quat; ++k) {
     const double tt = k / imu.quat_rate_hz;
-    // The fused yaw integrates the gyro, so a gyro scale error scales every turn.
-    const double yaw_now = device_yaw(tt, walker.pose_at(tt).heading);
+    const Pose p = walker.pose_at(tt);
+    const double yaw_now = attitude.yaw(tt, p);
     unwrapped = k == 0 ? yaw_now : unwrapped + std::remainder(yaw_now - prev_q_yaw, 2 * kPiD);
     prev_q_yaw = yaw_now;
-    const double reported = ref_yaw + yaw_now + (yaw_scale - 1) * (unwrapped - start_heading) +
-                            drift_rps * tt + r.gaussian(imu.quat_noise_rad);
-    const Quaternion q = Quaternion::from_yaw(static_cast<Real>(reported));
-    push(tt, EventType::kQuat, static_cast<double>(q.w), static_cast<double>(q.x), static_cast<double>(q.y), static_cast<double>(q.z));
+    const double yaw_error = ref_yaw + (yaw_scale - 1) * (unwrapped - start_heading) + drift_rps * tt + wander.at(tt) +
+                             r.gaussian(imu.quat_noise_rad);
+    const double ex = tilt_error_x.at(tt) + r.gaussian(imu.quat_noise_rad);
+    const double ey = tilt_error_y.at(tt) + r.gaussian(imu.quat_noise_rad);
+    const QuatD q = QuatD::axis_angle(0, 0, 1, yaw_error) * QuatD::axis_angle(1, 0, 0, ex) *
+                    QuatD::axis_angle(0, 1, 0, ey) * attitude.at(tt, p);
+    const double sign = q.w < 0 ? -1 : 1;  // the hemisphere a DMP reports
+    push(tt, EventType::kQuat, sign * q.w, sign * q.x, sign * q.y, sign * q.z);
   }
-  // Gyroscope: the yaw rate (finite difference of the device yaw) plus bias and noise.
+  // Gyroscope: the body rates of the true orientation (from consecutive samples), with the
+  // scale error, a bias per axis and noise.
   const int n_gyro = static_cast<int>(duration * imu.gyro_rate_hz);
   walker.rewind();
-  double prev_yaw = 0;
+  QuatD prev;
   for (int k = 0; k < n_gyro; ++k) {
     const double tt = k / imu.gyro_rate_hz;
-    const double yaw = device_yaw(tt, walker.pose_at(tt).heading);
-    const double rate = k == 0 ? 0 : std::remainder(yaw - prev_yaw, 2 * kPiD) * imu.gyro_rate_hz;
-    prev_yaw = yaw;
+    const QuatD q = attitude.at(tt, walker.pose_at(tt));
+    double rate[3] = {0, 0, 0};
+    if (k > 0) {
+      QuatD d = prev.conjugate() * q;  // body-frame rotation over the sample
+      if (d.w < 0) d = {-d.w, -d.x, -d.y, -d.z};
+      const double vn = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+      const double angle = 2 * std::atan2(vn, d.w);
+      if (vn > 0) {
+        rate[0] = d.x / vn * angle * imu.gyro_rate_hz;
+        rate[1] = d.y / vn * angle * imu.gyro_rate_hz;
+        rate[2] = d.z / vn * angle * imu.gyro_rate_hz;
+      }
+    }
+    prev = q;
     // Noise drawn in a fixed order, not in an argument list's unspecified one, so that every
-    // compiler simulates the same log (z, y, x: the order the committed logs were made in).
+    // compiler simulates the same log.
     const double noise_z = r.gaussian(imu.gyro_noise_rps);
     const double noise_y = r.gaussian(imu.gyro_noise_rps);
     const double noise_x = r.gaussian(imu.gyro_noise_rps);
-    push(tt, EventType::kGyro, noise_x, noise_y, rate * yaw_scale + gyro_bias_z + noise_z, 0);
+    push(tt, EventType::kGyro, rate[0] * yaw_scale + gyro_bias[0] + noise_x, rate[1] * yaw_scale + gyro_bias[1] + noise_y,
+         rate[2] * yaw_scale + gyro_bias[2] + noise_z, 0);
   }
 }
 

@@ -67,6 +67,37 @@ class ShadowField {
   std::array<Comp, 64> comps_{};
 };
 
+/// A unit quaternion in double (the simulator's own, apart from the engine's Real one):
+/// `a * b` applies b first; rotate() takes a vector from the body frame into the world.
+struct QuatD {
+  double w = 1, x = 0, y = 0, z = 0;
+  static QuatD axis_angle(double ax, double ay, double az, double angle) {
+    const double s = std::sin(angle / 2);
+    return {std::cos(angle / 2), ax * s, ay * s, az * s};
+  }
+  QuatD operator*(const QuatD& b) const {
+    return {w * b.w - x * b.x - y * b.y - z * b.z, w * b.x + x * b.w + y * b.z - z * b.y,
+            w * b.y - x * b.z + y * b.w + z * b.x, w * b.z + x * b.y - y * b.x + z * b.w};
+  }
+  QuatD conjugate() const { return {w, -x, -y, -z}; }
+  void rotate(const double v[3], double out[3]) const {
+    const QuatD p = (*this) * QuatD{0, v[0], v[1], v[2]} * conjugate();
+    out[0] = p.x;
+    out[1] = p.y;
+    out[2] = p.z;
+  }
+};
+
+/// A stationary Gaussian process in time (a ShadowField along one axis): slow sensor errors.
+class SlowError {
+ public:
+  SlowError(Random& r, double sigma, double corr_s) : field_(r, sigma, corr_s) {}
+  double at(double t) const { return field_.at(t, 0); }
+
+ private:
+  ShadowField field_;
+};
+
 /// The walked route as a polyline with cumulative lengths.
 struct Route {
   std::vector<double> x, y, s;  // vertices and arc length at each
@@ -107,11 +138,18 @@ struct Step {
   double swing;        // vertical acceleration peak-to-trough of this step
 };
 
+/// A run of steps with no pause between them.
+struct Bout {
+  double t0, t1;
+};
+
 
 /// Where the walker is and what its gait does at a time.
 struct Pose {
   double arc = 0, a_z = 0, a_fwd = 0, x = 0, y = 0, heading = 0;
   bool walking = false;
+  double gait_level = 0;  ///< 0 standing .. 1 walking, ramped over half a second
+  double step_phase = 0;  ///< Phase of the gait in cycles (steps), continuous within a bout
 };
 
 /// The walker of a scenario: its route, its gait timeline (step lengths drawn from `r` when
@@ -125,18 +163,30 @@ class Walker {
   double duration_s() const { return duration_; }
   double step_period_s() const { return step_period_; }
   const std::vector<Step>& steps() const { return steps_; }
+  /// 0 while standing, 1 while walking, ramped over 0.5 s at each bout's start and end.
+  double gait_level(double t) const;
   const Route& route() const { return route_; }
 
  private:
   const WalkerParams& w_;
   Route route_;
   std::vector<Step> steps_;
+  std::vector<Bout> bouts_;
+  double harmonic_phase_ = 0;
   double step_period_ = 0;
   double duration_ = 0;
   std::size_t cursor_ = 0;
 };
 
 Route make_route(const Scenario& sc);
+
+/// The radio's physics shared by the walk and the calibration sweep (radio_model.cpp): the mean
+/// received power of a beacon with RSSI `p0_dbm` at 1 m and near exponent `n` at distance
+/// `d_m` under a two-slope law, and one packet's Rician multipath fade in dB.
+double two_slope_rssi(const RadioParams& rad, double p0_dbm, double n, double d_m);
+double rician_fade_db(const RadioParams& rad, Random& r);
+/// The probability threshold of a standard normal: P(Z > z) = share.
+double normal_upper_quantile(double share);
 
 /// The accelerometer, device quaternion and gyroscope of a walk (walker.cpp's poses), with the
 /// IMU's per-run errors drawn from `r` (imu_model.cpp).

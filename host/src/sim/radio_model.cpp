@@ -1,5 +1,6 @@
-// The radio: beacons advertising on three channels, a receiver scanning them in turn, path
-// loss with position-correlated shadowing per beacon and channel, fading, body loss and walls.
+// The radio: beacons advertising on three channels, a receiver scanning them in turn, a
+// two-slope path loss with position-correlated shadowing per beacon and channel, obstructed
+// (NLOS) patches, Rician multipath fading, receiver noise and gain offset, body loss and walls.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -23,6 +24,31 @@ bool segments_cross(double ax, double ay, double bx, double by, const SiteWall& 
 
 }  // namespace
 
+double two_slope_rssi(const RadioParams& rad, double p0_dbm, double n, double d_m) {
+  if (d_m <= rad.breakpoint_m) return p0_dbm - 10 * n * std::log10(d_m);
+  return p0_dbm - 10 * n * std::log10(rad.breakpoint_m) - 10 * (n + rad.far_exponent_extra) * std::log10(d_m / rad.breakpoint_m);
+}
+
+double rician_fade_db(const RadioParams& rad, Random& r) {
+  // Unit mean power: a line-of-sight part of power K/(K+1) and a scattered complex Gaussian
+  // part of power 1/(K+1).
+  const double k = std::pow(10.0, rad.rician_k_db / 10);
+  const double los = std::sqrt(k / (k + 1)), scatter = std::sqrt(1 / (2 * (k + 1)));
+  const double re = los + scatter * r.gaussian(), im = scatter * r.gaussian();
+  return 10 * std::log10(std::max(re * re + im * im, 1e-6));
+}
+
+double normal_upper_quantile(double share) {
+  if (share <= 0) return 1e9;
+  if (share >= 1) return -1e9;
+  double lo = -10, hi = 10;
+  for (int k = 0; k < 100; ++k) {
+    const double mid = (lo + hi) / 2;
+    (0.5 * std::erfc(mid / std::sqrt(2.0)) > share ? lo : hi) = mid;
+  }
+  return (lo + hi) / 2;
+}
+
 void simulate_radio(const Scenario& sc, Walker& walker, Random& r, std::vector<LogEvent>* events) {
   const RadioParams& rad = sc.radio;
   const double duration = walker.duration_s();
@@ -32,14 +58,19 @@ void simulate_radio(const Scenario& sc, Walker& walker, Random& r, std::vector<L
   };
   // Radio: each beacon advertises on 37, 38, 39 every interval + random delay; the receiver
   // scans one channel per scan interval (rotating), listening for the first scan_window of it.
-  std::vector<ShadowField> shadow;
+  std::vector<ShadowField> shadow, obstruction;
   std::vector<std::array<ShadowField, 3>> channel;
   for (std::size_t b = 0; b < sc.site.beacons.size(); ++b) {
     shadow.emplace_back(r, rad.shadowing_sigma_db, rad.shadowing_corr_m);
     channel.push_back({ShadowField(r, rad.channel_sigma_db, rad.channel_corr_m),
                        ShadowField(r, rad.channel_sigma_db, rad.channel_corr_m),
                        ShadowField(r, rad.channel_sigma_db, rad.channel_corr_m)});
+    obstruction.emplace_back(r, 1.0, rad.nlos_corr_m);
   }
+  // A beacon is obstructed where its unit field is above the share's quantile; the excess loss
+  // ramps in over a tenth of a standard deviation (a few centimetres), not a cliff.
+  const double nlos_threshold = normal_upper_quantile(rad.nlos_fraction);
+  const double receiver_offset = r.gaussian(rad.receiver_offset_db);
   struct Rx {
     double t;
     std::size_t beacon;
@@ -62,7 +93,9 @@ void simulate_radio(const Scenario& sc, Walker& walker, Random& r, std::vector<L
         const double x = p.x, y = p.y, heading = p.heading;
         const double dx = beacon.x_m - x, dy = beacon.y_m - y;
         const double d = std::max(0.1, std::sqrt(dx * dx + dy * dy + rad.height_difference_m * rad.height_difference_m));
-        double rssi = p0 - 10 * n * std::log10(d) + shadow[b].at(x, y) + channel[b][static_cast<std::size_t>(ch)].at(x, y) +
+        const double nlos = rad.nlos_excess_db * std::clamp((obstruction[b].at(x, y) - nlos_threshold) / 0.1, 0.0, 1.0);
+        double rssi = two_slope_rssi(rad, p0, n, d) + receiver_offset + shadow[b].at(x, y) +
+                      channel[b][static_cast<std::size_t>(ch)].at(x, y) - nlos + rician_fade_db(rad, r) +
                       r.gaussian(rad.fading_sigma_db);
         const double facing = std::cos(std::atan2(dy, dx) - heading);
         if (facing < 0) rssi += rad.body_loss_db * facing;  // body between walker and beacon

@@ -39,8 +39,8 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
   const json j = read_json_file(path);
   if (!j.is_object() || !j.contains("site")) throw InputError(path, 0, "scenario needs a \"site\" object");
   const std::string unknown = first_unknown_key(
-      j, {"name", "description", "kind", "site", "engine_exponent", "engine_p0_error_db", "path", "loops", "sweep",
-          "radio", "walker", "imu"});
+      j, {"name", "description", "kind", "site", "engine_exponent", "engine_p0_error_db", "engine_position_error_m", "path",
+          "loops", "sweep", "radio", "walker", "imu", "calibration"});
   if (!unknown.empty()) throw InputError(path, 0, "scenario: unknown key '" + unknown + "'");
   Scenario sc;
   sc.name = j.value("name", name_or_path);
@@ -68,6 +68,15 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
   if (j.contains("engine_p0_error_db")) {
     if (!j["engine_p0_error_db"].is_number()) throw InputError(path, 0, "engine_p0_error_db must be a number");
     sc.engine_p0_error_db = j["engine_p0_error_db"].get<double>();
+  }
+  if (j.contains("engine_position_error_m")) {
+    if (!finite_number(j["engine_position_error_m"], &sc.engine_position_error_m)) {
+      throw InputError(path, 0, "engine_position_error_m must be a finite number");
+    }
+  }
+  if (j.contains("calibration")) {
+    read_numbers(j["calibration"], path, "calibration",
+                 {{"exponent_sd", &sc.calibration.exponent_sd}, {"body_loss_share", &sc.calibration.body_loss_share}});
   }
   if (sc.kind == "walk") {
     if (!j.contains("path") || !j["path"].is_array() || j["path"].size() < 2) {
@@ -116,25 +125,46 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
                   {"sensitivity_dbm", &r.sensitivity_dbm}, {"miss_probability", &r.miss_probability},
                   {"adv_interval_s", &r.adv_interval_s}, {"adv_delay_max_s", &r.adv_delay_max_s},
                   {"scan_interval_s", &r.scan_interval_s}, {"scan_window_s", &r.scan_window_s},
-                  {"scan_duration_s", &r.scan_duration_s}, {"height_difference_m", &r.height_difference_m}});
+                  {"scan_duration_s", &r.scan_duration_s}, {"height_difference_m", &r.height_difference_m},
+                  {"breakpoint_m", &r.breakpoint_m}, {"far_exponent_extra", &r.far_exponent_extra},
+                  {"nlos_fraction", &r.nlos_fraction}, {"nlos_excess_db", &r.nlos_excess_db},
+                  {"nlos_corr_m", &r.nlos_corr_m}, {"rician_k_db", &r.rician_k_db},
+                  {"receiver_offset_db", &r.receiver_offset_db}});
   }
   WalkerParams& w = sc.walker;
   if (j.contains("walker")) {
     read_numbers(j["walker"], path, "walker",
                  {{"cadence_spm", &w.cadence_spm}, {"step_length_m", &w.step_length_m},
                   {"step_length_sd_m", &w.step_length_sd_m}, {"kappa_true", &w.kappa_true},
-                  {"sway_mps2", &w.sway_mps2}, {"turn_blend_m", &w.turn_blend_m}});
+                  {"sway_mps2", &w.sway_mps2}, {"turn_blend_m", &w.turn_blend_m},
+                  {"step_model_noise", &w.step_model_noise}, {"cadence_sd", &w.cadence_sd},
+                  {"gait_harmonic", &w.gait_harmonic}});
   }
   ImuParams& m = sc.imu;
   if (j.contains("imu")) {
-    read_numbers(j["imu"], path, "imu",
+    json imu = j["imu"];
+    if (imu.is_object() && imu.contains("carry")) {
+      if (!imu["carry"].is_string() || (imu["carry"] != "hand" && imu["carry"] != "pocket")) {
+        throw InputError(path, 0, "scenario imu.carry must be \"hand\" or \"pocket\"");
+      }
+      m.carry = imu["carry"].get<std::string>();
+      if (m.carry == "pocket") {  // a pocket's defaults; the file may still set them
+        m.device_pitch_deg = 60;
+        m.tilt_sway_deg = 20;
+      }
+      imu.erase("carry");
+    }
+    read_numbers(imu, path, "imu",
                  {{"accel_rate_hz", &m.accel_rate_hz}, {"gyro_rate_hz", &m.gyro_rate_hz},
                   {"quat_rate_hz", &m.quat_rate_hz}, {"accel_noise_mps2", &m.accel_noise_mps2},
                   {"accel_bias_mps2", &m.accel_bias_mps2}, {"accel_scale_error", &m.accel_scale_error},
                   {"gyro_noise_rps", &m.gyro_noise_rps}, {"gyro_bias_rps", &m.gyro_bias_rps},
                   {"yaw_drift_deg_per_min", &m.yaw_drift_deg_per_min},
                   {"initial_yaw_error_deg", &m.initial_yaw_error_deg}, {"quat_noise_rad", &m.quat_noise_rad},
-                  {"yaw_scale_error", &m.yaw_scale_error}});
+                  {"yaw_scale_error", &m.yaw_scale_error}, {"yaw_wander_deg", &m.yaw_wander_deg},
+                  {"yaw_wander_corr_s", &m.yaw_wander_corr_s}, {"device_pitch_deg", &m.device_pitch_deg},
+                  {"device_roll_deg", &m.device_roll_deg}, {"tilt_sway_deg", &m.tilt_sway_deg},
+                  {"quat_tilt_error_deg", &m.quat_tilt_error_deg}, {"tilt_error_corr_s", &m.tilt_error_corr_s}});
   }
   // Each bound names the parameter, so that a user sees which one to mend. The upper bounds
   // keep a simulation to a size a host can hold (at most 20 km walked: ~5 million events).
@@ -151,9 +181,25 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
        "radio sigmas and body_loss_db >= 0");
   need(r.shadowing_corr_m > 0 && r.channel_corr_m > 0, "radio correlation lengths > 0");
   need(within(r.miss_probability, 0, 1), "radio.miss_probability in [0, 1]");
+  need(within(r.breakpoint_m, 0.1, 1000) && within(r.far_exponent_extra, 0, 5),
+       "radio.breakpoint_m in [0.1, 1000] m, far_exponent_extra in [0, 5]");
+  need(within(r.nlos_fraction, 0, 1) && within(r.nlos_excess_db, 0, 60) && within(r.nlos_corr_m, 0.01, 1000),
+       "radio.nlos_fraction in [0, 1], nlos_excess_db in [0, 60], nlos_corr_m in [0.01, 1000]");
+  need(within(r.rician_k_db, -30, 40) && within(r.receiver_offset_db, 0, 30),
+       "radio.rician_k_db in [-30, 40] dB, receiver_offset_db in [0, 30] dB");
+  need(within(sc.engine_position_error_m, 0, 100), "engine_position_error_m in [0, 100] m");
+  need(within(sc.calibration.exponent_sd, 0, 2) && within(sc.calibration.body_loss_share, 0, 1),
+       "calibration.exponent_sd in [0, 2], body_loss_share in [0, 1]");
   need(within(w.cadence_spm, 20, 300), "walker.cadence_spm in [20, 300]");
   need(within(w.step_length_m, 0.05, 3) && w.step_length_sd_m >= 0, "walker.step_length_m in [0.05, 3] m, sd >= 0");
   need(w.kappa_true > 0 && w.sway_mps2 >= 0 && w.turn_blend_m >= 0, "walker.kappa_true > 0, sway and turn blend >= 0");
+  need(within(w.step_model_noise, 0, 0.5) && within(w.cadence_sd, 0, 0.3) && within(w.gait_harmonic, 0, 1),
+       "walker.step_model_noise in [0, 0.5], cadence_sd in [0, 0.3], gait_harmonic in [0, 1]");
+  need(within(m.yaw_wander_deg, 0, 90) && within(m.yaw_wander_corr_s, 0.1, 1e5) &&
+           within(m.quat_tilt_error_deg, 0, 30) && within(m.tilt_error_corr_s, 0.1, 1e5),
+       "imu.yaw_wander_deg in [0, 90], quat_tilt_error_deg in [0, 30], their correlation times in [0.1, 1e5] s");
+  need(within(m.device_pitch_deg, -80, 80) && within(m.device_roll_deg, -80, 80) && within(m.tilt_sway_deg, 0, 45),
+       "imu.device_pitch_deg and device_roll_deg in [-80, 80], tilt_sway_deg in [0, 45]");
   for (double rate : {m.accel_rate_hz, m.gyro_rate_hz, m.quat_rate_hz}) {
     need(within(rate, 1, 10000), "imu rates in [1, 10000] Hz");
   }

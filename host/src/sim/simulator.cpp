@@ -21,6 +21,9 @@ Site engine_site_of(const Scenario& sc, Random& r) {
     if (sc.engine_exponent != "true") b.path_loss_exponent = sc.engine_exponent_value;
     if (sc.engine_p0_error_db > 0) b.rssi_at_1m_dbm = *b.rssi_at_1m_dbm + r.gaussian(sc.engine_p0_error_db);
     b.shadowing_sigma_db = std::nullopt;
+    // Surveyed with a tape: the engine's beacon positions are off by a few centimetres.
+    b.x_m += r.gaussian(sc.engine_position_error_m);
+    b.y_m += r.gaussian(sc.engine_position_error_m);
   }
   return s;
 }
@@ -29,17 +32,24 @@ SimulationOutput simulate_sweep(const Scenario& sc, std::uint64_t seed) {
   Random r(seed);
   SimulationOutput out;
   out.engine_site = engine_site_of(sc, r);
+  // The sweep's receiver has its own gain offset; the room it is taken in has its own exponent
+  // per beacon (sc.calibration); it is line of sight (no obstructed patches).
+  const double receiver_offset = r.gaussian(sc.radio.receiver_offset_db);
   for (const SiteBeacon& b : sc.site.beacons) {
-    const double p0 = b.rssi_at_1m_dbm.value_or(-59), n = b.path_loss_exponent.value_or(2);
+    const double p0 = b.rssi_at_1m_dbm.value_or(-59);
+    const double n = std::max(0.5, b.path_loss_exponent.value_or(2) + r.gaussian(sc.calibration.exponent_sd));
     for (double d : sc.sweep_distances_m) {
-      // One spot per distance: its shadowing is fixed while the readings are taken there.
+      // One spot per distance: its shadowing is fixed while the readings are taken there, and
+      // so is whether the surveyor's body is between the receiver and the beacon.
       const double spot = r.gaussian(sc.radio.shadowing_sigma_db);
+      const double body = r.uniform() < sc.calibration.body_loss_share ? sc.radio.body_loss_db : 0.0;
       rssi::RssiSmoother smoother;
       for (int k = 0; k < sc.sweep_readings; ++k) {
         // Drawn in a fixed order, not in an expression's unspecified one.
         const double channel = r.gaussian(sc.radio.channel_sigma_db);
-        const double fading = r.gaussian(sc.radio.fading_sigma_db);
-        double rssi = p0 - 10 * n * std::log10(d) + spot + channel + fading;
+        const double fade = model::rician_fade_db(sc.radio, r);
+        const double noise = r.gaussian(sc.radio.fading_sigma_db);
+        double rssi = model::two_slope_rssi(sc.radio, p0, n, d) + receiver_offset + spot - body + channel + fade + noise;
         rssi = std::round(rssi);
         (void)smoother.update(0, static_cast<Real>(rssi), Timestamp::from_us(k * 1000000LL));
         rssi::SmoothedRssi s;

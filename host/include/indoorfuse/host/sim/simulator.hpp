@@ -13,11 +13,11 @@
 namespace indoorfuse::host::sim {
 
 struct RadioParams {
-  double shadowing_sigma_db = 2.5;      ///< Position-correlated shadowing, per beacon.
+  double shadowing_sigma_db = 2.0;      ///< Position-correlated shadowing, per beacon.
   double shadowing_corr_m = 1.5;        ///< Its correlation length.
   double channel_sigma_db = 1.5;        ///< Frequency-selective offset per advertising channel.
   double channel_corr_m = 0.3;
-  double fading_sigma_db = 2.0;         ///< Per-packet fast fading.
+  double fading_sigma_db = 1.0;         ///< Per-packet receiver noise (beside the Rician fade).
   double body_loss_db = 2.0;            ///< Loss when the walker's body is between (facing away).
   double sensitivity_dbm = -100.0;      ///< Packets below are lost.
   double miss_probability = 0.1;        ///< Packets lost for other reasons (collisions, CRC).
@@ -30,6 +30,14 @@ struct RadioParams {
   /// A scanner with duplicate filtering (NimBLE's default, as the ESP32 receiver scans): each
   /// beacon reported at most once per scan (scan_duration_s), its first packet heard.
   bool duplicate_filter = false;
+  // Radio structure the engine's single-slope Gaussian model does not have:
+  double breakpoint_m = 5.0;            ///< Two-slope path loss: beyond this distance ...
+  double far_exponent_extra = 0.5;      ///< ... the exponent grows by this much.
+  double nlos_fraction = 0.10;          ///< Share of the floor where a beacon is obstructed ...
+  double nlos_excess_db = 5.0;          ///< ... losing this much more (furniture, people) ...
+  double nlos_corr_m = 2.0;             ///< ... in patches of about this size.
+  double rician_k_db = 9.0;             ///< Multipath fading per packet: Rician, this K factor.
+  double receiver_offset_db = 1.5;      ///< sd of this receiver's gain offset, per run.
 };
 
 struct WalkerParams {
@@ -39,6 +47,11 @@ struct WalkerParams {
   double kappa_true = 0.60;       ///< Weinberg kappa of this walker (the engine assumes 0.5309).
   double sway_mps2 = 0.4;         ///< Lateral sway amplitude at half the cadence.
   double turn_blend_m = 0.4;      ///< Heading turns over this path length at a corner.
+  /// sd of the relative error of the length Weinberg's law would give from this step's
+  /// vertical swing: the swing has noise of its own, not derived from the length.
+  double step_model_noise = 0.07;
+  double cadence_sd = 0.03;       ///< Relative sd of each step's period.
+  double gait_harmonic = 0.2;     ///< Second harmonic in the vertical acceleration (ratio).
 };
 
 struct ImuParams {
@@ -54,6 +67,24 @@ struct ImuParams {
   double initial_yaw_error_deg = 8.0; ///< sd of the device's misalignment at power-on.
   double quat_noise_rad = 0.002;
   double yaw_scale_error = 0.025;     ///< sd of the heading scale factor (gyro scale error).
+  double yaw_wander_deg = 1.5;        ///< Slow heading error, not a bias, scale or drift ...
+  double yaw_wander_corr_s = 20.0;    ///< ... correlated over this long.
+  /// How the device is carried: "hand" (held in front, bobbing at the step frequency) or
+  /// "pocket" (swinging with the leg at the stride frequency, half the step frequency).
+  std::string carry = "hand";
+  double device_pitch_deg = 25.0;     ///< Mean tilt of the device (hand: 25, pocket: 60).
+  double device_roll_deg = 0.0;
+  double tilt_sway_deg = 3.0;         ///< Amplitude of the tilt's swing while walking (pocket: 20).
+  double quat_tilt_error_deg = 1.0;   ///< sd of the reported quaternion's slow tilt error ...
+  double tilt_error_corr_s = 10.0;    ///< ... correlated over this long.
+};
+
+/// How the walk's calibration sweep (the one `best`'s site is fitted to in the demo) differs
+/// from the walk: taken in another room, by a person whose body is in the way at some spots,
+/// with another receiver (its own offset, radio.receiver_offset_db).
+struct CalibrationParams {
+  double exponent_sd = 0.2;     ///< sd of the sweep room's exponent minus the walk room's.
+  double body_loss_share = 0.5; ///< Share of the sweep's spots with the body in the way.
 };
 
 struct Waypoint {
@@ -77,6 +108,9 @@ struct Scenario {
   /// sd of the error in the RSSI at 1 m the engine is told (calibration with another receiver,
   /// in another room); drawn per beacon and seed.
   double engine_p0_error_db = 0.0;
+  /// sd per axis of the error in the beacon positions the engine is told (a tape survey).
+  double engine_position_error_m = 0.1;
+  CalibrationParams calibration;
   // pathloss_sweep: distances and readings per distance, per beacon.
   std::vector<double> sweep_distances_m;
   int sweep_readings = 50;
