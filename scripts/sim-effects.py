@@ -9,7 +9,7 @@ simulator must not be), and with a pocket carry; prints the mean error of `best`
     python3 scripts/sim-effects.py [--scenario fc132] [--runs 24] [--seed 1001]
         [--bin build/bin/indoorfuse] [--scenario-dir scenarios]
 
-Seeds 1001 and on are scored seeds: no engine default was chosen on them (docs/decisions/).
+Seeds 2001 and on are scored seeds: no engine default was chosen on them (docs/decisions/).
 """
 import argparse
 import json
@@ -63,7 +63,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default="fc132")
     ap.add_argument("--runs", type=int, default=24)
-    ap.add_argument("--seed", type=int, default=1001)
+    ap.add_argument("--seed", type=int, default=2001)
     ap.add_argument("--bin", default="build/bin/indoorfuse")
     ap.add_argument("--scenario-dir", default="scenarios")
     args = ap.parse_args()

@@ -3,11 +3,11 @@
 replay's memory over time.
 
 The walk is the shipped fc132 scenario with its loops raised to last an hour (283 loops of the
-3.5 x 4.6 m room, about 4.6 km) at --seed (default 7, a seed no default was chosen on). The
-replay is `indoorfuse run --mode best` (started, as `run` is today, at the first truth
-position). While it runs, its resident memory is sampled from /proc every 20 ms.
+3.5 x 4.6 m room, about 4.6 km) at --seed (default 2001, a scored seed no default was chosen on). The
+replay is `indoorfuse run --mode best` (started, as `run` is by default, at the first radio
+fix). While it runs, its resident memory is sampled from /proc every 20 ms.
 
-    scripts/soak.py [--bin build/bin/indoorfuse] [--seed 7] [--minutes 60] [--json]
+    scripts/soak.py [--bin build/bin/indoorfuse] [--seed 2001] [--minutes 60] [--json]
 
 Prints a Markdown table (docs/reliability.md quotes it). Exit status: 0 when the error stays
 bounded (no window's mean above twice the first window's, nor above 2 m) and memory is flat
@@ -62,7 +62,7 @@ def main():
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bin", default=os.path.join(root, "build", "bin", "indoorfuse"))
-    ap.add_argument("--seed", type=int, default=7)
+    ap.add_argument("--seed", type=int, default=2001)
     ap.add_argument("--minutes", type=float, default=60)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()

@@ -18,7 +18,7 @@ namespace {
 
 struct DemoCliOptions {
   bool json = false;
-  std::uint64_t seed = 1;
+  std::uint64_t seed = 2001;  ///< The first scored seed: no default was chosen on 2001 and on.
   int runs = 6;
   std::vector<std::string> scenarios;
   std::string dir;
@@ -98,7 +98,10 @@ int run_demo_cli(const DemoCliOptions& opt) {
           "estimates).\n"
           "Every filter starts at the walk's true start and heading, as the seed's do (seed\n"
           "report eq. 45); `run` starts at the first radio fix instead (--start).\n"
-          "See docs/simulation.md for the simulator and its realism check.\n",
+          "Scored seeds (2001 and on): no simulator or engine default was chosen on them; seeds\n"
+          "1-1000 are the tuning seeds (docs/decisions/0007-tuning-and-scored-seeds.md).\n"
+          "See docs/simulation.md for the simulator, how it disagrees with the engine, and its\n"
+          "realism check.\n",
           opt.runs, static_cast<unsigned long long>(opt.seed),
           static_cast<unsigned long long>(opt.seed + static_cast<std::uint64_t>(opt.runs) - 1));
     }

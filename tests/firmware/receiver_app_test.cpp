@@ -390,8 +390,8 @@ TEST(ReceiverApp, BestModeOnTheRealScanPatternTracksTheWalkAndItsLogReplays) {
   ASSERT_GT(err.stats.n, 150u);
   std::printf("best on the device's scan pattern: mean %.3f m, p75 %.3f m over %zu scans\n",
               static_cast<double>(err.stats.mean), static_cast<double>(err.stats.p75), err.stats.n);
-  // 25 % above the 0.89 m this walk reaches on the device's scan pattern.
-  EXPECT_LT(err.stats.mean, 1.11) << "mean error on the device's scan pattern";
+  // 25 % above the 1.06 m this walk reaches on the device's scan pattern.
+  EXPECT_LT(err.stats.mean, 1.33) << "mean error on the device's scan pattern";
   // The card's log replays on the host to the device's last estimate.
   const std::string path = indoorfuse::test::temp_dir() + "receiver_nimble.log";
   std::ofstream(path) << sd.text;

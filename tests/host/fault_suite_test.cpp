@@ -4,7 +4,7 @@
 // error is back within twice the same walk's error without the fault (issue 14's bound; what
 // each fault reaches is in docs/reliability.md, mostly within 15 % of the no-fault walk).
 //
-// The walk: fc132 (the shipped scenario, three beacons) at seed 7, which no default was chosen
+// The walk: fc132 (the shipped scenario, three beacons) at seed 2001, a scored seed no default was chosen
 // on, cut to 150 s. The no-fault error is the mean over [105 s, 150 s]: the recovery window.
 #include <gtest/gtest.h>
 
@@ -34,9 +34,9 @@ struct Walk {
 const Walk& walk() {
   static const Walk w = [] {
     const sim::Scenario sc = sim::load_scenario("fc132", std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios");
-    sim::SimulationOutput out = sim::simulate(sc, 7);
+    sim::SimulationOutput out = sim::simulate(sc, 2001);
     Walk made;
-    made.log.path = "fc132-seed7";
+    made.log.path = "fc132-seed2001";
     for (const LogEvent& e : out.events) {
       if (e.t_s <= kWalkEnd) made.log.events.push_back(e);
     }
@@ -114,9 +114,9 @@ void erase_if(std::vector<LogEvent>* events, const std::function<bool(const LogE
 
 TEST(FaultSuite, TheWalkWithoutAFaultIsTheYardstick) {
   // The yardstick must itself be a working track, or "twice it" would prove nothing (the walk
-  // scores 0.85 m here; the bound is within 25 % of that).
+  // scores 0.83 m here; the bound is within 25 % of that).
   EXPECT_GT(baseline().scored, 50u);
-  EXPECT_LT(baseline().recovery_error_m, 1.05);
+  EXPECT_LT(baseline().recovery_error_m, 1.03);
 }
 
 TEST(FaultSuite, OneBeaconSilent) {

@@ -189,13 +189,22 @@ EOF
     pub "espresense/devices/$(printf 'x%.0s' $(seq 300))/a1" '{"id": "x", "rssi": -70}'  # bad_topic (over 256 bytes)
     pub espresense/devices/node:a2/a1 '{"id": "node:a2", "rssi": -65}'            # accepted (node reading)
     pub espresense/rooms/a1/telemetry '{"uptime": 10}'                            # accepted
-    for k in 1 2 3 4 5 6; do
-      i=0
-      for node in a1 a2 a3 b1; do
-        i=$((i + 1))
-        pub espresense/devices/phone:1/$node "{\"id\": \"phone:1\", \"rssi\": -6$k, \"rssi@1m\": -59, \"indoorfuse_t_s\": $k.$i}"
-      done
-    done
+    # Six windows of readings from four nodes, each the site's own model at one spot (3, 2) m,
+    # so that the engine can take a first fix from them.
+    good=$(python3 - << 'EOF'
+import json, math
+site = {b["id"]: b for b in json.load(open("site.json"))["beacons"]}
+for k in range(1, 7):
+    for i, node in enumerate(["a1", "a2", "a3", "b1"], 1):
+        b = site[node]
+        d = math.hypot(b["x_m"] - 3.0, b["y_m"] - 2.0)
+        rssi = round(b["rssi_at_1m_dbm"] - 10 * b["path_loss_exponent"] * math.log10(d))
+        print(f'{node} {{"id": "phone:1", "rssi": {rssi}, "indoorfuse_t_s": {k}.{i}}}')
+EOF
+)
+    while read -r node message; do
+      pub espresense/devices/phone:1/$node "$message"
+    done <<< "$good"
     sleep 0.5
     kill -0 "$serve_pid" || fail "serve died on bad input"
     stop_serve

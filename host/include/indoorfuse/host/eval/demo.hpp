@@ -27,7 +27,7 @@ struct DemoFigure {
 struct DemoOptions {
   std::vector<std::string> scenarios = {"fc132", "fc132-nimble", "fc112", "hall-12x12", "multi-room"};
   int runs = 6;  ///< Seeded runs per scenario (seeds first_seed .. + runs - 1).
-  std::uint64_t first_seed = 1;
+  std::uint64_t first_seed = 2001;  ///< Scored seeds start here (docs/decisions/).
   std::string scenario_dir;
   std::string best_config;  ///< Engine config JSON for `best` (default: the best preset).
   std::function<void(const std::string&)> progress;
