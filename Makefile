@@ -3,13 +3,17 @@
 #   make test   - build and run every test (host, both precisions, CLI, MCU link check)
 #   make build  - build only
 #   make serve-demo - a Mosquitto broker, indoorfuse serve and a replayed walk (under a minute)
+#   make bench-deps - also install libmrpt-dev (about 450 packages), for bench speed's MRPT comparison
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CLI := build/bin/indoorfuse
 
-.PHONY: deps build demo serve-demo test test-sanitize test-tsan mcu mcu-qemu device-report bench format clean
+.PHONY: deps bench-deps bench-speed build demo serve-demo test test-sanitize test-tsan mcu mcu-qemu device-report bench format clean
 
 deps:
 	@./scripts/install-deps.sh
+
+bench-deps:
+	@./scripts/install-deps.sh --bench
 
 build: deps
 	cmake --preset release
@@ -50,6 +54,11 @@ test-tsan: deps
 
 bench: build
 	./build/bin/indoorfuse_bench --benchmark_min_time=0.2
+
+# The CLI's speed benchmark with MRPT's CParticleFilter beside it (as shipped and with the same
+# numerics): installs libmrpt-dev, reconfigures so that CMake finds it, builds, runs.
+bench-speed: bench-deps build
+	./$(CLI) bench speed
 
 format:
 	find core host apps tests bench firmware -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i

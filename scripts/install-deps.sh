@@ -1,6 +1,9 @@
 #!/bin/sh
 # Installs the Debian packages indoorfuse needs, calling apt-get only for what is missing.
 # Run as root on Debian 12 (the tools' front door: make build / demo / test call it).
+#   install-deps.sh           what building, the demo and the tests need
+#   install-deps.sh --bench   also libmrpt-dev, for `indoorfuse bench speed`'s MRPT comparison
+#                             (about 450 packages: not needed for anything else; make bench-deps)
 set -eu
 
 PACKAGES="g++ make cmake libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev \
@@ -9,6 +12,12 @@ gcc-arm-none-eabi binutils-arm-none-eabi picolibc-arm-none-eabi libstdc++-arm-no
 qemu-system-arm chromium \
 libyaml-cpp-dev libmosquitto-dev libsqlite3-dev pkg-config mosquitto mosquitto-clients openssl \
 clang libclang-rt-14-dev"
+if [ "${1:-}" = "--bench" ]; then
+  PACKAGES="$PACKAGES libmrpt-dev"
+elif [ -n "${1:-}" ]; then
+  echo "install-deps: unknown option $1 (only --bench)" >&2
+  exit 2
+fi
 
 missing=""
 for pkg in $PACKAGES; do

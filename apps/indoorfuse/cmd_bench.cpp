@@ -34,11 +34,21 @@ int run_speed(const SpeedOptions& opt) {
     j["pf_ns_per_particle"] = r.pf_ns_per_particle;
     j["pf_bytes_per_particle"] = r.pf_bytes_per_particle;
     j["localizer_bytes"] = r.localizer_bytes;
+    // Both ways: MRPT as shipped (its double state, exact Gaussians, libm per particle) and
+    // MRPT's framework with indoorfuse's numerics; null when the build has no MRPT.
     if (r.mrpt_ns_per_particle) {
       j["mrpt_ns_per_particle"] = *r.mrpt_ns_per_particle;
       j["mrpt_ratio"] = *r.mrpt_ns_per_particle / r.pf_ns_per_particle;
     } else {
       j["mrpt_ns_per_particle"] = nullptr;
+      j["mrpt_ratio"] = nullptr;
+    }
+    if (r.mrpt_same_numerics_ns_per_particle) {
+      j["mrpt_same_numerics_ns_per_particle"] = *r.mrpt_same_numerics_ns_per_particle;
+      j["mrpt_same_numerics_ratio"] = *r.mrpt_same_numerics_ns_per_particle / r.pf_ns_per_particle;
+    } else {
+      j["mrpt_same_numerics_ns_per_particle"] = nullptr;
+      j["mrpt_same_numerics_ratio"] = nullptr;
     }
     std::cout << host::json_text(j) << "\n";
     return 0;
@@ -47,11 +57,15 @@ int run_speed(const SpeedOptions& opt) {
   std::printf("  particles                 %zu\n", r.particles);
   std::printf("  indoorfuse                %.2f ns per particle (median of %d runs of %zu steps)\n",
               r.pf_ns_per_particle, opt.repetitions, r.steps);
-  if (r.mrpt_ns_per_particle) {
-    std::printf("  MRPT CParticleFilter      %.2f ns per particle (%.1fx slower)\n",
+  if (r.mrpt_ns_per_particle && r.mrpt_same_numerics_ns_per_particle) {
+    std::printf("  MRPT CParticleFilter      %.2f ns per particle (%.1fx slower), as shipped: double,\n"
+                "                            exact Gaussians, libm cos/sin per particle\n",
                 *r.mrpt_ns_per_particle, *r.mrpt_ns_per_particle / r.pf_ns_per_particle);
+    std::printf("  MRPT, same numerics       %.2f ns per particle (%.1fx slower): float, indoorfuse's\n"
+                "                            quantised noise and tabulated rotation; only the framework differs\n",
+                *r.mrpt_same_numerics_ns_per_particle, *r.mrpt_same_numerics_ns_per_particle / r.pf_ns_per_particle);
   } else {
-    std::printf("  MRPT CParticleFilter      not built (apt-get install libmrpt-dev, rebuild)\n");
+    std::printf("  MRPT CParticleFilter      not built (make bench-deps installs libmrpt-dev; then rebuild)\n");
   }
   std::printf("  state per particle        %zu bytes\n", r.pf_bytes_per_particle);
   std::printf("  Localizer, 5000 particles %zu bytes\n", r.localizer_bytes);

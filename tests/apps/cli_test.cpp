@@ -838,3 +838,24 @@ TEST(Cli, SiteCompilesToAnImageTheInspectorReadsBack) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("longer than 39 bytes"), std::string::npos) << r.out;
 }
+
+TEST(Cli, BenchSpeedReportsMrptBothWaysOrNeither) {
+  // The MRPT comparison is there in both numerics (as shipped, and MRPT's framework with
+  // indoorfuse's numerics) when the build found libmrpt-dev, and null in both without it.
+  const Result r = run_cli_stdout("bench speed --json --particles 500 --steps 20 --repetitions 1");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j.at("pf_ns_per_particle").get<double>(), 0);
+  for (const char* key : {"mrpt_ns_per_particle", "mrpt_ratio", "mrpt_same_numerics_ns_per_particle",
+                          "mrpt_same_numerics_ratio"}) {
+    ASSERT_TRUE(j.contains(key)) << key;
+  }
+  const bool built = !j["mrpt_ns_per_particle"].is_null();
+  EXPECT_EQ(!j["mrpt_same_numerics_ns_per_particle"].is_null(), built);
+  if (built) {
+    EXPECT_GT(j["mrpt_ns_per_particle"].get<double>(), 0);
+    EXPECT_GT(j["mrpt_same_numerics_ns_per_particle"].get<double>(), 0);
+  } else {
+    std::printf("MRPT not in this build: the comparison is null (make bench-deps installs it)\n");
+  }
+}

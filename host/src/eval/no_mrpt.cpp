@@ -7,4 +7,6 @@ bool have_mrpt() { return false; }
 
 std::optional<double> mrpt_ns_per_particle(std::size_t, std::size_t, int) { return std::nullopt; }
 
+std::optional<double> mrpt_same_numerics_ns_per_particle(std::size_t, std::size_t, int) { return std::nullopt; }
+
 }  // namespace indoorfuse::host

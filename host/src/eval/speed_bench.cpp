@@ -51,6 +51,7 @@ SpeedReport run_speed_bench(std::size_t particles, std::size_t steps, int repeti
   }
   r.pf_ns_per_particle = median(runs);
   r.mrpt_ns_per_particle = mrpt_ns_per_particle(r.particles, steps, repetitions);
+  r.mrpt_same_numerics_ns_per_particle = mrpt_same_numerics_ns_per_particle(r.particles, steps, repetitions);
   return r;
 }
 

@@ -14,7 +14,9 @@ struct SpeedReport {
   double pf_ns_per_particle = 0;       ///< Median over repetitions.
   std::size_t pf_bytes_per_particle = 0;
   std::size_t localizer_bytes = 0;     ///< sizeof(LocalizerWithStorage<5000>).
-  std::optional<double> mrpt_ns_per_particle;
+  std::optional<double> mrpt_ns_per_particle;  ///< MRPT as shipped: double, exact Gaussians, libm.
+  /// MRPT's framework with indoorfuse's numerics (float, quantised noise, tabulated rotation).
+  std::optional<double> mrpt_same_numerics_ns_per_particle;
 };
 
 /// Runs `repetitions` timed runs of `steps` PF steps at `particles` particles.
@@ -23,7 +25,10 @@ SpeedReport run_speed_bench(std::size_t particles, std::size_t steps, int repeti
 /// Whether this build has the MRPT comparison.
 bool have_mrpt();
 
-/// MRPT's CParticleFilter on the same model; nullopt without MRPT.
+/// MRPT's CParticleFilter on the same model, with its own numerics; nullopt without MRPT.
 std::optional<double> mrpt_ns_per_particle(std::size_t particles, std::size_t steps, int repetitions);
+
+/// MRPT's CParticleFilter on the same model with indoorfuse's numerics; nullopt without MRPT.
+std::optional<double> mrpt_same_numerics_ns_per_particle(std::size_t particles, std::size_t steps, int repetitions);
 
 }  // namespace indoorfuse::host
