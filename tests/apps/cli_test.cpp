@@ -639,7 +639,8 @@ TEST(Cli, BenchAccuracyScoresAnRssTableFolderAndNamesWhatItCannot) {
     if (r["dataset"] != "my-office") continue;
     ++mine;
     // Exact RSSI; what is left is the EWMA's lag (eta 0.2, four windows at 0.22 m per window).
-    if (r["metric"] == "LSQ mean error") EXPECT_LT(r["value"].get<double>(), 1.0);
+    // 0.75 m here; the bound is 25 % above it.
+    if (r["metric"] == "LSQ mean error") EXPECT_LT(r["value"].get<double>(), 0.94);
   }
   EXPECT_EQ(mine, 6);
 }
@@ -676,7 +677,9 @@ TEST(Cli, ImportRssDatasetThenReplayIt) {
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_GT(j["n"].get<int>(), 0);
-  EXPECT_LT(j["mean_m"].get<double>(), 5.0);  // the receivers, not a fixed guess, drive it
+  // The receivers drive it: 1.59 m here; the bound, 23 % above that, is under the 1.97 m of a
+  // fixed guess at the receivers' centroid (exact RSSI, but a 15 s walk from the first fix).
+  EXPECT_LT(j["mean_m"].get<double>(), 1.95);
   // Malformed input: exit 2 naming file and line.
   std::ofstream(d + "/trk/walk.mbd", std::ios::app) << "101.0,aa,ee\n";
   const Result bad =

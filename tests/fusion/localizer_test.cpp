@@ -157,7 +157,7 @@ TEST(Localizer, ExactRssiGivesExactLsqFixes) {
   // metre at 1.3 m/s with eta = 0.2 and 10 adverts/s), never the solver.
   const Errors e = run(Mode::kLsq, 0);
   EXPECT_GT(e.n, 40);  // of 59 scans; the rest fail the circle test while the RSSI lags
-  EXPECT_LT(e.mean, 0.8);
+  EXPECT_LT(e.mean, 0.70);  // 25 % above the 0.56 m of lag it reaches (float and double)
 }
 
 TEST(Localizer, PdrFollowsTheWalkFromTheStart) {
@@ -408,7 +408,7 @@ TEST(Localizer, CeilingBeaconsNeedHeights) {
   };
   EXPECT_LT(fix_error(Mode::kLsq, true), test::tol(2e-3, 1e-6));
   EXPECT_GT(fix_error(Mode::kLsq, false), 0.2);
-  EXPECT_LT(fix_error(Mode::kBest, true), 0.3);
+  EXPECT_LT(fix_error(Mode::kBest, true), 0.1);  // 0.077 m; 0.1 leaves 25 % over it
 }
 
 TEST(Localizer, SeedPresetsAreTheSeedsNumbers) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -248,15 +249,21 @@ TEST(RssProtocols, EstimatorsBeatTheirFallbacksOnRealData) {
   std::map<std::string, double> v;
   for (const AccuracyRow& r : run_accuracy(test::data_dir(), nullptr))
     v[r.dataset + "|" + r.metric] = r.value;
+  // A row that is missing fails (and its NaN fails every comparison), never reads as 0.
+  auto row = [&v](const std::string& key) {
+    const auto it = v.find(key);
+    if (it == v.end()) ADD_FAILURE() << "no row " << key;
+    return it == v.end() ? std::nan("") : it->second;
+  };
   for (const std::string ds :
        {"kolakowski-ble-rss-flat|track (1 s windows)", "position-annotated-ble-rssi|tracks"}) {
-    const double lsq = v[ds + ", LSQ mean error"], gn = v[ds + ", Gauss-Newton mean error"];
-    const double kf = v[ds + ", RSSI-only KF mean error"], pf = v[ds + ", RSSI-only PF mean error"];
+    const double lsq = row(ds + ", LSQ mean error"), gn = row(ds + ", Gauss-Newton mean error");
+    const double kf = row(ds + ", RSSI-only KF mean error"), pf = row(ds + ", RSSI-only PF mean error");
     ASSERT_GT(lsq, 0) << ds;
     EXPECT_LT(gn, lsq) << ds;
     EXPECT_LT(kf, gn) << ds;
     EXPECT_LT(pf, gn) << ds;
-    EXPECT_LT(v[ds + ", engine (best, no IMU) mean error"], gn) << ds;  // the shipped engine too
+    EXPECT_LT(row(ds + ", engine (best, no IMU) mean error"), gn) << ds;  // the shipped engine too
   }
 }
 
