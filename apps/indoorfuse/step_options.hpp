@@ -18,6 +18,8 @@ struct StepDetectorFlags {
   double min_interval_ms = 300.0;
   double kappa = 0.5309;
   bool seed_filter = false;
+  double adaptive = 0.0;
+  double adaptive_floor = 0.5;
 
   void add_to(CLI::App& cmd) {
     cmd.add_option("--signal", signal,
@@ -31,6 +33,14 @@ struct StepDetectorFlags {
     cmd.add_option("--min-interval-ms", min_interval_ms, "Delta tau: minimum time between steps")
         ->capture_default_str();
     cmd.add_option("--kappa", kappa, "Weinberg coefficient")->capture_default_str();
+    cmd.add_option("--adaptive", adaptive,
+                   "Adaptive swing: a step clears this share of the running swing, at most Delta a "
+                   "(0 = the fixed Delta a; docs/decisions/0008-adaptive-steps.md)")
+        ->check(CLI::Range(0.0, 1.0))
+        ->capture_default_str();
+    cmd.add_option("--adaptive-floor", adaptive_floor, "The adaptive threshold's lower limit, a share of Delta a")
+        ->check(CLI::Range(0.01, 1.0))
+        ->capture_default_str();
     cmd.add_flag("--seed-filter", seed_filter,
                  "Use the seed's Tustin design without pre-warping (appendix A)");
   }
@@ -51,6 +61,8 @@ struct StepDetectorFlags {
     o.detector.detector.min_step_interval =
         Duration::from_us(static_cast<std::int64_t>(min_interval_ms * 1000.0));
     o.detector.detector.weinberg_kappa = static_cast<Real>(kappa);
+    o.detector.detector.adaptive_fraction = static_cast<Real>(adaptive);
+    o.detector.detector.adaptive_floor_share = static_cast<Real>(adaptive_floor);
     return o;
   }
 };

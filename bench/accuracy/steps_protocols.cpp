@@ -64,9 +64,24 @@ double steps_with_swing(const ImuLog& log, double swing) {
   return static_cast<double>(count_steps(log, o).steps.size());
 }
 
+/// Adaptive-swing fractions the leave-one-log-out rows choose from (0: the fixed Delta a);
+/// docs/decisions/0008-adaptive-steps.md.
+const std::vector<double> kAdaptiveGrid = {0.0, 0.3, 0.5, 0.7, 0.9, 1.0};
+
+/// Steps detected in `log` with the default Delta a and the adaptive swing at `fraction`.
+double steps_with_adaptive(const ImuLog& log, double fraction) {
+  StepCountOptions o = default_step_count_options();
+  o.detector.detector.adaptive_fraction = static_cast<Real>(fraction);
+  return static_cast<double>(count_steps(log, o).steps.size());
+}
+
+const char* const kAdaptiveProtocol =
+    "magnitude detector with the default Delta a and an adaptive swing (a share of the running "
+    "swing, floor half of Delta a) chosen leave-one-log-out (grid 0-1, 0 = fixed)";
+
 void navigine_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   int summed = 0, n = 0;
-  std::vector<std::vector<double>> grid_error;
+  std::vector<std::vector<double>> grid_error, adaptive_error;
   for (const ImportedRecording& r : import_dataset("navigine-steps", dir)) {
     const ImuLog& log = *r.imu;  // read once, by the importer
     const int detected =
@@ -76,6 +91,9 @@ void navigine_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
     std::vector<double> e;
     for (double g : kSwingGrid) e.push_back(std::fabs(steps_with_swing(log, g) - *log.true_steps));
     grid_error.push_back(e);
+    std::vector<double> a;
+    for (double f : kAdaptiveGrid) a.push_back(std::fabs(steps_with_adaptive(log, f) - *log.true_steps));
+    adaptive_error.push_back(a);
   }
   rows->push_back(
       {"navigine-pedometer-logs", "steps per log vs line-1 truth, default magnitude detector",
@@ -86,13 +104,18 @@ void navigine_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
                    "steps per log vs line-1 truth, magnitude detector with Delta a chosen leave-one-log-out "
                    "(grid 1-3.5 m/s^2)",
                    "summed absolute step error, leave-one-log-out", "steps", lolo, 2.0, "lower", n});
+  double adaptive = 0;
+  for (double e : leave_one_log_out(adaptive_error, kAdaptiveGrid, 0.0)) adaptive += e;
+  rows->push_back({"navigine-pedometer-logs", std::string("steps per log vs line-1 truth, ") + kAdaptiveProtocol,
+                   "summed absolute step error, adaptive swing leave-one-log-out", "steps", adaptive, 2.0,
+                   "lower", n});
 }
 
 void oxford_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   // Validation files (the peer's figure) and, when present, the optimisation trials apart.
   double acc[2] = {0, 0};
   int n[2] = {0, 0};
-  std::vector<std::vector<double>> grid_error;
+  std::vector<std::vector<double>> grid_error, adaptive_error;
   for (const ImportedRecording& r : import_dataset("oxford-steps", dir)) {
     const ImuLog& log = *r.imu;  // read once, by the importer
     if (!log.true_steps || *log.true_steps <= 0) continue;
@@ -105,6 +128,11 @@ void oxford_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
       std::vector<double> e;  // relative count error, %: lower is better
       for (double g : kSwingGrid) e.push_back(100.0 * std::fabs(steps_with_swing(log, g) - *log.true_steps) / *log.true_steps);
       grid_error.push_back(e);
+      std::vector<double> a;
+      for (double f : kAdaptiveGrid) {
+        a.push_back(100.0 * std::fabs(steps_with_adaptive(log, f) - *log.true_steps) / *log.true_steps);
+      }
+      adaptive_error.push_back(a);
     }
   }
   if (n[0] > 0 || n[1] == 0) {
@@ -122,6 +150,13 @@ void oxford_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
                      "leave-one-log-out (grid 1-3.5 m/s^2)",
                      "mean step-count accuracy, leave-one-log-out", "%", mean_acc, 95.0, "higher",
                      static_cast<int>(grid_error.size())});
+    double adaptive_acc = 0;
+    for (double e : leave_one_log_out(adaptive_error, kAdaptiveGrid, 0.0)) {
+      adaptive_acc += (100.0 - e) / static_cast<double>(adaptive_error.size());
+    }
+    rows->push_back({"oxford-step-counter", std::string("step count per file vs foot-sensor truth, ") + kAdaptiveProtocol,
+                     "mean step-count accuracy, adaptive swing leave-one-log-out", "%", adaptive_acc, 95.0, "higher",
+                     static_cast<int>(adaptive_error.size())});
   }
   if (n[1] > 0) {
     rows->push_back({"oxford-step-counter", "step count per optimisation trial vs its foot sensors",

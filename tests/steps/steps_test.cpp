@@ -58,6 +58,36 @@ TEST(PeakTrough, IgnoresSwingsBelowDeltaAAndRipplesWithinDeltaTau) {
   EXPECT_GE(steps, 5);
 }
 
+TEST(PeakTrough, AnAdaptiveSwingCountsASoftGaitAndKeepsAStrongOneAsBefore) {
+  // A soft gait: 0.8 m/s^2 peak to trough (amplitude 0.4), under the fixed Delta a = 1.
+  const double rate = 125, cadence = 110.0 / 60;
+  auto count = [&](const PeakTroughConfig& c, double amplitude) {
+    PeakTroughDetector d(c);
+    int steps = 0;
+    for (int k = 0; k < static_cast<int>(rate * 30); ++k) {
+      const double t = k / rate;
+      bool step = false;
+      EXPECT_EQ(d.update(gait(t, cadence, amplitude), Timestamp::from_seconds(t), &step), Status::kOk);
+      steps += step;
+    }
+    return steps;
+  };
+  PeakTroughConfig adaptive;
+  adaptive.adaptive_fraction = Real(0.7);  // threshold 0.7 x 0.8 = 0.56 m/s^2, above the floor 0.5
+  EXPECT_EQ(count(PeakTroughConfig{}, 0.4), 0);
+  EXPECT_GE(count(adaptive, 0.4), 54);  // 55 steps; the first waits for the running RMS
+  // A strong gait (4 m/s^2): 0.7 of it is above Delta a, so the threshold stays Delta a.
+  EXPECT_EQ(count(adaptive, 2.0), count(PeakTroughConfig{}, 2.0));
+  // A 0.2 m/s^2 wobble is under the floor (half of Delta a): no step, however steady.
+  EXPECT_EQ(count(adaptive, 0.1), 0);
+  PeakTroughConfig bad = adaptive;
+  bad.adaptive_fraction = Real(1.5);
+  EXPECT_EQ(bad.validate(), Status::kInvalidConfig);
+  bad = adaptive;
+  bad.adaptive_floor_share = 0;
+  EXPECT_EQ(bad.validate(), Status::kInvalidConfig);
+}
+
 TEST(PeakTrough, RefusesBadSamples) {
   PeakTroughDetector d;
   bool step = false;

@@ -20,6 +20,7 @@ Status InertialFrontEndConfig::validate() const {
     return Status::kInvalidConfig;
   }
   if (!(magnitude_min_swing_mps2 > 0) || !is_finite(magnitude_min_swing_mps2)) return Status::kInvalidConfig;
+  if (magnitude_config(*this).validate() != Status::kOk) return Status::kInvalidConfig;  // with its own Delta a
   if (!accel_calibration.bias_mps2.finite() || !gyro_bias_rps.finite()) return Status::kInvalidConfig;
   if (!(accel_full_scale_mps2 > 0) || !(gyro_full_scale_rps > 0) || !(max_step_length_m > 0)) {
     return Status::kInvalidConfig;  // (infinity allowed: no limit)

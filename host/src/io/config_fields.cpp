@@ -241,6 +241,13 @@ std::vector<ConfigField> make_fields() {
                    [](C& c) -> Real& { return c.inertial.max_step_length_m; }));
   f.push_back(real("steps", "magnitude_min_swing_mps2", "Delta a of the |a| detector (no orientation, no gyro) [m/s^2].",
                    [](C& c) -> Real& { return c.inertial.magnitude_min_swing_mps2; }));
+  f.push_back(real("steps", "adaptive_fraction",
+                   "Adaptive swing: a step clears this share of the running swing (2 sqrt 2 x RMS), at most Delta a; 0 = fixed.",
+                   [](C& c) -> Real& { return c.inertial.steps.detector.adaptive_fraction; }));
+  f.push_back(real("steps", "adaptive_floor_share", "The adaptive threshold's lower limit, as a share of Delta a (0-1].",
+                   [](C& c) -> Real& { return c.inertial.steps.detector.adaptive_floor_share; }));
+  f.push_back(real("steps", "adaptive_window_s", "Time constant of the running RMS the adaptive threshold follows [s].",
+                   [](C& c) -> Real& { return c.inertial.steps.detector.adaptive_window_s; }));
   // pdr
   f.push_back(real("pdr", "step_var_m2", "pdr: variance added to x and y at each step [m^2].",
                    [](C& c) -> Real& { return c.pdr.step_var_m2; }));

@@ -72,6 +72,9 @@ void visit_config(LocalizerConfig& c, V& v) {
   v.real("steps.gravity_tracking_s", 0, c.inertial.steps.gravity_tracking_s);
   v.real("steps.max_length_m", 0, c.inertial.max_step_length_m);
   v.real("steps.magnitude_min_swing_mps2", 0, c.inertial.magnitude_min_swing_mps2);
+  v.real("steps.adaptive_fraction", 0, c.inertial.steps.detector.adaptive_fraction);
+  v.real("steps.adaptive_floor_share", 0, c.inertial.steps.detector.adaptive_floor_share);
+  v.real("steps.adaptive_window_s", 0, c.inertial.steps.detector.adaptive_window_s);
   v.real("pdr.step_var_m2", 0, c.pdr.step_var_m2);
   v.real("kf.q_m2", 0, c.kf.filter.process_noise_m2.a);
   v.real("kf.q_m2", 1, c.kf.filter.process_noise_m2.b);

@@ -13,6 +13,14 @@
 //   kSeekTrough: track the running minimum. When the signal has risen more than
 //                `min_swing_mps2` above it, the minimum is a trough -> kSeekPeak.
 //
+// Adaptive swing (`adaptive_fraction` > 0): the swing a peak or trough must clear follows the
+// signal. The detector keeps the signal's running RMS about its running mean over
+// `adaptive_window_s` (EWMAs of a and a^2);
+// a gait of peak-to-trough swing S has an RMS of about S / (2 sqrt 2), so the threshold is
+//   clamp(adaptive_fraction * 2 sqrt(2) * RMS, adaptive_floor_share * Delta a, Delta a):
+// never above the fixed Delta a (a strong gait is detected as before), down to the floor for a
+// soft one (another phone, another carry, a slow walker) that never swings by Delta a.
+//
 // Defaults are the seed's: Delta a = 1 m/s^2, Delta tau = 300 ms. Step length (eq. 35):
 //   L = kappa * (a_peak - a_trough)^(1/4), kappa = 0.5309 (seed section 4.4).
 // A step is reported at the time of its peak.
@@ -30,6 +38,10 @@ struct PeakTroughConfig {
   Real min_swing_mps2 = Real(1.0);                      ///< Delta a.
   Duration min_step_interval = Duration::from_ms(300);  ///< Delta tau.
   Real weinberg_kappa = Real(0.5309);
+  /// Share of the running swing a step must clear (0: the fixed Delta a alone).
+  Real adaptive_fraction = Real(0);
+  Real adaptive_floor_share = Real(0.5);  ///< ... and never below this share of Delta a.
+  Real adaptive_window_s = Real(2.0);    ///< Time constant of the running RMS.
 
   [[nodiscard]] Status validate() const;
 };
@@ -56,6 +68,8 @@ class PeakTroughDetector {
   /// The step reported by the last update() that set *step_detected.
   const StepEvent& last_step() const { return last_step_; }
   std::uint32_t step_count() const { return steps_; }
+  /// The swing a peak or trough must clear now: Delta a, or the adaptive threshold.
+  Real threshold_mps2() const;
   void reset();
 
  private:
@@ -72,6 +86,8 @@ class PeakTroughDetector {
   Timestamp last_step_t_;
   Timestamp last_t_;
   std::uint32_t steps_ = 0;
+  Real mean_ = 0;          // running mean of a (adaptive threshold)
+  Real mean_square_ = 0;   // running mean of a^2
   StepEvent last_step_;
 };
 
