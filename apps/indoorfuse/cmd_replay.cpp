@@ -294,7 +294,7 @@ void add_replay_commands(CLI::App& app, int& exit_code) {
        "lsq, pdr, kf, pf, seed-kf, seed-pf or best (default: the config's mode, else best)")
       ->check(CLI::IsMember({"lsq", "pdr", "kf", "pf", "seed-kf", "seed-pf", "best"}));
   r->add_option("--particles", run->particles,
-                "Particles (pf modes; default: the config's pf.particles, 5000 in the presets)");
+                "Particles (pf modes; default: the config's pf.particles, 5000 in the presets; up to 1,000,000)");
   r->add_option("--seed", run->seed, "Particle filter seed (default: the config's pf.seed)")->check(unsigned_64());
   r->add_option("--out", run->out, "Track CSV to write");
   r->add_option("--config", run->config, "Engine config JSON (overrides the mode's preset)");

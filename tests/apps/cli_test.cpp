@@ -862,3 +862,20 @@ TEST(Cli, BenchSpeedReportsMrptBothWaysOrNeither) {
     std::printf("MRPT not in this build: the comparison is null (make bench-deps installs it)\n");
   }
 }
+
+TEST(Cli, RunTakesAMillionParticlesOnTheHostAndRefusesMore) {
+  // The replay sizes its particle storage at run time: a million particles (20 MB) track the
+  // golden walk as 5000 do (0.64 m mean from the truth start); one more is refused by name.
+  const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  const std::string args = "run --site " + data + "golden.site.json --log " + data +
+                           "golden.log --mode best --start truth --json --particles ";
+  const Result big = run_cli_stdout(args + "1000000");
+  ASSERT_EQ(big.exit_code, 0) << big.out;
+  const auto j = nlohmann::json::parse(big.out);
+  EXPECT_EQ(j["config"]["pf"]["particles"].get<int>(), 1000000);
+  const auto small = nlohmann::json::parse(run_cli_stdout(args + "5000").out);
+  EXPECT_NEAR(j["mean_m"].get<double>(), small["mean_m"].get<double>(), 0.1);  // 0.648 vs 0.644 m
+  const Result over = run_cli(args + "1000001");
+  EXPECT_EQ(over.exit_code, 2) << over.out;
+  EXPECT_NE(over.out.find("--particles must be 1..1000000"), std::string::npos) << over.out;
+}

@@ -286,7 +286,7 @@ TEST(LocalizerConfigJson, FlagsOverrideOnlyWhenGiven) {
   EXPECT_TRUE(c.pf.tight);  // best's preset under the file's values
   EXPECT_EQ(c.pf.filter.particles, 700u);
   EXPECT_EQ(c.pf.filter.seed, 4u);
-  EXPECT_THROW(effective_config("", std::nullopt, std::size_t{30000}, std::nullopt, kMaxValidatedParticles), InputError);
+  EXPECT_THROW(effective_config("", std::nullopt, std::size_t{kMaxValidatedParticles + 1}, std::nullopt, kMaxValidatedParticles), InputError);
 }
 
 TEST(PresetFiles, EachIsItsPresetAndReadsBackToIt) {

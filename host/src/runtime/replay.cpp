@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "indoorfuse/host/io/csv.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
@@ -72,9 +73,12 @@ ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConf
   }
   result.config = config;
 
-  auto storage = std::make_unique<fusion::ParticleStorage<kMaxReplayParticles>>();
+  // Particle storage sized to this run (the core takes caller-owned buffers of any capacity).
+  const std::size_t n = std::max<std::size_t>(1, config.pf.filter.particles);
+  std::vector<Real> x(n), y(n), log_weight(n), heading_bias(n), step_scale(n);
+  const fusion::ParticleBuffers buffers{x.data(), y.data(), log_weight.data(), heading_bias.data(), step_scale.data(), n};
   const EngineSite engine_site(site);
-  auto engine = std::make_unique<fusion::Localizer>(config, engine_site.info(), storage->buffers());
+  auto engine = std::make_unique<fusion::Localizer>(config, engine_site.info(), buffers);
   if (engine->init_status() != Status::kOk) {
     throw InputError(log.path, 0, std::string("the engine refuses this configuration: ") +
                                       to_string(engine->init_status()));

@@ -22,8 +22,10 @@
 
 namespace indoorfuse::host {
 
-/// Particles a host engine may run (the replay's storage).
-constexpr std::size_t kMaxValidatedParticles = 20000;
+/// Particles a host engine may run: the replay sizes its particle storage to the config at
+/// run time (20 bytes a particle: 20 MB at the limit). The MCU's capacity is its own
+/// compile-time LocalizerWithStorage<N>.
+constexpr std::size_t kMaxValidatedParticles = 1000000;
 
 /// One key of the config: where it sits (section "" is the root), its type and meaning as
 /// docs/config.md prints them, and how it reads and writes the LocalizerConfig. `set` throws
