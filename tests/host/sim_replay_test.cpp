@@ -147,6 +147,20 @@ TEST(Simulator, StepCountFollowsCadenceAndPathLength) {
   EXPECT_NEAR(last_step_t, truth_steps * 60.0 / 110.0, 1e-6);
 }
 
+/// A sweep's rows (beacon_id,distance_m,rssi_dbm,...) as (distance, RSSI) samples per beacon.
+std::map<std::string, std::vector<ranging::RssiDistanceSample>> sweep_samples(const sim::SimulationOutput& out) {
+  std::map<std::string, std::vector<ranging::RssiDistanceSample>> samples;
+  for (const std::string& row : out.sweep_csv_rows) {
+    std::stringstream in(row);
+    std::string id, d, r;
+    std::getline(in, id, ',');
+    std::getline(in, d, ',');
+    std::getline(in, r, ',');
+    samples[id].push_back({static_cast<Real>(std::stod(d)), static_cast<Real>(std::stod(r))});
+  }
+  return samples;
+}
+
 TEST(Simulator, RssiMeanFollowsThePathLossModel) {
   // A path-loss sweep: the joint fit over all readings recovers each beacon's true exponent and
   // RSSI at 1 m (shadowing has zero mean over the 41 spots).
@@ -160,16 +174,7 @@ TEST(Simulator, RssiMeanFollowsThePathLossModel) {
   sc.radio.receiver_offset_db = 0;
   sc.calibration.exponent_sd = 0;
   sc.calibration.body_loss_share = 0;
-  const auto out = sim::simulate(sc, 2);
-  std::map<std::string, std::vector<ranging::RssiDistanceSample>> samples;
-  for (const std::string& row : out.sweep_csv_rows) {
-    std::stringstream in(row);
-    std::string id, d, r;
-    std::getline(in, id, ',');
-    std::getline(in, d, ',');
-    std::getline(in, r, ',');
-    samples[id].push_back({static_cast<Real>(std::stod(d)), static_cast<Real>(std::stod(r))});
-  }
+  auto samples = sweep_samples(sim::simulate(sc, 2));
   for (const SiteBeacon& b : sc.site.beacons) {
     ranging::PathLossFit fit;
     ASSERT_EQ(ranging::fit_joint(Span<const ranging::RssiDistanceSample>(samples[b.id].data(), samples[b.id].size()), &fit),
@@ -189,17 +194,9 @@ TEST(Simulator, PathLossSteepensBeyondTheBreakpoint) {
   sc.radio.breakpoint_m = 5;
   sc.radio.far_exponent_extra = 1.0;
   sc.calibration.exponent_sd = 0;
-  const auto out = sim::simulate(sc, 2);
   std::vector<ranging::RssiDistanceSample> near, far;
-  for (const std::string& row : out.sweep_csv_rows) {
-    if (row.rfind("a,", 0) != 0) continue;
-    std::stringstream in(row);
-    std::string id, d, r;
-    std::getline(in, id, ',');
-    std::getline(in, d, ',');
-    std::getline(in, r, ',');
-    const ranging::RssiDistanceSample s{static_cast<Real>(std::stod(d)), static_cast<Real>(std::stod(r))};
-    (std::stod(d) <= 5 ? near : far).push_back(s);
+  for (const ranging::RssiDistanceSample& r : sweep_samples(sim::simulate(sc, 2))["a"]) {
+    (r.distance_m <= 5 ? near : far).push_back(r);
   }
   ranging::PathLossFit fn, ff;
   ASSERT_EQ(ranging::fit_joint(Span<const ranging::RssiDistanceSample>(near.data(), near.size()), &fn), Status::kOk);
