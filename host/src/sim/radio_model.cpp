@@ -68,7 +68,7 @@ void simulate_radio(const Scenario& sc, Walker& walker, Random& r, std::vector<L
     obstruction.emplace_back(r, 1.0, rad.nlos_corr_m);
   }
   // A beacon is obstructed where its unit field is above the share's quantile; the excess loss
-  // ramps in over a tenth of a standard deviation (a few centimetres), not a cliff.
+  // ramps in over a tenth of a standard deviation (some 20 cm at a patch's edge), not a cliff.
   const double nlos_threshold = normal_upper_quantile(rad.nlos_fraction);
   const double receiver_offset = r.gaussian(rad.receiver_offset_db);
   struct Rx {
