@@ -1,6 +1,6 @@
 #!/bin/bash
 # Regenerates docs/img/report.png, the README's picture of an HTML report: the fc132 scenario
-# (seed 1) run in lsq, pdr and best, drawn by `indoorfuse report` and rendered by headless
+# (seed 2001, a scored seed) run in lsq, pdr and best, drawn by `indoorfuse report` and rendered by headless
 # Chromium. Run from the source tree after `make build`:  scripts/report-screenshot.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,7 +9,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 (
   cd "$work"
-  "$cli" simulate --scenario fc132 --seed 1 --out fc132.log --site-out fc132.site.json > /dev/null
+  "$cli" simulate --scenario fc132 --seed 2001 --out fc132.log --site-out fc132.site.json > /dev/null
   "$cli" report --site fc132.site.json --log fc132.log --mode lsq --mode pdr --mode best --out report.html > /dev/null
 )
 chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --window-size=900,1280 \
