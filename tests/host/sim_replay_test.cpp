@@ -195,7 +195,8 @@ TEST(Simulator, PathLossSteepensBeyondTheBreakpoint) {
   sc.radio.far_exponent_extra = 1.0;
   sc.calibration.exponent_sd = 0;
   std::vector<ranging::RssiDistanceSample> near, far;
-  for (const ranging::RssiDistanceSample& r : sweep_samples(sim::simulate(sc, 2))["a"]) {
+  auto samples = sweep_samples(sim::simulate(sc, 2));  // kept: a range-for over a temporary's
+  for (const ranging::RssiDistanceSample& r : samples["a"]) {  // element would dangle
     (r.distance_m <= 5 ? near : far).push_back(r);
   }
   ranging::PathLossFit fn, ff;
