@@ -4,7 +4,7 @@
 For a scenario, runs `indoorfuse demo` on the scenario as shipped (every effect on), with each
 effect turned off alone, with all of them off (the engine's own models: the mirror the
 simulator must not be), and with a pocket carry; prints the mean error of `best`, `seed-kf`,
-`seed-pf` and `pdr` over the runs (errors pooled over the whole walk) as a Markdown table.
+`seed-pf`, `pdr` and the seed's unfiltered `lsq` over the runs (errors pooled over the whole walk) as a Markdown table.
 
     python3 scripts/sim-effects.py [--scenario fc132] [--runs 24] [--seed 1001]
         [--bin build/bin/indoorfuse] [--scenario-dir scenarios]
