@@ -124,11 +124,15 @@ void unit_checks() {
 /// Instructions per particle of a PF step at N = 5000 on a gentle curve: `steps` steps of
 /// 0.7 m, each a prediction then `update(pf, truth)`, the first two as warm-up (SysTick counts
 /// down, 24 bits, one tick = 40 instructions under -icount shift=0).
+/// `bias_shift_rad` moves the whole heading-bias cloud after the reset (and the PDR heading the
+/// other way, so the walk is the same): the cost of a filter whose bias has drifted.
 template <class Update>
-double instructions_per_particle(fusion::ParticleFilterConfig pc, int steps, Update update) {
+double instructions_per_particle(fusion::ParticleFilterConfig pc, int steps, Update update,
+                                 Real bias_shift_rad = 0) {
   pc.particles = 5000;
   fusion::ParticleFilter pf(pc, g_particles.buffers());
   (void)pf.reset({1, 1});
+  for (std::size_t i = 0; i < 5000; ++i) g_particles.heading_bias_rad[i] += bias_shift_rad;
   Vec2 truth{1, 1};
   Real heading = 0;
   std::uint32_t ticks = 0;
@@ -136,7 +140,7 @@ double instructions_per_particle(fusion::ParticleFilterConfig pc, int steps, Upd
     heading += Real(0.05);
     truth += Vec2{std::cos(heading), std::sin(heading)} * Real(0.7);
     const std::uint32_t t0 = systick_now();
-    (void)pf.predict_step(Real(0.7), heading);
+    (void)pf.predict_step(Real(0.7), heading - bias_shift_rad);
     update(pf, truth);
     const std::uint32_t t1 = systick_now();
     if (k >= 2) ticks += (t0 - t1) & 0x00FFFFFF;
@@ -152,8 +156,9 @@ double pf_instructions_per_particle() {
 }
 
 /// `best`'s filter: predict with heading-bias and step-scale states and diffusion, then the
-/// tight likelihood on three beacons' RSSI (ESS resampling when due, averaged over the steps).
-double pf_best_instructions_per_particle() {
+/// tight likelihood on three beacons' RSSI (ESS resampling when due, averaged over the steps);
+/// with the bias cloud centred on 0 or drifted by `bias_shift_rad`.
+double pf_best_instructions_per_particle(Real bias_shift_rad = 0) {
   const ranging::PathLossModel model{-59, Real(1.6), 4};
   return instructions_per_particle(
       fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter, 10,
@@ -165,7 +170,8 @@ double pf_best_instructions_per_particle() {
                       0};
         }
         (void)pf.update_rssi(Span<const fusion::BeaconRssi>(heard, 3));
-      });
+      },
+      bias_shift_rad);
 }
 
 /// The compact constant form of an event (kind, four floats) as the engine's typed event.
@@ -305,6 +311,7 @@ int main() {
   site_image_check();
   const double insn = pf_instructions_per_particle();
   const double best_insn = pf_best_instructions_per_particle();
+  const double best_drifted_insn = pf_best_instructions_per_particle(Real(0.8));
   std::size_t points = 0;
   const double diff = replay_embedded(&points);
   const double ips_best = engine_instructions_per_second(fusion::Mode::kBest);
@@ -321,13 +328,14 @@ int main() {
       "\"localizer_bytes\": %u, \"pf_bytes_per_particle\": %u, \"pf_insn_per_particle\": %.1f, "
       "\"pf_step_insn\": %.0f, \"pf_step_ms_at_240mhz\": %.3f, \"host_track_points\": %u, "
       "\"host_track_max_diff_m\": %.6f, \"pf_best_insn_per_particle\": %.1f, "
-      "\"pf_best_step_ms_at_240mhz\": %.3f, \"engine_insn_per_s_best\": %.0f, "
+      "\"pf_best_step_ms_at_240mhz\": %.3f, \"pf_best_drifted_insn_per_particle\": %.1f, "
+      "\"engine_insn_per_s_best\": %.0f, "
       "\"engine_insn_per_s_seed_pf\": %.0f, \"engine_insn_per_s_seed_kf\": %.0f, \"walk_s\": %.3f, "
       "\"walk_accel_rate_hz\": %.1f}\n",
       g_passed, g_failed, static_cast<unsigned>(stack),
       static_cast<unsigned>(sizeof(fusion::LocalizerWithStorage<5000>)),
       static_cast<unsigned>(fusion::kParticleBytes), insn, insn * 5000, insn * 5000 / 240e6 * 1e3,
-      static_cast<unsigned>(points), diff, best_insn, best_insn * 5000 / 240e6 * 1e3, ips_best, ips_seed_pf, ips_seed_kf,
+      static_cast<unsigned>(points), diff, best_insn, best_insn * 5000 / 240e6 * 1e3, best_drifted_insn, ips_best, ips_seed_pf, ips_seed_kf,
       static_cast<double>(device::kEvents[device::kEventCount - 1].t_us - device::kEvents[0].t_us) * 1e-6,
       static_cast<double>(device::kAccelRateHz));
   std::printf("%d passed, %d failed\n", g_passed, g_failed);

@@ -83,6 +83,28 @@ TEST(Rng, DeterministicAndWellDistributed) {
   EXPECT_NEAR(usum / n, 0.5, 5.0 * std::sqrt(1.0 / 12 / n));
 }
 
+TEST(FastMath, SinCosOfAnyAngleAgainstLibm) {
+  // The particle filter's fallback rotation: whole turns, both signs, the quadrant edges.
+  double worst = 0;
+  for (int i = -200000; i <= 200000; ++i) {
+    const Real x = static_cast<Real>(i * 1e-3);  // [-200, 200] rad
+    Real s = 0, c = 0;
+    fast_sincos(x, &s, &c);
+    const double xd = static_cast<double>(x);  // the same argument libm sees
+    worst = std::max({worst, std::fabs(static_cast<double>(s) - std::sin(xd)),
+                      std::fabs(static_cast<double>(c) - std::cos(xd))});
+  }
+  const double pi = static_cast<double>(kPi);
+  for (double x : {0.0, pi / 4, pi / 2, pi, -pi, 1.5 * pi, 2 * pi, 1e4, -3e5}) {
+    Real s = 0, c = 0;
+    fast_sincos(static_cast<Real>(x), &s, &c);
+    const double xd = static_cast<double>(static_cast<Real>(x));
+    worst = std::max({worst, std::fabs(static_cast<double>(s) - std::sin(xd)),
+                      std::fabs(static_cast<double>(c) - std::cos(xd))});
+  }
+  EXPECT_LT(worst, test::tol(1e-6, 1e-15));
+}
+
 TEST(FastMath, ExpAndLog2AgainstLibm) {
   // Relative errors of the particle filter's exp / exp2 / log2 over their working ranges
   // (float build: polynomial fits; double build: <cmath> itself).

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
+#include <vector>
 
 #include "test_support.hpp"
 
@@ -41,6 +43,46 @@ TEST(ParticleFilter, ZeroNoiseFollowsTheSteps) {
   }
   EXPECT_NEAR((pf.estimate().mean_m - truth).norm(), 0, test::tol(2e-3, 1e-9));
   EXPECT_NEAR(pf.estimate().covariance_m2.a, 0, 1e-6);
+}
+
+TEST(ParticleFilter, EveryParticleTurnsByItsOwnBiasWhateverTheCloud) {
+  // Zero heading and length noise, no walk: each particle must move by exactly 0.7 m along
+  // heading + its own bias, for a bias cloud far wider than the small-angle polynomial's range
+  // (sd 1.5 rad, the reference heading wandering with the cloud's mean) and for one shifted
+  // by 0.8 rad after the reset (the reference is stale for one step).
+  for (const Real shift : {Real(0), Real(0.8)}) {
+    Fixture f;
+    ParticleFilterConfig cfg;
+    cfg.particles = kN;
+    cfg.step_length_sigma_m = 0;
+    cfg.heading_sigma_rad = 0;
+    cfg.position_sigma_m = 0;
+    cfg.estimate_heading_bias = true;
+    cfg.heading_bias_init_sigma_rad = Real(1.5);
+    cfg.heading_bias_walk_rad = 0;
+    ParticleFilter pf(cfg, f.storage->buffers());
+    ASSERT_EQ(pf.reset({1, 2}, 0), Status::kOk);
+    const ParticleBuffers& b = pf.buffers();
+    for (std::size_t i = 0; i < kN; ++i) b.heading_bias_rad[i] += shift;
+    std::vector<double> x0(kN), y0(kN);
+    for (int k = 0; k < 30; ++k) {
+      for (std::size_t i = 0; i < kN; ++i) {
+        x0[i] = static_cast<double>(b.x_m[i]);
+        y0[i] = static_cast<double>(b.y_m[i]);
+      }
+      const Real heading = Real(0.25) * static_cast<Real>(k) - shift;
+      ASSERT_EQ(pf.predict_step(Real(0.7), heading), Status::kOk);
+      double worst = 0;
+      for (std::size_t i = 0; i < kN; ++i) {
+        const double a = static_cast<double>(heading) + static_cast<double>(b.heading_bias_rad[i]);
+        worst = std::max(worst, std::hypot(static_cast<double>(b.x_m[i]) - x0[i] - 0.7 * std::cos(a),
+                                           static_cast<double>(b.y_m[i]) - y0[i] - 0.7 * std::sin(a)));
+      }
+      // The small-angle polynomial's 6.5e-5 rad at |d| = 0.6 on 0.7 m (4.5e-5 m), plus the
+      // float round-off of positions some 20 m from the origin.
+      ASSERT_LT(worst, test::tol(6e-5, 5e-5)) << "shift " << shift << " step " << k;
+    }
+  }
 }
 
 TEST(ParticleFilter, WeightsSumToOneAfterEveryUpdate) {

@@ -20,8 +20,8 @@ DEMO_STATS = ("mean_m", "p75_m")
 # RAM, which follow its checks; the host/device track agreement has its own 5 cm check in the
 # image). Lower is better for all of them.
 DEVICE_FIGURES = ("localizer_bytes", "pf_bytes_per_particle", "stack_bytes", "pf_insn_per_particle",
-                  "pf_best_insn_per_particle", "engine_insn_per_s_best", "engine_insn_per_s_seed_pf",
-                  "engine_insn_per_s_seed_kf")
+                  "pf_best_insn_per_particle", "pf_best_drifted_insn_per_particle",
+                  "engine_insn_per_s_best", "engine_insn_per_s_seed_pf", "engine_insn_per_s_seed_kf")
 
 
 def demo_figures(run):

@@ -17,7 +17,9 @@ namespace {
 constexpr Real kIrwinHallScale = Real(1.0 / 147.79715829625);  // 1 / sqrt(4 * (256^2 - 1) / 12)
 
 /// cos and sin of a + d for a known (cos a, sin a) and a small d, by Taylor polynomials of d
-/// (4th / 5th order: error < 5e-5 for |d| < 0.6 rad); larger d falls back to libm.
+/// (4th / 5th order: error < 7e-5 for |d| < 0.6 rad); a larger d takes the range-reduced
+/// fast_sincos (no libm whatever d is). The prediction keeps d small by rotating about the
+/// cloud's mean heading bias, so the second branch is for stragglers.
 inline void rotate_small(Real cos_a, Real sin_a, Real d, Real* c, Real* s) {
   Real cd = 0;
   Real sd = 0;
@@ -26,8 +28,7 @@ inline void rotate_small(Real cos_a, Real sin_a, Real d, Real* c, Real* s) {
     cd = Real(1) - d2 * (Real(0.5) - d2 * Real(1.0 / 24));
     sd = d * (Real(1) - d2 * (Real(1.0 / 6) - d2 * Real(1.0 / 120)));
   } else {
-    cd = std::cos(d);
-    sd = std::sin(d);
+    fast_sincos(d, &sd, &cd);
   }
   *c = cos_a * cd - sin_a * sd;
   *s = sin_a * cd + cos_a * sd;
@@ -101,6 +102,7 @@ Real ParticleFilter::gaussian() { return irwin_hall(rng_); }
 
 void ParticleFilter::spread(Vec2 centre, Real radius, bool keep_states) {
   uniform_ = true;
+  if (!keep_states) bias_ref_ = 0;  // fresh biases are centred on zero
   for (std::size_t i = 0; i < n_; ++i) {
     const Real r = radius * std::sqrt(rng_.uniform());
     const Real a = Real(2) * kPi * rng_.uniform();
@@ -143,9 +145,12 @@ namespace {
 
 /// The prediction loop, specialised at compile time on which states are estimated so that the
 /// seed preset's loop reads and writes positions only.
+/// Each particle's heading is heading + bias_ref + (its bias - bias_ref) + noise: (c0, s0) is
+/// the rotation to heading + bias_ref, so the per-particle angle is the bias's distance from
+/// the reference. Returns the cloud's mean bias after the walk, the next step's reference.
 template <bool kBias, bool kScale, bool kDiffuse>
-void predict_loop(Rng* rng_state, const ParticleBuffers& p, std::size_t n, Real length_m,
-                  Real c0, Real s0, const ParticleFilterConfig& cfg) {
+Real predict_loop(Rng* rng_state, const ParticleBuffers& p, std::size_t n, Real length_m,
+                  Real c0, Real s0, Real bias_ref, const ParticleFilterConfig& cfg) {
   Rng rng = *rng_state;  // a local copy keeps the generator's state in registers
   Real* const x = p.x_m;
   Real* const y = p.y_m;
@@ -156,6 +161,7 @@ void predict_loop(Rng* rng_state, const ParticleBuffers& p, std::size_t n, Real 
   const Real sp = cfg.position_sigma_m;
   const Real bias_walk = cfg.heading_bias_walk_rad;
   const Real scale_walk = cfg.step_scale_walk;
+  Real bias_sum = 0;
   for (std::size_t i = 0; i < n; ++i) {
     Real n_heading = 0;
     Real n_length = 0;
@@ -168,7 +174,8 @@ void predict_loop(Rng* rng_state, const ParticleBuffers& p, std::size_t n, Real 
       irwin_hall_pair(rng, &walk_b, &walk_s);
       if (kBias) {
         bias[i] += walk_b * bias_walk;
-        d += bias[i];
+        d += bias[i] - bias_ref;
+        bias_sum += bias[i];
       }
       if (kScale) {
         scale[i] += walk_s * scale_walk;
@@ -184,6 +191,7 @@ void predict_loop(Rng* rng_state, const ParticleBuffers& p, std::size_t n, Real 
     if (kDiffuse) diffuse(rng, &x[i], &y[i], sp);
   }
   *rng_state = rng;
+  return kBias ? bias_sum / static_cast<Real>(n) : Real(0);
 }
 
 /// Without bias and scale states the per-step noise takes 61 x 61 discrete values (the nibble
@@ -226,11 +234,13 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
   if (!ok_) return Status::kInvalidConfig;
   if (!is_finite(length_m) || !is_finite(heading_rad)) return Status::kNonFiniteInput;
   if (length_m < 0) return Status::kInvalidArgument;
-  const Real c0 = std::cos(heading_rad);
-  const Real s0 = std::sin(heading_rad);
   const bool bias = config_.estimate_heading_bias;
   const bool scale = config_.estimate_step_scale;
   const bool diffuse = config_.position_sigma_m > 0;
+  // One libm call per step, for the rotation to the reference heading.
+  const Real ref = bias ? bias_ref_ : Real(0);
+  const Real c0 = std::cos(heading_rad + ref);
+  const Real s0 = std::sin(heading_rad + ref);
   if (!bias && !scale) {
     if (diffuse) {
       predict_loop_tabulated<true>(&rng_, p_, n_, length_m, c0, s0, config_);
@@ -238,13 +248,13 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
       predict_loop_tabulated<false>(&rng_, p_, n_, length_m, c0, s0, config_);
     }
   } else if (bias && scale && diffuse) {
-    predict_loop<true, true, true>(&rng_, p_, n_, length_m, c0, s0, config_);
+    bias_ref_ = predict_loop<true, true, true>(&rng_, p_, n_, length_m, c0, s0, ref, config_);
   } else if (bias && scale) {
-    predict_loop<true, true, false>(&rng_, p_, n_, length_m, c0, s0, config_);
+    bias_ref_ = predict_loop<true, true, false>(&rng_, p_, n_, length_m, c0, s0, ref, config_);
   } else if (bias) {
-    predict_loop<true, false, true>(&rng_, p_, n_, length_m, c0, s0, config_);
+    bias_ref_ = predict_loop<true, false, true>(&rng_, p_, n_, length_m, c0, s0, ref, config_);
   } else {
-    predict_loop<false, true, true>(&rng_, p_, n_, length_m, c0, s0, config_);
+    (void)predict_loop<false, true, true>(&rng_, p_, n_, length_m, c0, s0, ref, config_);
   }
   apply_bounds();
   return Status::kOk;

@@ -93,6 +93,33 @@ inline float fast_log2_coarse(float x) {
   return exponent + p;
 }
 
+/// sin and cos of any x with |x| < 4e5 (2^16 turns), no
+/// libm and no branch on the angle: x is reduced by the nearest whole turn to [-pi, pi], a
+/// quarter of it (|q| <= pi/4) goes through the Taylor polynomials of sin (to q^9) and cos (to
+/// q^8), whose remainders are under 2e-8, and two double-angle steps give the full angle
+/// (absolute error ~3e-7 in float; tested against libm).
+inline void fast_sincos(float x, float* s, float* c) {
+  constexpr float kRound = 12582912.0f;
+  const float turns = x * 0.159154943091895336f;  // 1 / (2 pi)
+  const float whole = (turns + kRound) - kRound;
+  // 2 pi in three parts (Cody-Waite): the head has 8 significant bits, so whole * head is exact
+  // for any whole turn count below 2^16 and the reduction loses no digits of x.
+  const float r = ((x - whole * 6.28125f) - whole * 1.93530717e-3f) - whole * 1.02531317e-11f;
+  const float q = r * 0.25f;
+  const float q2 = q * q;
+  const float sq = q * (1.0f - q2 * (1.0f / 6 - q2 * (1.0f / 120 - q2 * (1.0f / 5040 - q2 * (1.0f / 362880)))));
+  const float cq = 1.0f - q2 * (0.5f - q2 * (1.0f / 24 - q2 * (1.0f / 720 - q2 * (1.0f / 40320))));
+  const float s2 = 2.0f * sq * cq;  // the half angle
+  const float c2 = 1.0f - 2.0f * sq * sq;
+  *s = 2.0f * s2 * c2;
+  *c = 1.0f - 2.0f * s2 * s2;
+}
+
+inline void fast_sincos(double x, double* s, double* c) {
+  *s = std::sin(x);
+  *c = std::cos(x);
+}
+
 inline double fast_exp(double x) { return std::exp(x); }
 inline double fast_exp_nonpositive(double x) { return std::exp(x); }
 inline double fast_exp2_nonpositive(double t) { return std::exp2(t); }

@@ -209,6 +209,9 @@ class ParticleFilter {
   /// After resampling every weight is 1/N and log_weight[] holds scratch: updates then start
   /// from zero instead of reading it.
   bool uniform_ = true;
+  /// The cloud's mean heading bias after the last prediction: the next prediction rotates
+  /// about heading + bias_ref_, so each particle's own angle stays small and on a polynomial.
+  Real bias_ref_ = 0;
 };
 
 }  // namespace indoorfuse::fusion
