@@ -1,5 +1,7 @@
 // indoorfuse bench speed: the particle filter's cost per particle, its memory, and MRPT's.
 #include <cstdio>
+#include <filesystem>
+#include <optional>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -19,19 +21,49 @@ struct SpeedOptions {
   std::size_t steps = 400;
   int repetitions = 5;
   bool json = false;
+  double replay_minutes = 60;  ///< The long replay for peak memory; 0 skips it.
+  std::uint64_t seed = 2001;   ///< The simulated walk's (a scored seed, decision 0007).
+  std::string scenario_dir;
 };
 
+/// This binary, for the long replay's child process.
+std::string self_path() {
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : p.string();
+}
+
+nlohmann::json number_or_null(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
 int run_speed(const SpeedOptions& opt) {
-  if (opt.particles < 1 || opt.particles > 20000 || opt.steps < 1 || opt.repetitions < 1) {
-    std::fprintf(stderr, "indoorfuse bench speed: need 1 <= --particles <= 20000, --steps >= 1\n");
+  if (opt.particles < 1 || opt.particles > 20000 || opt.steps < 1 || opt.repetitions < 1 ||
+      !(opt.replay_minutes >= 0 && opt.replay_minutes <= 24 * 60)) {
+    std::fprintf(stderr, "indoorfuse bench speed: need 1 <= --particles <= 20000, --steps >= 1, "
+                         "--repetitions >= 1, 0 <= --replay-minutes <= 1440\n");
     return kExitBadInput;
   }
   const host::SpeedReport r = host::run_speed_bench(opt.particles, opt.steps, opt.repetitions);
+  host::ReplaySpeedReport replay;
+  try {
+    replay = host::run_replay_bench(scenario_dir(opt.scenario_dir), opt.seed, opt.repetitions, self_path(),
+                                    opt.replay_minutes);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "indoorfuse bench speed: the replay benchmark: %s\n", e.what());
+    return kExitBadInput;
+  }
   if (opt.json) {
     nlohmann::json j;
     j["particles"] = r.particles;
     j["steps"] = r.steps;
     j["pf_ns_per_particle"] = r.pf_ns_per_particle;
+    j["best_ns_per_particle"] = r.best_ns_per_particle;
+    j["best_ns_per_particle_per_beacon"] = r.best_ns_per_particle_per_beacon;
+    // End to end from the file (reading, parsing, the engine) on a simulated fc132 walk.
+    j["replay_x_realtime"] = {{"best", replay.best_x_realtime}, {"seed-pf", replay.seed_pf_x_realtime}};
+    j["replay_log_s"] = replay.log_duration_s;
+    j["replay_peak_rss_mib"] = number_or_null(replay.long_peak_rss_mib);
+    j["replay_peak_rss_log_minutes"] = replay.long_minutes;
+    j["replay_peak_rss_log_mib"] = replay.long_log_mib;
     j["pf_bytes_per_particle"] = r.pf_bytes_per_particle;
     j["localizer_bytes"] = r.localizer_bytes;
     // Both ways: MRPT as shipped (its double state, exact Gaussians, libm per particle) and
@@ -66,6 +98,18 @@ int run_speed(const SpeedOptions& opt) {
                 *r.mrpt_same_numerics_ns_per_particle, *r.mrpt_same_numerics_ns_per_particle / r.pf_ns_per_particle);
   } else {
     std::printf("  MRPT CParticleFilter      not built (make bench-deps installs libmrpt-dev; then rebuild)\n");
+  }
+  std::printf("  best's tight step         %.2f ns per particle (3 beacons), +%.2f ns per extra beacon\n",
+              r.best_ns_per_particle, r.best_ns_per_particle_per_beacon);
+  std::printf("Replay from the file, end to end (read, parse, engine), simulated fc132 walk of %.0f s\n",
+              replay.log_duration_s);
+  std::printf("  best                      %.0fx real time\n", replay.best_x_realtime);
+  std::printf("  seed-pf                   %.0fx real time\n", replay.seed_pf_x_realtime);
+  if (replay.long_peak_rss_mib) {
+    std::printf("  peak memory, %.0f-minute log (%.0f MiB file), run --mode best: %.1f MiB\n", replay.long_minutes,
+                replay.long_log_mib, *replay.long_peak_rss_mib);
+  } else if (replay.long_minutes > 0) {
+    std::printf("  peak memory of the long replay: not measured (the child run failed or did not say)\n");
   }
   std::printf("  state per particle        %zu bytes\n", r.pf_bytes_per_particle);
   std::printf("  Localizer, 5000 particles %zu bytes\n", r.localizer_bytes);
@@ -177,6 +221,11 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   speed->add_option("--repetitions", opt->repetitions, "Timed runs (median reported)")
       ->capture_default_str();
   speed->add_flag("--json", opt->json, "Print JSON");
+  speed->add_option("--replay-minutes", opt->replay_minutes,
+                    "Length of the simulated walk replayed for peak memory (0: skip)")
+      ->capture_default_str();
+  speed->add_option("--seed", opt->seed, "Seed of the simulated walks")->capture_default_str();
+  speed->add_option("--scenario-dir", opt->scenario_dir, "Where the fc132 scenario is looked up");
   speed->callback([opt, &exit_code] { exit_code = run_speed(*opt); });
 
   auto acc = std::make_shared<AccuracyOptions>();

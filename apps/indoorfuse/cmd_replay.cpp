@@ -142,7 +142,17 @@ int run_run(const RunOptions& opt) {
     fusion::LocalizerConfig cfg = host::effective_config(opt.config, opt.mode, opt.particles,
                                                          opt.seed, host::kMaxReplayParticles);
     const host::Site site = host::load_site(opt.site);
-    const host::EventLog log = host::read_event_log(opt.log);
+    // The report draws the whole log, so it is read into memory; otherwise the log is read
+    // twice as a stream (a scan for the truth and the accelerometer rate, then the replay), in
+    // memory that does not grow with its length.
+    std::optional<host::EventLog> whole;
+    host::LogScan scan;
+    if (!opt.report.empty()) {
+      whole = host::read_event_log(opt.log);
+    } else {
+      scan = host::scan_event_log(opt.log);
+    }
+    const host::EventLog& log = whole ? *whole : scan.truth;  // every event, or the truth only
     const RunStart start = start_policy(opt, cfg, log.has_truth());
     if (start.name != "truth" && start.name != "config" && fusion::back_end_of(cfg.mode) == fusion::BackEnd::kPdr) {
       throw std::invalid_argument("--start " + start.name + ": pdr (dead reckoning alone) needs a known start: --start truth, or start_m in a config");
@@ -166,7 +176,8 @@ int run_run(const RunOptions& opt) {
     if (!opt.report.empty() && opt.particles_every > 0) {
       ro.on_update = host::report::particle_recorder(opt.particles_every, &particles);
     }
-    const host::ReplayResult r = host::replay(log, site, cfg, ro);
+    const host::ReplayResult r =
+        whole ? host::replay(*whole, site, cfg, ro) : host::replay_file(opt.log, scan, site, cfg, ro);
     if (bar) std::fprintf(stderr, "\r%60s\r", "");
     if (!opt.out.empty()) host::write_track_csv(opt.out, r.track);
     if (!opt.report.empty()) {
@@ -195,6 +206,8 @@ int run_run(const RunOptions& opt) {
       j["compute_us_per_update"] = r.compute_us_per_update;
       j["updates"] = r.updates;
       j["refused_events"] = r.refused_events;
+      const std::optional<double> peak = host::peak_rss_mib();
+      j["peak_rss_mib"] = peak ? nlohmann::json(*peak) : nlohmann::json(nullptr);
       j["cdf"] = host::cdf_json(err.sorted);
       if (scored) {
         // How well the estimates' covariances cover their errors (a calibrated Gaussian: 39.35

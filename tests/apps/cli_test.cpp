@@ -845,10 +845,20 @@ TEST(Cli, SiteCompilesToAnImageTheInspectorReadsBack) {
 TEST(Cli, BenchSpeedReportsMrptBothWaysOrNeither) {
   // The MRPT comparison is there in both numerics (as shipped, and MRPT's framework with
   // indoorfuse's numerics) when the build found libmrpt-dev, and null in both without it.
-  const Result r = run_cli_stdout("bench speed --json --particles 500 --steps 20 --repetitions 1");
+  const Result r =
+      run_cli_stdout("bench speed --json --particles 500 --steps 20 --repetitions 1 --replay-minutes 2");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_GT(j.at("pf_ns_per_particle").get<double>(), 0);
+  // The tight step, per extra beacon, the end-to-end replay and the long replay's peak memory
+  // (a child `run`, here on a 2-minute walk; the documented figure is an hour's).
+  EXPECT_GT(j.at("best_ns_per_particle").get<double>(), 0);
+  EXPECT_TRUE(j.at("best_ns_per_particle_per_beacon").is_number());
+  EXPECT_GT(j.at("replay_x_realtime").at("best").get<double>(), 0);
+  EXPECT_GT(j.at("replay_x_realtime").at("seed-pf").get<double>(), 0);
+  EXPECT_GT(j.at("replay_peak_rss_mib").get<double>(), 0);
+  EXPECT_EQ(j.at("replay_peak_rss_log_minutes").get<double>(), 2.0);
+  EXPECT_EQ(run_cli("bench speed --replay-minutes -1").exit_code, 2);
   for (const char* key : {"mrpt_ns_per_particle", "mrpt_ratio", "mrpt_same_numerics_ns_per_particle",
                           "mrpt_same_numerics_ratio"}) {
     ASSERT_TRUE(j.contains(key)) << key;
@@ -861,6 +871,24 @@ TEST(Cli, BenchSpeedReportsMrptBothWaysOrNeither) {
   } else {
     std::printf("MRPT not in this build: the comparison is null (make bench-deps installs it)\n");
   }
+}
+
+TEST(Cli, RunReplaysALogInMemoryThatDoesNotGrowWithIt) {
+  // `run` streams the log (a scan, then the replay as it reads): the peak resident memory of
+  // `run --mode best` on a 20-minute walk (23 MB of log) is within 4 MiB of a 2-minute walk's.
+  // Loading the whole log, as `run` did, costs some 50 bytes of memory per byte of log.
+  double peak[2] = {0, 0};
+  const char* minutes[2] = {"2", "20"};
+  for (int k = 0; k < 2; ++k) {
+    const Result r = run_cli_stdout(std::string("bench speed --json --particles 100 --steps 2 --repetitions 1 ") +
+                                    "--replay-minutes " + minutes[k]);
+    ASSERT_EQ(r.exit_code, 0) << r.out;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    ASSERT_TRUE(j.at("replay_peak_rss_mib").is_number()) << r.out;
+    peak[k] = j["replay_peak_rss_mib"].get<double>();
+    if (k == 1) EXPECT_GT(j.at("replay_peak_rss_log_mib").get<double>(), 15.0);
+  }
+  EXPECT_LT(peak[1], peak[0] + 4.0) << "2 min: " << peak[0] << " MiB, 20 min: " << peak[1] << " MiB";
 }
 
 TEST(Cli, RunTakesAMillionParticlesOnTheHostAndRefusesMore) {

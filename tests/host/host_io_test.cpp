@@ -150,6 +150,24 @@ TEST(InputError, ControlCharactersInTheReasonAreShownAsEscapes) {
   EXPECT_STREQ(e.what(), "f.csv:3: found 'a\\x01\\x0ab\\x7f'");
 }
 
+TEST(Csv, TheViewSplitterAgreesWithTheStringSplitter) {
+  // split_fields_into (views, one scratch buffer reused) and split_fields (strings) are one
+  // splitter: the same fields for bare, spaced, quoted, doubled-quote, empty and overlong lines.
+  const std::vector<std::string> lines = {
+      "a,b,c",     " a , b ,",         R"(x,"a,""b""",y)", R"("",",",""""")", "",  ",,,,,,,,,,",
+      "1.5,advert,\"id, with comma\",-70,,", R"(t,"open)", "  \"q\" tail ,z", "one"};
+  std::string scratch;
+  for (const std::string& line : lines) {
+    std::string_view views[5];
+    bool open_view = false, open_string = false;
+    const std::size_t n = split_fields_into(line, views, 4, &scratch, &open_view);
+    const std::vector<std::string> strings = split_fields(line, ',', &open_string, 4);
+    ASSERT_EQ(n, strings.size()) << line;
+    for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(std::string(views[i]), strings[i]) << line << " field " << i;
+    EXPECT_EQ(open_view, open_string) << line;
+  }
+}
+
 TEST(Csv, ALineOfSeparatorsIsSplitOnlyAsFarAsTheCallerNeeds) {
   // Issue 14: a 10 MB line of commas cost 566 MB (a string per field before the count was
   // checked). Splitting stops one field past the caller's limit; the rest stays one field.

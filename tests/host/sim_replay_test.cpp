@@ -510,6 +510,59 @@ TEST(GoldenReplay, AClockJumpForwardLeavesTheLogReplayable) {
   EXPECT_GT(r.track.back().t_s, 3600.0);  // and it goes on after the jump
 }
 
+TEST(GoldenReplay, StreamingFromTheFileGivesTheSameTrackAsTheLoadedLog) {
+  // replay_file reads the log as it feeds it (constant memory); scan_event_log finds the truth
+  // and the accelerometer rate first. Same track, point for point, as replaying the loaded log.
+  const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  const EventLog log = read_event_log(dir + "golden.log");
+  const LogScan scan = scan_event_log(dir + "golden.log");
+  std::size_t truth = 0;
+  for (const LogEvent& e : log.events) truth += e.type == EventType::kTruthPos || e.type == EventType::kTruthStep;
+  EXPECT_EQ(scan.events, log.events.size());
+  EXPECT_EQ(scan.truth.events.size(), truth);
+  EXPECT_TRUE(scan.truth.has_truth());
+  ASSERT_TRUE(scan.accel_rate_hz && accel_rate_hz(log.events));
+  EXPECT_DOUBLE_EQ(*scan.accel_rate_hz, *accel_rate_hz(log.events));
+  const Site site = load_site(dir + "golden.site.json");
+  ReplayOptions ro;
+  ro.particles = 500;
+  ro.seed = 1;
+  for (const fusion::Mode mode : {fusion::Mode::kBest, fusion::Mode::kSeedKf}) {
+    const fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(mode);
+    const ReplayResult loaded = replay(log, site, cfg, ro);
+    const ReplayResult streamed = replay_file(dir + "golden.log", scan, site, cfg, ro);
+    ASSERT_EQ(streamed.track.size(), loaded.track.size());
+    ASSERT_GT(loaded.track.size(), 10u);
+    for (std::size_t i = 0; i < loaded.track.size(); ++i) {
+      ASSERT_EQ(streamed.track[i].t_s, loaded.track[i].t_s) << i;
+      ASSERT_EQ(streamed.track[i].x_m, loaded.track[i].x_m) << i;
+      ASSERT_EQ(streamed.track[i].y_m, loaded.track[i].y_m) << i;
+    }
+    EXPECT_EQ(streamed.updates, loaded.updates);
+  }
+}
+
+TEST(EventLog, TheStreamingRateFindsAClockJumpAfterItsMedianWasFixed) {
+  // 100 Hz for 100 s (10,000 intervals, past the 4,096 the median is taken over), a one-hour
+  // jump at 80 s, then 10 s more: the rate is 100 Hz, as the whole-log median gives.
+  std::vector<LogEvent> events;
+  for (int i = 0; i < 10000; ++i) events.push_back(make_event(i * 0.01 + (i >= 8000 ? 3600 : 0), EventType::kAccel));
+  AccelRateEstimator streaming;
+  for (const LogEvent& e : events) streaming.add(e.t_s);
+  ASSERT_TRUE(streaming.rate_hz());
+  EXPECT_NEAR(*streaming.rate_hz(), 100.0, 1e-6);
+  ASSERT_TRUE(accel_rate_hz(events));
+  EXPECT_NEAR(*accel_rate_hz(events), 100.0, 1e-6);
+  // Without the jump the rate is (n - 1) / span exactly; two samples at one time give none.
+  AccelRateEstimator even;
+  for (int i = 0; i < 5000; ++i) even.add(i * 0.008);
+  EXPECT_NEAR(*even.rate_hz(), 125.0, 1e-9);
+  AccelRateEstimator none;
+  none.add(1);
+  none.add(1);
+  EXPECT_FALSE(none.rate_hz());
+}
+
 TEST(GoldenReplay, ASiteOfThousandsOfBeaconsGivesTheSameTrack) {
   // The golden site's beacons after 5000 decoys a kilometre away that are never heard: the
   // engine's working set holds the heard ones only, so the track is the committed one.

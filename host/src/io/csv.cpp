@@ -31,27 +31,34 @@ std::string join(const std::vector<std::string>& names) {
 
 }  // namespace
 
-std::vector<std::string> split_fields(std::string_view line, char sep, bool* unterminated,
-                                      std::size_t max_fields) {
-  std::vector<std::string> out;
+namespace {
+
+/// The one RFC 4180 splitter: calls emit(view) for each field in order. A bare field's view
+/// points into `line`; a quoted field is unquoted into *scratch (which the caller reserved to
+/// line.size(), enough for every unquoted field of the line, so earlier views stay valid).
+template <typename Emit>
+void split_each(std::string_view line, char sep, bool* unterminated, std::size_t max_fields,
+                std::string* scratch, Emit&& emit) {
   if (unterminated) *unterminated = false;
-  if (line.empty()) return out;
+  if (line.empty()) return;
   std::size_t i = 0;
+  std::size_t count = 0;
   const std::size_t n = line.size();
   while (true) {
-    if (out.size() == max_fields) {  // one more field holds the rest: the caller refuses it
-      out.emplace_back(trim(line.substr(i)));
-      break;
+    if (count == max_fields) {  // one more field holds the rest: the caller refuses it
+      emit(trim(line.substr(i)));
+      return;
     }
+    ++count;
     while (i < n && (line[i] == ' ' || line[i] == '\t')) ++i;
     if (i < n && line[i] == '"') {
-      std::string field;
+      const std::size_t from = scratch->size();
       bool closed = false;
       for (++i; i < n; ++i) {
         if (line[i] != '"') {
-          field += line[i];
+          scratch->push_back(line[i]);
         } else if (i + 1 < n && line[i + 1] == '"') {
-          field += '"';
+          scratch->push_back('"');
           ++i;
         } else {
           closed = true;
@@ -62,18 +69,38 @@ std::vector<std::string> split_fields(std::string_view line, char sep, bool* unt
       if (!closed && unterminated) *unterminated = true;
       // Anything between the closing quote and the separator is kept, trimmed.
       const std::size_t end = line.find(sep, i);
-      field += trim(line.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i));
-      out.push_back(std::move(field));
-      if (end == std::string_view::npos) break;
+      scratch->append(trim(line.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i)));
+      emit(std::string_view(scratch->data() + from, scratch->size() - from));
+      if (end == std::string_view::npos) return;
       i = end + 1;
     } else {
       const std::size_t end = line.find(sep, i);
-      out.emplace_back(trim(line.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i)));
-      if (end == std::string_view::npos) break;
+      emit(trim(line.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i)));
+      if (end == std::string_view::npos) return;
       i = end + 1;
     }
   }
+}
+
+}  // namespace
+
+std::vector<std::string> split_fields(std::string_view line, char sep, bool* unterminated,
+                                      std::size_t max_fields) {
+  std::vector<std::string> out;
+  std::string scratch;
+  scratch.reserve(line.size());
+  split_each(line, sep, unterminated, max_fields, &scratch,
+             [&out](std::string_view f) { out.emplace_back(f); });
   return out;
+}
+
+std::size_t split_fields_into(std::string_view line, std::string_view* out, std::size_t max_fields,
+                              std::string* scratch, bool* unterminated, char sep) {
+  scratch->clear();
+  if (scratch->capacity() < line.size()) scratch->reserve(line.size());
+  std::size_t count = 0;
+  split_each(line, sep, unterminated, max_fields, scratch, [&](std::string_view f) { out[count++] = f; });
+  return count;
 }
 
 std::vector<std::string> split_plain(std::string_view line, char sep, std::size_t max_fields) {

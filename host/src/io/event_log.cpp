@@ -47,89 +47,104 @@ bool EventLog::has_truth() const {
                      [](const LogEvent& e) { return e.type == EventType::kTruthPos; });
 }
 
-EventLog read_event_log(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, "cannot open file");
-  EventLog log;
-  log.path = path;
-  std::string line;
-  std::size_t line_no = 0;
-  if (!std::getline(in, line)) throw InputError(path, 1, std::string("empty file: expected '") + kEventLogMagic + "'");
-  ++line_no;
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line != kEventLogMagic) {
+EventLogReader::EventLogReader(const std::string& path) : path_(path), in_(path) {
+  if (!in_) throw InputError(path, 0, "cannot open file");
+  if (!std::getline(in_, line_)) throw InputError(path, 1, std::string("empty file: expected '") + kEventLogMagic + "'");
+  ++line_no_;
+  if (!line_.empty() && line_.back() == '\r') line_.pop_back();
+  if (line_ != kEventLogMagic) {
     throw InputError(path, 1, std::string("expected the first line '") + kEventLogMagic + "'");
   }
-  if (!std::getline(in, line)) throw InputError(path, 2, "expected the header 't_s,type,v1,v2,v3,v4'");
-  ++line_no;
-  if (split_fields(line) != std::vector<std::string>{"t_s", "type", "v1", "v2", "v3", "v4"}) {
-    throw InputError(path, line_no, "expected the header 't_s,type,v1,v2,v3,v4'");
+  if (!std::getline(in_, line_)) throw InputError(path, 2, "expected the header 't_s,type,v1,v2,v3,v4'");
+  ++line_no_;
+  if (split_fields(line_) != std::vector<std::string>{"t_s", "type", "v1", "v2", "v3", "v4"}) {
+    throw InputError(path, line_no_, "expected the header 't_s,type,v1,v2,v3,v4'");
   }
-  double last_t = -1e300;
-  double offset_s = 0;  // after "# boot": the recorder's clock restarted at 0
-  while (std::getline(in, line)) {
-    ++line_no;
-    const auto first = line.find_first_not_of(" \t\r");
+}
+
+void EventLogReader::comment(std::string_view text) {
+  while (!text.empty() && (text.back() == '\r' || text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
+  if (text == "# boot" || text.substr(0, 7) == "# boot ") {
+    // The receiver restarted and appended: its times start again from 0 and are joined after
+    // the last event before the marker (the restart itself counts as no time).
+    ++boots_;
+    if (any_) offset_s_ = last_t_;
+  } else if (text.substr(0, 10) == "# dropped ") {
+    const std::string count(text.substr(10));
+    char* end = nullptr;
+    const unsigned long long n = std::strtoull(count.c_str(), &end, 10);
+    if (end != count.c_str() && n < 1000000000ULL) dropped_ += static_cast<std::size_t>(n);
+  }
+}
+
+bool EventLogReader::next(LogEvent* e) {
+  static const std::string kColumns[] = {"v1", "v2", "v3", "v4"};
+  while (std::getline(in_, line_)) {
+    ++line_no_;
+    const auto first = line_.find_first_not_of(" \t\r");
     if (first == std::string::npos) continue;
-    if (line[first] == '#') {
-      std::string comment = line.substr(first);
-      while (!comment.empty() && (comment.back() == '\r' || comment.back() == ' ' || comment.back() == '\t')) comment.pop_back();
-      if (comment == "# boot" || comment.rfind("# boot ", 0) == 0) {
-        // The receiver restarted and appended: its times start again from 0 and are joined
-        // after the last event before the marker (the restart itself counts as no time).
-        ++log.boots;
-        if (!log.events.empty()) offset_s = log.events.back().t_s;
-      } else if (line.compare(first, 10, "# dropped ") == 0) {
-        char* end = nullptr;
-        const unsigned long long n = std::strtoull(line.c_str() + first + 10, &end, 10);
-        if (end != line.c_str() + first + 10 && n < 1000000000ULL) log.dropped_events += static_cast<std::size_t>(n);
-      }
+    if (line_[first] == '#') {
+      comment(std::string_view(line_).substr(first));
       continue;
     }
     bool unterminated = false;
-    const std::vector<std::string> f = split_fields(line, ',', &unterminated, 6);
-    if (unterminated) throw InputError(path, line_no, "a quoted field has no closing '\"'");
-    if (f.size() != 6) {
-      throw InputError(path, line_no, "expected 6 fields 't_s,type,v1,v2,v3,v4', found " +
-                                          (f.size() > 6 ? std::string("more") : std::to_string(f.size())));
+    std::string_view f[7];
+    const std::size_t fields = split_fields_into(line_, f, 6, &scratch_, &unterminated);
+    if (unterminated) throw InputError(path_, line_no_, "a quoted field has no closing '\"'");
+    if (fields != 6) {
+      throw InputError(path_, line_no_, "expected 6 fields 't_s,type,v1,v2,v3,v4', found " +
+                                            (fields > 6 ? std::string("more") : std::to_string(fields)));
     }
-    LogEvent e;
-    e.line = line_no;
-    e.t_s = offset_s + parse_finite(f[0], path, line_no, "t_s");
+    e->line = line_no_;
+    e->t_s = offset_s_ + parse_finite(f[0], path_, line_no_, "t_s");
     // The engine's clock counts microseconds in 64 bits: 9.2e12 s. A time beyond 1e12 s
     // (31,700 years) is no recording's.
-    if (!(std::fabs(e.t_s) <= kMaxLogTimeS)) {
-      throw InputError(path, line_no, "t_s beyond +-1e12 s (the engine's clock; no recording spans it)");
+    if (!(std::fabs(e->t_s) <= kMaxLogTimeS)) {
+      throw InputError(path_, line_no_, "t_s beyond +-1e12 s (the engine's clock; no recording spans it)");
     }
     const TypeInfo* info = nullptr;
     for (const TypeInfo& t : kTypes) {
       if (f[1] == t.name) info = &t;
     }
     if (!info) {
-      throw InputError(path, line_no, "unknown event type '" + f[1] +
-                                          "' (expected accel, gyro, quat, advert, scan_end, truth_pos, truth_step)");
+      throw InputError(path_, line_no_, "unknown event type '" + std::string(f[1]) +
+                                            "' (expected accel, gyro, quat, advert, scan_end, truth_pos, truth_step)");
     }
-    e.type = info->type;
+    e->type = info->type;
     std::size_t next = 2;
-    if (e.type == EventType::kAdvert) {
-      e.beacon_id = f[2];
-      if (e.beacon_id.empty()) throw InputError(path, line_no, "advert without a beacon id in v1");
+    if (e->type == EventType::kAdvert) {
+      e->beacon_id.assign(f[2].data(), f[2].size());
+      if (e->beacon_id.empty()) throw InputError(path_, line_no_, "advert without a beacon id in v1");
       next = 3;
+    } else {
+      e->beacon_id.clear();
     }
+    for (int k = 0; k < 4; ++k) e->v[k] = 0;
     for (int k = 0; k < info->numbers; ++k) {
-      const std::string column = "v" + std::to_string(next - 1);
-      e.v[k] = parse_finite(f[next], path, line_no, column);
+      e->v[k] = parse_finite(f[next], path_, line_no_, kColumns[next - 2]);
       ++next;
     }
     for (std::size_t k = next; k < 6; ++k) {
       if (!f[k].empty()) {
-        throw InputError(path, line_no, std::string("field v") + std::to_string(k - 1) + " must be empty for '" + info->name + "'");
+        throw InputError(path_, line_no_, std::string("field v") + std::to_string(k - 1) + " must be empty for '" + info->name + "'");
       }
     }
-    if (e.t_s < last_t) throw InputError(path, line_no, "time goes backwards");
-    last_t = e.t_s;
-    log.events.push_back(std::move(e));
+    if (e->t_s < last_t_) throw InputError(path_, line_no_, "time goes backwards");
+    last_t_ = e->t_s;
+    any_ = true;
+    return true;
   }
+  return false;
+}
+
+EventLog read_event_log(const std::string& path) {
+  EventLogReader reader(path);
+  EventLog log;
+  log.path = path;
+  LogEvent e;
+  while (reader.next(&e)) log.events.push_back(e);
+  log.boots = reader.boots();
+  log.dropped_events = reader.dropped_events();
   return log;
 }
 
@@ -189,32 +204,59 @@ void throw_unknown_beacon(const std::string& path, const LogEvent& e) {
   throw InputError(path, e.line, "advert from beacon '" + e.beacon_id + "', which the site does not list");
 }
 
-std::optional<double> accel_rate_hz(const std::vector<LogEvent>& events) {
-  std::vector<double> t;
-  for (const LogEvent& e : events) {
-    if (e.type == EventType::kAccel) t.push_back(e.t_s);
+// A clock that jumps (a device that slept, a log glued from two) leaves intervals far longer
+// than the sampling period: the rate is taken over the segments between them, not over the
+// whole span (which an hour's jump would turn into a rate the step filter cannot have).
+void AccelRateEstimator::classify(double dt, double gap_s, std::size_t* intervals, double* covered) {
+  if (dt > gap_s) return;
+  *covered += dt;
+  ++*intervals;
+}
+
+void AccelRateEstimator::add(double t_s) {
+  if (count_ == 0) t_first_ = t_s;
+  ++count_;
+  if (first_.size() <= kMedianIntervals) {
+    first_.push_back(t_s);
+    if (first_.size() == kMedianIntervals + 1) {  // full: the median interval is fixed from now on
+      std::vector<double> dt;
+      for (std::size_t i = 1; i < first_.size(); ++i) dt.push_back(first_[i] - first_[i - 1]);
+      std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
+      gap_s_ = std::max(10 * dt[dt.size() / 2], 0.5);  // no sampling period is half a second
+    }
+  } else {
+    ++later_all_;
+    classify(t_s - t_last_, gap_s_, &later_intervals_, &later_covered_);
   }
-  if (t.size() < 2 || !(t.back() > t.front())) return std::nullopt;
-  // A clock that jumps (a device that slept, a log glued from two) leaves intervals far longer
-  // than the sampling period: the rate is taken over the segments between them, not over the
-  // whole span (which an hour's jump would turn into a rate the step filter cannot have).
+  t_last_ = t_s;
+}
+
+std::optional<double> AccelRateEstimator::rate_hz() const {
+  if (count_ < 2 || !(t_last_ > t_first_)) return std::nullopt;
   std::vector<double> dt;
-  dt.reserve(t.size() - 1);
-  for (std::size_t i = 1; i < t.size(); ++i) dt.push_back(t[i] - t[i - 1]);
-  std::vector<double> sorted = dt;
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
-  const double median = sorted[sorted.size() / 2];
-  const double gap = std::max(10 * median, 0.5);  // no sampling period is half a second
-  double covered = 0;
-  std::size_t intervals = 0;
-  for (double d : dt) {
-    if (d > gap) continue;
-    covered += d;
-    ++intervals;
+  dt.reserve(first_.size() - 1);
+  for (std::size_t i = 1; i < first_.size(); ++i) dt.push_back(first_[i] - first_[i - 1]);
+  double gap_s = gap_s_;
+  if (first_.size() <= kMedianIntervals) {  // not full yet: the median of what there is
+    std::vector<double> sorted = dt;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    gap_s = std::max(10 * sorted[sorted.size() / 2], 0.5);
   }
-  if (intervals == dt.size()) return static_cast<double>(t.size() - 1) / (t.back() - t.front());
+  std::size_t intervals = later_intervals_;
+  double covered = 0;
+  for (double d : dt) classify(d, gap_s, &intervals, &covered);
+  covered += later_covered_;
+  if (intervals == dt.size() + later_all_) return static_cast<double>(count_ - 1) / (t_last_ - t_first_);
   if (intervals == 0 || !(covered > 0)) return std::nullopt;
   return static_cast<double>(intervals) / covered;
+}
+
+std::optional<double> accel_rate_hz(const std::vector<LogEvent>& events) {
+  AccelRateEstimator rate;
+  for (const LogEvent& e : events) {
+    if (e.type == EventType::kAccel) rate.add(e.t_s);
+  }
+  return rate.rate_hz();
 }
 
 }  // namespace indoorfuse::host

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -37,10 +38,17 @@ EngineSite::EngineSite(const Site& site) : beacons_(site.beacons.size()) {
   }
 }
 
-ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConfig config,
-                    const ReplayOptions& options) {
+namespace {
+
+/// The replay itself, over any source of events: `next()` gives a pointer to the next event
+/// (valid until the following call) or null at the end; `total` (for the progress callback)
+/// may be 0 when unknown.
+template <typename Next>
+ReplayResult replay_events(Next&& next, std::size_t total, const std::string& path,
+                           std::optional<double> rate_hz, const TruthTrack& truth, const Site& site,
+                           fusion::LocalizerConfig config, const ReplayOptions& options) {
   ReplayResult result;
-  std::map<std::string, std::uint32_t> index;
+  std::map<std::string, std::uint32_t, std::less<>> index;
   for (std::size_t i = 0; i < site.beacons.size(); ++i) index[site.beacons[i].id] = static_cast<std::uint32_t>(i);
   const auto beacon_index = [&index](const std::string& id, std::uint32_t* out) {
     const auto it = index.find(id);
@@ -50,26 +58,22 @@ ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConf
   };
 
   // The accelerometer rate sets the step filter's rate.
-  const std::optional<double> rate_hz = accel_rate_hz(log.events);
   if (options.rate_from_log && rate_hz) config.inertial.steps.filter.rate_hz = *rate_hz;
-  if (options.start_from_truth) {
-    const TruthTrack truth = TruthTrack::of(log);
-    if (!truth.empty()) {
-      config.start_m = {static_cast<Real>(truth.x(0)), static_cast<Real>(truth.y(0))};
-      for (std::size_t i = 1; i < truth.size(); ++i) {
-        const double dx = truth.x(i) - truth.x(0), dy = truth.y(i) - truth.y(0);
-        if (dx * dx + dy * dy > 0.25) {  // direction of the first half metre walked
-          config.inertial.frame.initial_heading_rad = static_cast<Real>(std::atan2(dy, dx));
-          break;
-        }
+  if (options.start_from_truth && !truth.empty()) {
+    config.start_m = {static_cast<Real>(truth.x(0)), static_cast<Real>(truth.y(0))};
+    for (std::size_t i = 1; i < truth.size(); ++i) {
+      const double dx = truth.x(i) - truth.x(0), dy = truth.y(i) - truth.y(0);
+      if (dx * dx + dy * dy > 0.25) {  // direction of the first half metre walked
+        config.inertial.frame.initial_heading_rad = static_cast<Real>(std::atan2(dy, dx));
+        break;
       }
     }
   }
   if (options.seed) config.pf.filter.seed = *options.seed;
   if (options.particles) config.pf.filter.particles = *options.particles;
   if (config.pf.filter.particles > kMaxReplayParticles) {
-    throw InputError(log.path, 0, "replay runs at most " + std::to_string(kMaxReplayParticles) +
-                                      " particles; the config asks for " + std::to_string(config.pf.filter.particles));
+    throw InputError(path, 0, "replay runs at most " + std::to_string(kMaxReplayParticles) +
+                                  " particles; the config asks for " + std::to_string(config.pf.filter.particles));
   }
   result.config = config;
 
@@ -80,17 +84,17 @@ ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConf
   const EngineSite engine_site(site);
   auto engine = std::make_unique<fusion::Localizer>(config, engine_site.info(), buffers);
   if (engine->init_status() != Status::kOk) {
-    throw InputError(log.path, 0, std::string("the engine refuses this configuration: ") +
-                                      to_string(engine->init_status()));
+    throw InputError(path, 0, std::string("the engine refuses this configuration: ") +
+                                  to_string(engine->init_status()));
   }
   double compute_us = 0;
-  const std::size_t progress_every = std::max<std::size_t>(1, log.events.size() / 100);
+  const std::size_t progress_every = std::max<std::size_t>(1, total / 100);
   std::size_t done = 0;
-  for (const LogEvent& e : log.events) {
-    if (options.progress && ++done % progress_every == 0) {
-      options.progress(static_cast<double>(done) / static_cast<double>(log.events.size()));
+  while (const LogEvent* e = next()) {
+    if (options.progress && total && ++done % progress_every == 0) {
+      options.progress(static_cast<double>(done) / static_cast<double>(total));
     }
-    const std::optional<fusion::Event> event = to_engine_event(e, log.path, beacon_index);
+    const std::optional<fusion::Event> event = to_engine_event(*e, path, beacon_index);
     if (!event) continue;
     const auto t0 = std::chrono::steady_clock::now();
     const Status st = engine->on_event(*event);
@@ -111,6 +115,55 @@ ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConf
   }
   result.compute_us_per_update = result.updates ? compute_us / static_cast<double>(result.updates) : 0;
   return result;
+}
+
+}  // namespace
+
+ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConfig config,
+                    const ReplayOptions& options) {
+  std::size_t i = 0;
+  const auto next = [&]() -> const LogEvent* { return i < log.events.size() ? &log.events[i++] : nullptr; };
+  return replay_events(next, log.events.size(), log.path, accel_rate_hz(log.events),
+                       options.start_from_truth ? TruthTrack::of(log) : TruthTrack{}, site, config, options);
+}
+
+LogScan scan_event_log(const std::string& path) {
+  LogScan scan;
+  EventLogReader reader(path);
+  AccelRateEstimator rate;
+  LogEvent e;
+  while (reader.next(&e)) {
+    ++scan.events;
+    if (e.type == EventType::kAccel) rate.add(e.t_s);
+    if (e.type == EventType::kTruthPos || e.type == EventType::kTruthStep) scan.truth.events.push_back(e);
+  }
+  scan.truth.path = path;
+  scan.truth.boots = reader.boots();
+  scan.truth.dropped_events = reader.dropped_events();
+  scan.accel_rate_hz = rate.rate_hz();
+  return scan;
+}
+
+ReplayResult replay_file(const std::string& path, const LogScan& scan, const Site& site,
+                         fusion::LocalizerConfig config, const ReplayOptions& options) {
+  EventLogReader reader(path);
+  LogEvent e;
+  const auto next = [&]() -> const LogEvent* { return reader.next(&e) ? &e : nullptr; };
+  return replay_events(next, scan.events, path, scan.accel_rate_hz,
+                       options.start_from_truth ? TruthTrack::of(scan.truth) : TruthTrack{}, site, config, options);
+}
+
+std::optional<double> peak_rss_mib() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) {
+      char* end = nullptr;
+      const double kib = std::strtod(line.c_str() + 6, &end);
+      if (end != line.c_str() + 6) return kib / 1024.0;
+    }
+  }
+  return std::nullopt;
 }
 
 }  // namespace indoorfuse::host

@@ -46,6 +46,13 @@ inline constexpr std::size_t kMaxFieldsPerLine = 65536;
 std::vector<std::string> split_fields(std::string_view line, char sep = ',', bool* unterminated = nullptr,
                                       std::size_t max_fields = kMaxFieldsPerLine);
 
+/// split_fields without allocating per field: the fields as views, written to out[0..k) (room
+/// for max_fields + 1), k returned. A bare field views `line`; a quoted one views *scratch
+/// (cleared and reused: the views live until the next call with the same scratch). For readers
+/// of long logs, where a string per field was most of the reading time.
+std::size_t split_fields_into(std::string_view line, std::string_view* out, std::size_t max_fields,
+                              std::string* scratch, bool* unterminated = nullptr, char sep = ',');
+
 /// `line` split at every `sep` with no trimming and no quoting (the layout of the datasets
 /// whose fields are bare: tab- or semicolon-separated sensor lines); a trailing separator
 /// gives no trailing empty field. At most `max_fields` + 1 fields, as split_fields.

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstddef>
+#include <fstream>
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -68,6 +69,54 @@ std::optional<double> accel_rate_hz(const std::vector<LogEvent>& events);
 
 /// Times a log may hold: |t_s| <= 1e12 s (the engine's microsecond clock reaches 9.2e12).
 inline constexpr double kMaxLogTimeS = 1e12;
+
+/// A log read one event at a time, in memory that does not grow with the log: a line buffer,
+/// fields as views into it, the advert's id in the caller's LogEvent (its storage reused).
+/// The same checks and errors as read_event_log, which is this reader collecting its events.
+class EventLogReader {
+ public:
+  /// Opens `path` and checks the magic line and header (InputError otherwise).
+  explicit EventLogReader(const std::string& path);
+  /// The next event into *e; false at the end of the log. InputError with file:line on a bad line.
+  bool next(LogEvent* e);
+  const std::string& path() const { return path_; }
+  std::size_t boots() const { return boots_; }
+  std::size_t dropped_events() const { return dropped_; }
+
+ private:
+  void comment(std::string_view text);
+
+  std::string path_;
+  std::ifstream in_;
+  std::string line_;
+  std::string scratch_;  ///< Unquoted fields.
+  std::size_t line_no_ = 0;
+  std::size_t boots_ = 0;
+  std::size_t dropped_ = 0;
+  double last_t_ = -1e300;  ///< Of the last event, for the time order and "# boot".
+  bool any_ = false;
+  double offset_s_ = 0;  ///< After "# boot": the recorder's clock restarted at 0.
+};
+
+/// The accelerometer rate as accel_rate_hz computes it, fed one time at a time in constant
+/// memory: the median interval (which finds the clock's jumps) is taken over the first
+/// kMedianIntervals intervals, every later interval is classified as it comes.
+class AccelRateEstimator {
+ public:
+  static constexpr std::size_t kMedianIntervals = 4096;
+  void add(double t_s);
+  std::optional<double> rate_hz() const;
+
+ private:
+  static void classify(double dt, double gap_s, std::size_t* intervals, double* covered);
+  std::vector<double> first_;  ///< Up to kMedianIntervals + 1 times, then frozen.
+  double gap_s_ = 0;           ///< Set when first_ is full.
+  std::size_t count_ = 0;
+  double t_first_ = 0, t_last_ = 0;
+  std::size_t later_intervals_ = 0;  ///< Intervals after first_, within gap_s_.
+  std::size_t later_all_ = 0;
+  double later_covered_ = 0;
+};
 
 /// Reads a log; throws InputError with file:line on a missing magic line or header, an unknown
 /// type, a wrong field count, non-finite numbers, a time beyond kMaxLogTimeS, an empty beacon

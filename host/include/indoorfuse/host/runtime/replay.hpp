@@ -66,4 +66,26 @@ struct ReplayResult {
 ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConfig config,
                     const ReplayOptions& options);
 
+/// What a first pass over a log file finds, in memory that grows with its truth only: the truth
+/// events (truth_pos, truth_step: what scoring needs) with the log's path, boots and dropped
+/// counts, the accelerometer rate (AccelRateEstimator) and the number of events.
+struct LogScan {
+  EventLog truth;
+  std::optional<double> accel_rate_hz;
+  std::size_t events = 0;
+};
+
+/// Reads `path` once without keeping its events (InputError as read_event_log).
+LogScan scan_event_log(const std::string& path);
+
+/// replay() of a log file read as it is fed (EventLogReader): memory does not grow with the
+/// log's length, only with the track. `scan` is scan_event_log(path); the same track as
+/// replay(read_event_log(path), ...).
+ReplayResult replay_file(const std::string& path, const LogScan& scan, const Site& site,
+                         fusion::LocalizerConfig config, const ReplayOptions& options);
+
+/// This process's peak resident memory so far in MiB (VmHWM of /proc/self/status); nullopt
+/// where the system does not say.
+std::optional<double> peak_rss_mib();
+
 }  // namespace indoorfuse::host
