@@ -15,4 +15,8 @@ function(indoorfuse_set_core_options target)
   # The core is exception- and RTTI-free on every platform, not only on the MCU, so that the
   # host build proves what the device build relies on.
   target_compile_options(${target} PRIVATE -fno-exceptions -fno-rtti)
+  # Floating-point exception flags are never read by the core: without them the compiler may
+  # turn the particle loops' clamps (a ? b : c on floats) into branch-free min/max and
+  # vectorise the loops. Results are IEEE as before (no fast-math reassociation).
+  target_compile_options(${target} PRIVATE -fno-trapping-math)
 endfunction()

@@ -85,6 +85,49 @@ TEST(ParticleFilter, EveryParticleTurnsByItsOwnBiasWhateverTheCloud) {
   }
 }
 
+TEST(ParticleFilter, TheEstimateMatchesATwoPassMomentInDouble) {
+  // estimate() takes the weighted moments in one pass about the first particle; against the
+  // textbook two-pass mean and covariance in double, for a cloud 1 km from the origin with a
+  // few centimetres of spread, weighted by a fix, and again with the first particle 30 m out.
+  for (const bool outlier : {false, true}) {
+    Fixture f;
+    ParticleFilterConfig cfg;
+    cfg.particles = kN;
+    cfg.resample = ResamplePolicy::kEssBelow;
+    cfg.ess_threshold = Real(1e-4);  // never, here: the weights stay as the fix made them
+    ParticleFilter pf(cfg, f.storage->buffers());
+    ASSERT_EQ(pf.reset({1000, -500}, Real(0.05)), Status::kOk);
+    if (outlier) {
+      pf.buffers().x_m[0] += 30;
+      pf.buffers().y_m[0] -= 20;
+    }
+    ASSERT_EQ(pf.update_fix({Real(1000.01), Real(-500.02)}, Real(0.03)), Status::kOk);
+    double sw = 0, mx = 0, my = 0;
+    for (std::size_t i = 0; i < kN; ++i) {
+      const double w = static_cast<double>(pf.weight(i));
+      sw += w;
+      mx += w * static_cast<double>(pf.buffers().x_m[i]);
+      my += w * static_cast<double>(pf.buffers().y_m[i]);
+    }
+    mx /= sw;
+    my /= sw;
+    double cxx = 0, cxy = 0, cyy = 0;
+    for (std::size_t i = 0; i < kN; ++i) {
+      const double w = static_cast<double>(pf.weight(i)) / sw;
+      const double dx = static_cast<double>(pf.buffers().x_m[i]) - mx, dy = static_cast<double>(pf.buffers().y_m[i]) - my;
+      cxx += w * dx * dx;
+      cxy += w * dx * dy;
+      cyy += w * dy * dy;
+    }
+    const ParticleEstimate e = pf.estimate();
+    EXPECT_NEAR(static_cast<double>(e.mean_m.x), mx, 1e-4) << outlier;  // a float ulp at 1 km is 6e-5
+    EXPECT_NEAR(static_cast<double>(e.mean_m.y), my, 1e-4) << outlier;
+    EXPECT_NEAR(static_cast<double>(e.covariance_m2.a), cxx, 0.01 * cxx) << outlier;
+    EXPECT_NEAR(static_cast<double>(e.covariance_m2.d), cyy, 0.01 * cyy) << outlier;
+    EXPECT_NEAR(static_cast<double>(e.covariance_m2.b), cxy, 0.01 * std::sqrt(cxx * cyy)) << outlier;
+  }
+}
+
 TEST(ParticleFilter, WeightsSumToOneAfterEveryUpdate) {
   Fixture f;
   ParticleFilterConfig cfg;

@@ -1,5 +1,6 @@
 // The particle filter's updates: the loose (fix) and tight (per-beacon RSSI) likelihoods,
 // degeneracy recovery, normalisation, resampling and the estimate.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -96,35 +97,53 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
   const Real cap = config_.rssi_outlier_cap_sigma > 0
                        ? Real(0.5) * config_.rssi_outlier_cap_sigma * config_.rssi_outlier_cap_sigma
                        : Real(1e30);
-  Real max_ll = kImpossible;
-  Real max_lw = kImpossible;
-  for (std::size_t i = 0; i < n_; ++i) {
-    Real ll = 0;
+  // Blocks of particles with the beacons outside: each beacon's loop over a block is
+  // straight-line arithmetic (the clamps are min/max, log2 is bit operations and a polynomial)
+  // that the compiler turns into SIMD lanes; the maxima are kept per lane, branch-free.
+  detail::LaneMax max_ll;
+  detail::LaneMax max_lw;
+  Real* const lw = p_.log_weight;
+  const Real* const px = p_.x_m;
+  const Real* const py = p_.y_m;
+  const bool uniform = uniform_;
+  for (std::size_t i0 = 0; i0 < n_; i0 += detail::kBlock) {
+    const std::size_t nb = n_ - i0 < detail::kBlock ? n_ - i0 : detail::kBlock;
+    Real ll[detail::kBlock];
+    for (std::size_t i = 0; i < nb; ++i) ll[i] = 0;
     for (std::size_t j = 0; j < m; ++j) {
-      const Real dx = p_.x_m[i] - ax[j];
-      const Real dy = p_.y_m[i] - ay[j];
-      Real d2 = dx * dx + dy * dy + h2[j];
-      if (d2 < Real(0.01)) d2 = Real(0.01);  // the model does not hold inside 10 cm
-      const Real predicted = p0[j] - slope[j] * fast_log2_coarse(d2);
-      const Real r = (rssi[j] - predicted) * inv_sigma[j];  // residual / (sqrt(2) sigma)
-      const Real r2 = r * r;
-      ll -= r2 < cap ? r2 : cap;
+      const Real bx = ax[j], by = ay[j], bh2 = h2[j], bp0 = p0[j], bslope = slope[j];
+      const Real binv = inv_sigma[j], brssi = rssi[j];
+      for (std::size_t i = 0; i < nb; ++i) {
+        const Real dx = px[i0 + i] - bx;
+        const Real dy = py[i0 + i] - by;
+        Real d2 = dx * dx + dy * dy + bh2;
+        d2 = d2 > Real(0.01) ? d2 : Real(0.01);  // the model does not hold inside 10 cm
+        const Real predicted = bp0 - bslope * fast_log2_coarse(d2);
+        const Real r = (brssi - predicted) * binv;  // residual / (sqrt(2) sigma)
+        const Real r2 = r * r;
+        ll[i] -= r2 < cap ? r2 : cap;
+      }
     }
-    const Real prior = uniform_ ? Real(0) : p_.log_weight[i];
-    const Real w = prior + ll;
-    p_.log_weight[i] = w;
-    if (prior > kImpossible * Real(0.5)) max_ll = ll > max_ll ? ll : max_ll;
-    max_lw = w > max_lw ? w : max_lw;
+    for (std::size_t i = 0; i < nb; ++i) {
+      const Real prior = uniform ? Real(0) : lw[i0 + i];
+      const Real w = prior + ll[i];
+      lw[i0 + i] = w;
+      ll[i] = prior > kImpossible * Real(0.5) ? ll[i] : kImpossible;  // for the maximum
+    }
+    max_ll.add(ll, nb);
+    max_lw.add(lw + i0, nb);
   }
+  const Real best_ll = max_ll.value();
+  const Real best_lw = max_lw.value();
   uniform_ = false;
-  if (max_ll < config_.degeneracy_log_likelihood && !fallback_m) {
+  if (best_ll < config_.degeneracy_log_likelihood && !fallback_m) {
     // Lost: re-spread around the cloud's centre (its weights carry no information now).
     Vec2 centre{};
     for (std::size_t i = 0; i < n_; ++i) centre += Vec2{p_.x_m[i], p_.y_m[i]};
     centre = centre * (Real(1) / static_cast<Real>(n_));
-    return finish_update(max_ll, max_lw, centre);
+    return finish_update(best_ll, best_lw, centre);
   }
-  return finish_update(max_ll, max_lw, fallback_m ? *fallback_m : Vec2{});
+  return finish_update(best_ll, best_lw, fallback_m ? *fallback_m : Vec2{});
 }
 
 Status ParticleFilter::finish_update(Real max_ll, Real max_lw, Vec2 recovery_centre) {
@@ -257,30 +276,61 @@ Real ParticleFilter::weight(std::size_t i) const {
   return uniform_ ? Real(1) / static_cast<Real>(n_) : fast_exp(p_.log_weight[i]);
 }
 
+namespace {
+
+/// The weighted sums of estimate(): positions about (x0, y0), biases and scales as they are.
+struct Moments {
+  Real sw = 0, mx = 0, my = 0, mb = 0, ms = 0, sxx = 0, sxy = 0, syy = 0;
+};
+
+template <bool kUniform>
+Moments moments(const ParticleBuffers& p, std::size_t n, Real x0, Real y0) {
+  const Real uniform_w = Real(1) / static_cast<Real>(n);
+  Moments m;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Real w = kUniform ? uniform_w : fast_exp(p.log_weight[i]);
+    const Real dx = p.x_m[i] - x0;
+    const Real dy = p.y_m[i] - y0;
+    m.sw += w;
+    m.mx += w * dx;
+    m.my += w * dy;
+    m.mb += w * p.heading_bias_rad[i];
+    m.ms += w * p.step_scale[i];
+    m.sxx += w * dx * dx;
+    m.sxy += w * dx * dy;
+    m.syy += w * dy * dy;
+  }
+  return m;
+}
+
+}  // namespace
+
 ParticleEstimate ParticleFilter::estimate() const {
   ParticleEstimate e;
   if (!ok_) return e;
-  Real sw = 0, mx = 0, my = 0, mb = 0, ms = 0;
-  for (std::size_t i = 0; i < n_; ++i) {
-    const Real w = weight(i);
-    sw += w;
-    mx += w * p_.x_m[i];
-    my += w * p_.y_m[i];
-    mb += w * p_.heading_bias_rad[i];
-    ms += w * p_.step_scale[i];
-  }
-  const Real inv = Real(1) / sw;
-  e.mean_m = {mx * inv, my * inv};
-  e.heading_bias_rad = mb * inv;
-  e.step_scale = ms * inv;
-  Real cxx = 0, cxy = 0, cyy = 0;
-  for (std::size_t i = 0; i < n_; ++i) {
-    const Real w = weight(i) * inv;
-    const Real dx = p_.x_m[i] - e.mean_m.x;
-    const Real dy = p_.y_m[i] - e.mean_m.y;
-    cxx += w * dx * dx;
-    cxy += w * dx * dy;
-    cyy += w * dy * dy;
+  // One pass, one weight per particle: the moments are taken about the first particle (inside
+  // the cloud, as a rule), so E[d^2] - E[d]^2 cancels few digits; when it would cancel more
+  // than three (the first particle far out in a tight cloud) a second pass about the mean
+  // computes the covariance exactly.
+  const Real x0 = p_.x_m[0];
+  const Real y0 = p_.y_m[0];
+  const Moments m = uniform_ ? moments<true>(p_, n_, x0, y0) : moments<false>(p_, n_, x0, y0);
+  const Real inv = Real(1) / m.sw;
+  const Real dx = m.mx * inv;
+  const Real dy = m.my * inv;
+  e.mean_m = {x0 + dx, y0 + dy};
+  e.heading_bias_rad = m.mb * inv;
+  e.step_scale = m.ms * inv;
+  Real cxx = std::max(Real(0), m.sxx * inv - dx * dx);
+  Real cyy = std::max(Real(0), m.syy * inv - dy * dy);
+  Real cxy = m.sxy * inv - dx * dy;
+  constexpr Real kMaxCancellation = Real(1000);
+  if (m.sxx * inv > kMaxCancellation * cxx || m.syy * inv > kMaxCancellation * cyy) {
+    const Moments c = uniform_ ? moments<true>(p_, n_, e.mean_m.x, e.mean_m.y)
+                               : moments<false>(p_, n_, e.mean_m.x, e.mean_m.y);
+    cxx = c.sxx * inv;
+    cxy = c.sxy * inv;
+    cyy = c.syy * inv;
   }
   e.covariance_m2 = {cxx, cxy, cxy, cyy};
   e.ess = diag_.last_ess;
