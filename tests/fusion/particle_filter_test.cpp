@@ -128,6 +128,97 @@ TEST(ParticleFilter, TheEstimateMatchesATwoPassMomentInDouble) {
   }
 }
 
+/// The prediction as the filter computed it before its SIMD lanes: one serial xoshiro128+
+/// stream, two nibble-sum variates per draw, libm's rotation. The reference for the lanes.
+struct SerialPrediction {
+  std::vector<double> x, y, bias, scale;
+  Rng rng;
+  SerialPrediction(std::size_t n, std::uint64_t seed) : x(n, 1.0), y(n, 1.0), bias(n), scale(n, 1.0), rng(seed) {}
+  void pair(double* a, double* b) {
+    const std::uint32_t u = rng.next_u32();
+    const std::uint32_t pairs = (u & 0x0F0F0F0Fu) + ((u >> 4) & 0x0F0F0F0Fu);
+    const std::uint32_t quads = (pairs & 0x00FF00FFu) + ((pairs >> 8) & 0x00FF00FFu);
+    *a = (static_cast<double>(quads & 0xFFFFu) - 30) / 9.21954445729288731;
+    *b = (static_cast<double>(quads >> 16) - 30) / 9.21954445729288731;
+  }
+  void step(double length, double heading, const ParticleFilterConfig& c) {
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      double nh, nl, wb, ws, ex, ey;
+      pair(&nh, &nl);
+      pair(&wb, &ws);
+      pair(&ex, &ey);
+      bias[i] += wb * static_cast<double>(c.heading_bias_walk_rad);
+      scale[i] += ws * static_cast<double>(c.step_scale_walk);
+      const double h = heading + bias[i] + nh * static_cast<double>(c.heading_sigma_rad);
+      const double l = length * scale[i] + nl * static_cast<double>(c.step_length_sigma_m);
+      x[i] += l * std::cos(h) + ex * static_cast<double>(c.position_sigma_m);
+      y[i] += l * std::sin(h) + ey * static_cast<double>(c.position_sigma_m);
+    }
+  }
+};
+
+struct CloudMoments {
+  double mean[4] = {0, 0, 0, 0}, sd[4] = {0, 0, 0, 0};
+};
+
+CloudMoments moments_of(const std::vector<const std::vector<double>*>& columns) {
+  CloudMoments m;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const std::vector<double>& v = *columns[k];
+    double s = 0, s2 = 0;
+    for (double e : v) s += e;
+    m.mean[k] = s / static_cast<double>(v.size());
+    for (double e : v) s2 += (e - m.mean[k]) * (e - m.mean[k]);
+    m.sd[k] = std::sqrt(s2 / static_cast<double>(v.size()));
+  }
+  return m;
+}
+
+TEST(ParticleFilter, TheLanePredictionHasTheSerialPredictionsStatistics) {
+  // best's prediction (heading-bias and step-scale states, diffusion) for 300 steps of a
+  // curving walk, no updates: the cloud's mean and spread of x, y, bias and scale match the
+  // serial reference within 5 standard errors (a mean's is sd / sqrt(N), a spread's about
+  // sd / sqrt(2N)), each started from the same initial states. Not bit equality: the lanes
+  // draw from other streams.
+  constexpr std::size_t n = 2000;
+  ParticleFilterConfig cfg;
+  cfg.particles = n;
+  cfg.estimate_heading_bias = true;
+  cfg.estimate_step_scale = true;
+  cfg.position_sigma_m = Real(0.05);
+  cfg.heading_bias_walk_rad = Real(0.01);
+  cfg.step_scale_walk = Real(0.005);
+  Fixture f;
+  ParticleFilter pf(cfg, f.storage->buffers());
+  ASSERT_EQ(pf.reset({1, 1}, 0), Status::kOk);
+  SerialPrediction ref(n, 77);
+  for (std::size_t i = 0; i < n; ++i) {
+    ref.bias[i] = static_cast<double>(pf.buffers().heading_bias_rad[i]);
+    ref.scale[i] = static_cast<double>(pf.buffers().step_scale[i]);
+  }
+  for (int k = 0; k < 300; ++k) {
+    const double heading = 0.02 * k;
+    ASSERT_EQ(pf.predict_step(Real(0.7), static_cast<Real>(heading)), Status::kOk);
+    ref.step(0.7, heading, cfg);
+  }
+  std::vector<double> x(n), y(n), b(n), s(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = static_cast<double>(pf.buffers().x_m[i]);
+    y[i] = static_cast<double>(pf.buffers().y_m[i]);
+    b[i] = static_cast<double>(pf.buffers().heading_bias_rad[i]);
+    s[i] = static_cast<double>(pf.buffers().step_scale[i]);
+  }
+  const CloudMoments lanes = moments_of({&x, &y, &b, &s});
+  const CloudMoments serial = moments_of({&ref.x, &ref.y, &ref.bias, &ref.scale});
+  const char* names[4] = {"x", "y", "bias", "scale"};
+  for (std::size_t k = 0; k < 4; ++k) {
+    const double sd = serial.sd[k];
+    ASSERT_GT(sd, 0) << names[k];
+    EXPECT_NEAR(lanes.mean[k], serial.mean[k], 5 * sd * std::sqrt(2.0 / n)) << names[k];
+    EXPECT_NEAR(lanes.sd[k], sd, 5 * sd / std::sqrt(n)) << names[k];
+  }
+}
+
 TEST(ParticleFilter, WeightsSumToOneAfterEveryUpdate) {
   Fixture f;
   ParticleFilterConfig cfg;

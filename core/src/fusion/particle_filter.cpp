@@ -92,7 +92,7 @@ ParticleFilterConfig ParticleFilterConfig::seed_preset() {
 }
 
 ParticleFilter::ParticleFilter(const ParticleFilterConfig& config, ParticleBuffers buffers)
-    : config_(config), p_(buffers), n_(config.particles), rng_(config.seed) {
+    : config_(config), p_(buffers), n_(config.particles), rng_(config.seed), lanes_(config.seed) {
   ok_ = p_.x_m && p_.y_m && p_.log_weight && p_.heading_bias_rad && p_.step_scale &&
         config.validate(p_.capacity) == Status::kOk;
   if (ok_) (void)reset({0, 0}, config_.init_radius_m);
@@ -143,55 +143,159 @@ Status ParticleFilter::reset_uniform(Vec2 lo, Vec2 hi) {
 
 namespace {
 
-/// The prediction loop, specialised at compile time on which states are estimated so that the
-/// seed preset's loop reads and writes positions only.
+constexpr std::size_t K = kParticleLanes;
+
+/// Two approximately standard normal variates per lane from one draw per lane (the nibble sums
+/// of irwin_hall_pair, lane-wise).
+inline void irwin_hall_pair_lanes(RngLanes<K>& rng, Real* a, Real* b) {
+  std::uint32_t u[K];
+  rng.next_u32(u);
+  for (std::size_t l = 0; l < K; ++l) {
+    const std::uint32_t pairs = (u[l] & 0x0F0F0F0Fu) + ((u[l] >> 4) & 0x0F0F0F0Fu);
+    const std::uint32_t quads = (pairs & 0x00FF00FFu) + ((pairs >> 8) & 0x00FF00FFu);
+    a[l] = static_cast<Real>(static_cast<std::int32_t>(quads & 0xFFFFu) - 30) * kNibbleScale;
+    b[l] = static_cast<Real>(static_cast<std::int32_t>(quads >> 16) - 30) * kNibbleScale;
+  }
+}
+
+struct PredictArgs {
+  Real length_m, c0, s0, bias_ref;
+  Real sh, sl, sp, bias_walk, scale_walk;
+};
+
+#if !(defined(__ARM_ARCH_PROFILE) && __ARM_ARCH_PROFILE == 'M')
+/// One chunk of `count` (<= K) particles from i0: every stage a loop over the lanes, so the
+/// full chunks (count == K, a constant) vectorise. The rotation is the small-angle polynomial
+/// unless some lane's angle is beyond its range; then fast_sincos for the chunk (no libm).
+template <bool kBias, bool kScale, bool kDiffuse, bool kFull>
+inline void predict_chunk(RngLanes<K>& rng, const ParticleBuffers& p, std::size_t i0, std::size_t count,
+                          const PredictArgs& a, Real* bias_sum) {
+  const std::size_t c = kFull ? K : count;
+  Real n_heading[K], n_length[K], walk_b[K], walk_s[K], ex[K], ey[K];
+  irwin_hall_pair_lanes(rng, n_heading, n_length);
+  if (kBias || kScale) irwin_hall_pair_lanes(rng, walk_b, walk_s);
+  if (kDiffuse) irwin_hall_pair_lanes(rng, ex, ey);
+  Real d[K], length[K];
+  std::int32_t wide = 0;  // an integer OR: a float max would keep the loop from vectorising
+  for (std::size_t l = 0; l < c; ++l) {
+    const std::size_t i = i0 + l;
+    d[l] = n_heading[l] * a.sh;
+    length[l] = a.length_m;
+    if (kBias) {
+      const Real b = p.heading_bias_rad[i] + walk_b[l] * a.bias_walk;
+      p.heading_bias_rad[i] = b;
+      d[l] += b - a.bias_ref;
+      bias_sum[l] += b;
+    }
+    if (kScale) {
+      const Real s = p.step_scale[i] + walk_s[l] * a.scale_walk;
+      p.step_scale[i] = s;
+      length[l] *= s;
+    }
+    length[l] += n_length[l] * a.sl;
+    wide |= static_cast<std::int32_t>(std::fabs(d[l]) >= Real(0.6));
+  }
+  Real cd[K], sd[K];
+  if (!wide) {
+    for (std::size_t l = 0; l < c; ++l) {
+      const Real d2 = d[l] * d[l];
+      cd[l] = Real(1) - d2 * (Real(0.5) - d2 * Real(1.0 / 24));
+      sd[l] = d[l] * (Real(1) - d2 * (Real(1.0 / 6) - d2 * Real(1.0 / 120)));
+    }
+  } else {
+    for (std::size_t l = 0; l < c; ++l) fast_sincos(d[l], &sd[l], &cd[l]);
+  }
+  for (std::size_t l = 0; l < c; ++l) {
+    const std::size_t i = i0 + l;
+    const Real cos_h = a.c0 * cd[l] - a.s0 * sd[l];
+    const Real sin_h = a.s0 * cd[l] + a.c0 * sd[l];
+    p.x_m[i] += length[l] * cos_h;
+    p.y_m[i] += length[l] * sin_h;
+    if (kDiffuse) {
+      p.x_m[i] += ex[l] * a.sp;
+      p.y_m[i] += ey[l] * a.sp;
+    }
+  }
+}
+#endif
+
+#if defined(__ARM_ARCH_PROFILE) && __ARM_ARCH_PROFILE == 'M'
+/// On a microcontroller's scalar FPU the staging arrays above cost loads and stores and the
+/// unrolled lanes cost flash: each particle is predicted whole, drawing its lane's three numbers
+/// in a row. Lane streams are independent, so every particle gets the noise it gets on the host
+/// (the rotation's polynomial is chosen per particle here, per chunk there: 1e-5 m apart).
+inline std::uint32_t pair_levels(std::uint32_t u) {
+  const std::uint32_t pairs = (u & 0x0F0F0F0Fu) + ((u >> 4) & 0x0F0F0F0Fu);
+  return (pairs & 0x00FF00FFu) + ((pairs >> 8) & 0x00FF00FFu);
+}
+inline Real level_lo(std::uint32_t q) { return static_cast<Real>(static_cast<std::int32_t>(q & 0xFFFFu) - 30) * kNibbleScale; }
+inline Real level_hi(std::uint32_t q) { return static_cast<Real>(static_cast<std::int32_t>(q >> 16) - 30) * kNibbleScale; }
+
+template <bool kBias, bool kScale, bool kDiffuse, bool kFull>
+inline void predict_chunk(RngLanes<K>& rng, const ParticleBuffers& p, std::size_t i0, std::size_t count,
+                          const PredictArgs& a, Real* bias_sum) {
+  constexpr int kDraws = 1 + ((kBias || kScale) ? 1 : 0) + (kDiffuse ? 1 : 0);
+  for (std::size_t l = 0; l < K; ++l) {
+    std::uint32_t u[3];
+    rng.next_u32_lane(l, u, kDraws);  // every lane draws, as on the host, also past `count`
+    if (!kFull && l >= count) continue;
+    const std::size_t i = i0 + l;
+    const std::uint32_t q0 = pair_levels(u[0]);
+    Real d = level_lo(q0) * a.sh;
+    Real length = a.length_m;
+    if (kBias || kScale) {
+      const std::uint32_t q1 = pair_levels(u[1]);
+      if (kBias) {
+        const Real b = p.heading_bias_rad[i] + level_lo(q1) * a.bias_walk;
+        p.heading_bias_rad[i] = b;
+        d += b - a.bias_ref;
+        bias_sum[0] += b;
+      }
+      if (kScale) {
+        const Real sc = p.step_scale[i] + level_hi(q1) * a.scale_walk;
+        p.step_scale[i] = sc;
+        length *= sc;
+      }
+    }
+    length += level_hi(q0) * a.sl;
+    Real c = 0;
+    Real s = 0;
+    rotate_small(a.c0, a.s0, d, &c, &s);
+    p.x_m[i] += length * c;
+    p.y_m[i] += length * s;
+    if (kDiffuse) {
+      const std::uint32_t q2 = pair_levels(u[kDraws - 1]);
+      p.x_m[i] += level_lo(q2) * a.sp;
+      p.y_m[i] += level_hi(q2) * a.sp;
+    }
+  }
+}
+#endif
+
+/// The prediction with heading-bias and/or step-scale states, specialised at compile time on
+/// which states are estimated. Particle i draws from lane i % K.
 /// Each particle's heading is heading + bias_ref + (its bias - bias_ref) + noise: (c0, s0) is
 /// the rotation to heading + bias_ref, so the per-particle angle is the bias's distance from
 /// the reference. Returns the cloud's mean bias after the walk, the next step's reference.
 template <bool kBias, bool kScale, bool kDiffuse>
-Real predict_loop(Rng* rng_state, const ParticleBuffers& p, std::size_t n, Real length_m,
-                  Real c0, Real s0, Real bias_ref, const ParticleFilterConfig& cfg) {
-  Rng rng = *rng_state;  // a local copy keeps the generator's state in registers
-  Real* const x = p.x_m;
-  Real* const y = p.y_m;
-  Real* const bias = p.heading_bias_rad;
-  Real* const scale = p.step_scale;
-  const Real sh = cfg.heading_sigma_rad;
-  const Real sl = cfg.step_length_sigma_m;
-  const Real sp = cfg.position_sigma_m;
-  const Real bias_walk = cfg.heading_bias_walk_rad;
-  const Real scale_walk = cfg.step_scale_walk;
-  Real bias_sum = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    Real n_heading = 0;
-    Real n_length = 0;
-    irwin_hall_pair(rng, &n_heading, &n_length);
-    Real d = n_heading * sh;
-    Real length = length_m;
-    if (kBias || kScale) {
-      Real walk_b = 0;
-      Real walk_s = 0;
-      irwin_hall_pair(rng, &walk_b, &walk_s);
-      if (kBias) {
-        bias[i] += walk_b * bias_walk;
-        d += bias[i] - bias_ref;
-        bias_sum += bias[i];
-      }
-      if (kScale) {
-        scale[i] += walk_s * scale_walk;
-        length *= scale[i];
-      }
-    }
-    length += n_length * sl;
-    Real c = 0;
-    Real s = 0;
-    rotate_small(c0, s0, d, &c, &s);
-    x[i] += length * c;
-    y[i] += length * s;
-    if (kDiffuse) diffuse(rng, &x[i], &y[i], sp);
-  }
-  *rng_state = rng;
-  return kBias ? bias_sum / static_cast<Real>(n) : Real(0);
+Real predict_loop(RngLanes<K>* rng, const ParticleBuffers& p, std::size_t n, Real length_m, Real c0,
+                  Real s0, Real bias_ref, const ParticleFilterConfig& cfg) {
+  const PredictArgs a{length_m,
+                      c0,
+                      s0,
+                      bias_ref,
+                      cfg.heading_sigma_rad,
+                      cfg.step_length_sigma_m,
+                      cfg.position_sigma_m,
+                      cfg.heading_bias_walk_rad,
+                      cfg.step_scale_walk};
+  Real bias_sum[K] = {};
+  std::size_t i0 = 0;
+  for (; i0 + K <= n; i0 += K) predict_chunk<kBias, kScale, kDiffuse, true>(*rng, p, i0, K, a, bias_sum);
+  if (i0 < n) predict_chunk<kBias, kScale, kDiffuse, false>(*rng, p, i0, n - i0, a, bias_sum);
+  Real total = 0;
+  for (std::size_t l = 0; l < K; ++l) total += bias_sum[l];
+  return kBias ? total / static_cast<Real>(n) : Real(0);
 }
 
 /// Without bias and scale states the per-step noise takes 61 x 61 discrete values (the nibble
@@ -248,13 +352,13 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
       predict_loop_tabulated<false>(&rng_, p_, n_, length_m, c0, s0, config_);
     }
   } else if (bias && scale && diffuse) {
-    bias_ref_ = predict_loop<true, true, true>(&rng_, p_, n_, length_m, c0, s0, ref, config_);
+    bias_ref_ = predict_loop<true, true, true>(&lanes_, p_, n_, length_m, c0, s0, ref, config_);
   } else if (bias && scale) {
-    bias_ref_ = predict_loop<true, true, false>(&rng_, p_, n_, length_m, c0, s0, ref, config_);
+    bias_ref_ = predict_loop<true, true, false>(&lanes_, p_, n_, length_m, c0, s0, ref, config_);
   } else if (bias) {
-    bias_ref_ = predict_loop<true, false, true>(&rng_, p_, n_, length_m, c0, s0, ref, config_);
+    bias_ref_ = predict_loop<true, false, true>(&lanes_, p_, n_, length_m, c0, s0, ref, config_);
   } else {
-    (void)predict_loop<false, true, true>(&rng_, p_, n_, length_m, c0, s0, ref, config_);
+    (void)predict_loop<false, true, true>(&lanes_, p_, n_, length_m, c0, s0, ref, config_);
   }
   apply_bounds();
   return Status::kOk;

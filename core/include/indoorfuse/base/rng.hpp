@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 #include "indoorfuse/base/real.hpp"
@@ -18,16 +19,21 @@ class Rng {
   explicit Rng(std::uint64_t seed = 0x1d00f05eULL) { reseed(seed); }
 
   void reseed(std::uint64_t seed) {
+    expand_seed(seed, s_);
+    has_spare_ = false;
+  }
+
+  /// The four state words for `seed` (SplitMix64); never all zero, a fixed point.
+  static void expand_seed(std::uint64_t seed, std::uint32_t* state) {
     std::uint64_t x = seed;
-    for (std::uint32_t& word : s_) {
+    for (int k = 0; k < 4; ++k) {
       x += 0x9E3779B97F4A7C15ULL;
       std::uint64_t z = x;
       z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
       z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-      word = static_cast<std::uint32_t>((z ^ (z >> 31)) >> 16);
+      state[k] = static_cast<std::uint32_t>((z ^ (z >> 31)) >> 16);
     }
-    if ((s_[0] | s_[1] | s_[2] | s_[3]) == 0) s_[0] = 1;  // the all-zero state is a fixed point
-    has_spare_ = false;
+    if ((state[0] | state[1] | state[2] | state[3]) == 0) state[0] = 1;
   }
 
   std::uint32_t next_u32() {
@@ -74,6 +80,63 @@ class Rng {
   std::uint32_t s_[4]{};
   Real spare_ = 0;
   bool has_spare_ = false;
+};
+
+/// K independent xoshiro128+ generators side by side, their state words in structure-of-arrays
+/// form, so that one draw for all K lanes is K-wide integer arithmetic a compiler maps onto SIMD
+/// registers. Lane l is seeded with seed + l + 1 through SplitMix64 (independent streams).
+template <std::size_t K>
+class RngLanes {
+ public:
+  explicit RngLanes(std::uint64_t seed = 0x1d00f05eULL) { reseed(seed); }
+
+  void reseed(std::uint64_t seed) {
+    for (std::size_t l = 0; l < K; ++l) {
+      std::uint32_t w[4];
+      Rng::expand_seed(seed + l + 1, w);
+      s0_[l] = w[0];
+      s1_[l] = w[1];
+      s2_[l] = w[2];
+      s3_[l] = w[3];
+    }
+  }
+
+  /// `draws` consecutive draws of lane l alone into out[0..draws): the numbers next_u32 would
+  /// give that lane over as many calls (for a scalar loop that finishes one lane at a time).
+  void next_u32_lane(std::size_t l, std::uint32_t* out, int draws) {
+    std::uint32_t s0 = s0_[l], s1 = s1_[l], s2 = s2_[l], s3 = s3_[l];
+    for (int k = 0; k < draws; ++k) {
+      out[k] = s0 + s3;
+      const std::uint32_t t = s1 << 9;
+      s2 ^= s0;
+      s3 ^= s1;
+      s1 ^= s2;
+      s0 ^= s3;
+      s2 ^= t;
+      s3 = (s3 << 11) | (s3 >> 21);
+    }
+    s0_[l] = s0;
+    s1_[l] = s1;
+    s2_[l] = s2;
+    s3_[l] = s3;
+  }
+
+  /// One draw per lane into out[0..K).
+  void next_u32(std::uint32_t* out) {
+    for (std::size_t l = 0; l < K; ++l) {
+      out[l] = s0_[l] + s3_[l];
+      const std::uint32_t t = s1_[l] << 9;
+      s2_[l] ^= s0_[l];
+      s3_[l] ^= s1_[l];
+      s1_[l] ^= s2_[l];
+      s0_[l] ^= s3_[l];
+      s2_[l] ^= t;
+      s3_[l] = (s3_[l] << 11) | (s3_[l] >> 21);
+    }
+  }
+
+ private:
+  std::uint32_t s0_[K]{}, s1_[K]{}, s2_[K]{}, s3_[K]{};
 };
 
 }  // namespace indoorfuse

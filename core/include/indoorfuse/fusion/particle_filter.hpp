@@ -46,6 +46,10 @@
 
 namespace indoorfuse::fusion {
 
+/// Particles the prediction handles side by side, each lane with its own random stream: 8
+/// floats fill an AVX register (two SSE ones); on a scalar FPU the lanes are a loop.
+constexpr std::size_t kParticleLanes = 8;
+
 /// Caller-owned particle arrays (structure of arrays), each of `capacity` elements.
 struct ParticleBuffers {
   Real* x_m = nullptr;
@@ -205,6 +209,8 @@ class ParticleFilter {
   std::size_t n_ = 0;
   bool ok_ = false;
   Rng rng_;
+  /// The prediction's noise: one generator per SIMD lane (kParticleLanes particles at a time).
+  RngLanes<kParticleLanes> lanes_;
   ParticleDiagnostics diag_;
   /// After resampling every weight is 1/N and log_weight[] holds scratch: updates then start
   /// from zero instead of reading it.
