@@ -11,6 +11,11 @@ option(INDOORFUSE_FUZZ "Build the libFuzzer harnesses and their ctest runs (clan
 option(INDOORFUSE_BUILD_MCU_PROBE "Build the Cortex-M probe image (cross builds only)" OFF)
 option(INDOORFUSE_WERROR "Treat warnings as errors in core/" ON)
 option(INDOORFUSE_BUILD_QEMU_TESTS "Build the Cortex-M test image and run it under QEMU (cross builds only)" OFF)
+# The particle filter's loops are written for SIMD lanes and vectorise in the portable build
+# (x86-64 baseline: SSE2). A host build may allow wider registers for the core: avx2 (AVX2 and
+# FMA; x86-64-v3 machines) or native (-march=native, this machine only). Not for cross builds.
+set(INDOORFUSE_HOST_SIMD "portable" CACHE STRING "Core's SIMD on the host: portable, avx2 or native")
+set_property(CACHE INDOORFUSE_HOST_SIMD PROPERTY STRINGS portable avx2 native)
 
 include(cmake/warnings.cmake)
 

@@ -19,4 +19,13 @@ function(indoorfuse_set_core_options target)
   # turn the particle loops' clamps (a ? b : c on floats) into branch-free min/max and
   # vectorise the loops. Results are IEEE as before (no fast-math reassociation).
   target_compile_options(${target} PRIVATE -fno-trapping-math)
+  if(NOT CMAKE_CROSSCOMPILING AND DEFINED INDOORFUSE_HOST_SIMD)
+    if(INDOORFUSE_HOST_SIMD STREQUAL "avx2")
+      target_compile_options(${target} PRIVATE -mavx2 -mfma)
+    elseif(INDOORFUSE_HOST_SIMD STREQUAL "native")
+      target_compile_options(${target} PRIVATE -march=native)
+    elseif(NOT INDOORFUSE_HOST_SIMD STREQUAL "portable")
+      message(FATAL_ERROR "INDOORFUSE_HOST_SIMD must be portable, avx2 or native, not '${INDOORFUSE_HOST_SIMD}'")
+    endif()
+  endif()
 endfunction()

@@ -29,6 +29,7 @@ Status ParticleFilter::update_fix(Vec2 fix, Real sigma_m) {
     const Real* const px = p_.x_m;
     const Real* const py = p_.y_m;
     const Real k2 = k * Real(1.44269504088896341);  // e^(k d^2) = 2^(k log2(e) d^2)
+#if INDOORFUSE_PF_SCALAR
     Real cumulative = 0;
     for (std::size_t i = 0; i < n_; ++i) {
       const Real dx = px[i] - fix.x;
@@ -36,6 +37,15 @@ Status ParticleFilter::update_fix(Vec2 fix, Real sigma_m) {
       cumulative += fast_exp2_nonpositive(k2 * (dx * dx + dy * dy));
       cum[i] = cumulative;
     }
+#else
+    for (std::size_t i = 0; i < n_; ++i) {  // straight-line: vectorises
+      const Real dx = px[i] - fix.x;
+      const Real dy = py[i] - fix.y;
+      cum[i] = fast_exp2_nonpositive(k2 * (dx * dx + dy * dy));
+    }
+    detail::inclusive_prefix_sum(cum, n_);
+    const Real cumulative = cum[n_ - 1];
+#endif
     ++diag_.updates;
     const Real log_total = cumulative > 0 ? std::log(cumulative) : kImpossible;
     diag_.last_max_log_likelihood = log_total;  // log of the sum: bounds the best from above
@@ -181,15 +191,24 @@ void ParticleFilter::normalise() {
 
 void ParticleFilter::normalise(Real max_lw) {
   if (uniform_) return;
-  Real sum = 0;
-  Real sum_sq = 0;
-  for (std::size_t i = 0; i < n_; ++i) {
-    const Real w = fast_exp_nonpositive(p_.log_weight[i] - max_lw);
-    sum += w;
-    sum_sq += w * w;
+  detail::LaneSum sums, squares;  // per-lane partial sums: the loop vectorises
+  std::size_t i = 0;
+  for (; i + detail::kLanes <= n_; i += detail::kLanes) {
+    for (std::size_t l = 0; l < detail::kLanes; ++l) {
+      const Real w = fast_exp_nonpositive(p_.log_weight[i + l] - max_lw);
+      sums.lane[l] += w;
+      squares.lane[l] += w * w;
+    }
   }
+  for (; i < n_; ++i) {
+    const Real w = fast_exp_nonpositive(p_.log_weight[i] - max_lw);
+    sums.lane[0] += w;
+    squares.lane[0] += w * w;
+  }
+  const Real sum = sums.value();
+  const Real sum_sq = squares.value();
   const Real offset = max_lw + std::log(sum);
-  for (std::size_t i = 0; i < n_; ++i) p_.log_weight[i] -= offset;
+  for (std::size_t k = 0; k < n_; ++k) p_.log_weight[k] -= offset;
   diag_.last_ess = sum * sum / sum_sq;
 }
 
@@ -198,15 +217,23 @@ void ParticleFilter::resample_from_log_weights(Real max_lw) {
   if (uniform_) {
     for (std::size_t i = 0; i < n_; ++i) slot[i] = static_cast<Real>(i + 1);
   } else {
-    Real cumulative = 0;
-    Real sum_sq = 0;
-    for (std::size_t i = 0; i < n_; ++i) {
-      const Real w = fast_exp_nonpositive(slot[i] - max_lw);
-      cumulative += w;
-      sum_sq += w * w;
-      slot[i] = cumulative;
+    detail::LaneSum squares;
+    std::size_t i = 0;
+    for (; i + detail::kLanes <= n_; i += detail::kLanes) {  // vectorises
+      for (std::size_t l = 0; l < detail::kLanes; ++l) {
+        const Real w = fast_exp_nonpositive(slot[i + l] - max_lw);
+        squares.lane[l] += w * w;
+        slot[i + l] = w;
+      }
     }
-    diag_.last_ess = cumulative * cumulative / sum_sq;
+    for (; i < n_; ++i) {
+      const Real w = fast_exp_nonpositive(slot[i] - max_lw);
+      squares.lane[0] += w * w;
+      slot[i] = w;
+    }
+    detail::inclusive_prefix_sum(slot, n_);
+    const Real cumulative = slot[n_ - 1];
+    diag_.last_ess = cumulative * cumulative / squares.value();
   }
   resample_from_cumulative();
 }
@@ -233,16 +260,28 @@ void ParticleFilter::resample_from_cumulative() {
     return c;
   };
   const auto n = static_cast<Count>(n_);
+  const std::size_t last = n_ - 1;  // n_ >= 1
+  // Positions at or below C_i: floor(C_i N / total - u + 1); the argument is positive, so
+  // truncation is the floor. C_i does not decrease, so neither does `below`.
+  const auto below_at = [&](std::size_t i) {
+    const auto below = static_cast<Count>(static_cast<std::int32_t>(slot[i] * scale - u0 + Real(1)));
+    return below > n ? n : below;
+  };
+#if INDOORFUSE_PF_SCALAR
   Count below_prev = 0;
-  for (std::size_t i = 0; i + 1 < n_; ++i) {
-    // Positions at or below C_i: floor(C_i N / total - u + 1); the argument is positive, so
-    // truncation is the floor. C_i does not decrease, so neither does `below`.
-    auto below = static_cast<Count>(static_cast<std::int32_t>(slot[i] * scale - u0 + Real(1)));
-    below = below > n ? n : below;
+  for (std::size_t i = 0; i < last; ++i) {
+    const Count below = below_at(i);
     put(&slot[i], below - below_prev);
     below_prev = below;
   }
-  put(&slot[n_ - 1], n - below_prev);  // the last count is pinned: the counts sum to N
+  put(&slot[last], n - below_prev);  // the last count is pinned: the counts sum to N
+#else
+  // Two straight-line passes (both vectorise): the positions at or below each C_i, then,
+  // from the end down, the differences of neighbours.
+  for (std::size_t i = 0; i < last; ++i) put(&slot[i], below_at(i));
+  put(&slot[last], n);  // the last is pinned: the counts sum to N
+  for (std::size_t i = last; i > 0; --i) put(&slot[i], get(&slot[i]) - get(&slot[i - 1]));
+#endif
   // In place: each surplus copy overwrites a particle without offspring. Bias and scale are
   // copied only when they are states (otherwise they are the same constant everywhere).
   const bool states = config_.estimate_heading_bias || config_.estimate_step_scale;
