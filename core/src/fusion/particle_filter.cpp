@@ -102,6 +102,7 @@ Real ParticleFilter::gaussian() { return irwin_hall(rng_); }
 
 void ParticleFilter::spread(Vec2 centre, Real radius, bool keep_states) {
   uniform_ = true;
+  estimate_cached_ = false;
   if (!keep_states) bias_ref_ = 0;  // fresh biases are centred on zero
   for (std::size_t i = 0; i < n_; ++i) {
     const Real r = radius * std::sqrt(rng_.uniform());
@@ -338,6 +339,7 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
   if (!ok_) return Status::kInvalidConfig;
   if (!is_finite(length_m) || !is_finite(heading_rad)) return Status::kNonFiniteInput;
   if (length_m < 0) return Status::kInvalidArgument;
+  estimate_cached_ = false;
   const bool bias = config_.estimate_heading_bias;
   const bool scale = config_.estimate_step_scale;
   const bool diffuse = config_.position_sigma_m > 0;
@@ -368,6 +370,7 @@ Status ParticleFilter::predict_random_walk(Real sigma_m) {
   if (!ok_) return Status::kInvalidConfig;
   if (!is_finite(sigma_m)) return Status::kNonFiniteInput;
   if (sigma_m < 0) return Status::kInvalidArgument;
+  estimate_cached_ = false;
   Rng rng = rng_;
   for (std::size_t i = 0; i < n_; ++i) diffuse(rng, &p_.x_m[i], &p_.y_m[i], sigma_m);
   rng_ = rng;

@@ -14,10 +14,73 @@ namespace indoorfuse::fusion {
 using detail::kImpossible;
 using detail::kTenLog10PerLog2Sq;
 
+/// The weighted sums of estimate(): positions about (x0, y0), biases and scales as they are.
+struct ParticleFilter::Moments {
+  Real sw = 0, mx = 0, my = 0, mb = 0, ms = 0, sxx = 0, sxy = 0, syy = 0;
+  void add(Real w, Real dx, Real dy, Real b, Real s) {
+    sw += w;
+    mx += w * dx;
+    my += w * dy;
+    mb += w * b;
+    ms += w * s;
+    sxx += w * dx * dx;
+    sxy += w * dx * dy;
+    syy += w * dy * dy;
+  }
+};
+
+namespace {
+
+using Moments = ParticleFilter::Moments;
+
+template <bool kUniform>
+Moments moments(const ParticleBuffers& p, std::size_t n, Real x0, Real y0) {
+  const Real uniform_w = Real(1) / static_cast<Real>(n);
+  Moments m;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Real w = kUniform ? uniform_w : fast_exp(p.log_weight[i]);
+    m.add(w, p.x_m[i] - x0, p.y_m[i] - y0, p.heading_bias_rad[i], p.step_scale[i]);
+  }
+  return m;
+}
+
+/// Moments kept per lane, for the normaliser's vectorised loop.
+struct LaneMoments {
+  Real sw[detail::kLanes] = {}, mx[detail::kLanes] = {}, my[detail::kLanes] = {}, mb[detail::kLanes] = {},
+       ms[detail::kLanes] = {}, sxx[detail::kLanes] = {}, sxy[detail::kLanes] = {}, syy[detail::kLanes] = {};
+  void add(std::size_t l, Real w, Real dx, Real dy, Real b, Real s) {
+    sw[l] += w;
+    mx[l] += w * dx;
+    my[l] += w * dy;
+    mb[l] += w * b;
+    ms[l] += w * s;
+    sxx[l] += w * dx * dx;
+    sxy[l] += w * dx * dy;
+    syy[l] += w * dy * dy;
+  }
+  Moments total() const {
+    Moments m;
+    for (std::size_t l = 0; l < detail::kLanes; ++l) {
+      m.sw += sw[l];
+      m.mx += mx[l];
+      m.my += my[l];
+      m.mb += mb[l];
+      m.ms += ms[l];
+      m.sxx += sxx[l];
+      m.sxy += sxy[l];
+      m.syy += syy[l];
+    }
+    return m;
+  }
+};
+
+}  // namespace
+
 Status ParticleFilter::update_fix(Vec2 fix, Real sigma_m) {
   if (!ok_) return Status::kInvalidConfig;
   if (!is_finite(fix.x) || !is_finite(fix.y) || !is_finite(sigma_m)) return Status::kNonFiniteInput;
   if (!(sigma_m > 0)) return Status::kInvalidArgument;
+  estimate_cached_ = false;
   const Real k = Real(-0.5) / (sigma_m * sigma_m);
   if (uniform_ && config_.resample == ResamplePolicy::kEveryUpdate) {
     // The seed's loop (uniform weights after the last resampling, resampling after this
@@ -102,6 +165,7 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
     rssi[j] = b.rssi_dbm;
   }
   const std::size_t m = beacons.size();
+  estimate_cached_ = false;
   // In residual / (sqrt(2) sigma) units the cap at c sigma is c^2 / 2; "off" is a cap no
   // residual reaches.
   const Real cap = config_.rssi_outlier_cap_sigma > 0
@@ -191,25 +255,46 @@ void ParticleFilter::normalise() {
 
 void ParticleFilter::normalise(Real max_lw) {
   if (uniform_) return;
-  detail::LaneSum sums, squares;  // per-lane partial sums: the loop vectorises
+#if INDOORFUSE_PF_SCALAR
+  Real sum = 0;
+  Real sum_sq = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const Real w = fast_exp_nonpositive(p_.log_weight[i] - max_lw);
+    sum += w;
+    sum_sq += w * w;
+  }
+#else
+  // Per-lane partial sums (the loop vectorises), and the estimate's moments from the same
+  // weights, so that the estimate after an update costs no second pass.
+  detail::LaneSum squares;
+  LaneMoments moments_lanes;
+  const Real x0 = p_.x_m[0];
+  const Real y0 = p_.y_m[0];
   std::size_t i = 0;
   for (; i + detail::kLanes <= n_; i += detail::kLanes) {
     for (std::size_t l = 0; l < detail::kLanes; ++l) {
-      const Real w = fast_exp_nonpositive(p_.log_weight[i + l] - max_lw);
-      sums.lane[l] += w;
+      const std::size_t k = i + l;
+      const Real w = fast_exp_nonpositive(p_.log_weight[k] - max_lw);
       squares.lane[l] += w * w;
+      moments_lanes.add(l, w, p_.x_m[k] - x0, p_.y_m[k] - y0, p_.heading_bias_rad[k], p_.step_scale[k]);
     }
   }
   for (; i < n_; ++i) {
     const Real w = fast_exp_nonpositive(p_.log_weight[i] - max_lw);
-    sums.lane[0] += w;
     squares.lane[0] += w * w;
+    moments_lanes.add(0, w, p_.x_m[i] - x0, p_.y_m[i] - y0, p_.heading_bias_rad[i], p_.step_scale[i]);
   }
-  const Real sum = sums.value();
+  const Moments m = moments_lanes.total();
+  const Real sum = m.sw;
   const Real sum_sq = squares.value();
+#endif
   const Real offset = max_lw + std::log(sum);
   for (std::size_t k = 0; k < n_; ++k) p_.log_weight[k] -= offset;
   diag_.last_ess = sum * sum / sum_sq;
+#if !INDOORFUSE_PF_SCALAR
+  cached_estimate_ = estimate_from(m, x0, y0);
+  estimate_cached_ = true;
+#endif
 }
 
 void ParticleFilter::resample_from_log_weights(Real max_lw) {
@@ -239,6 +324,7 @@ void ParticleFilter::resample_from_log_weights(Real max_lw) {
 }
 
 void ParticleFilter::resample_from_cumulative() {
+  estimate_cached_ = false;
   const Real n_real = static_cast<Real>(n_);
   Real* slot = p_.log_weight;
   // Positions (k + u) * total / N against the cumulative sum as float summed it: the last
@@ -315,45 +401,18 @@ Real ParticleFilter::weight(std::size_t i) const {
   return uniform_ ? Real(1) / static_cast<Real>(n_) : fast_exp(p_.log_weight[i]);
 }
 
-namespace {
-
-/// The weighted sums of estimate(): positions about (x0, y0), biases and scales as they are.
-struct Moments {
-  Real sw = 0, mx = 0, my = 0, mb = 0, ms = 0, sxx = 0, sxy = 0, syy = 0;
-};
-
-template <bool kUniform>
-Moments moments(const ParticleBuffers& p, std::size_t n, Real x0, Real y0) {
-  const Real uniform_w = Real(1) / static_cast<Real>(n);
-  Moments m;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Real w = kUniform ? uniform_w : fast_exp(p.log_weight[i]);
-    const Real dx = p.x_m[i] - x0;
-    const Real dy = p.y_m[i] - y0;
-    m.sw += w;
-    m.mx += w * dx;
-    m.my += w * dy;
-    m.mb += w * p.heading_bias_rad[i];
-    m.ms += w * p.step_scale[i];
-    m.sxx += w * dx * dx;
-    m.sxy += w * dx * dy;
-    m.syy += w * dy * dy;
-  }
-  return m;
-}
-
-}  // namespace
-
 ParticleEstimate ParticleFilter::estimate() const {
-  ParticleEstimate e;
-  if (!ok_) return e;
+  if (!ok_) return ParticleEstimate{};
+  if (estimate_cached_) return cached_estimate_;
   // One pass, one weight per particle: the moments are taken about the first particle (inside
-  // the cloud, as a rule), so E[d^2] - E[d]^2 cancels few digits; when it would cancel more
-  // than three (the first particle far out in a tight cloud) a second pass about the mean
-  // computes the covariance exactly.
+  // the cloud, as a rule), so E[d^2] - E[d]^2 cancels few digits (estimate_from).
   const Real x0 = p_.x_m[0];
   const Real y0 = p_.y_m[0];
-  const Moments m = uniform_ ? moments<true>(p_, n_, x0, y0) : moments<false>(p_, n_, x0, y0);
+  return estimate_from(uniform_ ? moments<true>(p_, n_, x0, y0) : moments<false>(p_, n_, x0, y0), x0, y0);
+}
+
+ParticleEstimate ParticleFilter::estimate_from(const Moments& m, Real x0, Real y0) const {
+  ParticleEstimate e;
   const Real inv = Real(1) / m.sw;
   const Real dx = m.mx * inv;
   const Real dy = m.my * inv;
@@ -363,13 +422,16 @@ ParticleEstimate ParticleFilter::estimate() const {
   Real cxx = std::max(Real(0), m.sxx * inv - dx * dx);
   Real cyy = std::max(Real(0), m.syy * inv - dy * dy);
   Real cxy = m.sxy * inv - dx * dy;
+  // When the sums about (x0, y0) would cancel more than three digits (the first particle far
+  // out in a tight cloud), a second pass about the mean computes the covariance exactly.
   constexpr Real kMaxCancellation = Real(1000);
   if (m.sxx * inv > kMaxCancellation * cxx || m.syy * inv > kMaxCancellation * cyy) {
     const Moments c = uniform_ ? moments<true>(p_, n_, e.mean_m.x, e.mean_m.y)
                                : moments<false>(p_, n_, e.mean_m.x, e.mean_m.y);
-    cxx = c.sxx * inv;
-    cxy = c.sxy * inv;
-    cyy = c.syy * inv;
+    const Real inv_c = Real(1) / c.sw;
+    cxx = c.sxx * inv_c;
+    cxy = c.sxy * inv_c;
+    cyy = c.syy * inv_c;
   }
   e.covariance_m2 = {cxx, cxy, cxy, cyy};
   e.ess = diag_.last_ess;

@@ -180,8 +180,13 @@ class ParticleFilter {
   [[nodiscard]] Status resample_now();
 
   ParticleEstimate estimate() const;
+  /// Weighted sums over the particles, from which estimate() is made (defined with it).
+  struct Moments;
   const ParticleDiagnostics& diagnostics() const { return diag_; }
   std::size_t size() const { return n_; }
+  /// The particle arrays. A caller that writes them directly (a test, a benchmark) does so
+  /// right after reset() or a prediction or update, before estimate(): estimate() may return
+  /// what the last normalisation computed.
   const ParticleBuffers& buffers() const { return p_; }
   /// Normalised weight of particle i.
   Real weight(std::size_t i) const;
@@ -200,6 +205,8 @@ class ParticleFilter {
   /// Systematic resampling when log_weight[] already holds the cumulative linear weights.
   void resample_from_cumulative();
   Real max_log_weight() const;
+  /// The estimate from the weighted sums of positions about (x0, y0).
+  ParticleEstimate estimate_from(const Moments& m, Real x0, Real y0) const;
   void spread(Vec2 centre_m, Real radius_m, bool keep_states);
   /// Particles outside the bounds (when used) get zero weight.
   void apply_bounds();
@@ -218,6 +225,10 @@ class ParticleFilter {
   /// The cloud's mean heading bias after the last prediction: the next prediction rotates
   /// about heading + bias_ref_, so each particle's own angle stays small and on a polynomial.
   Real bias_ref_ = 0;
+  /// The estimate as the last normalisation computed it from its weights (on a host; a scalar
+  /// FPU computes it on demand), valid until the particles or weights change again.
+  ParticleEstimate cached_estimate_;
+  bool estimate_cached_ = false;
 };
 
 }  // namespace indoorfuse::fusion
