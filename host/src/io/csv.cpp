@@ -74,9 +74,16 @@ void split_each(std::string_view line, char sep, bool* unterminated, std::size_t
       if (end == std::string_view::npos) return;
       i = end + 1;
     } else {
-      const std::size_t end = line.find(sep, i);
-      emit(trim(line.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i)));
-      if (end == std::string_view::npos) return;
+      // A bare field: a byte loop (fields are short; a library search per field costs more
+      // than it finds), trimmed at the end as trim() does.
+      std::size_t end = i;
+      while (end < n && line[end] != sep) ++end;
+      std::size_t first = i;
+      std::size_t last = end;
+      while (last > first && (line[last - 1] == ' ' || line[last - 1] == '\t' || line[last - 1] == '\r')) --last;
+      while (first < last && (line[first] == ' ' || line[first] == '\t' || line[first] == '\r')) ++first;
+      emit(line.substr(first, last - first));
+      if (end == n) return;
       i = end + 1;
     }
   }

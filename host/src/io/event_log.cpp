@@ -77,6 +77,11 @@ void EventLogReader::comment(std::string_view text) {
   }
 }
 
+void EventLogReader::values_only_for(std::initializer_list<EventType> types) {
+  values_mask_ = 0;
+  for (EventType t : types) values_mask_ |= 1u << static_cast<unsigned>(t);
+}
+
 bool EventLogReader::next(LogEvent* e) {
   static const std::string kColumns[] = {"v1", "v2", "v3", "v4"};
   while (std::getline(in_, line_)) {
@@ -111,6 +116,14 @@ bool EventLogReader::next(LogEvent* e) {
                                             "' (expected accel, gyro, quat, advert, scan_end, truth_pos, truth_step)");
     }
     e->type = info->type;
+    if (!(values_mask_ & (1u << static_cast<unsigned>(e->type)))) {
+      for (double& v : e->v) v = 0;
+      e->beacon_id.clear();
+      if (e->t_s < last_t_) throw InputError(path_, line_no_, "time goes backwards");
+      last_t_ = e->t_s;
+      any_ = true;
+      return true;
+    }
     std::size_t next = 2;
     if (e->type == EventType::kAdvert) {
       e->beacon_id.assign(f[2].data(), f[2].size());

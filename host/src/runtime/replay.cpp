@@ -130,6 +130,7 @@ ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConf
 LogScan scan_event_log(const std::string& path) {
   LogScan scan;
   EventLogReader reader(path);
+  reader.values_only_for({EventType::kTruthPos, EventType::kTruthStep});  // the others: times
   AccelRateEstimator rate;
   LogEvent e;
   while (reader.next(&e)) {

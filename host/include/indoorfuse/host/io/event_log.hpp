@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <fstream>
+#include <initializer_list>
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -79,6 +80,10 @@ class EventLogReader {
   explicit EventLogReader(const std::string& path);
   /// The next event into *e; false at the end of the log. InputError with file:line on a bad line.
   bool next(LogEvent* e);
+  /// Parse the values (v1..v4, the advert's id) of these types only; the others come with
+  /// their time and type alone, unchecked beyond that (a first pass that needs the times of
+  /// some events and the values of others reads a log several times faster). Default: all.
+  void values_only_for(std::initializer_list<EventType> types);
   const std::string& path() const { return path_; }
   std::size_t boots() const { return boots_; }
   std::size_t dropped_events() const { return dropped_; }
@@ -96,6 +101,7 @@ class EventLogReader {
   double last_t_ = -1e300;  ///< Of the last event, for the time order and "# boot".
   bool any_ = false;
   double offset_s_ = 0;  ///< After "# boot": the recorder's clock restarted at 0.
+  unsigned values_mask_ = ~0u;  ///< Bit (1 << type): parse that type's values.
 };
 
 /// The accelerometer rate as accel_rate_hz computes it, fed one time at a time in constant
