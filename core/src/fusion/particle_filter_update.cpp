@@ -46,8 +46,9 @@ Moments moments(const ParticleBuffers& p, std::size_t n, Real x0, Real y0) {
 
 /// Moments kept per lane, for the normaliser's vectorised loop.
 struct LaneMoments {
-  Real sw[detail::kLanes] = {}, mx[detail::kLanes] = {}, my[detail::kLanes] = {}, mb[detail::kLanes] = {},
-       ms[detail::kLanes] = {}, sxx[detail::kLanes] = {}, sxy[detail::kLanes] = {}, syy[detail::kLanes] = {};
+  Real sw[detail::kLanes] = {}, mx[detail::kLanes] = {}, my[detail::kLanes] = {},
+       mb[detail::kLanes] = {}, ms[detail::kLanes] = {}, sxx[detail::kLanes] = {},
+       sxy[detail::kLanes] = {}, syy[detail::kLanes] = {};
   void add(std::size_t l, Real w, Real dx, Real dy, Real b, Real s) {
     sw[l] += w;
     mx[l] += w * dx;
@@ -276,13 +277,15 @@ void ParticleFilter::normalise(Real max_lw) {
       const std::size_t k = i + l;
       const Real w = fast_exp_nonpositive(p_.log_weight[k] - max_lw);
       squares.lane[l] += w * w;
-      moments_lanes.add(l, w, p_.x_m[k] - x0, p_.y_m[k] - y0, p_.heading_bias_rad[k], p_.step_scale[k]);
+      moments_lanes.add(l, w, p_.x_m[k] - x0, p_.y_m[k] - y0, p_.heading_bias_rad[k],
+                        p_.step_scale[k]);
     }
   }
   for (; i < n_; ++i) {
     const Real w = fast_exp_nonpositive(p_.log_weight[i] - max_lw);
     squares.lane[0] += w * w;
-    moments_lanes.add(0, w, p_.x_m[i] - x0, p_.y_m[i] - y0, p_.heading_bias_rad[i], p_.step_scale[i]);
+    moments_lanes.add(0, w, p_.x_m[i] - x0, p_.y_m[i] - y0, p_.heading_bias_rad[i],
+                      p_.step_scale[i]);
   }
   const Moments m = moments_lanes.total();
   const Real sum = m.sw;
@@ -350,7 +353,8 @@ void ParticleFilter::resample_from_cumulative() {
   // Positions at or below C_i: floor(C_i N / total - u + 1); the argument is positive, so
   // truncation is the floor. C_i does not decrease, so neither does `below`.
   const auto below_at = [&](std::size_t i) {
-    const auto below = static_cast<Count>(static_cast<std::int32_t>(slot[i] * scale - u0 + Real(1)));
+    const auto below =
+        static_cast<Count>(static_cast<std::int32_t>(slot[i] * scale - u0 + Real(1)));
     return below > n ? n : below;
   };
 #if INDOORFUSE_PF_SCALAR
@@ -408,7 +412,8 @@ ParticleEstimate ParticleFilter::estimate() const {
   // the cloud, as a rule), so E[d^2] - E[d]^2 cancels few digits (estimate_from).
   const Real x0 = p_.x_m[0];
   const Real y0 = p_.y_m[0];
-  return estimate_from(uniform_ ? moments<true>(p_, n_, x0, y0) : moments<false>(p_, n_, x0, y0), x0, y0);
+  return estimate_from(uniform_ ? moments<true>(p_, n_, x0, y0) : moments<false>(p_, n_, x0, y0),
+                       x0, y0);
 }
 
 ParticleEstimate ParticleFilter::estimate_from(const Moments& m, Real x0, Real y0) const {
