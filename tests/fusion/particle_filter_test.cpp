@@ -25,13 +25,19 @@ double weight_sum(const ParticleFilter& pf) {
   return s;
 }
 
-TEST(ParticleFilter, ZeroNoiseFollowsTheSteps) {
-  Fixture f;
+/// kN particles with no per-step heading, length or position noise.
+ParticleFilterConfig noiseless_config() {
   ParticleFilterConfig cfg;
   cfg.particles = kN;
   cfg.step_length_sigma_m = 0;
   cfg.heading_sigma_rad = 0;
   cfg.position_sigma_m = 0;
+  return cfg;
+}
+
+TEST(ParticleFilter, ZeroNoiseFollowsTheSteps) {
+  Fixture f;
+  const ParticleFilterConfig cfg = noiseless_config();
   ParticleFilter pf(cfg, f.storage->buffers());
   ASSERT_EQ(pf.reset({1, 2}, 0), Status::kOk);
   Vec2 truth{1, 2};
@@ -52,11 +58,7 @@ TEST(ParticleFilter, EveryParticleTurnsByItsOwnBiasWhateverTheCloud) {
   // by 0.8 rad after the reset (the reference is stale for one step).
   for (const Real shift : {Real(0), Real(0.8)}) {
     Fixture f;
-    ParticleFilterConfig cfg;
-    cfg.particles = kN;
-    cfg.step_length_sigma_m = 0;
-    cfg.heading_sigma_rad = 0;
-    cfg.position_sigma_m = 0;
+    ParticleFilterConfig cfg = noiseless_config();
     cfg.estimate_heading_bias = true;
     cfg.heading_bias_init_sigma_rad = Real(1.5);
     cfg.heading_bias_walk_rad = 0;

@@ -30,6 +30,7 @@ constexpr std::size_t kBlock = 32;
 
 /// Lanes of the per-lane partial sums and maxima: 8 floats fill an AVX register, two SSE ones.
 constexpr std::size_t kLanes = 8;
+static_assert(kLanes == 8, "the lane accumulators below list eight initial values");
 
 /// A running maximum kept per lane, so that the loop feeding it has no loop-carried branch or
 /// serial dependency and vectorises (a float max reduction does not, without -ffast-math).
