@@ -68,20 +68,13 @@ int run_speed(const SpeedOptions& opt) {
     j["localizer_bytes"] = r.localizer_bytes;
     // Both ways: MRPT as shipped (its double state, exact Gaussians, libm per particle) and
     // MRPT's framework with indoorfuse's numerics; null when the build has no MRPT.
-    if (r.mrpt_ns_per_particle) {
-      j["mrpt_ns_per_particle"] = *r.mrpt_ns_per_particle;
-      j["mrpt_ratio"] = *r.mrpt_ns_per_particle / r.pf_ns_per_particle;
-    } else {
-      j["mrpt_ns_per_particle"] = nullptr;
-      j["mrpt_ratio"] = nullptr;
-    }
-    if (r.mrpt_same_numerics_ns_per_particle) {
-      j["mrpt_same_numerics_ns_per_particle"] = *r.mrpt_same_numerics_ns_per_particle;
-      j["mrpt_same_numerics_ratio"] = *r.mrpt_same_numerics_ns_per_particle / r.pf_ns_per_particle;
-    } else {
-      j["mrpt_same_numerics_ns_per_particle"] = nullptr;
-      j["mrpt_same_numerics_ratio"] = nullptr;
-    }
+    const auto ratio = [&r](const std::optional<double>& ns) {
+      return ns ? std::optional<double>(*ns / r.pf_ns_per_particle) : std::nullopt;
+    };
+    j["mrpt_ns_per_particle"] = number_or_null(r.mrpt_ns_per_particle);
+    j["mrpt_ratio"] = number_or_null(ratio(r.mrpt_ns_per_particle));
+    j["mrpt_same_numerics_ns_per_particle"] = number_or_null(r.mrpt_same_numerics_ns_per_particle);
+    j["mrpt_same_numerics_ratio"] = number_or_null(ratio(r.mrpt_same_numerics_ns_per_particle));
     std::cout << host::json_text(j) << "\n";
     return 0;
   }
