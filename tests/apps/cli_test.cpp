@@ -873,10 +873,24 @@ TEST(Cli, BenchSpeedReportsMrptBothWaysOrNeither) {
   }
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+#define INDOORFUSE_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define INDOORFUSE_TEST_ASAN 1
+#endif
+#endif
+
 TEST(Cli, RunReplaysALogInMemoryThatDoesNotGrowWithIt) {
   // `run` streams the log (a scan, then the replay as it reads): the peak resident memory of
   // `run --mode best` on a 20-minute walk (23 MB of log) is within 4 MiB of a 2-minute walk's.
-  // Loading the whole log, as `run` did, costs some 50 bytes of memory per byte of log.
+  // Loading the whole log, as `run` did, cost about 2.5 bytes of memory per byte of log (some
+  // 50 MiB more for the longer walk).
+#ifdef INDOORFUSE_TEST_ASAN
+  GTEST_SKIP() << "SKIPPED UNDER ASAN: its allocator keeps freed memory in quarantine, so the "
+                  "resident memory follows what was allocated, not what is live (the release "
+                  "build runs this test)";
+#endif
   double peak[2] = {0, 0};
   const char* minutes[2] = {"2", "20"};
   for (int k = 0; k < 2; ++k) {
