@@ -58,6 +58,52 @@ TEST(RadioMonitor, LearnsAConstantOffsetWhileTheStepsCarryThePosition) {
   EXPECT_FALSE(m.beacon_offset(7, &bias, &sigma));
 }
 
+TEST(RadioMonitor, ShadowingDecorrelationDiscountsAReadingTakenWhereTheLastOneWas) {
+  // With shadowing_corr_m = 2: a beacon's first reading keeps its sigma (plus the offset's
+  // variance); a reading at the same place again gets the cap's inflation; after walking d
+  // metres the inflation is (1 + rho) / (1 - rho) with rho = exp(-d / 2).
+  RadioMonitorConfig cfg;
+  cfg.shadowing_corr_m = 2;
+  cfg.shadowing_max_inflation = 16;
+  cfg.bias_walk_db_per_sqrt_s = 0;
+  RadioMonitor m(cfg);
+  RadioMonitor plain{RadioMonitorConfig{}};
+  const Vec2 anchor{0, 0};
+  const ranging::PathLossModel model{Real(-59), Real(2), Real(4)};
+  const std::size_t index[1] = {5};
+  const Mat2 cov = Mat2::diagonal(Real(0.01), Real(0.01));
+  auto variance_at = [&](RadioMonitor& mon, double t, Vec2 at, Real* bias_var) {
+    const BeaconRssi heard[1] = {beacon_at(anchor, model.rssi_at_dbm(at.x))};
+    BeaconRssi adjusted[1];
+    RadioAssessment a;
+    EXPECT_EQ(mon.assess(at_s(t), heard, index, at, cov, true, adjusted, &a), Status::kOk);
+    EXPECT_TRUE(a.consistent);
+    Real sigma_b = 0;
+    EXPECT_TRUE(mon.beacon_offset(5, nullptr, &sigma_b));
+    *bias_var = sigma_b * sigma_b;
+    const Real s = adjusted[0].model.shadowing_sigma_db;
+    return static_cast<double>(s * s);
+  };
+  Real pb = 0, pb_plain = 0;
+  const double first = variance_at(m, 0, {5, 0}, &pb);
+  EXPECT_NEAR(first, variance_at(plain, 0, {5, 0}, &pb_plain), 1e-3);
+  EXPECT_NEAR(first, 16.0 + static_cast<double>(pb), 1e-3);
+  const double again = variance_at(m, 1, {5, 0}, &pb);
+  EXPECT_NEAR(again, 16.0 * 16 + static_cast<double>(pb), 1e-2);
+  const double rho = std::exp(-3.0 / 2.0);
+  const double walked = variance_at(m, 2, {8, 0}, &pb);
+  EXPECT_NEAR(walked, 16.0 * (1 + rho) / (1 - rho) + static_cast<double>(pb), 1e-2);
+  // Off (the default): the same readings keep their sigma.
+  (void)variance_at(plain, 1, {5, 0}, &pb_plain);
+  const double plain_walked = variance_at(plain, 2, {8, 0}, &pb_plain);
+  EXPECT_NEAR(plain_walked, 16.0 + static_cast<double>(pb_plain), 1e-3);
+  cfg.shadowing_corr_m = -1;
+  EXPECT_EQ(cfg.validate(), Status::kInvalidConfig);
+  cfg.shadowing_corr_m = 2;
+  cfg.shadowing_max_inflation = Real(0.5);
+  EXPECT_EQ(cfg.validate(), Status::kInvalidConfig);
+}
+
 TEST(RadioMonitor, WithoutStepsTheModelIsTakenAsCalibrated) {
   RadioMonitor m;
   const std::size_t index[1] = {0};

@@ -15,6 +15,8 @@ Status RadioMonitorConfig::validate() const {
   if (!is_finite(bias_prior_sigma_db) || !(bias_prior_sigma_db >= 0)) return Status::kInvalidConfig;
   if (!is_finite(bias_walk_db_per_sqrt_s) || !(bias_walk_db_per_sqrt_s >= 0)) return Status::kInvalidConfig;
   if (!is_finite(gate_z) || !(gate_z > 0)) return Status::kInvalidConfig;
+  if (!is_finite(shadowing_corr_m) || !(shadowing_corr_m >= 0)) return Status::kInvalidConfig;
+  if (!is_finite(shadowing_max_inflation) || !(shadowing_max_inflation >= 1)) return Status::kInvalidConfig;
   return Status::kOk;
 }
 
@@ -106,9 +108,27 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
       const Real gain = s.bias_var_db2 / variance[j];
       s.bias_db += gain * clamp(innovation[j], -limit, limit);
       s.bias_var_db2 *= Real(1) - gain;
-      const Real sigma = heard[j].model.shadowing_sigma_db;
+      Real sigma2 = heard[j].model.shadowing_sigma_db * heard[j].model.shadowing_sigma_db;
+      if (config_.shadowing_corr_m > 0) {
+        // The shadowing this reading shares with the beacon's last one used.
+        Real inflation = config_.shadowing_max_inflation;
+        if (s.has_used_at) {
+          const Real moved = std::sqrt((mean_m.x - s.used_at_m.x) * (mean_m.x - s.used_at_m.x) +
+                                       (mean_m.y - s.used_at_m.y) * (mean_m.y - s.used_at_m.y));
+          const Real rho = std::exp(-moved / config_.shadowing_corr_m);
+          if (rho < Real(1)) {
+            const Real r = (Real(1) + rho) / (Real(1) - rho);
+            if (r < inflation) inflation = r;
+          }
+        } else {
+          inflation = Real(1);
+        }
+        sigma2 *= inflation;
+        s.has_used_at = true;
+        s.used_at_m = mean_m;
+      }
       adjusted[j].rssi_dbm = heard[j].rssi_dbm - s.bias_db;
-      adjusted[j].model.shadowing_sigma_db = std::sqrt(sigma * sigma + s.bias_var_db2);
+      adjusted[j].model.shadowing_sigma_db = std::sqrt(sigma2 + s.bias_var_db2);
     }
   }
   *out = a;

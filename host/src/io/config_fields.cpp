@@ -329,6 +329,12 @@ std::vector<ConfigField> make_fields() {
                    [](C& c) -> Real& { return c.pf.monitor.bias_walk_db_per_sqrt_s; }));
   f.push_back(real("radio", "gate_z", "Scan gate: chi-square quantile at this normal z (3.09: 99.9 %).",
                    [](C& c) -> Real& { return c.pf.monitor.gate_z; }));
+  f.push_back(real("radio", "shadowing_corr_m",
+                   "Shadowing decorrelation distance while walking [m]: a reading repeating its beacon's last "
+                   "one's shadowing counts as less (0: off).",
+                   [](C& c) -> Real& { return c.pf.monitor.shadowing_corr_m; }));
+  f.push_back(real("radio", "shadowing_max_inflation", "The most that decorrelation scales a reading's variance by.",
+                   [](C& c) -> Real& { return c.pf.monitor.shadowing_max_inflation; }));
   return f;
 }
 

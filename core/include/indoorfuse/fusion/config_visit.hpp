@@ -115,6 +115,8 @@ void visit_config(LocalizerConfig& c, V& v) {
   v.real("radio.bias_prior_sigma_db", 0, c.pf.monitor.bias_prior_sigma_db);
   v.real("radio.bias_walk_db_per_sqrt_s", 0, c.pf.monitor.bias_walk_db_per_sqrt_s);
   v.real("radio.gate_z", 0, c.pf.monitor.gate_z);
+  v.real("radio.shadowing_corr_m", 0, c.pf.monitor.shadowing_corr_m);
+  v.real("radio.shadowing_max_inflation", 0, c.pf.monitor.shadowing_max_inflation);
 }
 
 }  // namespace indoorfuse::fusion

@@ -48,6 +48,12 @@ struct RadioMonitorConfig {
   Real bias_prior_sigma_db = Real(6);         ///< Offset prior of a newly heard beacon.
   Real bias_walk_db_per_sqrt_s = Real(0.05);  ///< Random walk of each offset.
   Real gate_z = Real(3.09);                   ///< Scan gate: chi-square quantile at this z (99.9 %).
+  /// Shadowing decorrelation distance (m) for readings taken while walking; 0: off. A reading
+  /// whose beacon was last used d metres back repeats its shadowing with rho = exp(-d / this),
+  /// so its sigma^2 is scaled by (1 + rho) / (1 - rho) (an AR(1) sequence's effective sample
+  /// size), at most shadowing_max_inflation.
+  Real shadowing_corr_m = 0;
+  Real shadowing_max_inflation = Real(16);
 
   [[nodiscard]] Status validate() const;
 };
@@ -91,6 +97,8 @@ class RadioMonitor {
     Timestamp last_t;
     Real bias_db = 0;
     Real bias_var_db2 = 0;
+    bool has_used_at = false;  ///< used_at holds where its last reading was used.
+    Vec2 used_at_m;
   };
   Slot& slot_for(std::size_t beacon_index, Timestamp t);
 
