@@ -25,7 +25,8 @@ set(INDOORFUSE_CORE_SOURCES
     src/fusion/radio_front_end.cpp
     src/fusion/back_ends.cpp
     src/fusion/localizer.cpp
-    src/fusion/site_image.cpp)
+    src/fusion/site_image.cpp
+    src/fusion/wall_map.cpp)
 
 function(indoorfuse_add_core name)
   add_library(${name} STATIC ${INDOORFUSE_CORE_SOURCES})

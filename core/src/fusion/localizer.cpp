@@ -105,6 +105,7 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
       c.pf.filter.resample = ResamplePolicy::kEssBelow;
       c.pf.fix_sigma_m = Real(2.5);
       c.pf.site_bounds = true;
+      c.pf.site_walls = true;
       break;
     case Mode::kBest: {
       c.trilateration.gauss_newton = true;
@@ -125,6 +126,7 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
       pf.init_radius_m = Real(0.5);
       c.pf.tight = true;
       c.pf.site_bounds = true;
+      c.pf.site_walls = true;
       // The particle filter does the smoothing; the EWMA's lag (about a metre at walking speed
       // with eta = 0.2) costs more than its noise reduction gains.
       c.radio.rssi.eta = Real(0.5);
@@ -200,6 +202,7 @@ Localizer::Localizer(const LocalizerConfig& config, const SiteInfo& site, Partic
       pdr_(config.pdr),
       kf_(config.kf),
       pf_(config.pf, particles, site.has_bounds, site.bounds_min_m, site.bounds_max_m) {
+  pf_.set_walls(site.walls);
   init_status_ = config.validate(particles.capacity);
   if (back_end_ == BackEnd::kPf && particles.capacity == 0) init_status_ = Status::kInvalidConfig;
   if (site.beacons.size() > 0 && site.beacons.data() == nullptr) init_status_ = Status::kInvalidConfig;

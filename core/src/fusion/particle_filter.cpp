@@ -68,7 +68,7 @@ Status ParticleFilterConfig::validate(std::size_t capacity) const {
   if (particles < 1 || particles > capacity) return Status::kInvalidConfig;
   const Real values[] = {init_radius_m, step_length_sigma_m, heading_sigma_rad, position_sigma_m,
                          heading_bias_init_sigma_rad, heading_bias_walk_rad, step_scale_init_sigma,
-                         step_scale_walk, recovery_radius_m, rssi_outlier_cap_sigma};
+                         step_scale_walk, recovery_radius_m, rssi_outlier_cap_sigma, wall_penalty_nats};
   for (Real v : values) {
     if (!is_finite(v) || v < 0) return Status::kInvalidConfig;
   }
@@ -274,13 +274,15 @@ inline void predict_chunk(RngLanes<K>& rng, const ParticleBuffers& p, std::size_
 #endif
 
 /// The prediction with heading-bias and/or step-scale states, specialised at compile time on
-/// which states are estimated. Particle i draws from lane i % K.
+/// which states are estimated, for particles [begin, end) (begin a multiple of K). Particle i
+/// draws from lane i % K.
 /// Each particle's heading is heading + bias_ref + (its bias - bias_ref) + noise: (c0, s0) is
 /// the rotation to heading + bias_ref, so the per-particle angle is the bias's distance from
-/// the reference. Returns the cloud's mean bias after the walk, the next step's reference.
+/// the reference. Returns the range's summed bias after the walk (the next step's reference is
+/// the cloud's mean).
 template <bool kBias, bool kScale, bool kDiffuse>
-Real predict_loop(RngLanes<K>* rng, const ParticleBuffers& p, std::size_t n, Real length_m, Real c0,
-                  Real s0, Real bias_ref, const ParticleFilterConfig& cfg) {
+Real predict_loop(RngLanes<K>* rng, const ParticleBuffers& p, std::size_t begin, std::size_t end, Real length_m,
+                  Real c0, Real s0, Real bias_ref, const ParticleFilterConfig& cfg) {
   const PredictArgs a{length_m,
                       c0,
                       s0,
@@ -291,12 +293,12 @@ Real predict_loop(RngLanes<K>* rng, const ParticleBuffers& p, std::size_t n, Rea
                       cfg.heading_bias_walk_rad,
                       cfg.step_scale_walk};
   Real bias_sum[K] = {};
-  std::size_t i0 = 0;
-  for (; i0 + K <= n; i0 += K) predict_chunk<kBias, kScale, kDiffuse, true>(*rng, p, i0, K, a, bias_sum);
-  if (i0 < n) predict_chunk<kBias, kScale, kDiffuse, false>(*rng, p, i0, n - i0, a, bias_sum);
+  std::size_t i0 = begin;
+  for (; i0 + K <= end; i0 += K) predict_chunk<kBias, kScale, kDiffuse, true>(*rng, p, i0, K, a, bias_sum);
+  if (i0 < end) predict_chunk<kBias, kScale, kDiffuse, false>(*rng, p, i0, end - i0, a, bias_sum);
   Real total = 0;
   for (std::size_t l = 0; l < K; ++l) total += bias_sum[l];
-  return kBias ? total / static_cast<Real>(n) : Real(0);
+  return kBias ? total : Real(0);
 }
 
 /// Without bias and scale states the per-step noise takes 61 x 61 discrete values (the nibble
@@ -305,33 +307,43 @@ Real predict_loop(RngLanes<K>* rng, const ParticleBuffers& p, std::size_t n, Rea
 /// particle), so a particle costs one draw, three table loads and two multiply-adds.
 constexpr int kNibbleLevels = 61;
 
-template <bool kDiffuse>
-void predict_loop_tabulated(Rng* rng_state, const ParticleBuffers& p, std::size_t n, Real length_m,
-                            Real c0, Real s0, const ParticleFilterConfig& cfg) {
+/// The per-step tables of predict_loop_tabulated.
+struct StepTables {
   Real cos_at[kNibbleLevels];
   Real sin_at[kNibbleLevels];
   Real length_at[kNibbleLevels];
-  for (int q = 0; q < kNibbleLevels; ++q) {
-    const Real level = static_cast<Real>(q - 30) * kNibbleScale;
-    rotate_small(c0, s0, level * cfg.heading_sigma_rad, &cos_at[q], &sin_at[q]);
-    length_at[q] = length_m + level * cfg.step_length_sigma_m;
+  void fill(Real length_m, Real c0, Real s0, const ParticleFilterConfig& cfg) {
+    for (int q = 0; q < kNibbleLevels; ++q) {
+      const Real level = static_cast<Real>(q - 30) * kNibbleScale;
+      rotate_small(c0, s0, level * cfg.heading_sigma_rad, &cos_at[q], &sin_at[q]);
+      length_at[q] = length_m + level * cfg.step_length_sigma_m;
+    }
   }
+};
+
+template <bool kDiffuse>
+void predict_loop_tabulated(Rng* rng_state, const ParticleBuffers& p, std::size_t begin, std::size_t end,
+                            const StepTables& t, const ParticleFilterConfig& cfg) {
   Rng rng = *rng_state;
   Real* const x = p.x_m;
   Real* const y = p.y_m;
   const Real sp = cfg.position_sigma_m;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     const std::uint32_t u = rng.next_u32();
     const std::uint32_t pairs = (u & 0x0F0F0F0Fu) + ((u >> 4) & 0x0F0F0F0Fu);
     const std::uint32_t quads = (pairs & 0x00FF00FFu) + ((pairs >> 8) & 0x00FF00FFu);
     const std::uint32_t heading_level = quads & 0xFFFFu;  // the first variate: heading
-    const Real length = length_at[quads >> 16];         // the second: length
-    x[i] += length * cos_at[heading_level];
-    y[i] += length * sin_at[heading_level];
+    const Real length = t.length_at[quads >> 16];       // the second: length
+    x[i] += length * t.cos_at[heading_level];
+    y[i] += length * t.sin_at[heading_level];
     if (kDiffuse) diffuse(rng, &x[i], &y[i], sp);
   }
   *rng_state = rng;
 }
+
+/// Particles a wall-checked prediction moves at a time (their old positions on the stack).
+constexpr std::size_t kWallBlock = 128;
+static_assert(kWallBlock % K == 0, "blocks keep each particle on its lane");
 
 }  // namespace
 
@@ -347,21 +359,56 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
   const Real ref = bias ? bias_ref_ : Real(0);
   const Real c0 = std::cos(heading_rad + ref);
   const Real s0 = std::sin(heading_rad + ref);
-  if (!bias && !scale) {
-    if (diffuse) {
-      predict_loop_tabulated<true>(&rng_, p_, n_, length_m, c0, s0, config_);
-    } else {
-      predict_loop_tabulated<false>(&rng_, p_, n_, length_m, c0, s0, config_);
+  const bool tabulated = !bias && !scale;
+  StepTables tables;
+  if (tabulated) tables.fill(length_m, c0, s0, config_);
+  auto predict_range = [&](std::size_t begin, std::size_t end) -> Real {
+    if (tabulated) {
+      if (diffuse) {
+        predict_loop_tabulated<true>(&rng_, p_, begin, end, tables, config_);
+      } else {
+        predict_loop_tabulated<false>(&rng_, p_, begin, end, tables, config_);
+      }
+      return 0;
     }
-  } else if (bias && scale && diffuse) {
-    bias_ref_ = predict_loop<true, true, true>(&lanes_, p_, n_, length_m, c0, s0, ref, config_);
-  } else if (bias && scale) {
-    bias_ref_ = predict_loop<true, true, false>(&lanes_, p_, n_, length_m, c0, s0, ref, config_);
-  } else if (bias) {
-    bias_ref_ = predict_loop<true, false, true>(&lanes_, p_, n_, length_m, c0, s0, ref, config_);
+    if (bias && scale && diffuse) return predict_loop<true, true, true>(&lanes_, p_, begin, end, length_m, c0, s0, ref, config_);
+    if (bias && scale) return predict_loop<true, true, false>(&lanes_, p_, begin, end, length_m, c0, s0, ref, config_);
+    if (bias) return predict_loop<true, false, true>(&lanes_, p_, begin, end, length_m, c0, s0, ref, config_);
+    return predict_loop<false, true, true>(&lanes_, p_, begin, end, length_m, c0, s0, ref, config_);
+  };
+  Real bias_total = 0;
+  if (walls_ == nullptr) {
+    bias_total = predict_range(0, n_);
   } else {
-    (void)predict_loop<false, true, true>(&lanes_, p_, n_, length_m, c0, s0, ref, config_);
+    // Block by block: the block's old positions, its prediction, then each particle's move
+    // against the walls.
+    Real old_x[kWallBlock], old_y[kWallBlock];
+    std::size_t crossed = 0;
+    for (std::size_t b = 0; b < n_; b += kWallBlock) {
+      const std::size_t e = b + kWallBlock < n_ ? b + kWallBlock : n_;
+      for (std::size_t i = b; i < e; ++i) {
+        old_x[i - b] = p_.x_m[i];
+        old_y[i - b] = p_.y_m[i];
+      }
+      bias_total += predict_range(b, e);
+      if (uniform_) {
+        for (std::size_t i = b; i < e; ++i) p_.log_weight[i] = 0;
+      }
+      for (std::size_t i = b; i < e; ++i) {
+        if (walls_->crosses({old_x[i - b], old_y[i - b]}, {p_.x_m[i], p_.y_m[i]})) {
+          p_.log_weight[i] -= config_.wall_penalty_nats;
+          ++crossed;
+        }
+      }
+    }
+    diag_.wall_crossings += static_cast<std::uint32_t>(crossed);
+    if (crossed > 0) {
+      uniform_ = false;
+      normalise();
+      if (diag_.last_ess < config_.ess_threshold * static_cast<Real>(n_)) resample_from_log_weights(0);
+    }
   }
+  if (bias) bias_ref_ = bias_total / static_cast<Real>(n_);
   apply_bounds();
   return Status::kOk;
 }

@@ -316,6 +316,10 @@ std::vector<ConfigField> make_fields() {
                       [](C& c) -> bool& { return c.pf.tight; }));
   f.push_back(boolean("pf", "site_bounds", "Particles stay inside the site's bounds.",
                       [](C& c) -> bool& { return c.pf.site_bounds; }));
+  f.push_back(boolean("pf", "site_walls", "Particles' steps may not cross the site's walls.",
+                      [](C& c) -> bool& { return c.pf.site_walls; }));
+  f.push_back(real("pf", "wall_penalty_nats", "Log-weight a particle loses when its step crosses a wall.",
+                   [](C& c) -> Real& { return c.pf.filter.wall_penalty_nats; }));
   f.push_back(real("pf", "no_imu_walk_m_per_sqrt_s", "Random walk per scan for a tag without accelerometer [m/sqrt(s)].",
                    [](C& c) -> Real& { return c.pf.no_imu_walk_m_per_sqrt_s; }));
   f.push_back(real("pf", "rssi_outlier_cap_sigma", "Tight residuals capped at this many sigma (0: off).",

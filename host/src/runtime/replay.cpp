@@ -1,5 +1,7 @@
 #include "indoorfuse/host/runtime/replay.hpp"
 
+#include <stdexcept>
+
 #include "indoorfuse/host/eval/truth.hpp"
 
 #include <algorithm>
@@ -35,6 +37,29 @@ EngineSite::EngineSite(const Site& site) : beacons_(site.beacons.size()) {
     info_.has_bounds = true;
     info_.bounds_min_m = {static_cast<Real>(site.bounds->min_x_m), static_cast<Real>(site.bounds->min_y_m)};
     info_.bounds_max_m = {static_cast<Real>(site.bounds->max_x_m), static_cast<Real>(site.bounds->max_y_m)};
+  }
+  if (!site.walls.empty()) {
+    for (const SiteWall& w : site.walls) {
+      walls_.push_back({{static_cast<Real>(w.x1_m), static_cast<Real>(w.y1_m)},
+                        {static_cast<Real>(w.x2_m), static_cast<Real>(w.y2_m)}});
+    }
+    const Span<const fusion::WallSegment> walls(walls_.data(), walls_.size());
+    fusion::WallGrid grid;
+    std::size_t items = 0;
+    // A site file's walls are finite (load_site checks), and a grid of 2 m cells over a
+    // building is small; a site kilometres wide is refused here rather than allocated.
+    constexpr std::size_t kMaxCells = std::size_t{1} << 24;
+    if (fusion::wall_index_size(walls, static_cast<Real>(kWallCellM), kMaxCells, &grid, &items) != Status::kOk) {
+      throw std::runtime_error(site.path + ": the walls span too large an area for the wall index (" +
+                               std::to_string(kMaxCells) + " cells of " + std::to_string(kWallCellM) + " m)");
+    }
+    wall_cell_first_.assign(grid.cells() + 1, 0);
+    wall_cell_items_.assign(items, 0);
+    (void)fusion::build_wall_index(walls, grid, Span<std::uint32_t>(wall_cell_first_.data(), wall_cell_first_.size()),
+                                   Span<std::uint32_t>(wall_cell_items_.data(), wall_cell_items_.size()));
+    wall_map_ = fusion::WallMap(walls, grid, Span<const std::uint32_t>(wall_cell_first_.data(), wall_cell_first_.size()),
+                                Span<const std::uint32_t>(wall_cell_items_.data(), wall_cell_items_.size()));
+    info_.walls = &wall_map_;
   }
 }
 

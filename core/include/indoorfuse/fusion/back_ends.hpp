@@ -105,6 +105,7 @@ class KfBackEnd {
 struct PfBackEndConfig {
   ParticleFilterConfig filter;
   bool site_bounds = false;       ///< Take the filter's bounds from the site when it has them.
+  bool site_walls = false;        ///< Keep the particles' steps from crossing the site's walls.
   Real fix_sigma_m = Real(20);    ///< Loose coupling: sigma of a fix (seed: 20 m).
   bool tight = false;             ///< Likelihood on per-beacon RSSI instead of fixes.
   /// Motion model for a tag without an accelerometer (RSSI-only tracking, e.g. a server
@@ -127,6 +128,8 @@ class PfBackEnd {
   void reset_at(Vec2 at_m, Real radius_m);
   /// The cloud over [lo, hi] (a start nobody knows); returns its estimate.
   const ParticleEstimate& reset_uniform(Vec2 lo_m, Vec2 hi_m);
+  /// The site's walls (when config.site_walls; the map must outlive the back end).
+  void set_walls(const WallMap* walls) { pf_.set_walls(config_.site_walls ? walls : nullptr); }
   Output on_step(const Step& step);
   /// `moving`: steps carry the position (an accelerometer has been heard); without, the no-IMU
   /// random walk predicts and the radio monitor learns no offsets.

@@ -109,6 +109,8 @@ void visit_config(LocalizerConfig& c, V& v) {
   v.real("pf.fix_sigma_m", 0, c.pf.fix_sigma_m);
   v.flag("pf.tight", 0, c.pf.tight);
   v.flag("pf.site_bounds", 0, c.pf.site_bounds);
+  v.flag("pf.site_walls", 0, c.pf.site_walls);
+  v.real("pf.wall_penalty_nats", 0, c.pf.filter.wall_penalty_nats);
   v.real("pf.no_imu_walk_m_per_sqrt_s", 0, c.pf.no_imu_walk_m_per_sqrt_s);
   v.real("pf.rssi_outlier_cap_sigma", 0, c.pf.filter.rssi_outlier_cap_sigma);
   v.flag("radio.monitor", 0, c.pf.monitor.enabled);

@@ -65,6 +65,9 @@ struct SiteInfo {
   bool has_bounds = false;
   Vec2 bounds_min_m;
   Vec2 bounds_max_m;
+  /// Walls a walker cannot cross (the caller's, like the beacons; null: none). The particle
+  /// filter modes with pf.site_walls keep their particles' steps from crossing them.
+  const WallMap* walls = nullptr;
 };
 
 /// Every parameter, by the component that owns it.

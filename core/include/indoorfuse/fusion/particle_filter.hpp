@@ -42,6 +42,7 @@
 #include "indoorfuse/base/rng.hpp"
 #include "indoorfuse/base/span.hpp"
 #include "indoorfuse/base/status.hpp"
+#include "indoorfuse/fusion/wall_map.hpp"
 #include "indoorfuse/ranging/path_loss.hpp"
 
 namespace indoorfuse::fusion {
@@ -110,6 +111,10 @@ struct ParticleFilterConfig {
   /// spread over 60 dB at sigma 6 dB). 0: pure Gaussian.
   Real rssi_outlier_cap_sigma = 0;
   Real recovery_radius_m = Real(1.5);
+  /// With walls (set_walls): a particle whose step crosses one loses this much log-weight
+  /// (e^-30: removed from the posterior unless every particle crossed, when their relative
+  /// weights stand and the cloud is not emptied by a map it disagrees with).
+  Real wall_penalty_nats = Real(30);
 
   [[nodiscard]] Status validate(std::size_t capacity) const;
 
@@ -145,6 +150,8 @@ struct ParticleDiagnostics {
   /// Best per-particle log-likelihood of the last update (in the seed preset's fused loop: the
   /// log of the summed likelihood, which is at least the best one).
   Real last_max_log_likelihood = 0;
+  /// Particle steps that crossed a wall (set_walls), summed over the predictions.
+  std::uint32_t wall_crossings = 0;
 };
 
 class ParticleFilter {
@@ -175,6 +182,11 @@ class ParticleFilter {
   /// beacon's position) is where a degenerate cloud is re-spread; when null the current mean
   /// is used. kTooFewBeacons for an empty span, kCapacityExceeded above kMaxHeardBeacons.
   [[nodiscard]] Status update_rssi(Span<const BeaconRssi> beacons, const Vec2* fallback_m = nullptr);
+
+  /// Walls the particles' steps may not cross (the caller's map, which must outlive the
+  /// filter; null or empty: none). A crossing particle's weight falls by wall_penalty_nats,
+  /// and the cloud is resampled when its effective size falls below the ESS threshold.
+  void set_walls(const WallMap* walls) { walls_ = (walls != nullptr && !walls->empty()) ? walls : nullptr; }
 
   /// Systematic resampling now, whatever the policy.
   [[nodiscard]] Status resample_now();
@@ -229,6 +241,7 @@ class ParticleFilter {
   /// FPU computes it on demand), valid until the particles or weights change again.
   ParticleEstimate cached_estimate_;
   bool estimate_cached_ = false;
+  const WallMap* walls_ = nullptr;
 };
 
 }  // namespace indoorfuse::fusion

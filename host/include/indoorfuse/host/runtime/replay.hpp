@@ -16,7 +16,8 @@ namespace indoorfuse::host {
 
 /// The engine's view of a site, owning the beacon table that fusion::SiteInfo points at:
 /// beacon index = position in Site::beacons. Beacons without a calibration get RSSI(1 m) =
-/// -59 dBm and gamma = 2 (and uncalibrated() is true). Not copyable: info() points into it.
+/// -59 dBm and gamma = 2 (and uncalibrated() is true). The site's walls become the engine's wall
+/// map (indexed on a grid of kWallCellM cells). Not copyable: info() points into it.
 class EngineSite {
  public:
   explicit EngineSite(const Site& site);
@@ -29,9 +30,15 @@ class EngineSite {
 
  private:
   std::vector<fusion::BeaconInfo> beacons_;
+  std::vector<fusion::WallSegment> walls_;
+  std::vector<std::uint32_t> wall_cell_first_, wall_cell_items_;
+  fusion::WallMap wall_map_;
   fusion::SiteInfo info_;
   bool uncalibrated_ = false;
 };
+
+/// The wall map's grid cell (m): larger than a step, so a step meets at most four cells.
+constexpr double kWallCellM = 2.0;
 
 
 /// What replay adds to a config. The config owns every engine parameter; `particles` and `seed`

@@ -1,0 +1,84 @@
+// Walls a walker cannot cross, with a uniform-grid index so that testing one step costs what
+// the walls near it cost, not what the map holds.
+//
+// The map is a table of segments (a door is a gap between two of them) and a grid over their
+// bounding box: cell c lists the segments that touch it (compressed rows: cell_first[c] ..
+// cell_first[c + 1] in cell_items). A step from p to q is tested against the segments listed
+// in the cells its bounding box covers; with cells larger than a step that is one to four
+// cells. The segment test is exact in orientation signs: a step crosses a wall when each
+// segment's end points lie strictly on opposite sides of the other's line (touching an end or
+// running along a wall is not a crossing).
+//
+// Memory: the caller owns the segments and both index arrays (constant data on a
+// microcontroller, vectors on a host) and they must outlive the map; wall_index_size() gives
+// the arrays' sizes and build_wall_index() fills them, in O(cells + segments x cells touched),
+// without allocating. No heap, no I/O.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "indoorfuse/base/matrix.hpp"
+#include "indoorfuse/base/real.hpp"
+#include "indoorfuse/base/span.hpp"
+#include "indoorfuse/base/status.hpp"
+
+namespace indoorfuse::fusion {
+
+struct WallSegment {
+  Vec2 a_m;
+  Vec2 b_m;
+};
+
+/// The grid's geometry: origin (the walls' lower-left corner), cell size and counts.
+struct WallGrid {
+  Vec2 origin_m;
+  Real cell_m = Real(2);
+  std::uint32_t cols = 0;
+  std::uint32_t rows = 0;
+  std::size_t cells() const { return static_cast<std::size_t>(cols) * rows; }
+};
+
+/// The grid over `walls` with cells of `cell_m` (> 0) and the index's sizes: `cell_first`
+/// needs grid->cells() + 1 entries, `cell_items` *items. kInvalidArgument for a non-positive
+/// cell, kNonFiniteInput for a non-finite end point, kCapacityExceeded when the grid would
+/// have more than max_cells cells (walls kilometres apart at a small cell).
+[[nodiscard]] Status wall_index_size(Span<const WallSegment> walls, Real cell_m, std::size_t max_cells,
+                                     WallGrid* grid, std::size_t* items);
+
+/// Fills the index for `grid` (from wall_index_size). The arrays must have the sizes it gave:
+/// kCapacityExceeded otherwise.
+[[nodiscard]] Status build_wall_index(Span<const WallSegment> walls, const WallGrid& grid,
+                                      Span<std::uint32_t> cell_first, Span<std::uint32_t> cell_items);
+
+/// True when the open segments p-q and a-b cross (see the file comment).
+bool segments_cross(Vec2 p, Vec2 q, Vec2 a, Vec2 b);
+
+class WallMap {
+ public:
+  /// An empty map: nothing is ever crossed.
+  WallMap() = default;
+  /// Over caller-owned arrays that build_wall_index() filled (or constant data it wrote).
+  WallMap(Span<const WallSegment> walls, const WallGrid& grid, Span<const std::uint32_t> cell_first,
+          Span<const std::uint32_t> cell_items);
+
+  bool empty() const { return walls_.size() == 0; }
+  std::size_t size() const { return walls_.size(); }
+  Span<const WallSegment> walls() const { return walls_; }
+  const WallGrid& grid() const { return grid_; }
+
+  /// Does the straight move from p to q cross a wall?
+  bool crosses(Vec2 p, Vec2 q) const;
+
+ private:
+  /// The cell column (or row) of coordinate v along an axis of `count` cells, clamped.
+  std::uint32_t cell_of(Real v, Real origin, std::uint32_t count) const;
+
+  Span<const WallSegment> walls_;
+  WallGrid grid_;
+  Span<const std::uint32_t> cell_first_;
+  Span<const std::uint32_t> cell_items_;
+  Real inv_cell_ = 0;
+};
+
+}  // namespace indoorfuse::fusion

@@ -1,0 +1,153 @@
+#include "indoorfuse/fusion/wall_map.hpp"
+
+namespace indoorfuse::fusion {
+namespace {
+
+Real cross(Vec2 o, Vec2 a, Vec2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
+
+Real min2(Real a, Real b) { return a < b ? a : b; }
+Real max2(Real a, Real b) { return a > b ? a : b; }
+
+/// The cell range [c0, c1] x [r0, r1] a box covers, clamped to the grid.
+struct CellRange {
+  std::uint32_t c0, c1, r0, r1;
+};
+
+std::uint32_t clamp_cell(Real v, Real origin, Real inv_cell, std::uint32_t count) {
+  const Real f = (v - origin) * inv_cell;
+  if (!(f > 0)) return 0;  // also a NaN
+  if (f >= static_cast<Real>(count)) return count - 1;
+  return static_cast<std::uint32_t>(f);
+}
+
+CellRange range_of(Vec2 p, Vec2 q, const WallGrid& g, Real inv_cell) {
+  return {clamp_cell(min2(p.x, q.x), g.origin_m.x, inv_cell, g.cols),
+          clamp_cell(max2(p.x, q.x), g.origin_m.x, inv_cell, g.cols),
+          clamp_cell(min2(p.y, q.y), g.origin_m.y, inv_cell, g.rows),
+          clamp_cell(max2(p.y, q.y), g.origin_m.y, inv_cell, g.rows)};
+}
+
+}  // namespace
+
+bool segments_cross(Vec2 p, Vec2 q, Vec2 a, Vec2 b) {
+  const Real d1 = cross(a, b, p);
+  const Real d2 = cross(a, b, q);
+  if (!((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0))) return false;
+  const Real d3 = cross(p, q, a);
+  const Real d4 = cross(p, q, b);
+  return (d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0);
+}
+
+Status wall_index_size(Span<const WallSegment> walls, Real cell_m, std::size_t max_cells, WallGrid* grid,
+                       std::size_t* items) {
+  if (!(cell_m > 0) || !is_finite(cell_m)) return Status::kInvalidArgument;
+  WallGrid g;
+  g.cell_m = cell_m;
+  *items = 0;
+  if (walls.size() == 0) {
+    *grid = g;
+    return Status::kOk;
+  }
+  Vec2 lo = walls[0].a_m, hi = walls[0].a_m;
+  for (const WallSegment& w : walls) {
+    if (!is_finite(w.a_m.x) || !is_finite(w.a_m.y) || !is_finite(w.b_m.x) || !is_finite(w.b_m.y)) {
+      return Status::kNonFiniteInput;
+    }
+    lo = {min2(lo.x, min2(w.a_m.x, w.b_m.x)), min2(lo.y, min2(w.a_m.y, w.b_m.y))};
+    hi = {max2(hi.x, max2(w.a_m.x, w.b_m.x)), max2(hi.y, max2(w.a_m.y, w.b_m.y))};
+  }
+  const Real span_cols = (hi.x - lo.x) / cell_m + 1;
+  const Real span_rows = (hi.y - lo.y) / cell_m + 1;
+  if (!(span_cols * span_rows <= static_cast<Real>(max_cells))) return Status::kCapacityExceeded;
+  g.origin_m = lo;
+  g.cols = static_cast<std::uint32_t>(span_cols);
+  g.rows = static_cast<std::uint32_t>(span_rows);
+  if (g.cols == 0) g.cols = 1;
+  if (g.rows == 0) g.rows = 1;
+  const Real inv = Real(1) / cell_m;
+  for (const WallSegment& w : walls) {
+    const CellRange r = range_of(w.a_m, w.b_m, g, inv);
+    *items += static_cast<std::size_t>(r.c1 - r.c0 + 1) * (r.r1 - r.r0 + 1);
+  }
+  *grid = g;
+  return Status::kOk;
+}
+
+Status build_wall_index(Span<const WallSegment> walls, const WallGrid& grid, Span<std::uint32_t> cell_first,
+                        Span<std::uint32_t> cell_items) {
+  if (!(grid.cell_m > 0)) return Status::kInvalidArgument;
+  const std::size_t cells = grid.cells();
+  if (cell_first.size() != cells + 1) return Status::kCapacityExceeded;
+  const Real inv = Real(1) / grid.cell_m;
+  // Counting pass: cell_first[c + 1] holds cell c's count, then the prefix sum makes it the
+  // end of cell c's run (and the start of c + 1's).
+  for (std::size_t c = 0; c <= cells; ++c) cell_first[c] = 0;
+  std::size_t total = 0;
+  for (const WallSegment& w : walls) {
+    const CellRange r = range_of(w.a_m, w.b_m, grid, inv);
+    for (std::uint32_t row = r.r0; row <= r.r1; ++row) {
+      for (std::uint32_t col = r.c0; col <= r.c1; ++col) {
+        ++cell_first[static_cast<std::size_t>(row) * grid.cols + col + 1];
+        ++total;
+      }
+    }
+  }
+  if (total != cell_items.size()) return Status::kCapacityExceeded;
+  for (std::size_t c = 0; c < cells; ++c) cell_first[c + 1] += cell_first[c];
+  // Filling pass: each cell's cursor starts at its run's start; afterwards cursor c is the
+  // start of run c + 1, so shifting back restores the starts.
+  for (std::uint32_t k = 0; k < walls.size(); ++k) {
+    const CellRange r = range_of(walls[k].a_m, walls[k].b_m, grid, inv);
+    for (std::uint32_t row = r.r0; row <= r.r1; ++row) {
+      for (std::uint32_t col = r.c0; col <= r.c1; ++col) {
+        cell_items[cell_first[static_cast<std::size_t>(row) * grid.cols + col]++] = k;
+      }
+    }
+  }
+  for (std::size_t c = cells; c > 0; --c) cell_first[c] = cell_first[c - 1];
+  cell_first[0] = 0;
+  return Status::kOk;
+}
+
+WallMap::WallMap(Span<const WallSegment> walls, const WallGrid& grid, Span<const std::uint32_t> cell_first,
+                 Span<const std::uint32_t> cell_items)
+    : walls_(walls), grid_(grid), cell_first_(cell_first), cell_items_(cell_items) {
+  // An index that does not match its grid is no index: the map then holds nothing.
+  if (!(grid.cell_m > 0) || cell_first.size() != grid.cells() + 1 || walls.size() == 0) {
+    walls_ = {};
+    return;
+  }
+  inv_cell_ = Real(1) / grid.cell_m;
+}
+
+std::uint32_t WallMap::cell_of(Real v, Real origin, std::uint32_t count) const {
+  return clamp_cell(v, origin, inv_cell_, count);
+}
+
+bool WallMap::crosses(Vec2 p, Vec2 q) const {
+  if (walls_.size() == 0) return false;
+  // A move whose box lies wholly beside the grid meets no wall.
+  const Real x_hi = grid_.origin_m.x + static_cast<Real>(grid_.cols) * grid_.cell_m;
+  const Real y_hi = grid_.origin_m.y + static_cast<Real>(grid_.rows) * grid_.cell_m;
+  if (max2(p.x, q.x) < grid_.origin_m.x || min2(p.x, q.x) > x_hi || max2(p.y, q.y) < grid_.origin_m.y ||
+      min2(p.y, q.y) > y_hi) {
+    return false;
+  }
+  const std::uint32_t c0 = cell_of(min2(p.x, q.x), grid_.origin_m.x, grid_.cols);
+  const std::uint32_t c1 = cell_of(max2(p.x, q.x), grid_.origin_m.x, grid_.cols);
+  const std::uint32_t r0 = cell_of(min2(p.y, q.y), grid_.origin_m.y, grid_.rows);
+  const std::uint32_t r1 = cell_of(max2(p.y, q.y), grid_.origin_m.y, grid_.rows);
+  for (std::uint32_t row = r0; row <= r1; ++row) {
+    const std::size_t base = static_cast<std::size_t>(row) * grid_.cols;
+    for (std::uint32_t col = c0; col <= c1; ++col) {
+      const std::uint32_t end = cell_first_[base + col + 1];
+      for (std::uint32_t k = cell_first_[base + col]; k < end; ++k) {
+        const WallSegment& w = walls_[cell_items_[k]];
+        if (segments_cross(p, q, w.a_m, w.b_m)) return true;
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace indoorfuse::fusion

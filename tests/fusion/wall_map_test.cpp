@@ -1,0 +1,138 @@
+#include "indoorfuse/fusion/wall_map.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "indoorfuse/base/rng.hpp"
+#include "indoorfuse/fusion/particle_filter.hpp"
+
+namespace indoorfuse::fusion {
+namespace {
+
+/// A map over vectors, as a host builds one.
+struct BuiltMap {
+  std::vector<WallSegment> walls;
+  std::vector<std::uint32_t> first, items;
+  WallMap map;
+  explicit BuiltMap(std::vector<WallSegment> w, Real cell_m = 2) : walls(std::move(w)) {
+    WallGrid grid;
+    std::size_t n = 0;
+    EXPECT_EQ(wall_index_size(Span<const WallSegment>(walls.data(), walls.size()), cell_m, 1u << 20, &grid, &n),
+              Status::kOk);
+    first.assign(grid.cells() + 1, 0);
+    items.assign(n, 0);
+    EXPECT_EQ(build_wall_index(Span<const WallSegment>(walls.data(), walls.size()), grid,
+                               Span<std::uint32_t>(first.data(), first.size()),
+                               Span<std::uint32_t>(items.data(), items.size())),
+              Status::kOk);
+    map = WallMap(Span<const WallSegment>(walls.data(), walls.size()), grid,
+                  Span<const std::uint32_t>(first.data(), first.size()),
+                  Span<const std::uint32_t>(items.data(), items.size()));
+  }
+};
+
+TEST(WallMap, SegmentsCrossOnlyWhenEachSplitsTheOther) {
+  EXPECT_TRUE(segments_cross({0, 0}, {2, 2}, {0, 2}, {2, 0}));
+  EXPECT_FALSE(segments_cross({0, 0}, {0.9f, 0.9f}, {0, 2}, {2, 0}));  // stops short
+  EXPECT_FALSE(segments_cross({0, 0}, {2, 0}, {0, 1}, {2, 1}));         // parallel
+  EXPECT_FALSE(segments_cross({0, 0}, {1, 1}, {1, 1}, {2, 0}));         // touches an end
+  EXPECT_FALSE(segments_cross({0, 0}, {2, 0}, {1, 0}, {3, 0}));         // collinear overlap
+}
+
+TEST(WallMap, TheGridFindsWhatEverySegmentTestedFinds) {
+  // 200 random walls over 60 x 40 m, 20,000 random moves of up to 1.5 m: the index's answer
+  // equals the brute-force loop over every wall, also for moves partly or wholly off the grid.
+  Rng rng(11);
+  std::vector<WallSegment> walls;
+  for (int k = 0; k < 200; ++k) {
+    const Vec2 a{rng.uniform(0, 60), rng.uniform(0, 40)};
+    const Real len = rng.uniform(Real(0.5), 8), ang = rng.uniform(0, Real(6.283));
+    walls.push_back({a, {a.x + len * std::cos(ang), a.y + len * std::sin(ang)}});
+  }
+  const BuiltMap m(walls);
+  int crossed = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const Vec2 p{rng.uniform(-5, 65), rng.uniform(-5, 45)};
+    const Real len = rng.uniform(0, Real(1.5)), ang = rng.uniform(0, Real(6.283));
+    const Vec2 q{p.x + len * std::cos(ang), p.y + len * std::sin(ang)};
+    bool brute = false;
+    for (const WallSegment& w : walls) brute = brute || segments_cross(p, q, w.a_m, w.b_m);
+    ASSERT_EQ(m.map.crosses(p, q), brute) << "move " << k;
+    crossed += brute ? 1 : 0;
+  }
+  EXPECT_GT(crossed, 500);  // the test saw crossings, not only misses
+}
+
+TEST(WallMap, RefusesWhatItCannotIndex) {
+  const std::vector<WallSegment> walls{{{0, 0}, {1, 0}}, {{5000, 0}, {5000, 1}}};
+  WallGrid grid;
+  std::size_t n = 0;
+  const Span<const WallSegment> view(walls.data(), walls.size());
+  EXPECT_EQ(wall_index_size(view, 0, 1000, &grid, &n), Status::kInvalidArgument);
+  EXPECT_EQ(wall_index_size(view, Real(0.5), 1000, &grid, &n), Status::kCapacityExceeded);
+  ASSERT_EQ(wall_index_size(view, 100, 1000, &grid, &n), Status::kOk);
+  std::vector<std::uint32_t> first(grid.cells()), items(n);  // one entry short
+  EXPECT_EQ(build_wall_index(view, grid, Span<std::uint32_t>(first.data(), first.size()),
+                             Span<std::uint32_t>(items.data(), items.size())),
+            Status::kCapacityExceeded);
+  EXPECT_FALSE(WallMap().crosses({0, -1}, {0, 1}));
+}
+
+/// A 10 x 6 m room with a wall across at x = 5 and a 1 m door at y in [2.5, 3.5].
+std::vector<WallSegment> room_with_door() {
+  return {{{5, 0}, {5, Real(2.5)}}, {{5, Real(3.5)}, {5, 6}}};
+}
+
+TEST(WallMap, ParticlesDoNotWalkThroughAWallButPassTheDoor) {
+  const BuiltMap m(room_with_door());
+  auto storage = std::make_unique<ParticleStorage<2000>>();
+  ParticleFilterConfig cfg;
+  cfg.particles = 2000;
+  cfg.step_length_sigma_m = Real(0.05);
+  cfg.heading_sigma_rad = Real(0.05);
+  cfg.position_sigma_m = Real(0.02);
+  // Walking east at y = 1 into the wall: without walls the cloud ends at x = 8; with them every
+  // particle that got through was removed, and the cloud stays on the west side.
+  for (const bool with_walls : {false, true}) {
+    ParticleFilter pf(cfg, storage->buffers());
+    if (with_walls) pf.set_walls(&m.map);
+    ASSERT_EQ(pf.reset({2, 1}, Real(0.3)), Status::kOk);
+    for (int k = 0; k < 10; ++k) ASSERT_EQ(pf.predict_step(Real(0.6), 0), Status::kOk);
+    const ParticleEstimate e = pf.estimate();
+    if (with_walls) {
+      // Every particle crossed: the penalty leaves their relative weights, nothing is emptied.
+      EXPECT_GT(pf.diagnostics().wall_crossings, 1900u);
+      EXPECT_TRUE(std::isfinite(static_cast<double>(e.mean_m.x)));
+    } else {
+      EXPECT_NEAR(static_cast<double>(e.mean_m.x), 8.0, 0.2);
+      EXPECT_EQ(pf.diagnostics().wall_crossings, 0u);
+    }
+  }
+  // Through the door at y = 3: the particles that hit the door's edges are removed, the cloud
+  // goes on, and none of it is left on the far side of the wall outside the door's rows.
+  ParticleFilter pf(cfg, storage->buffers());
+  pf.set_walls(&m.map);
+  ASSERT_EQ(pf.reset({3, 3}, Real(0.8)), Status::kOk);
+  for (int k = 0; k < 8; ++k) ASSERT_EQ(pf.predict_step(Real(0.6), 0), Status::kOk);
+  ASSERT_EQ(pf.resample_now(), Status::kOk);
+  const ParticleBuffers& b = pf.buffers();
+  int east = 0;
+  for (std::size_t i = 0; i < pf.size(); ++i) {
+    if (b.x_m[i] > 5) {
+      ++east;
+      // East of the wall the particles came through the door (their rows stay near it: the
+      // heading noise moves them a few centimetres per step).
+      EXPECT_GT(static_cast<double>(b.y_m[i]), 2.3);
+      EXPECT_LT(static_cast<double>(b.y_m[i]), 3.7);
+    }
+  }
+  EXPECT_GT(east, 1500);
+  EXPECT_GT(pf.diagnostics().wall_crossings, 100u);
+}
+
+}  // namespace
+}  // namespace indoorfuse::fusion
