@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -17,8 +18,9 @@ namespace {
 struct BuiltMap {
   std::vector<WallSegment> walls;
   std::vector<std::uint32_t> first, items;
+  std::vector<std::uint8_t> clearance;
   WallMap map;
-  explicit BuiltMap(std::vector<WallSegment> w, Real cell_m = 2) : walls(std::move(w)) {
+  explicit BuiltMap(std::vector<WallSegment> w, Real cell_m = 2, bool with_clearance = true) : walls(std::move(w)) {
     WallGrid grid;
     std::size_t n = 0;
     EXPECT_EQ(wall_index_size(Span<const WallSegment>(walls.data(), walls.size()), cell_m, 1u << 20, &grid, &n),
@@ -32,6 +34,14 @@ struct BuiltMap {
     map = WallMap(Span<const WallSegment>(walls.data(), walls.size()), grid,
                   Span<const std::uint32_t>(first.data(), first.size()),
                   Span<const std::uint32_t>(items.data(), items.size()));
+    if (!with_clearance) return;
+    WallClearance c;
+    c.origin_m = grid.origin_m;
+    wall_clearance_size(grid, &c.cols, &c.rows);
+    clearance.assign(static_cast<std::size_t>(c.cols) * c.rows, 0);
+    EXPECT_EQ(map.build_clearance(Span<std::uint8_t>(clearance.data(), clearance.size())), Status::kOk);
+    c.clearance_cm = Span<const std::uint8_t>(clearance.data(), clearance.size());
+    map.set_clearance(c);
   }
 };
 
@@ -53,7 +63,7 @@ TEST(WallMap, TheGridFindsWhatEverySegmentTestedFinds) {
     const Real len = rng.uniform(Real(0.5), 8), ang = rng.uniform(0, Real(6.283));
     walls.push_back({a, {a.x + len * std::cos(ang), a.y + len * std::sin(ang)}});
   }
-  const BuiltMap m(walls);
+  const BuiltMap m(walls), plain(walls, 2, false);
   int crossed = 0;
   for (int k = 0; k < 20000; ++k) {
     const Vec2 p{rng.uniform(-5, 65), rng.uniform(-5, 45)};
@@ -62,9 +72,32 @@ TEST(WallMap, TheGridFindsWhatEverySegmentTestedFinds) {
     bool brute = false;
     for (const WallSegment& w : walls) brute = brute || segments_cross(p, q, w.a_m, w.b_m);
     ASSERT_EQ(m.map.crosses(p, q), brute) << "move " << k;
+    ASSERT_EQ(plain.map.crosses(p, q), brute) << "move " << k;
     crossed += brute ? 1 : 0;
   }
   EXPECT_GT(crossed, 500);  // the test saw crossings, not only misses
+  // The clearance is a lower bound of the true distance, and not a useless one: open cells
+  // are marked open.
+  int open = 0;
+  for (std::size_t i = 0; i < m.clearance.size(); ++i) open += m.clearance[i] >= 100 ? 1 : 0;
+  EXPECT_GT(open, 0);
+  for (int k = 0; k < 2000; ++k) {
+    const Vec2 c{rng.uniform(0, 60), rng.uniform(0, 40)};
+    const WallGrid& g = m.map.grid();
+    const std::size_t col = static_cast<std::size_t>((c.x - g.origin_m.x) / kClearanceCellM);
+    const std::size_t row = static_cast<std::size_t>((c.y - g.origin_m.y) / kClearanceCellM);
+    std::uint32_t cols = 0, rows = 0;
+    wall_clearance_size(g, &cols, &rows);
+    if (col >= cols || row >= rows) continue;
+    double nearest = 1e9;
+    for (const WallSegment& w : walls) {
+      const double ux = w.b_m.x - w.a_m.x, uy = w.b_m.y - w.a_m.y;
+      double t = ((c.x - w.a_m.x) * ux + (c.y - w.a_m.y) * uy) / (ux * ux + uy * uy);
+      t = t < 0 ? 0 : (t > 1 ? 1 : t);
+      nearest = std::min(nearest, std::hypot(w.a_m.x + t * ux - c.x, w.a_m.y + t * uy - c.y));
+    }
+    ASSERT_LE(m.clearance[row * cols + col] * 0.01, nearest + 1e-4) << "point " << k;
+  }
 }
 
 TEST(WallMap, RefusesWhatItCannotIndex) {

@@ -102,6 +102,7 @@ Real ParticleFilter::gaussian() { return irwin_hall(rng_); }
 
 void ParticleFilter::spread(Vec2 centre, Real radius, bool keep_states) {
   uniform_ = true;
+  wall_mass_lost_ = 0;
   estimate_cached_ = false;
   if (!keep_states) bias_ref_ = 0;  // fresh biases are centred on zero
   for (std::size_t i = 0; i < n_; ++i) {
@@ -384,6 +385,9 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
     // against the walls.
     Real old_x[kWallBlock], old_y[kWallBlock];
     std::size_t crossed = 0;
+    Real lost = 0;  // the crossing particles' share of the posterior
+    const bool was_uniform = uniform_;
+    const Real uniform_share = Real(1) / static_cast<Real>(n_);
     for (std::size_t b = 0; b < n_; b += kWallBlock) {
       const std::size_t e = b + kWallBlock < n_ ? b + kWallBlock : n_;
       for (std::size_t i = b; i < e; ++i) {
@@ -391,21 +395,65 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
         old_y[i - b] = p_.y_m[i];
       }
       bias_total += predict_range(b, e);
-      if (uniform_) {
-        for (std::size_t i = b; i < e; ++i) p_.log_weight[i] = 0;
-      }
-      for (std::size_t i = b; i < e; ++i) {
-        if (walls_->crosses({old_x[i - b], old_y[i - b]}, {p_.x_m[i], p_.y_m[i]})) {
-          p_.log_weight[i] -= config_.wall_penalty_nats;
-          ++crossed;
+      const std::size_t count = e - b;
+      // Which moves may meet a wall: those not shorter than their start cell's clearance (every
+      // move, without a clearance grid). The cell arithmetic vectorises; the byte loads do not.
+      std::uint32_t near[kWallBlock];
+      std::size_t n_near = 0;
+      const WallClearance& cl = walls_->clearance();
+      if (cl.cols == 0) {
+        for (std::size_t k = 0; k < count; ++k) near[k] = static_cast<std::uint32_t>(k);
+        n_near = count;
+      } else {
+        std::int32_t cell[kWallBlock];
+        Real move2[kWallBlock];
+        const Real inv = Real(1) / kClearanceCellM;
+        const Real col_hi = static_cast<Real>(cl.cols) - Real(0.5), row_hi = static_cast<Real>(cl.rows) - Real(0.5);
+        const std::int32_t stride = static_cast<std::int32_t>(cl.cols);
+        for (std::size_t k = 0; k < count; ++k) {
+          const Real fx = (old_x[k] - cl.origin_m.x) * inv;
+          const Real fy = (old_y[k] - cl.origin_m.y) * inv;
+          // Clamped into the grid (branch-free, so the loop vectorises); a start off the grid
+          // gets a move no clearance clears.
+          const Real cx = fx < 0 ? Real(0) : (fx > col_hi ? col_hi : fx);
+          const Real cy = fy < 0 ? Real(0) : (fy > row_hi ? row_hi : fy);
+          cell[k] = static_cast<std::int32_t>(cy) * stride + static_cast<std::int32_t>(cx);
+          const Real dx = p_.x_m[b + k] - old_x[k], dy = p_.y_m[b + k] - old_y[k];
+          const Real off = (fx - cx) * (fx - cx) + (fy - cy) * (fy - cy);  // 0 on the grid
+          move2[k] = dx * dx + dy * dy + off * Real(1e6);
         }
+        for (std::size_t k = 0; k < count; ++k) {
+          const Real clear_m = static_cast<Real>(cl.clearance_cm[static_cast<std::uint32_t>(cell[k])]) * Real(0.01);
+          near[n_near] = static_cast<std::uint32_t>(k);
+          n_near += move2[k] < clear_m * clear_m ? 0 : 1;
+        }
+      }
+      for (std::size_t j = 0; j < n_near; ++j) {
+        const std::size_t k = near[j], i = b + k;
+        if (!walls_->crosses_indexed({old_x[k], old_y[k]}, {p_.x_m[i], p_.y_m[i]})) continue;
+        if (was_uniform) {
+          if (crossed == 0) {
+            for (std::size_t q = 0; q < n_; ++q) p_.log_weight[q] = 0;  // the scratch becomes weights
+          }
+          lost += uniform_share;
+        } else {
+          lost += fast_exp(p_.log_weight[i]);
+        }
+        p_.log_weight[i] -= config_.wall_penalty_nats;
+        ++crossed;
       }
     }
     diag_.wall_crossings += static_cast<std::uint32_t>(crossed);
     if (crossed > 0) {
       uniform_ = false;
-      normalise();
-      if (diag_.last_ess < config_.ess_threshold * static_cast<Real>(n_)) resample_from_log_weights(0);
+      // The weights stay as they are (the next update normalises them) until half the
+      // posterior since the last normalisation has gone into walls; then normalise, and
+      // resample if too few particles are left.
+      wall_mass_lost_ += lost;
+      if (wall_mass_lost_ >= Real(0.5)) {
+        normalise();
+        if (diag_.last_ess < config_.ess_threshold * static_cast<Real>(n_)) resample_from_log_weights(0);
+      }
     }
   }
   if (bias) bias_ref_ = bias_total / static_cast<Real>(n_);

@@ -255,6 +255,7 @@ void ParticleFilter::normalise() {
 }
 
 void ParticleFilter::normalise(Real max_lw) {
+  wall_mass_lost_ = 0;
   if (uniform_) return;
 #if INDOORFUSE_PF_SCALAR
   Real sum = 0;
@@ -389,6 +390,7 @@ void ParticleFilter::resample_from_cumulative() {
     }
   }
   uniform_ = true;
+  wall_mass_lost_ = 0;
   ++diag_.resamples;
   if (config_.resample == ResamplePolicy::kEssBelow) diag_.last_ess = n_real;
 }

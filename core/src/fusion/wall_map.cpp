@@ -1,5 +1,7 @@
 #include "indoorfuse/fusion/wall_map.hpp"
 
+#include <cmath>
+
 namespace indoorfuse::fusion {
 namespace {
 
@@ -124,7 +126,62 @@ std::uint32_t WallMap::cell_of(Real v, Real origin, std::uint32_t count) const {
   return clamp_cell(v, origin, inv_cell_, count);
 }
 
-bool WallMap::crosses(Vec2 p, Vec2 q) const {
+void wall_clearance_size(const WallGrid& grid, std::uint32_t* cols, std::uint32_t* rows) {
+  const Real per = grid.cell_m / kClearanceCellM;
+  *cols = static_cast<std::uint32_t>(static_cast<Real>(grid.cols) * per + Real(0.5));
+  *rows = static_cast<std::uint32_t>(static_cast<Real>(grid.rows) * per + Real(0.5));
+}
+
+namespace {
+
+/// Distance from c to the segment a-b.
+Real distance_to_segment(Vec2 c, Vec2 a, Vec2 b) {
+  const Real ux = b.x - a.x, uy = b.y - a.y;
+  const Real len2 = ux * ux + uy * uy;
+  Real t = len2 > 0 ? ((c.x - a.x) * ux + (c.y - a.y) * uy) / len2 : Real(0);
+  t = t < 0 ? Real(0) : (t > 1 ? Real(1) : t);
+  const Real dx = a.x + t * ux - c.x, dy = a.y + t * uy - c.y;
+  return std::sqrt(dx * dx + dy * dy);
+}
+
+}  // namespace
+
+Status WallMap::build_clearance(Span<std::uint8_t> out) const {
+  std::uint32_t cols = 0, rows = 0;
+  wall_clearance_size(grid_, &cols, &rows);
+  if (out.size() != static_cast<std::size_t>(cols) * rows) return Status::kCapacityExceeded;
+  constexpr Real kSaturation = Real(2.55);
+  const Real half_diagonal = kClearanceCellM * Real(0.70710678);
+  const Real reach = kSaturation + half_diagonal;
+  for (std::uint32_t r = 0; r < rows; ++r) {
+    for (std::uint32_t c = 0; c < cols; ++c) {
+      const Vec2 centre{grid_.origin_m.x + (static_cast<Real>(c) + Real(0.5)) * kClearanceCellM,
+                        grid_.origin_m.y + (static_cast<Real>(r) + Real(0.5)) * kClearanceCellM};
+      // The walls in the index cells within reach of the centre.
+      const std::uint32_t c0 = cell_of(centre.x - reach, grid_.origin_m.x, grid_.cols);
+      const std::uint32_t c1 = cell_of(centre.x + reach, grid_.origin_m.x, grid_.cols);
+      const std::uint32_t r0 = cell_of(centre.y - reach, grid_.origin_m.y, grid_.rows);
+      const std::uint32_t r1 = cell_of(centre.y + reach, grid_.origin_m.y, grid_.rows);
+      Real nearest = reach;
+      for (std::uint32_t gr = r0; gr <= r1; ++gr) {
+        for (std::uint32_t gc = c0; gc <= c1; ++gc) {
+          const std::size_t cell = static_cast<std::size_t>(gr) * grid_.cols + gc;
+          for (std::uint32_t k = cell_first_[cell]; k < cell_first_[cell + 1]; ++k) {
+            const WallSegment& w = walls_[cell_items_[k]];
+            const Real d = distance_to_segment(centre, w.a_m, w.b_m);
+            if (d < nearest) nearest = d;
+          }
+        }
+      }
+      Real clear_cm = (nearest - half_diagonal) * Real(100);
+      clear_cm = clear_cm < 0 ? Real(0) : (clear_cm > Real(255) ? Real(255) : clear_cm);
+      out[static_cast<std::size_t>(r) * cols + c] = static_cast<std::uint8_t>(clear_cm);  // floor: a safe side
+    }
+  }
+  return Status::kOk;
+}
+
+bool WallMap::crosses_indexed(Vec2 p, Vec2 q) const {
   if (walls_.size() == 0) return false;
   // A move whose box lies wholly beside the grid meets no wall.
   const Real x_hi = grid_.origin_m.x + static_cast<Real>(grid_.cols) * grid_.cell_m;

@@ -59,6 +59,13 @@ EngineSite::EngineSite(const Site& site) : beacons_(site.beacons.size()) {
                                    Span<std::uint32_t>(wall_cell_items_.data(), wall_cell_items_.size()));
     wall_map_ = fusion::WallMap(walls, grid, Span<const std::uint32_t>(wall_cell_first_.data(), wall_cell_first_.size()),
                                 Span<const std::uint32_t>(wall_cell_items_.data(), wall_cell_items_.size()));
+    fusion::WallClearance clearance;
+    clearance.origin_m = grid.origin_m;
+    fusion::wall_clearance_size(grid, &clearance.cols, &clearance.rows);
+    wall_clearance_.assign(static_cast<std::size_t>(clearance.cols) * clearance.rows, 0);
+    (void)wall_map_.build_clearance(Span<std::uint8_t>(wall_clearance_.data(), wall_clearance_.size()));
+    clearance.clearance_cm = Span<const std::uint8_t>(wall_clearance_.data(), wall_clearance_.size());
+    wall_map_.set_clearance(clearance);
     info_.walls = &wall_map_;
   }
 }

@@ -200,7 +200,8 @@ class ParticleFilter {
   /// right after reset() or a prediction or update, before estimate(): estimate() may return
   /// what the last normalisation computed.
   const ParticleBuffers& buffers() const { return p_; }
-  /// Normalised weight of particle i.
+  /// Normalised weight of particle i (after a prediction that met walls and before the next
+  /// update, the weights may sum to between 1/2 and 1: the crossing particles' share is gone).
   Real weight(std::size_t i) const;
 
  private:
@@ -242,6 +243,9 @@ class ParticleFilter {
   ParticleEstimate cached_estimate_;
   bool estimate_cached_ = false;
   const WallMap* walls_ = nullptr;
+  /// The share of the posterior (as last normalised) that has crossed walls since: the weights
+  /// are normalised again when it reaches one half, or by the next update.
+  Real wall_mass_lost_ = 0;
 };
 
 }  // namespace indoorfuse::fusion

@@ -51,6 +51,21 @@ struct WallGrid {
 [[nodiscard]] Status build_wall_index(Span<const WallSegment> walls, const WallGrid& grid,
                                       Span<std::uint32_t> cell_first, Span<std::uint32_t> cell_items);
 
+/// Clearance: for each cell of a fine grid (cells of kClearanceCellM), how far every point of the
+/// cell is from the nearest wall, in centimetres, saturated at 255. A move shorter than its start
+/// cell's clearance crosses nothing, which one byte load tells; only moves near a wall search
+/// the index. Optional (crosses() is exact without it, only slower).
+constexpr Real kClearanceCellM = Real(0.25);
+struct WallClearance {
+  Vec2 origin_m;
+  std::uint32_t cols = 0;
+  std::uint32_t rows = 0;
+  Span<const std::uint8_t> clearance_cm;  ///< cols x rows, row-major.
+};
+
+/// The clearance grid's size for an index `grid` (it covers the same box): cols * rows bytes.
+void wall_clearance_size(const WallGrid& grid, std::uint32_t* cols, std::uint32_t* rows);
+
 /// True when the open segments p-q and a-b cross (see the file comment).
 bool segments_cross(Vec2 p, Vec2 q, Vec2 a, Vec2 b);
 
@@ -67,8 +82,33 @@ class WallMap {
   Span<const WallSegment> walls() const { return walls_; }
   const WallGrid& grid() const { return grid_; }
 
+  /// Fills `out` (wall_clearance_size bytes) with the clearance of this map's cells: each the
+  /// distance from the cell's centre to the nearest wall less half the cell's diagonal, floored
+  /// at 0 and saturated at 2.55 m. kCapacityExceeded for a wrong size. O(cells x walls near).
+  [[nodiscard]] Status build_clearance(Span<std::uint8_t> out) const;
+  /// Uses a clearance grid build_clearance() filled for this map (the bytes must outlive it).
+  void set_clearance(const WallClearance& clearance) { clearance_ = clearance; }
+  const WallClearance& clearance() const { return clearance_; }
+
   /// Does the straight move from p to q cross a wall?
-  bool crosses(Vec2 p, Vec2 q) const;
+  bool crosses(Vec2 p, Vec2 q) const { return !clear_of(p, q) && crosses_indexed(p, q); }
+  /// The clearance shortcut alone: true when the move from p to q is shorter than p's cell's
+  /// clearance (it crosses nothing); false says nothing. Inline: one byte load per particle.
+  bool clear_of(Vec2 p, Vec2 q) const {
+    if (clearance_.cols == 0) return false;
+    const Real fx = (p.x - clearance_.origin_m.x) * (Real(1) / kClearanceCellM);
+    const Real fy = (p.y - clearance_.origin_m.y) * (Real(1) / kClearanceCellM);
+    if (!(fx >= 0 && fy >= 0 && fx < static_cast<Real>(clearance_.cols) && fy < static_cast<Real>(clearance_.rows))) {
+      return false;
+    }
+    const std::size_t cell =
+        static_cast<std::size_t>(static_cast<std::uint32_t>(fy)) * clearance_.cols + static_cast<std::uint32_t>(fx);
+    const Real clear_m = static_cast<Real>(clearance_.clearance_cm[cell]) * Real(0.01);
+    const Real dx = q.x - p.x, dy = q.y - p.y;
+    return dx * dx + dy * dy < clear_m * clear_m;
+  }
+  /// The index's answer, without the clearance shortcut.
+  bool crosses_indexed(Vec2 p, Vec2 q) const;
 
  private:
   /// The cell column (or row) of coordinate v along an axis of `count` cells, clamped.
@@ -79,6 +119,7 @@ class WallMap {
   Span<const std::uint32_t> cell_first_;
   Span<const std::uint32_t> cell_items_;
   Real inv_cell_ = 0;
+  WallClearance clearance_;
 };
 
 }  // namespace indoorfuse::fusion

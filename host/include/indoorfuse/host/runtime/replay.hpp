@@ -32,6 +32,7 @@ class EngineSite {
   std::vector<fusion::BeaconInfo> beacons_;
   std::vector<fusion::WallSegment> walls_;
   std::vector<std::uint32_t> wall_cell_first_, wall_cell_items_;
+  std::vector<std::uint8_t> wall_clearance_;
   fusion::WallMap wall_map_;
   fusion::SiteInfo info_;
   bool uncalibrated_ = false;
