@@ -7,7 +7,7 @@ add_library(indoorfuse_host STATIC
     src/io/json_reader.cpp src/io/csv.cpp src/io/site.cpp src/io/readers.cpp src/io/imu_logs.cpp src/io/event_log.cpp
     src/io/track.cpp src/io/localizer_config.cpp src/io/config_fields.cpp src/io/output_file.cpp src/io/finite_output.cpp
     src/import/registry.cpp src/import/common.cpp src/import/imu_formats.cpp src/import/xio.cpp
-    src/import/ng.cpp src/import/navigine_ble.cpp src/import/ilc.cpp src/import/ipin.cpp
+    src/import/ng.cpp src/import/navigine_ble.cpp src/import/ilc.cpp src/import/floor_map.cpp src/import/ipin.cpp
     src/import/kolakowski.cpp src/import/position_annotated.cpp src/import/uji_ble.cpp
     src/import/import_rss_table.cpp
     src/sim/simulator.cpp src/sim/walker.cpp src/sim/imu_model.cpp src/sim/radio_model.cpp src/sim/scenario.cpp

@@ -1,5 +1,11 @@
 // Open-loop PDR on the ILC 2.0 sample paths.
 #include "accuracy_protocols.hpp"
+
+#include <memory>
+#include <string>
+
+#include "indoorfuse/fusion/particle_filter.hpp"
+#include "indoorfuse/host/import/floor_map.hpp"
 #include "indoorfuse/fusion/inertial_front_end.hpp"
 #include "indoorfuse/host/eval/beacon_fits.hpp"
 
@@ -38,10 +44,12 @@ void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   struct Trace {
     std::vector<StepRec> steps;
     std::vector<std::array<double, 3>> waypoints;  // t, x, y
+    std::string source;
   };
   std::vector<Trace> traces;
   for (const ImportedRecording& r : import_dataset("ilc2020", dir)) {
     Trace tr;
+    tr.source = r.source;
     // The engine's inertial front end: Android's rotation vector is referenced to ENU, and the
     // phone is held flat with its top (body +y) towards the walking direction.
     fusion::InertialFrontEndConfig front;
@@ -65,7 +73,9 @@ void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
     if (tr.waypoints.size() >= 2) traces.push_back(std::move(tr));
   }
   if (traces.size() < 2) return;
-  std::vector<Real> raw_errors, rotated_errors;
+  std::vector<Real> raw_errors, rotated_errors, map_errors, no_map_errors;
+  std::size_t map_walls = 0;
+  bool have_map = true;
   for (std::size_t i = 0; i < traces.size(); ++i) {
     // kappa from the other traces only (seed eq. 36 with each step = path length / steps).
     std::vector<steps::WeinbergSample> samples;
@@ -122,6 +132,41 @@ void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
       rotated_errors.push_back(
           static_cast<Real>(std::hypot(c * p[0] - sn * p[1] - p[2], sn * p[0] + c * p[1] - p[3])));
     }
+    // The same steps through `best`'s particle filter (heading-bias and step-scale states, 5000
+    // particles, seed 1), with the floor plan's walls and without: map matching.
+    std::string geojson, floor_info;
+    if (!find_ilc_floor_map(tr.source, &geojson, &floor_info)) {
+      have_map = false;
+      continue;
+    }
+    Site site;
+    site.path = geojson;
+    const FloorMap fm = load_ilc_floor_map(geojson, floor_info);
+    site.walls = fm.walls;
+    site.bounds = fm.bounds;
+    map_walls = fm.walls.size();
+    const EngineSite engine_site(site);
+    for (const bool with_map : {true, false}) {
+      fusion::ParticleFilterConfig pc = fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter;
+      pc.particles = 5000;
+      pc.seed = 1;
+      auto storage = std::make_unique<fusion::ParticleStorage<5000>>();
+      fusion::ParticleFilter pf(pc, storage->buffers());
+      if (with_map) pf.set_walls(engine_site.info().walls);
+      (void)pf.reset({static_cast<Real>(tr.waypoints[0][1]), static_cast<Real>(tr.waypoints[0][2])});
+      std::size_t si = 0;
+      for (std::size_t k = 1; k < tr.waypoints.size(); ++k) {
+        for (; si < tr.steps.size() && tr.steps[si].t <= tr.waypoints[k][0]; ++si) {
+          if (tr.steps[si].t <= tr.waypoints[0][0]) continue;
+          (void)pf.predict_step(steps::weinberg_length_m(static_cast<Real>(tr.steps[si].swing), kappa),
+                                static_cast<Real>(tr.steps[si].heading));
+        }
+        const Vec2 m = pf.estimate().mean_m;
+        (with_map ? map_errors : no_map_errors)
+            .push_back(static_cast<Real>(std::hypot(static_cast<double>(m.x) - tr.waypoints[k][1],
+                                                    static_cast<double>(m.y) - tr.waypoints[k][2])));
+      }
+    }
   }
   const ErrorStats raw = summarize(raw_errors), rot = summarize(rotated_errors);
   const int n = static_cast<int>(raw.n);
@@ -135,6 +180,19 @@ void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
                    "m", static_cast<double>(rot.mean), 5.76, "lower", n});
   rows->push_back({"ilc2020-sample", proto, "p75 error, best constant rotation per trace (oracle)",
                    "m", static_cast<double>(rot.p75), 8.97, "lower", n});
+  if (!have_map || map_errors.empty()) return;
+  const ErrorStats with = summarize(map_errors), without = summarize(no_map_errors);
+  const std::string pf_proto = "best's particle filter on the same steps from the first waypoint (5000 particles, "
+                               "heading-bias and step-scale states), kappa leave-one-trace-out; the floor plan "
+                               "(geojson_map.json, " + std::to_string(map_walls) + " walls) or none";
+  rows->push_back({"ilc2020-sample", pf_proto, "mean error at later waypoints, PDR with the floor map", "m",
+                   static_cast<double>(with.mean), std::nullopt, "lower", n});
+  rows->push_back({"ilc2020-sample", pf_proto, "p75 error at later waypoints, PDR with the floor map", "m",
+                   static_cast<double>(with.p75), std::nullopt, "lower", n});
+  rows->push_back({"ilc2020-sample", pf_proto, "mean error at later waypoints, the same filter without the map", "m",
+                   static_cast<double>(without.mean), std::nullopt, "lower", n});
+  rows->push_back({"ilc2020-sample", pf_proto, "p75 error at later waypoints, the same filter without the map", "m",
+                   static_cast<double>(without.p75), std::nullopt, "lower", n});
 }
 
 }  // namespace indoorfuse::host::detail

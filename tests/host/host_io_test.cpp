@@ -13,6 +13,7 @@
 #include "indoorfuse/fusion/config_visit.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/host/io/readers.hpp"
+#include "indoorfuse/host/import/floor_map.hpp"
 #include "indoorfuse/host/io/site.hpp"
 
 namespace indoorfuse::host {
@@ -401,3 +402,42 @@ TEST(JsonReader, ANumberTooLargeForTheParserIsARefusalWithItsLine) {
 }
 
 }  // namespace
+
+namespace indoorfuse::host {
+namespace {
+
+TEST(FloorMap, AnIlcPlanBecomesWallsInTheFloorsMetres) {
+  // A 0.001 x 0.002 degree plan with one square shop inside: the plan's box is 0..100 x 0..50 m.
+  const std::string geo = write_temp("plan.geojson", R"({"type": "FeatureCollection", "features": [
+    {"type": "Feature", "properties": {"type": "floor"}, "geometry": {"type": "MultiPolygon",
+     "coordinates": [[[[120.000, 30.000], [120.002, 30.000], [120.002, 30.001], [120.000, 30.001], [120.000, 30.000]]]]}},
+    {"type": "Feature", "properties": {"name": "shop"}, "geometry": {"type": "Polygon",
+     "coordinates": [[[120.001, 30.0002], [120.0012, 30.0002], [120.0012, 30.0004], [120.001, 30.0004], [120.001, 30.0002]]]}},
+    {"type": "Feature", "properties": {}, "geometry": {"type": "Point", "coordinates": [120.0, 30.0]}}]})");
+  const std::string info = write_temp("floor_info.json", R"({"map_info": {"height": 50, "width": 100}})");
+  const FloorMap m = load_ilc_floor_map(geo, info);
+  EXPECT_EQ(m.polygons, 2u);
+  ASSERT_EQ(m.walls.size(), 8u);
+  EXPECT_DOUBLE_EQ(m.bounds.max_x_m, 100);
+  EXPECT_DOUBLE_EQ(m.bounds.max_y_m, 50);
+  // The shop's first edge: (50, 10) -> (60, 10).
+  EXPECT_NEAR(m.walls[4].x1_m, 50, 1e-6);
+  EXPECT_NEAR(m.walls[4].y1_m, 10, 1e-6);
+  EXPECT_NEAR(m.walls[4].x2_m, 60, 1e-6);
+  EXPECT_NEAR(m.walls[4].y2_m, 10, 1e-6);
+
+  expect_input_error([&] { load_ilc_floor_map(geo, write_temp("bad_info.json", R"({"map_info": {"width": 5}})")); },
+                     {"bad_info.json", "map_info"});
+  expect_input_error([&] { load_ilc_floor_map(write_temp("empty.geojson", R"({"features": []})"), info); },
+                     {"empty.geojson", "no polygon"});
+  expect_input_error(
+      [&] {
+        load_ilc_floor_map(write_temp("odd.geojson", R"({"features": [{"geometry": {"type": "Polygon",
+          "coordinates": [[[1, "a"]]]}}]})"), info);
+      },
+      {"odd.geojson", "longitude"});
+  expect_input_error([&] { load_ilc_floor_map(write_temp("nojson.geojson", "{"), info); }, {"nojson.geojson", "JSON"});
+}
+
+}  // namespace
+}  // namespace indoorfuse::host
