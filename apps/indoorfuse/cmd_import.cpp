@@ -38,8 +38,8 @@ int run_import(const ImportOptions& opt) {
     std::error_code ec;
     const bool to_folder = recs.size() != 1 || (!opt.out.empty() && opt.out.back() == '/') ||
                            std::filesystem::is_directory(opt.out, ec);
-    if (!opt.site_out.empty() && !to_folder && (recs.empty() || recs[0].site.beacons.empty())) {
-      throw host::InputError(opt.input, 0, "this format has no beacons: no site to write");
+    if (!opt.site_out.empty() && !to_folder && (recs.empty() || (recs[0].site.beacons.empty() && recs[0].site.walls.empty()))) {
+      throw host::InputError(opt.input, 0, "this format has no beacons and no floor plan: no site to write");
     }
     // Every output is written to its part file first and committed at the end: a failure
     // leaves none of them.
@@ -65,7 +65,7 @@ int run_import(const ImportOptions& opt) {
         outputs.back().stream() << host::recording_log_text(r);
         outputs.back().finish();
         lines.push_back(opt.format + ": " + r.source + " -> " + path + " (" + std::to_string(r.events.size()) + " events)");
-        if (!r.site.beacons.empty()) {
+        if (!r.site.beacons.empty() || !r.site.walls.empty()) {
           outputs.emplace_back(opt.out + "/" + r.name + ".site.json");
           outputs.back().stream() << host::site_to_json(r.site);
           outputs.back().finish();

@@ -7,6 +7,8 @@
 #include <fstream>
 
 #include "indoorfuse/host/io/imu_logs.hpp"
+#include "indoorfuse/host/io/site.hpp"
+#include "indoorfuse/host/runtime/replay.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 #include "test_support.hpp"
 
@@ -334,6 +336,47 @@ TEST(Importers, NgRssDistanceTable) {
                                                "device,elapsed,rss,mRSS10,mRSS100,dist,label\n"
                                                "phone,1.0,-53,-53.4,-56.2,0,1\n"}});
   EXPECT_NE(expect_input_error("ng-rss-distance", bad).find("RSS_y.csv:2:"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace indoorfuse::host
+
+namespace indoorfuse::host {
+namespace {
+
+TEST(Importers, IlcFloorPlanBecomesASiteOfWallsThatTheParticlesKeepTo) {
+  const std::string dir = test::data_dir() + "/ilc2020-sample/site1/F1/path_data_files";
+  INDOORFUSE_REQUIRE_DATA(dir);
+  const auto recs = import_dataset("ilc2020", dir);
+  ASSERT_EQ(recs.size(), 6u);
+  const ImportedRecording& r = recs[0];
+  ASSERT_GT(r.site.walls.size(), 500u);  // the outline's and every shop's edges
+  ASSERT_TRUE(r.site.bounds.has_value());
+  EXPECT_NEAR(r.site.bounds->max_x_m, 239.817, 1e-3);  // floor_info.json's width
+  // A site of walls alone is written and read back.
+  const Site back = parse_site_text(site_to_json(r.site), "ilc.site.json");
+  ASSERT_EQ(back.walls.size(), r.site.walls.size());
+  EXPECT_TRUE(back.beacons.empty());
+  EXPECT_NEAR(back.walls[7].x2_m, r.site.walls[7].x2_m, 1e-9);
+  // best replays the walk on it (no radio: from the truth start), and its particles meet the walls.
+  EventLog log;
+  log.path = r.source;
+  log.events = r.events;
+  fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+  cfg.start = fusion::StartPolicy::kKnown;
+  cfg.inertial.frame.alignment = orientation::FrameAlignment::kReferenceIsEnu;
+  cfg.inertial.frame.forward_yaw_offset_rad = kPi / 2;
+  std::uint32_t crossings = 0;
+  ReplayOptions ro;
+  ro.on_update = [&](const fusion::Localizer& l) { crossings = l.particle_filter().diagnostics().wall_crossings; };
+  const ReplayResult with = replay(log, back, cfg, ro);
+  EXPECT_GT(with.track.size(), 30u);
+  EXPECT_GT(crossings, 0u);
+  cfg.pf.site_walls = false;
+  crossings = 0;
+  const ReplayResult without = replay(log, back, cfg, ro);
+  EXPECT_EQ(without.track.size(), with.track.size());
+  EXPECT_EQ(crossings, 0u);
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 // Microsoft Indoor Location Competition 2.0 path files.
+#include "indoorfuse/host/import/floor_map.hpp"
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -27,7 +28,9 @@ bool ilc_first_line(const std::string& l) { return l.rfind("#\tstartTime:", 0) =
 
 /// Microsoft Indoor Location Competition 2.0 path files: tab-separated `<ms> <TYPE> values`.
 /// Accelerometer, gyroscope, rotation vector (w from the unit norm) and waypoints (truth) are
-/// imported; Wi-Fi and iBeacon lines are not (the dataset gives no beacon positions).
+/// imported; Wi-Fi and iBeacon lines are not (the dataset gives no beacon positions). The
+/// floor's plan beside the path files (`geojson_map.json`, `floor_info.json`) becomes the
+/// recording's site: walls and the floor's bounds.
 std::vector<ImportedRecording> import_ilc(const std::string& path) {
   std::vector<ImportedRecording> out;
   for (const std::string& file : find_files(path, ilc_first_line, "ILC 2.0 path files")) {
@@ -67,6 +70,15 @@ std::vector<ImportedRecording> import_ilc(const std::string& path) {
     }
     std::stable_sort(r.events.begin(), r.events.end(), [](const LogEvent& x, const LogEvent& y) { return x.t_s < y.t_s; });
     if (r.events.empty()) throw InputError(file, n, "no sensor or waypoint lines");
+    // The floor's plan, when it is beside the path files: a site of walls (no beacon positions
+    // are given) for map matching.
+    std::string geojson, floor_info;
+    if (find_ilc_floor_map(file, &geojson, &floor_info)) {
+      const FloorMap plan = load_ilc_floor_map(geojson, floor_info);
+      r.site.walls = plan.walls;
+      r.site.bounds = plan.bounds;
+      r.comments.push_back("floor_plan " + geojson + " (" + std::to_string(plan.walls.size()) + " walls)");
+    }
     out.push_back(std::move(r));
   }
   return out;

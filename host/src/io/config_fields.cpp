@@ -152,6 +152,27 @@ std::vector<ConfigField> make_fields() {
   f.push_back(real("imu", "gyro_full_scale_rps", "Raw gyroscope samples beyond this on any axis are refused [rad/s].",
                    [](C& c) -> Real& { return c.inertial.gyro_full_scale_rps; }));
   // orientation
+  f.push_back(field("orientation", "alignment", "\"yaw\", \"attitude\" or \"enu\"",
+                    "How the quaternion's reference becomes east-north-up: turned to initial_heading_rad (yaw), the "
+                    "whole first attitude (attitude, the seed's), or already ENU (enu: Android's rotation vector).",
+                    [](const C& c) {
+                      switch (c.inertial.frame.alignment) {
+                        case orientation::FrameAlignment::kInitialAttitude: return json("attitude");
+                        case orientation::FrameAlignment::kReferenceIsEnu: return json("enu");
+                        default: return json("yaw");
+                      }
+                    },
+                    [](const json& v, const std::string& s, const std::string& w, C* c) {
+                      if (v == "yaw") {
+                        c->inertial.frame.alignment = orientation::FrameAlignment::kYawOnly;
+                      } else if (v == "attitude") {
+                        c->inertial.frame.alignment = orientation::FrameAlignment::kInitialAttitude;
+                      } else if (v == "enu") {
+                        c->inertial.frame.alignment = orientation::FrameAlignment::kReferenceIsEnu;
+                      } else {
+                        fail(s, w, "must be \"yaw\", \"attitude\" or \"enu\"");
+                      }
+                    }));
   f.push_back(real("orientation", "forward_yaw_offset_rad", "Yaw of the walking direction from the device's x axis [rad].",
                    [](C& c) -> Real& { return c.inertial.frame.forward_yaw_offset_rad; }));
   f.push_back(real("orientation", "max_norm_error", "Quaternions whose norm is off by more than this are refused.",

@@ -57,7 +57,6 @@ class SiteParser {
       if (!seen.insert(beacon.id).second) fail(line, "duplicate beacon id '" + beacon.id + "'");
       site.beacons.push_back(beacon);
     }
-    if (site.beacons.empty()) fail(1, "the \"beacons\" array is empty");
     if (doc.contains("bounds")) {
       const json& b = doc["bounds"];
       const std::size_t line = line_near("\"bounds\"", 0);
@@ -81,6 +80,8 @@ class SiteParser {
         site.walls.push_back(wall);
       }
     }
+    // A floor plan alone (walls, no beacons) is a site for dead reckoning with map matching.
+    if (site.beacons.empty() && site.walls.empty()) fail(1, "the \"beacons\" array is empty");
     return site;
   }
 

@@ -24,6 +24,7 @@ void visit_config(LocalizerConfig& c, V& v) {
   v.real("start_m", 1, c.start_m.y);
   v.real("start_var_m2", 0, c.start_var_m2);
   v.real("initial_heading_rad", 0, c.inertial.frame.initial_heading_rad);
+  v.enumeration("orientation.alignment", 0, c.inertial.frame.alignment);
   v.real("gravity_mps2", 0, c.inertial.frame.gravity_mps2);
   v.real("gravity_mps2", 1, c.inertial.ahrs.gravity_mps2);
   v.flag("heights.use", 0, c.radio.use_heights);
