@@ -46,6 +46,9 @@ int run_site(const SiteOptions& opt) {
       h.bounds_min_m = engine_site.info().bounds_min_m;
       h.bounds_max_m = engine_site.info().bounds_max_m;
       h.config = cfg;
+      const fusion::WallMap* wall_map = engine_site.info().walls;
+      const Span<const fusion::WallSegment> walls = wall_map ? wall_map->walls() : Span<const fusion::WallSegment>();
+      h.walls = walls.size();
       std::vector<fusion::SiteImageBeacon> beacons(site.beacons.size());
       for (std::size_t i = 0; i < site.beacons.size(); ++i) {
         const std::string& id = site.beacons[i].id;
@@ -56,26 +59,32 @@ int run_site(const SiteOptions& opt) {
         std::memcpy(beacons[i].id, id.data(), id.size());
         beacons[i].info = engine_site.info().beacons[i];
       }
-      std::vector<std::uint8_t> bytes(fusion::site_image_size(h.beacons, fusion::site_image_config_entries()));
+      std::vector<std::uint8_t> bytes(fusion::site_image_size(h.beacons, fusion::site_image_config_entries(), h.walls));
       std::size_t written = 0;
-      const Status st = fusion::encode_site_image(h, beacons.data(), bytes.data(), bytes.size(), &written);
+      const Status st = fusion::encode_site_image(h, beacons.data(), bytes.data(), bytes.size(), &written, walls.data());
       if (st != Status::kOk) throw host::InputError(opt.compile, 0, std::string("cannot encode the site: ") + to_string(st));
       host::OutputFile out(opt.out);
       out.stream().write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(written));
       out.commit();
-      std::printf("%s: %zu beacons, %s, the %s engine config (%zu settings, %zu particles) -> %s (%zu bytes)\n",
-                  opt.compile.c_str(), h.beacons, h.has_bounds ? "bounds" : "no bounds", fusion::to_string(cfg.mode),
+      std::printf("%s: %zu beacons, %zu walls, %s, the %s engine config (%zu settings, %zu particles) -> %s (%zu bytes)\n",
+                  opt.compile.c_str(), h.beacons, h.walls, h.has_bounds ? "bounds" : "no bounds", fusion::to_string(cfg.mode),
                   fusion::site_image_config_entries(), cfg.pf.filter.particles, opt.out.c_str(), written);
       return 0;
     }
     std::ifstream in(opt.inspect, std::ios::binary);
     if (!in) throw host::InputError(opt.inspect, 0, "cannot open file");
     const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (bytes.size() > fusion::site_image_size(0xFFFF, 0xFFFF)) throw host::InputError(opt.inspect, 0, "too large for a site image");
+    if (bytes.size() > fusion::site_image_size(0xFFFF, 0xFFFF, std::size_t{1} << 24)) {
+      throw host::InputError(opt.inspect, 0, "too large for a site image");
+    }
     fusion::SiteImageHeader h;
     const std::size_t n = bytes.size() >= 8 ? static_cast<std::size_t>(bytes[6] | (bytes[7] << 8)) : 0;
+    // Walls: as many as the bytes can hold at most (the decoder checks the header's count).
     std::vector<fusion::SiteImageBeacon> beacons(n);
-    const Status st = fusion::decode_site_image(bytes.data(), bytes.size(), &h, beacons.data(), beacons.size());
+    std::vector<fusion::WallSegment> walls(bytes.size() / fusion::kSiteImageWallBytes);
+    const Status st =
+        fusion::decode_site_image(bytes.data(), bytes.size(), &h, beacons.data(), beacons.size(), walls.data(), walls.size());
+    walls.resize(h.walls);
     if (st != Status::kOk) {
       throw host::InputError(opt.inspect, 0, std::string("not a valid site image (") + to_string(st) +
                                                  "): wrong magic, version, length or CRC, or unusable values");
@@ -87,6 +96,12 @@ int run_site(const SiteOptions& opt) {
       j["bounds"] = {{"min_x_m", h.bounds_min_m.x}, {"min_y_m", h.bounds_min_m.y}, {"max_x_m", h.bounds_max_m.x},
                      {"max_y_m", h.bounds_max_m.y}};
     }
+    if (!walls.empty()) {
+      j["walls"] = nlohmann::json::array();
+      for (const fusion::WallSegment& w : walls) {
+        j["walls"].push_back({{"x1_m", w.a_m.x}, {"y1_m", w.a_m.y}, {"x2_m", w.b_m.x}, {"y2_m", w.b_m.y}});
+      }
+    }
     j["beacons"] = nlohmann::json::array();
     for (const fusion::SiteImageBeacon& b : beacons) {
       j["beacons"].push_back({{"id", b.id}, {"x_m", b.info.position_m.x}, {"y_m", b.info.position_m.y},
@@ -97,8 +112,9 @@ int run_site(const SiteOptions& opt) {
     if (opt.json) {
       std::cout << host::json_text(j) << "\n";
     } else {
-      std::printf("%s: a valid site image: %zu beacons, %s, engine mode %s with %zu particles (seed %llu)%s\n",
-                  opt.inspect.c_str(), n, h.has_bounds ? "bounds" : "no bounds", fusion::to_string(h.config.mode),
+      std::printf("%s: a valid site image: %zu beacons, %s%s, engine mode %s with %zu particles (seed %llu)%s\n",
+                  opt.inspect.c_str(), n, h.walls ? (std::to_string(h.walls) + " walls, ").c_str() : "",
+                  h.has_bounds ? "bounds" : "no bounds", fusion::to_string(h.config.mode),
                   h.config.pf.filter.particles, static_cast<unsigned long long>(h.config.pf.filter.seed),
                   h.unknown_entries ? (", " + std::to_string(h.unknown_entries) + " settings this build does not know").c_str() : "");
     }

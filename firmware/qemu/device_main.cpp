@@ -213,6 +213,59 @@ void site_image_check() {
   CHECK(fusion::decode_site_image(bytes, n, &got, back, 3) != Status::kOk);
 }
 
+/// Walls on the device: a site image with a wall and its door, decoded into fixed arrays, the
+/// index and the clearance grid built in static storage (no heap), and a particle filter whose
+/// cloud walks east through the door: every particle east of the wall after resampling came
+/// through the door's rows.
+void walls_check() {
+  static const fusion::WallSegment walls[2] = {{{5, 0}, {5, Real(2.5)}}, {{5, Real(3.5)}, {5, 6}}};
+  static std::uint8_t bytes[fusion::site_image_size(0, 128, 2)];
+  fusion::SiteImageHeader h;
+  h.walls = 2;
+  h.config = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+  std::size_t n = 0;
+  CHECK(fusion::encode_site_image(h, nullptr, bytes, sizeof bytes, &n, walls) == Status::kOk);
+  static fusion::WallSegment got[4];
+  fusion::SiteImageHeader back;
+  CHECK(fusion::decode_site_image(bytes, n, &back, nullptr, 0, got, 4) == Status::kOk && back.walls == 2);
+  // The receiver's fixed capacity: a site of 6 x 2 m holds few cells.
+  static std::uint32_t first[65], items[64];
+  static std::uint8_t clearance[1024];
+  fusion::WallGrid grid;
+  std::size_t n_items = 0;
+  const Span<const fusion::WallSegment> view(got, back.walls);
+  CHECK(fusion::wall_index_size(view, 2, 64, &grid, &n_items) == Status::kOk && n_items <= 64);
+  CHECK(fusion::build_wall_index(view, grid, Span<std::uint32_t>(first, grid.cells() + 1),
+                                 Span<std::uint32_t>(items, n_items)) == Status::kOk);
+  fusion::WallMap map(view, grid, Span<const std::uint32_t>(first, grid.cells() + 1),
+                      Span<const std::uint32_t>(items, n_items));
+  fusion::WallClearance cl;
+  cl.origin_m = grid.origin_m;
+  fusion::wall_clearance_size(grid, &cl.cols, &cl.rows);
+  CHECK(static_cast<std::size_t>(cl.cols) * cl.rows <= sizeof clearance);
+  CHECK(map.build_clearance(Span<std::uint8_t>(clearance, static_cast<std::size_t>(cl.cols) * cl.rows)) == Status::kOk);
+  cl.clearance_cm = Span<const std::uint8_t>(clearance, static_cast<std::size_t>(cl.cols) * cl.rows);
+  map.set_clearance(cl);
+  CHECK(map.crosses({4, 1}, {6, 1}) && !map.crosses({4, 3}, {6, 3}));
+  static fusion::ParticleStorage<512> storage;
+  fusion::ParticleFilterConfig pc;
+  pc.particles = 512;
+  pc.step_length_sigma_m = Real(0.05);
+  pc.heading_sigma_rad = Real(0.05);
+  fusion::ParticleFilter pf(pc, storage.buffers());
+  pf.set_walls(&map);
+  CHECK(pf.reset({3, 3}, Real(0.8)) == Status::kOk);
+  for (int k = 0; k < 8; ++k) CHECK(pf.predict_step(Real(0.6), 0) == Status::kOk);
+  CHECK(pf.resample_now() == Status::kOk);
+  std::size_t east = 0;
+  for (std::size_t i = 0; i < pf.size(); ++i) {
+    if (storage.x_m[i] <= 5) continue;
+    ++east;
+    CHECK(storage.y_m[i] > Real(2.3) && storage.y_m[i] < Real(3.7));
+  }
+  CHECK(east > 400 && pf.diagnostics().wall_crossings > 20);
+}
+
 /// The embedded site's table (its size is only known at link time: a fixed capacity here).
 constexpr std::size_t kSiteCapacity = 16;
 fusion::BeaconInfo g_site_beacons[kSiteCapacity];
@@ -309,6 +362,7 @@ int main() {
   systick_start();
   unit_checks();
   site_image_check();
+  walls_check();
   const double insn = pf_instructions_per_particle();
   const double best_insn = pf_best_instructions_per_particle();
   const double best_drifted_insn = pf_best_instructions_per_particle(Real(0.8));

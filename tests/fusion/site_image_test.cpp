@@ -148,3 +148,39 @@ TEST(SiteImage, RefusesWhatDoesNotFitOrCannotBeUsed) {
 
 }  // namespace
 }  // namespace indoorfuse::fusion
+
+namespace indoorfuse::fusion {
+namespace {
+
+TEST(SiteImage, WallsMakeAVersionTwoImageThatRoundTrips) {
+  const auto b = three();
+  const WallSegment walls[2] = {{{5, 0}, {5, Real(2.5)}}, {{5, Real(3.5)}, {5, 6}}};
+  SiteImageHeader hdr = header();
+  hdr.walls = 2;
+  std::vector<std::uint8_t> bytes(site_image_size(3, site_image_config_entries(), 2));
+  std::size_t n = 0;
+  ASSERT_EQ(encode_site_image(hdr, b.data(), bytes.data(), bytes.size(), &n, walls), Status::kOk);
+  ASSERT_EQ(n, bytes.size());
+  EXPECT_EQ(bytes[4], kSiteImageVersionWalls);
+  EXPECT_EQ(bytes[8], 3);  // bounds and walls
+  SiteImageHeader h;
+  SiteImageBeacon out[3];
+  WallSegment got[2];
+  ASSERT_EQ(decode_site_image(bytes.data(), n, &h, out, 3, got, 2), Status::kOk);
+  EXPECT_EQ(h.walls, 2u);
+  EXPECT_EQ(got[1].a_m.y, Real(3.5));
+  EXPECT_EQ(got[1].b_m.y, 6);
+  EXPECT_EQ(dump(h.config), dump(hdr.config));
+  // A reader without room for the walls is told so; one without walls gets a version 1 image.
+  EXPECT_EQ(decode_site_image(bytes.data(), n, &h, out, 3), Status::kCapacityExceeded);
+  EXPECT_EQ(decode_site_image(bytes.data(), n, &h, out, 3, got, 1), Status::kCapacityExceeded);
+  EXPECT_EQ(encoded()[4], kSiteImageVersion);
+  // The walls' count and flag must agree, and walls without an array are refused.
+  std::vector<std::uint8_t> bad = bytes;
+  bad[8] = 1;
+  EXPECT_EQ(decode_site_image(bad.data(), n, &h, out, 3, got, 2), Status::kInvalidArgument);
+  EXPECT_EQ(encode_site_image(hdr, b.data(), bytes.data(), bytes.size(), &n), Status::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace indoorfuse::fusion

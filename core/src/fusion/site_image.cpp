@@ -180,20 +180,23 @@ std::uint32_t crc32(const std::uint8_t* data, std::size_t size) {
 }
 
 Status encode_site_image(const SiteImageHeader& h, const SiteImageBeacon* beacons, std::uint8_t* out,
-                         std::size_t capacity, std::size_t* written) {
+                         std::size_t capacity, std::size_t* written, const WallSegment* walls) {
   if (h.beacons > 0xFFFF || (h.beacons > 0 && !beacons) || !out || !written) return Status::kInvalidArgument;
+  if (h.walls > 0xFFFFFFFFu || (h.walls > 0 && !walls)) return Status::kInvalidArgument;
   const std::size_t entries = site_image_config_entries();
-  const std::size_t size = site_image_size(h.beacons, entries);
+  const std::size_t size = site_image_size(h.beacons, entries, h.walls);
   if (capacity < size) return Status::kCapacityExceeded;
   if (!finite(h.bounds_min_m.x) || !finite(h.bounds_min_m.y) || !finite(h.bounds_max_m.x) || !finite(h.bounds_max_m.y)) {
     return Status::kNonFiniteInput;
   }
   std::memset(out, 0, size);
   std::memcpy(out, "IFSI", 4);
-  put_u16(out + 4, kSiteImageVersion);
+  // Without walls the image is version 1, which every reader so far reads.
+  put_u16(out + 4, h.walls > 0 ? kSiteImageVersionWalls : kSiteImageVersion);
   put_u16(out + 6, static_cast<std::uint16_t>(h.beacons));
-  out[8] = h.has_bounds ? 1 : 0;
+  out[8] = static_cast<std::uint8_t>((h.has_bounds ? 1 : 0) | (h.walls > 0 ? 2 : 0));
   put_u16(out + 10, static_cast<std::uint16_t>(entries));
+  put_u32(out + 12, static_cast<std::uint32_t>(h.walls));
   put_f32(out + 24, h.bounds_min_m.x);
   put_f32(out + 28, h.bounds_min_m.y);
   put_f32(out + 32, h.bounds_max_m.x);
@@ -210,7 +213,15 @@ Status encode_site_image(const SiteImageHeader& h, const SiteImageBeacon* beacon
       put_f32(p + kSiteImageIdBytes + 4 * k, v[k]);
     }
   }
-  Writer w{out + kSiteImageHeaderBytes + h.beacons * kSiteImageBeaconBytes};
+  std::uint8_t* const wall_bytes = out + kSiteImageHeaderBytes + h.beacons * kSiteImageBeaconBytes;
+  for (std::size_t i = 0; i < h.walls; ++i) {
+    const Real v[4] = {walls[i].a_m.x, walls[i].a_m.y, walls[i].b_m.x, walls[i].b_m.y};
+    for (int k = 0; k < 4; ++k) {
+      if (!finite(v[k])) return Status::kNonFiniteInput;
+      put_f32(wall_bytes + i * kSiteImageWallBytes + 4 * k, v[k]);
+    }
+  }
+  Writer w{wall_bytes + h.walls * kSiteImageWallBytes};
   LocalizerConfig config = h.config;
   visit_config(config, w);
   put_u32(out + size - 4, crc32(out, size - 4));
@@ -219,19 +230,27 @@ Status encode_site_image(const SiteImageHeader& h, const SiteImageBeacon* beacon
 }
 
 Status decode_site_image(const std::uint8_t* data, std::size_t size, SiteImageHeader* h, SiteImageBeacon* beacons,
-                         std::size_t capacity) {
+                         std::size_t capacity, WallSegment* walls, std::size_t wall_capacity) {
   if (!data || !h || size < site_image_size(0, 0) || std::memcmp(data, "IFSI", 4) != 0) return Status::kInvalidArgument;
-  if (get_u16(data + 4) != kSiteImageVersion) return Status::kInvalidArgument;
+  const std::uint16_t version = get_u16(data + 4);
+  if (version != kSiteImageVersion && version != kSiteImageVersionWalls) return Status::kInvalidArgument;
   const std::size_t n = get_u16(data + 6);
   const std::size_t entries = get_u16(data + 10);
-  if (size != site_image_size(n, entries)) return Status::kInvalidArgument;
+  const std::size_t n_walls = version == kSiteImageVersionWalls ? get_u32(data + 12) : 0;
+  if (((data[8] & 2) != 0) != (n_walls > 0)) return Status::kInvalidArgument;
+  if (n_walls > (size / kSiteImageWallBytes) || size != site_image_size(n, entries, n_walls)) {
+    return Status::kInvalidArgument;
+  }
   if (crc32(data, size - 4) != get_u32(data + size - 4)) return Status::kInvalidArgument;
   if (n > capacity || (n > 0 && !beacons)) return Status::kCapacityExceeded;
+  if (n_walls > wall_capacity || (n_walls > 0 && !walls)) return Status::kCapacityExceeded;
   SiteImageHeader out;
   out.beacons = n;
+  out.walls = n_walls;
   out.has_bounds = (data[8] & 1) != 0;
+  const std::uint8_t* const wall_bytes = data + kSiteImageHeaderBytes + n * kSiteImageBeaconBytes;
   // The config: the preset of its mode, then every entry this build knows.
-  Reader r{data + kSiteImageHeaderBytes + n * kSiteImageBeaconBytes, entries};
+  Reader r{wall_bytes + n_walls * kSiteImageWallBytes, entries};
   std::uint64_t mode = 0;
   if (!r.find("mode", 0, kEnum, &mode) || mode > static_cast<std::uint64_t>(Mode::kBest)) return Status::kInvalidConfig;
   out.config = LocalizerConfig::preset(static_cast<Mode>(mode));
@@ -261,6 +280,14 @@ Status decode_site_image(const std::uint8_t* data, std::size_t size, SiteImageHe
     b.info.model = {v[3], v[4], v[5]};
     if (b.info.model.validate() != Status::kOk) return Status::kInvalidConfig;
     beacons[i] = b;
+  }
+  for (std::size_t i = 0; i < n_walls; ++i) {
+    Real v[4];
+    for (int k = 0; k < 4; ++k) {
+      v[k] = get_f32(wall_bytes + i * kSiteImageWallBytes + 4 * k);
+      if (!finite(v[k])) return Status::kNonFiniteInput;
+    }
+    walls[i] = {{v[0], v[1]}, {v[2], v[3]}};
   }
   *h = out;
   return Status::kOk;

@@ -2,10 +2,13 @@
 // from its SD card at boot, without heap or a JSON parser. Written by `indoorfuse site --compile`.
 //
 // Layout, little-endian, IEEE-754 binary32 reals (docs/embedded.md):
-//   header, 40 bytes: "IFSI", u16 version (1), u16 beacon count, u8 flags (bit 0: bounds),
-//     u8 0, u16 config entry count, 12 bytes 0, f32 min x, min y, max x, max y
+//   header, 40 bytes: "IFSI", u16 version (1, or 2 with walls), u16 beacon count, u8 flags
+//     (bit 0: bounds, bit 1: walls), u8 0, u16 config entry count, u32 wall count (version 2;
+//     0 in version 1), 8 bytes 0, f32 min x, min y, max x, max y
 //   per beacon, 64 bytes: id (40 bytes, NUL-padded, NUL-terminated), f32 x, y, height,
 //     RSSI(1 m), exponent, shadowing sigma
+//   per wall (version 2), 16 bytes: f32 x1, y1, x2, y2 (the receiver indexes them at boot,
+//     wall_map.hpp)
 //   per config entry, 16 bytes: u32 key (FNV-1a of the config-file name, config_visit.hpp),
 //     u8 kind (0 real, 1 flag, 2 integer, 3 duration in us, 4 enumeration, 5 binary64 real),
 //     u8 component, u16 0, u64 value (a real's binary32 or binary64 bits, or the integer)
@@ -19,13 +22,16 @@
 
 #include "indoorfuse/base/status.hpp"
 #include "indoorfuse/fusion/localizer.hpp"
+#include "indoorfuse/fusion/wall_map.hpp"
 
 namespace indoorfuse::fusion {
 
 constexpr std::size_t kSiteImageIdBytes = 40;
 constexpr std::size_t kSiteImageHeaderBytes = 40;
 constexpr std::size_t kSiteImageBeaconBytes = 64;
-constexpr std::uint16_t kSiteImageVersion = 1;
+constexpr std::size_t kSiteImageWallBytes = 16;
+constexpr std::uint16_t kSiteImageVersion = 1;       ///< Written when the site has no walls.
+constexpr std::uint16_t kSiteImageVersionWalls = 2;  ///< Written when it has.
 
 struct SiteImageBeacon {
   char id[kSiteImageIdBytes] = {};  ///< What the receiver matches adverts by (UUID or name).
@@ -34,6 +40,7 @@ struct SiteImageBeacon {
 
 struct SiteImageHeader {
   std::size_t beacons = 0;
+  std::size_t walls = 0;
   bool has_bounds = false;
   Vec2 bounds_min_m;
   Vec2 bounds_max_m;
@@ -46,27 +53,31 @@ constexpr std::size_t kSiteImageEntryBytes = 16;
 /// Config entries an image holds (every member of LocalizerConfig).
 std::size_t site_image_config_entries();
 
-/// Bytes of an image with `beacons` beacons and `entries` config entries.
-constexpr std::size_t site_image_size(std::size_t beacons, std::size_t entries) {
-  return kSiteImageHeaderBytes + beacons * kSiteImageBeaconBytes + entries * kSiteImageEntryBytes + 4;
+/// Bytes of an image with `beacons` beacons, `entries` config entries and `walls` walls.
+constexpr std::size_t site_image_size(std::size_t beacons, std::size_t entries, std::size_t walls = 0) {
+  return kSiteImageHeaderBytes + beacons * kSiteImageBeaconBytes + walls * kSiteImageWallBytes +
+         entries * kSiteImageEntryBytes + 4;
 }
 
 /// CRC-32 (IEEE 802.3, reflected, as zlib computes it).
 std::uint32_t crc32(const std::uint8_t* data, std::size_t size);
 
-/// Writes the image (header.config whole); kCapacityExceeded when `capacity` is less than
-/// site_image_size(header.beacons, site_image_config_entries()),
-/// kInvalidArgument for an id without its terminating NUL or more than 65535 beacons,
-/// kNonFiniteInput for a non-finite value.
+/// Writes the image (header.config whole, header.walls walls from `walls`); kCapacityExceeded
+/// when `capacity` is less than site_image_size(header.beacons, site_image_config_entries(),
+/// header.walls), kInvalidArgument for an id without its terminating NUL, more than 65535
+/// beacons or walls without their array, kNonFiniteInput for a non-finite value.
 [[nodiscard]] Status encode_site_image(const SiteImageHeader& header, const SiteImageBeacon* beacons,
-                                       std::uint8_t* out, std::size_t capacity, std::size_t* written);
+                                       std::uint8_t* out, std::size_t capacity, std::size_t* written,
+                                       const WallSegment* walls = nullptr);
 
 /// Reads an image into `beacons` (room for `capacity`) and header->config. kInvalidArgument for
 /// a wrong magic, version, length or CRC, or an id without its NUL; kCapacityExceeded for more
 /// beacons than `capacity`; kNonFiniteInput / kInvalidConfig for values the engine could not
 /// use (bounds not ordered, a path-loss model its validate() refuses, no or an unknown mode).
 /// The config is not validated here: the caller checks it against its particle capacity.
+/// Walls go to `walls` (room for `wall_capacity`): kCapacityExceeded for more.
 [[nodiscard]] Status decode_site_image(const std::uint8_t* data, std::size_t size, SiteImageHeader* header,
-                                       SiteImageBeacon* beacons, std::size_t capacity);
+                                       SiteImageBeacon* beacons, std::size_t capacity,
+                                       WallSegment* walls = nullptr, std::size_t wall_capacity = 0);
 
 }  // namespace indoorfuse::fusion
