@@ -42,6 +42,19 @@ struct SimulateOptions {
   std::string dir;
 };
 
+/// The log's adverts for the rooms' nearest-beacon baseline (a second pass, adverts only).
+std::vector<host::RoomAdvert> room_adverts(const std::string& path, const host::Site& site) {
+  std::vector<host::RoomAdvert> out;
+  host::EventLogReader reader(path);
+  host::LogEvent e;
+  while (reader.next(&e)) {
+    if (e.type != host::EventType::kAdvert) continue;
+    const std::size_t b = site.find(e.beacon_id);
+    if (b != host::Site::npos) out.push_back({e.t_s, b, e.v[0]});
+  }
+  return out;
+}
+
 int run_simulate(const SimulateOptions& opt) {
   try {
     refuse_overwrite({{"--scenario", opt.scenario}},
@@ -179,7 +192,9 @@ int run_run(const RunOptions& opt) {
     const host::ReplayResult r =
         whole ? host::replay(*whole, site, cfg, ro) : host::replay_file(opt.log, scan, site, cfg, ro);
     if (bar) std::fprintf(stderr, "\r%60s\r", "");
-    if (!opt.out.empty()) host::write_track_csv(opt.out, r.track);
+    std::vector<std::string> room_names;
+    for (const host::SiteRoom& room : site.rooms) room_names.push_back(room.name);
+    if (!opt.out.empty()) host::write_track_csv(opt.out, r.track, &room_names);
     if (!opt.report.empty()) {
       host::report::Report page;
       page.title =
@@ -215,6 +230,18 @@ int run_run(const RunOptions& opt) {
         const host::Coverage c = host::coverage(err.mahalanobis2);
         j["coverage"] = {{"one_sigma_pct", c.one_sigma_pct}, {"two_sigma_pct", c.two_sigma_pct}};
       }
+      if (scored && !site.rooms.empty()) {
+        const std::vector<host::RoomAdvert> adverts = room_adverts(opt.log, site);
+        const host::RoomScore rs = host::score_rooms(r.track, log, site, &adverts);
+        j["rooms"] = {{"scored", rs.n},
+                      {"nearest_beacon_accuracy_pct", rs.baseline_accuracy_pct},
+                      {"nearest_beacon_flaps_per_min", rs.baseline_flaps_per_min},
+                      {"accuracy_pct", rs.accuracy_pct},
+                      {"flaps_per_min", rs.flaps_per_min},
+                      {"truth_changes_per_min", rs.truth_changes_per_min},
+                      {"point_estimate_accuracy_pct", rs.raw_accuracy_pct},
+                      {"point_estimate_flaps_per_min", rs.raw_flaps_per_min}};
+      }
       j["config"] = host::config_to_json(r.config);
       std::cout << host::json_text(j) << "\n";
       return 0;
@@ -234,6 +261,16 @@ int run_run(const RunOptions& opt) {
           "errors inside the estimate's 1-sigma / 2-sigma ellipse: %.1f %% / %.1f %% (calibrated: "
           "39.3 / 86.5)\n",
           c.one_sigma_pct, c.two_sigma_pct);
+      if (!site.rooms.empty()) {
+        const std::vector<host::RoomAdvert> adverts = room_adverts(opt.log, site);
+        const host::RoomScore rs = host::score_rooms(r.track, log, site, &adverts);
+        std::printf(
+            "rooms: %.1f %% of estimates in the truth's room, %.2f changes per minute (the truth: %.2f; the point "
+            "estimate's room without hysteresis: %.1f %%, %.2f per minute; the strongest beacon's room: %.1f %%, "
+            "%.2f per minute)\n",
+            rs.accuracy_pct, rs.flaps_per_min, rs.truth_changes_per_min, rs.raw_accuracy_pct, rs.raw_flaps_per_min,
+            rs.baseline_accuracy_pct, rs.baseline_flaps_per_min);
+      }
     } else if (truth) {
       std::printf(
           "  (no position estimate falls within the ground truth's time span: no error "

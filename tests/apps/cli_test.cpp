@@ -921,3 +921,26 @@ TEST(Cli, RunTakesAMillionParticlesOnTheHostAndRefusesMore) {
   EXPECT_EQ(over.exit_code, 2) << over.out;
   EXPECT_NE(over.out.find("--particles must be 1..1000000"), std::string::npos) << over.out;
 }
+
+TEST(Cli, RunReportsTheRoomsOfASiteWithRooms) {
+  // The multi-room walk (two rooms joined by a door): run --json scores the published room
+  // against the truth's room, and the tracker keeps best's room from flapping more than the
+  // point estimate's room does.
+  const std::string dir = indoorfuse::test::temp_dir() + "rooms_";
+  const Result sim =
+      run_cli("simulate --scenario multi-room --seed 3 --out " + dir + "walk.log --site-out " + dir + "walk.site.json");
+  ASSERT_EQ(sim.exit_code, 0) << sim.out;
+  const Result r = run_cli_stdout("run --site " + dir + "walk.site.json --log " + dir + "walk.log --mode best --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("rooms")) << r.out;
+  const nlohmann::json& rooms = j["rooms"];
+  EXPECT_GT(rooms["scored"].get<int>(), 50);
+  EXPECT_GT(rooms["accuracy_pct"].get<double>(), 70.0);
+  EXPECT_GT(rooms["truth_changes_per_min"].get<double>(), 1.0);  // the walk goes through the door
+  EXPECT_LE(rooms["flaps_per_min"].get<double>(), rooms["point_estimate_flaps_per_min"].get<double>());
+  // A site without rooms has no rooms key.
+  const Result plain = run_cli_stdout("run --site " + indoorfuse::test::temp_dir() + "twin.out --log " +
+                                      indoorfuse::test::temp_dir() + "twin.out --mode best --json");
+  if (plain.exit_code == 0) EXPECT_FALSE(nlohmann::json::parse(plain.out).contains("rooms"));
+}

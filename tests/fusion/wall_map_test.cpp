@@ -169,3 +169,77 @@ TEST(WallMap, ParticlesDoNotWalkThroughAWallButPassTheDoor) {
 
 }  // namespace
 }  // namespace indoorfuse::fusion
+
+namespace indoorfuse::fusion {
+namespace {
+
+TEST(RoomMap, TheRasterFindsTheRoomOfAPoint) {
+  const Vec2 west[4] = {{0, 0}, {6, 0}, {6, 5}, {0, 5}};
+  const Vec2 east[4] = {{6, 0}, {12, 0}, {12, 5}, {6, 5}};
+  const RoomPolygon rooms[2] = {{Span<const Vec2>(west, 4)}, {Span<const Vec2>(east, 4)}};
+  RoomGrid g;
+  ASSERT_EQ(room_grid_size(Span<const RoomPolygon>(rooms, 2), 1u << 20, &g), Status::kOk);
+  std::vector<std::uint8_t> cells(static_cast<std::size_t>(g.cols) * g.rows);
+  ASSERT_EQ(rasterise_rooms(Span<const RoomPolygon>(rooms, 2), Span<std::uint8_t>(cells.data(), cells.size()), &g),
+            Status::kOk);
+  EXPECT_EQ(g.at({1, 1}), 0);
+  EXPECT_EQ(g.at({11, 4}), 1);
+  EXPECT_EQ(g.at({5.8f, 2.5f}), 0);
+  EXPECT_EQ(g.at({6.2f, 2.5f}), 1);
+  EXPECT_EQ(g.at({-1, 2}), kNoRoom);
+  EXPECT_EQ(g.at({3, 9}), kNoRoom);
+  const Vec2 line[2] = {{0, 0}, {1, 1}};
+  const RoomPolygon bad[1] = {{Span<const Vec2>(line, 2)}};
+  EXPECT_EQ(room_grid_size(Span<const RoomPolygon>(bad, 1), 1u << 20, &g), Status::kInvalidArgument);
+}
+
+TEST(RoomMap, TheTrackerDoesNotFlapOnACloudAtTheWall) {
+  RoomTracker t;
+  const Real a[3] = {Real(0.9), Real(0.1), 0};
+  EXPECT_EQ(t.update(a, 3), 0);
+  // A cloud straddling the wall: 0.45 / 0.55, then back: the published room holds.
+  const Real straddle[3] = {Real(0.45), Real(0.55), 0};
+  const Real back[3] = {Real(0.55), Real(0.45), 0};
+  for (int k = 0; k < 10; ++k) {
+    EXPECT_EQ(t.update(k % 2 ? straddle : back, 3), 0);
+  }
+  EXPECT_EQ(t.changes(), 0u);
+  // Through the door for real: it follows, once.
+  const Real b[3] = {Real(0.1), Real(0.85), Real(0.05)};
+  EXPECT_EQ(t.update(b, 3), 1);
+  EXPECT_NEAR(static_cast<double>(t.probability()), 0.85, 1e-6);
+  EXPECT_EQ(t.changes(), 1u);
+  // Out into the corridor (most of the mass outside every room): no room.
+  const Real out[3] = {Real(0.05), Real(0.1), 0};
+  EXPECT_EQ(t.update(out, 3), kNoRoom);
+  EXPECT_NEAR(static_cast<double>(t.probability()), 0.85, 1e-6);
+  EXPECT_EQ(t.changes(), 2u);
+  RoomTrackerConfig c;
+  c.switch_margin = 1;
+  EXPECT_EQ(c.validate(), Status::kInvalidConfig);
+}
+
+TEST(RoomMap, TheParticleMassIsSplitByRoom) {
+  const Vec2 west[4] = {{0, 0}, {6, 0}, {6, 5}, {0, 5}};
+  const RoomPolygon rooms[1] = {{Span<const Vec2>(west, 4)}};
+  RoomGrid g;
+  ASSERT_EQ(room_grid_size(Span<const RoomPolygon>(rooms, 1), 1u << 20, &g), Status::kOk);
+  std::vector<std::uint8_t> cells(static_cast<std::size_t>(g.cols) * g.rows);
+  ASSERT_EQ(rasterise_rooms(Span<const RoomPolygon>(rooms, 1), Span<std::uint8_t>(cells.data(), cells.size()), &g),
+            Status::kOk);
+  auto storage = std::make_unique<ParticleStorage<1000>>();
+  ParticleFilterConfig cfg;
+  cfg.particles = 1000;
+  ParticleFilter pf(cfg, storage->buffers());
+  // A disc of radius 1 about the room's east wall: about half inside.
+  ASSERT_EQ(pf.reset({6, Real(2.5)}, 1), Status::kOk);
+  Real mass[1];
+  pf.room_mass(g, mass);
+  EXPECT_NEAR(static_cast<double>(mass[0]), 0.5, 0.08);
+  ASSERT_EQ(pf.update_fix({3, Real(2.5)}, Real(0.5)), Status::kOk);  // the weights pull west
+  pf.room_mass(g, mass);
+  EXPECT_GT(static_cast<double>(mass[0]), 0.95);
+}
+
+}  // namespace
+}  // namespace indoorfuse::fusion

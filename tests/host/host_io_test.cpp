@@ -441,3 +441,38 @@ TEST(FloorMap, AnIlcPlanBecomesWallsInTheFloorsMetres) {
 
 }  // namespace
 }  // namespace indoorfuse::host
+
+namespace indoorfuse::host {
+namespace {
+
+TEST(Site, RoomsAreNamedPolygonsThatRoundTrip) {
+  const Site s = parse_site_text(R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0}],
+    "rooms": [{"name": "kitchen", "floor": 1, "polygon": [[0, 0], [4, 0], [4, 3], [0, 3]]},
+              {"name": "hall", "polygon": [[4, 0], [9, 0], [9, 3]]}]})",
+                                 "rooms.json");
+  ASSERT_EQ(s.rooms.size(), 2u);
+  EXPECT_EQ(s.rooms[0].name, "kitchen");
+  EXPECT_EQ(s.rooms[0].floor, 1);
+  EXPECT_EQ(s.rooms[1].floor, 0);
+  EXPECT_EQ(s.rooms[1].polygon[2][0], 9);
+  const Site back = parse_site_text(site_to_json(s), "back.json");
+  ASSERT_EQ(back.rooms.size(), 2u);
+  EXPECT_EQ(back.rooms[0].polygon, s.rooms[0].polygon);
+  const char* base = R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0}], "rooms": )";
+  expect_input_error([&] { parse_site_text(std::string(base) + R"([{"polygon": [[0,0],[1,0],[1,1]]}]})", "r1.json"); },
+                     {"r1.json", "name"});
+  expect_input_error([&] { parse_site_text(std::string(base) + R"([{"name": "x", "polygon": [[0,0],[1,0]]}]})", "r2.json"); },
+                     {"r2.json", "at least 3"});
+  expect_input_error(
+      [&] {
+        parse_site_text(std::string(base) +
+                            R"([{"name": "x", "polygon": [[0,0],[1,0],[1,1]]}, {"name": "x", "polygon": [[0,0],[1,0],[1,1]]}]})",
+                        "r3.json");
+      },
+      {"r3.json", "duplicate room"});
+  expect_input_error([&] { parse_site_text(std::string(base) + R"([{"name": "x", "poly": []}]})", "r4.json"); },
+                     {"r4.json", "unknown room key"});
+}
+
+}  // namespace
+}  // namespace indoorfuse::host

@@ -158,6 +158,7 @@ Status LocalizerConfig::validate(std::size_t particle_capacity) const {
     return Status::kInvalidConfig;
   }
   if (back_end_of(mode) == BackEnd::kPf && pf.validate(particle_capacity) != Status::kOk) return Status::kInvalidConfig;
+  if (rooms.validate() != Status::kOk) return Status::kInvalidConfig;
   return Status::kOk;
 }
 
@@ -201,7 +202,8 @@ Localizer::Localizer(const LocalizerConfig& config, const SiteInfo& site, Partic
       radio_(config.radio, site.beacons),
       pdr_(config.pdr),
       kf_(config.kf),
-      pf_(config.pf, particles, site.has_bounds, site.bounds_min_m, site.bounds_max_m) {
+      pf_(config.pf, particles, site.has_bounds, site.bounds_min_m, site.bounds_max_m),
+      room_tracker_(config.rooms) {
   pf_.set_walls(site.walls);
   init_status_ = config.validate(particles.capacity);
   if (back_end_ == BackEnd::kPf && particles.capacity == 0) init_status_ = Status::kInvalidConfig;
@@ -286,7 +288,22 @@ void Localizer::publish(Timestamp t, const Output& out) {
     if (status == Status::kOk || status == Status::kDeadReckoning) status = Status::kOutsideBounds;
   }
   estimate_ = Estimate{t, p.x, p.y, out.covariance_m2, status, out.source};
+  if (site_.rooms != nullptr && !site_.rooms->empty()) publish_room();
   updated_ = true;
+}
+
+void Localizer::publish_room() {
+  const RoomGrid& rooms = *site_.rooms;
+  Real mass[kMaxRooms];
+  if (back_end_ == BackEnd::kPf) {
+    pf_.filter().room_mass(rooms, mass);
+  } else {
+    for (std::size_t r = 0; r < rooms.rooms; ++r) mass[r] = 0;
+    const std::uint8_t r = rooms.at({estimate_.x_m, estimate_.y_m});
+    if (r < rooms.rooms) mass[r] = 1;
+  }
+  estimate_.room = room_tracker_.update(mass, rooms.rooms);
+  estimate_.room_probability = room_tracker_.probability();
 }
 
 Status Localizer::accept_accel(Timestamp t, const Vec3& accel) {

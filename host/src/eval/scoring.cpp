@@ -6,6 +6,7 @@
 
 #include "indoorfuse/host/eval/report.hpp"
 #include "indoorfuse/host/eval/truth.hpp"
+#include "indoorfuse/host/runtime/replay.hpp"
 
 namespace indoorfuse::host {
 
@@ -61,6 +62,77 @@ nlohmann::json cdf_json(const std::vector<double>& sorted) {
     cdf.push_back({v, f});
   }
   return cdf;
+}
+
+RoomScore score_rooms(const std::vector<TrackPoint>& track, const EventLog& truth, const Site& site,
+                      const std::vector<RoomAdvert>* adverts) {
+  RoomScore out;
+  if (site.rooms.empty()) return out;
+  const EngineSite engine_site(site);
+  const fusion::RoomGrid& grid = *engine_site.info().rooms;
+  const TruthTrack tt = TruthTrack::of(truth.events);
+  auto room_at = [&](double x, double y) {
+    const std::uint8_t r = grid.at({static_cast<Real>(x), static_cast<Real>(y)});
+    return r == fusion::kNoRoom ? -1 : static_cast<int>(r);
+  };
+  std::size_t hits = 0, raw_hits = 0, flaps = 0, raw_flaps = 0, truth_changes = 0;
+  std::size_t base_hits = 0, base_flaps = 0, next_advert = 0, window_start = 0;
+  int last_base = -2;
+  int last = -2, last_raw = -2, last_truth = -2;
+  bool seen_room = false;
+  double t0 = 0, t1 = 0;
+  for (const TrackPoint& p : track) {
+    if (!is_position_estimate(p.status)) continue;
+    double tx = 0, ty = 0;
+    if (!tt.at(p.t_s, &tx, &ty)) continue;
+    const int want = room_at(tx, ty), raw = room_at(p.x_m, p.y_m);
+    if (out.n == 0) t0 = p.t_s;
+    t1 = p.t_s;
+    ++out.n;
+    hits += p.room == want ? 1 : 0;
+    raw_hits += raw == want ? 1 : 0;
+    // Flaps count from the first published room (before it, the tracker is undecided).
+    if (last >= 0 || (last == -1 && seen_room)) {
+      if (p.room != last) ++flaps;
+    }
+    seen_room = seen_room || p.room >= 0;
+    if (last_raw != -2 && raw != last_raw) ++raw_flaps;
+    if (last_truth != -2 && want != last_truth) ++truth_changes;
+    last = p.room;
+    last_raw = raw;
+    last_truth = want;
+    if (adverts) {
+      // The strongest advert in (t - 1 s, t].
+      while (next_advert < adverts->size() && (*adverts)[next_advert].t_s <= p.t_s) ++next_advert;
+      while (window_start < next_advert && (*adverts)[window_start].t_s <= p.t_s - 1.0) ++window_start;
+      int base = -1;
+      double best = -1e300;
+      for (std::size_t k = window_start; k < next_advert; ++k) {
+        const RoomAdvert& a = (*adverts)[k];
+        if (a.rssi_dbm > best && a.beacon < site.beacons.size()) {
+          best = a.rssi_dbm;
+          base = room_at(site.beacons[a.beacon].x_m, site.beacons[a.beacon].y_m);
+        }
+      }
+      ++out.baseline_n;
+      base_hits += base == want ? 1 : 0;
+      if (last_base != -2 && base != last_base) ++base_flaps;
+      last_base = base;
+    }
+  }
+  if (out.n == 0) return out;
+  out.minutes = (t1 - t0) / 60.0;
+  const double n = static_cast<double>(out.n);
+  out.accuracy_pct = 100.0 * static_cast<double>(hits) / n;
+  out.raw_accuracy_pct = 100.0 * static_cast<double>(raw_hits) / n;
+  if (out.minutes > 0) {
+    out.flaps_per_min = static_cast<double>(flaps) / out.minutes;
+    out.raw_flaps_per_min = static_cast<double>(raw_flaps) / out.minutes;
+    out.truth_changes_per_min = static_cast<double>(truth_changes) / out.minutes;
+    out.baseline_flaps_per_min = static_cast<double>(base_flaps) / out.minutes;
+  }
+  if (out.baseline_n > 0) out.baseline_accuracy_pct = 100.0 * static_cast<double>(base_hits) / static_cast<double>(out.baseline_n);
+  return out;
 }
 
 }  // namespace indoorfuse::host

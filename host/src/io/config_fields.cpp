@@ -354,6 +354,10 @@ std::vector<ConfigField> make_fields() {
                    [](C& c) -> Real& { return c.pf.monitor.bias_walk_db_per_sqrt_s; }));
   f.push_back(real("radio", "gate_z", "Scan gate: chi-square quantile at this normal z (3.09: 99.9 %).",
                    [](C& c) -> Real& { return c.pf.monitor.gate_z; }));
+  f.push_back(real("rooms", "switch_margin", "The published room changes when another leads it by this probability.",
+                   [](C& c) -> Real& { return c.rooms.switch_margin; }));
+  f.push_back(real("rooms", "min_probability", "... and holds at least this probability.",
+                   [](C& c) -> Real& { return c.rooms.min_probability; }));
   f.push_back(real("radio", "shadowing_corr_m",
                    "Shadowing decorrelation distance while walking [m]: a reading repeating its beacon's last "
                    "one's shadowing counts as less (0: off).",

@@ -30,7 +30,7 @@ class SiteParser {
     if (!doc.contains("beacons") || !doc["beacons"].is_array()) {
       fail(1, "expected a \"beacons\" array");
     }
-    const std::string unknown = first_unknown_key(doc, {"beacons", "bounds", "walls", "name", "description"});
+    const std::string unknown = first_unknown_key(doc, {"beacons", "bounds", "walls", "rooms", "name", "description"});
     if (!unknown.empty()) fail(line_near("\"" + unknown + "\"", 0), "unknown key \"" + unknown + "\"");
     Site site;
     site.path = path_;
@@ -79,6 +79,39 @@ class SiteParser {
         if (wall.attenuation_db < 0) fail(line, "wall attenuation_db must be >= 0");
         site.walls.push_back(wall);
       }
+    }
+    if (doc.contains("rooms")) {
+      const json& rooms = doc["rooms"];
+      const std::size_t line = line_near("\"rooms\"", 0);
+      if (!rooms.is_array()) fail(line, "\"rooms\" must be an array");
+      std::set<std::string> names;
+      for (const json& r : rooms) {
+        if (!r.is_object()) fail(line, "each room must be an object");
+        const std::string bad = first_unknown_key(r, {"name", "polygon", "floor"});
+        if (!bad.empty()) fail(line_near("\"" + bad + "\"", line), "unknown room key \"" + bad + "\"");
+        SiteRoom room;
+        if (!r.contains("name") || !r["name"].is_string() || r["name"].get<std::string>().empty()) {
+          fail(line, "each room needs a non-empty \"name\"");
+        }
+        room.name = r["name"].get<std::string>();
+        if (!names.insert(room.name).second) fail(line, "duplicate room name '" + room.name + "'");
+        if (r.contains("floor")) {
+          if (!r["floor"].is_number_integer()) fail(line, "room '" + room.name + "': \"floor\" must be an integer");
+          room.floor = r["floor"].get<int>();
+        }
+        if (!r.contains("polygon") || !r["polygon"].is_array() || r["polygon"].size() < 3) {
+          fail(line, "room '" + room.name + "': \"polygon\" must be an array of at least 3 [x_m, y_m] points");
+        }
+        for (const json& p : r["polygon"]) {
+          if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number() ||
+              !std::isfinite(p[0].get<double>()) || !std::isfinite(p[1].get<double>())) {
+            fail(line, "room '" + room.name + "': each polygon point must be [x_m, y_m], finite");
+          }
+          room.polygon.push_back({p[0].get<double>(), p[1].get<double>()});
+        }
+        site.rooms.push_back(std::move(room));
+      }
+      if (site.rooms.size() > 254) fail(line, "more than 254 rooms");
     }
     // A floor plan alone (walls, no beacons) is a site for dead reckoning with map matching.
     if (site.beacons.empty() && site.walls.empty()) fail(1, "the \"beacons\" array is empty");
@@ -191,6 +224,14 @@ std::string site_to_json(const Site& site) {
     for (const SiteWall& w : site.walls) {
       j["walls"].push_back({{"x1_m", w.x1_m}, {"y1_m", w.y1_m}, {"x2_m", w.x2_m}, {"y2_m", w.y2_m},
                             {"attenuation_db", w.attenuation_db}});
+    }
+  }
+  if (!site.rooms.empty()) {
+    j["rooms"] = json::array();
+    for (const SiteRoom& r : site.rooms) {
+      json poly = json::array();
+      for (const auto& p : r.polygon) poly.push_back({p[0], p[1]});
+      j["rooms"].push_back({{"name", r.name}, {"floor", r.floor}, {"polygon", poly}});
     }
   }
   return json_text(j) + "\n";

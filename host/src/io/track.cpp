@@ -10,13 +10,15 @@
 
 namespace indoorfuse::host {
 
-void write_track_csv(const std::string& path, const std::vector<TrackPoint>& track) {
+void write_track_csv(const std::string& path, const std::vector<TrackPoint>& track,
+                     const std::vector<std::string>* room_names) {
   OutputFile file(path);
-  write_track_csv(file.stream(), track);
+  write_track_csv(file.stream(), track, room_names);
   file.commit();
 }
 
-void write_track_csv(std::ostream& out, const std::vector<TrackPoint>& track) {
+void write_track_csv(std::ostream& out, const std::vector<TrackPoint>& track,
+                     const std::vector<std::string>* room_names) {
   for (const TrackPoint& p : track) {
     const std::string at = " of the track point at t = " + std::to_string(p.t_s) + " s";
     for (const auto& [v, name] : {std::pair{p.t_s, "t_s"}, {p.x_m, "x_m"}, {p.y_m, "y_m"}, {p.cov_xx, "cov_xx_m2"},
@@ -24,12 +26,19 @@ void write_track_csv(std::ostream& out, const std::vector<TrackPoint>& track) {
       require_finite(v, name + at);
     }
   }
-  out << "t_s,x_m,y_m,status,source,cov_xx_m2,cov_xy_m2,cov_yy_m2\n";
+  const bool rooms = room_names != nullptr && !room_names->empty();
+  out << "t_s,x_m,y_m,status,source,cov_xx_m2,cov_xy_m2,cov_yy_m2" << (rooms ? ",room,room_p" : "") << "\n";
   char line[256];
   for (const TrackPoint& p : track) {
-    std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%s,%s,%.6g,%.6g,%.6g\n", p.t_s, p.x_m, p.y_m,
+    std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%s,%s,%.6g,%.6g,%.6g", p.t_s, p.x_m, p.y_m,
                   to_string(p.status), fusion::to_string(p.source), p.cov_xx, p.cov_xy, p.cov_yy);
     out << line;
+    if (rooms) {
+      const bool known = p.room >= 0 && static_cast<std::size_t>(p.room) < room_names->size();
+      std::snprintf(line, sizeof line, ",%.3f", p.room_probability);
+      out << "," << quote_field(known ? (*room_names)[static_cast<std::size_t>(p.room)] : std::string()) << line;
+    }
+    out << "\n";
   }
 }
 

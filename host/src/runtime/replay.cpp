@@ -68,6 +68,25 @@ EngineSite::EngineSite(const Site& site) : beacons_(site.beacons.size()) {
     wall_map_.set_clearance(clearance);
     info_.walls = &wall_map_;
   }
+  if (!site.rooms.empty()) {
+    std::vector<fusion::RoomPolygon> polygons;
+    for (const SiteRoom& r : site.rooms) {
+      for (const auto& p : r.polygon) room_vertices_.push_back({static_cast<Real>(p[0]), static_cast<Real>(p[1])});
+    }
+    std::size_t at = 0;
+    for (const SiteRoom& r : site.rooms) {
+      polygons.push_back({Span<const Vec2>(room_vertices_.data() + at, r.polygon.size())});
+      at += r.polygon.size();
+    }
+    const Span<const fusion::RoomPolygon> view(polygons.data(), polygons.size());
+    constexpr std::size_t kMaxCells = std::size_t{1} << 26;
+    if (fusion::room_grid_size(view, kMaxCells, &room_grid_) != Status::kOk) {
+      throw std::runtime_error(site.path + ": the rooms span too large an area for the room raster");
+    }
+    room_cells_.assign(static_cast<std::size_t>(room_grid_.cols) * room_grid_.rows, fusion::kNoRoom);
+    (void)fusion::rasterise_rooms(view, Span<std::uint8_t>(room_cells_.data(), room_cells_.size()), &room_grid_);
+    info_.rooms = &room_grid_;
+  }
 }
 
 namespace {
@@ -141,7 +160,9 @@ ReplayResult replay_events(Next&& next, std::size_t total, const std::string& pa
       const fusion::Estimate& est = engine->estimate();
       result.track.push_back({est.t.seconds(), static_cast<double>(est.x_m), static_cast<double>(est.y_m),
                               static_cast<double>(est.covariance_m2.a), static_cast<double>(est.covariance_m2.b),
-                              static_cast<double>(est.covariance_m2.d), est.status, est.source});
+                              static_cast<double>(est.covariance_m2.d), est.status, est.source,
+                              est.room == fusion::kNoRoom ? -1 : static_cast<int>(est.room),
+                              static_cast<double>(est.room_probability)});
       if (options.on_update) options.on_update(*engine);
     }
   }

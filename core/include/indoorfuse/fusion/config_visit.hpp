@@ -119,6 +119,8 @@ void visit_config(LocalizerConfig& c, V& v) {
   v.real("radio.bias_walk_db_per_sqrt_s", 0, c.pf.monitor.bias_walk_db_per_sqrt_s);
   v.real("radio.gate_z", 0, c.pf.monitor.gate_z);
   v.real("radio.shadowing_corr_m", 0, c.pf.monitor.shadowing_corr_m);
+  v.real("rooms.switch_margin", 0, c.rooms.switch_margin);
+  v.real("rooms.min_probability", 0, c.rooms.min_probability);
   v.real("radio.shadowing_max_inflation", 0, c.pf.monitor.shadowing_max_inflation);
 }
 

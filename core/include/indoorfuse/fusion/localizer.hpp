@@ -30,6 +30,7 @@
 #include "indoorfuse/base/status.hpp"
 #include "indoorfuse/base/time.hpp"
 #include "indoorfuse/fusion/back_ends.hpp"
+#include "indoorfuse/fusion/room_map.hpp"
 #include "indoorfuse/fusion/event.hpp"
 #include "indoorfuse/fusion/inertial_front_end.hpp"
 #include "indoorfuse/fusion/radio_front_end.hpp"
@@ -68,6 +69,9 @@ struct SiteInfo {
   /// Walls a walker cannot cross (the caller's, like the beacons; null: none). The particle
   /// filter modes with pf.site_walls keep their particles' steps from crossing them.
   const WallMap* walls = nullptr;
+  /// The rooms' raster (room_map.hpp; the caller's, null: none): each estimate then carries
+  /// the room it is in, held by a RoomTracker so that it does not flap at a wall.
+  const RoomGrid* rooms = nullptr;
 };
 
 /// Every parameter, by the component that owns it.
@@ -82,6 +86,7 @@ struct LocalizerConfig {
   PdrBackEndConfig pdr;
   KfBackEndConfig kf;
   PfBackEndConfig pf;
+  RoomTrackerConfig rooms;
 
   [[nodiscard]] Status validate(std::size_t particle_capacity) const;
 
@@ -99,6 +104,10 @@ struct Estimate {
   /// was refused (position kept).
   Status status = Status::kNoData;
   EstimateSource source = EstimateSource::kNone;
+  /// With site rooms: the published room (kNoRoom: outside every room) and its probability
+  /// (the particle mass in it; for a point estimate 1 or 0).
+  std::uint8_t room = kNoRoom;
+  Real room_probability = 0;
 };
 
 struct LocalizerDiagnostics {
@@ -168,6 +177,8 @@ class Localizer {
   bool start_at_fix(const Fix& fix);
   /// Publishes a back end's output (when it has one), marking estimates outside the bounds.
   void publish(Timestamp t, const Output& out);
+  /// The estimate's room, when the site has rooms.
+  void publish_room();
 
   LocalizerConfig config_;
   SiteInfo site_;
@@ -184,6 +195,7 @@ class Localizer {
   Timestamp last_t_;
   bool updated_ = false;
   Estimate estimate_;
+  RoomTracker room_tracker_;
   LocalizerDiagnostics diag_;
 };
 

@@ -42,6 +42,7 @@
 #include "indoorfuse/base/rng.hpp"
 #include "indoorfuse/base/span.hpp"
 #include "indoorfuse/base/status.hpp"
+#include "indoorfuse/fusion/room_map.hpp"
 #include "indoorfuse/fusion/wall_map.hpp"
 #include "indoorfuse/ranging/path_loss.hpp"
 
@@ -187,6 +188,10 @@ class ParticleFilter {
   /// filter; null or empty: none). A crossing particle's weight falls by wall_penalty_nats,
   /// and the cloud is resampled when its effective size falls below the ESS threshold.
   void set_walls(const WallMap* walls) { walls_ = (walls != nullptr && !walls->empty()) ? walls : nullptr; }
+
+  /// The posterior's mass in each of rooms.rooms rooms (`mass`, that many entries; the rest is
+  /// outside every room): one raster lookup and one weight per particle.
+  void room_mass(const RoomGrid& rooms, Real* mass) const;
 
   /// Systematic resampling now, whatever the policy.
   [[nodiscard]] Status resample_now();

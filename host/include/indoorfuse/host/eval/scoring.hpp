@@ -8,6 +8,7 @@
 
 #include "indoorfuse/base/error_stats.hpp"
 #include "indoorfuse/host/io/event_log.hpp"
+#include "indoorfuse/host/io/site.hpp"
 #include "indoorfuse/host/io/track.hpp"
 
 namespace indoorfuse::host {
@@ -26,6 +27,32 @@ struct TrackErrors {
 /// its first 200 paired measurements).
 TrackErrors score_track(const std::vector<TrackPoint>& track, const EventLog& truth,
                         std::size_t max_points = static_cast<std::size_t>(-1));
+
+/// Room output against the truth's room (the site's rooms; the truth position interpolated at
+/// each scored estimate's time and looked up in the same raster the engine uses).
+struct RoomScore {
+  std::size_t n = 0;                  ///< Estimates scored.
+  double accuracy_pct = 0;            ///< Published room == truth's room (outside = outside).
+  double minutes = 0;                 ///< From the first to the last scored estimate.
+  double flaps_per_min = 0;           ///< Changes of the published room.
+  double truth_changes_per_min = 0;   ///< Changes of the truth's room (what a perfect output has).
+  double raw_accuracy_pct = 0;        ///< The room of the point estimate, without the tracker.
+  double raw_flaps_per_min = 0;
+  /// The nearest-receiver baseline (what a room-presence system does without a filter): at each
+  /// scored estimate's time, the room of the beacon heard strongest in the second before (no
+  /// room when none was heard); only with `adverts`.
+  std::size_t baseline_n = 0;
+  double baseline_accuracy_pct = 0;
+  double baseline_flaps_per_min = 0;
+};
+/// An advert as the baseline needs it: time, the beacon's index in the site, RSSI.
+struct RoomAdvert {
+  double t_s;
+  std::size_t beacon;
+  double rssi_dbm;
+};
+RoomScore score_rooms(const std::vector<TrackPoint>& track, const EventLog& truth, const Site& site,
+                      const std::vector<RoomAdvert>* adverts = nullptr);
 
 /// Squared Mahalanobis distance of an error (ex, ey) under a covariance [[xx, xy], [xy, yy]];
 /// infinity for a covariance that is not positive definite (an estimate that claims no

@@ -3,10 +3,12 @@
 // JSON object with a "beacons" array; each beacon has "id" (string or integer, unique),
 // "x_m", "y_m", optional "z_m", and optionally its calibration "rssi_at_1m_dbm",
 // "path_loss_exponent" and "shadowing_sigma_db". Optional "bounds": {"min_x_m", "min_y_m",
-// "max_x_m", "max_y_m"}; optional "walls": [{"x1_m", "y1_m", "x2_m", "y2_m", "attenuation_db"}].
+// "max_x_m", "max_y_m"}; optional "walls": [{"x1_m", "y1_m", "x2_m", "y2_m", "attenuation_db"}];
+// optional "rooms": [{"name", "polygon": [[x_m, y_m], ...], "floor"}].
 // Specified in docs/site-format.md.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -29,6 +31,13 @@ struct SiteWall {
   double attenuation_db = 0;
 };
 
+/// A named room: its outline (vertices in order, closed implicitly) and floor.
+struct SiteRoom {
+  std::string name;
+  int floor = 0;
+  std::vector<std::array<double, 2>> polygon;
+};
+
 struct SiteBounds {
   double min_x_m = 0;
   double min_y_m = 0;
@@ -41,6 +50,7 @@ struct Site {
   std::vector<SiteBeacon> beacons;
   std::optional<SiteBounds> bounds;
   std::vector<SiteWall> walls;
+  std::vector<SiteRoom> rooms;
 
   /// Index of the beacon with this id, or npos.
   std::size_t find(const std::string& id) const;

@@ -33,6 +33,9 @@ class EngineSite {
   std::vector<fusion::WallSegment> walls_;
   std::vector<std::uint32_t> wall_cell_first_, wall_cell_items_;
   std::vector<std::uint8_t> wall_clearance_;
+  std::vector<Vec2> room_vertices_;
+  std::vector<std::uint8_t> room_cells_;
+  fusion::RoomGrid room_grid_;
   fusion::WallMap wall_map_;
   fusion::SiteInfo info_;
   bool uncalibrated_ = false;
