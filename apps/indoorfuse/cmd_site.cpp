@@ -18,11 +18,13 @@
 #include "indoorfuse/host/io/output_file.hpp"
 #include "indoorfuse/host/io/site.hpp"
 #include "indoorfuse/host/runtime/replay.hpp"
+#include "indoorfuse/host/serve/serve_config.hpp"
 
 namespace indoorfuse::apps {
 namespace {
 
 struct SiteOptions {
+  std::string espresense;
   std::string compile;
   std::string inspect;
   std::string config;
@@ -32,6 +34,21 @@ struct SiteOptions {
 
 int run_site(const SiteOptions& opt) {
   try {
+    if (!opt.espresense.empty()) {
+      // An ESPresense-companion config.yaml as a site: nodes as the fixed radios, floors'
+      // bounds as the bounds, floors' rooms as rooms (floor = the floor's place in the file).
+      if (!opt.compile.empty() || !opt.inspect.empty()) throw std::invalid_argument("--espresense goes alone with --out SITE.json");
+      if (opt.out.empty()) throw std::invalid_argument("--espresense needs --out SITE.json");
+      refuse_overwrite({{"--espresense", opt.espresense}}, {{"--out", opt.out}});
+      const host::serve::ServeConfig cfg = host::serve::load_serve_config(opt.espresense);
+      const host::Site site = cfg.site();
+      if (site.beacons.empty()) throw host::InputError(opt.espresense, 0, "no nodes: a site needs its receivers");
+      (void)host::parse_site_text(host::site_to_json(site), opt.out);  // what run will read back
+      host::save_site(opt.out, site);
+      std::printf("%s: %zu nodes, %zu rooms on %zu floors -> %s\n", opt.espresense.c_str(), site.beacons.size(),
+                  site.rooms.size(), cfg.floors.size(), opt.out.c_str());
+      return 0;
+    }
     if (opt.compile.empty() == opt.inspect.empty()) throw std::invalid_argument("give --compile SITE.json or --inspect SITE.bin");
     if (!opt.compile.empty()) {
       if (opt.out.empty()) throw std::invalid_argument("--compile needs --out SITE.bin");
@@ -130,6 +147,7 @@ int run_site(const SiteOptions& opt) {
 void add_site_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<SiteOptions>();
   CLI::App* s = app.add_subcommand("site", "Compile a site JSON into the binary image a receiver reads from its SD card");
+  s->add_option("--espresense", opt->espresense, "ESPresense-companion config.yaml to write as a site JSON (--out)");
   s->add_option("--compile", opt->compile, "Site JSON to compile");
   s->add_option("--config", opt->config, "Engine config JSON (default: the best preset): every setting goes into the image");
   s->add_option("--out", opt->out, "Image to write (site.bin on the card)");

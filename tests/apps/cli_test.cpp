@@ -944,3 +944,21 @@ TEST(Cli, RunReportsTheRoomsOfASiteWithRooms) {
                                       indoorfuse::test::temp_dir() + "twin.out --mode best --json");
   if (plain.exit_code == 0) EXPECT_FALSE(nlohmann::json::parse(plain.out).contains("rooms"));
 }
+
+TEST(Cli, AnEspresenseConfigBecomesASiteWithItsRooms) {
+  const std::string out = indoorfuse::test::temp_dir() + "espresense.site.json";
+  std::filesystem::remove(out);
+  const Result r =
+      run_cli("site --espresense " + std::string(INDOORFUSE_SOURCE_DIR) + "/examples/serve/config.yaml --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("6 nodes, 2 rooms on 1 floors"), std::string::npos) << r.out;
+  std::ifstream in(out);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["beacons"].size(), 6u);
+  ASSERT_EQ(j["rooms"].size(), 2u);
+  EXPECT_EQ(j["rooms"][1]["name"], "Room B");
+  EXPECT_EQ(j["rooms"][1]["polygon"][1][0].get<double>(), 12.0);
+  // Not without --out, and not over its own input.
+  EXPECT_NE(run_cli("site --espresense " + out + " --out " + out).exit_code, 0);
+  EXPECT_NE(run_cli("site --espresense " + std::string(INDOORFUSE_SOURCE_DIR) + "/examples/serve/config.yaml").exit_code, 0);
+}

@@ -309,6 +309,16 @@ Site ServeConfig::site() const {
       s.bounds->max_y_m = std::max(s.bounds->max_y_m, f.max_y);
     }
   }
+  // Rooms, numbered by floor: the floors' order in the file, 0 first.
+  for (std::size_t k = 0; k < floors.size(); ++k) {
+    for (const Room& r : floors[k].rooms) {
+      SiteRoom room;
+      room.name = r.name;
+      room.floor = static_cast<int>(k);
+      for (const Point2& p : r.polygon) room.polygon.push_back({p.x, p.y});
+      if (room.polygon.size() >= 3) s.rooms.push_back(std::move(room));
+    }
+  }
   return s;
 }
 
