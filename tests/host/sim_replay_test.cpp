@@ -6,6 +6,8 @@
 #include <map>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "test_support.hpp"
 #include "indoorfuse/base/rng.hpp"
 #include "indoorfuse/host/io/event_log.hpp"
@@ -596,6 +598,31 @@ TEST(GoldenReplay, ASiteOfThousandsOfBeaconsGivesTheSameTrack) {
   ro.seed = 1;
   const ReplayResult r = replay(log, big, fusion::LocalizerConfig::preset(fusion::Mode::kBest), ro);
   expect_committed_track(r.track, dir + "golden.best.track.csv", "5000 decoys");
+}
+
+}  // namespace
+}  // namespace indoorfuse::host
+
+namespace indoorfuse::host {
+namespace {
+
+TEST(Simulator, AScenarioWalkingThroughAWallIsRefused) {
+  // Walls block walking: multi-room's path goes through its door; a leg through the wall is an
+  // error with the leg named.
+  std::ifstream in(std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios/multi-room.json");
+  nlohmann::json sc = nlohmann::json::parse(in);
+  EXPECT_NO_THROW(sim::load_scenario("multi-room", std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios"));
+  sc["path"][4] = {2, 1};
+  sc["path"][5] = {7, 1};  // across x = 6 at y = 1: the wall, not the door (y 2..3)
+  const std::string path = indoorfuse::test::temp_dir() + "through_wall.json";
+  std::ofstream(path) << sc.dump();
+  try {
+    (void)sim::load_scenario(path, "");
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("path leg 5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("through a wall"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

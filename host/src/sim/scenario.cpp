@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "indoorfuse/fusion/wall_map.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/host/io/json_reader.hpp"
 #include "indoorfuse/host/sim/simulator.hpp"
@@ -216,6 +217,24 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
       if (k > 0) length += std::hypot(sc.path[k].x_m - sc.path[k - 1].x_m, sc.path[k].y_m - sc.path[k - 1].y_m);
     }
     need(length * sc.loops <= 20000 && pause * sc.loops <= 86400, "path length x loops <= 20 km, pauses <= 24 h");
+    // Walls block walking as well as radio: a path leg (and the leg back to the start when the
+    // walk loops) that goes through a wall is a scenario error, not a walk.
+    const std::size_t legs = sc.path.size() < 2 ? 0 : (sc.loops > 1 ? sc.path.size() : sc.path.size() - 1);
+    for (std::size_t k = 0; k < legs; ++k) {
+      const Waypoint& a = sc.path[k];
+      const Waypoint& b = sc.path[(k + 1) % sc.path.size()];
+      for (const SiteWall& w : sc.site.walls) {
+        const bool through = fusion::segments_cross(
+            {static_cast<Real>(a.x_m), static_cast<Real>(a.y_m)}, {static_cast<Real>(b.x_m), static_cast<Real>(b.y_m)},
+            {static_cast<Real>(w.x1_m), static_cast<Real>(w.y1_m)}, {static_cast<Real>(w.x2_m), static_cast<Real>(w.y2_m)});
+        if (through) {
+          throw InputError(path, 0, "path leg " + std::to_string(k + 1) + " (point " + std::to_string(k + 1) + " to " +
+                                        std::to_string((k + 1) % sc.path.size() + 1) +
+                                        ") goes through a wall: walls block walking, so a walk between rooms goes "
+                                        "through a door (a gap between wall segments)");
+        }
+      }
+    }
   } else {
     need(sc.sweep_readings >= 1 && sc.sweep_readings <= 100000, "sweep.readings in [1, 100000]");
     need(sc.sweep_distances_m.size() <= 10000, "at most 10000 sweep distances");
