@@ -15,6 +15,21 @@ using namespace indoorfuse::fusion;
 
 constexpr std::size_t kCapacity = 20000;
 
+void per_particle_counter(benchmark::State& state, std::size_t particles) {
+  state.counters["ns_per_particle"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(particles),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+/// The tight loop: steps of 0.3 m east, then west, eight at a time (the cloud stays where the
+/// beacons are), an RSSI update after each.
+void walk_back_and_forth(benchmark::State& state, ParticleFilter* pf, const BeaconRssi (&beacons)[3]) {
+  for (auto _ : state) {
+    (void)pf->predict_step(Real(0.3), (pf->diagnostics().updates / 8) % 2 ? kPi : 0);
+    (void)pf->update_rssi(Span<const BeaconRssi>(beacons, 3));
+  }
+}
+
 /// One step of the seed's loop: a step prediction, a fix update and resampling after it.
 void BM_ParticleFilterStepLoose(benchmark::State& state) {
   auto storage = std::make_unique<ParticleStorage<kCapacity>>();
@@ -32,9 +47,7 @@ void BM_ParticleFilterStepLoose(benchmark::State& state) {
     // sigma 2 m (not the seed's 20) keeps the weights informative, so resampling has work.
     (void)pf.update_fix(truth + Vec2{noise.gaussian(0, 1), noise.gaussian(0, 1)}, Real(2));
   }
-  state.counters["ns_per_particle"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * static_cast<double>(cfg.particles),
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  per_particle_counter(state, cfg.particles);
   state.counters["resamples"] = pf.diagnostics().resamples;
   state.counters["recoveries"] = pf.diagnostics().degeneracy_recoveries;
 }
@@ -52,14 +65,8 @@ void BM_ParticleFilterStepTight(benchmark::State& state) {
   const BeaconRssi beacons[3] = {{{0, 0}, -66, {-59, Real(1.8), 4}},
                                  {{Real(3.5), 0}, -68, {-60, Real(1.6), 4}},
                                  {{Real(1.75), Real(4.6)}, -67, {-58, Real(1.7), 4}}};
-  for (auto _ : state) {
-    // Walking back and forth across the room keeps the cloud where the beacons are.
-    (void)pf.predict_step(Real(0.3), (pf.diagnostics().updates / 8) % 2 ? kPi : 0);
-    (void)pf.update_rssi(Span<const BeaconRssi>(beacons, 3));
-  }
-  state.counters["ns_per_particle"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * static_cast<double>(cfg.particles),
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  walk_back_and_forth(state, &pf, beacons);
+  per_particle_counter(state, cfg.particles);
   state.counters["resamples"] = pf.diagnostics().resamples;
   state.counters["recoveries"] = pf.diagnostics().degeneracy_recoveries;
 }
@@ -124,13 +131,8 @@ void BM_ParticleFilterStepWalls(benchmark::State& state) {
   const BeaconRssi beacons[3] = {{{4, 0}, -66, {-59, Real(1.8), 4}},
                                  {{8, 0}, -68, {-60, Real(1.6), 4}},
                                  {{6, 3}, -67, {-58, Real(1.7), 4}}};
-  for (auto _ : state) {
-    (void)pf.predict_step(Real(0.3), (pf.diagnostics().updates / 8) % 2 ? kPi : 0);
-    (void)pf.update_rssi(Span<const BeaconRssi>(beacons, 3));
-  }
-  state.counters["ns_per_particle"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * static_cast<double>(cfg.particles),
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  walk_back_and_forth(state, &pf, beacons);
+  per_particle_counter(state, cfg.particles);
   state.counters["walls"] = static_cast<double>(map.size());
   state.counters["crossings_per_step"] =
       static_cast<double>(pf.diagnostics().wall_crossings) / static_cast<double>(state.iterations());
