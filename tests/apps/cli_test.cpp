@@ -939,10 +939,15 @@ TEST(Cli, RunReportsTheRoomsOfASiteWithRooms) {
   EXPECT_GT(rooms["accuracy_pct"].get<double>(), 70.0);
   EXPECT_GT(rooms["truth_changes_per_min"].get<double>(), 1.0);  // the walk goes through the door
   EXPECT_LE(rooms["flaps_per_min"].get<double>(), rooms["point_estimate_flaps_per_min"].get<double>());
-  // A site without rooms has no rooms key.
-  const Result plain = run_cli_stdout("run --site " + indoorfuse::test::temp_dir() + "twin.out --log " +
-                                      indoorfuse::test::temp_dir() + "twin.out --mode best --json");
-  if (plain.exit_code == 0) EXPECT_FALSE(nlohmann::json::parse(plain.out).contains("rooms"));
+  // The same walk on the site without its rooms: no rooms key.
+  std::ifstream site_in(dir + "walk.site.json");
+  nlohmann::json site = nlohmann::json::parse(site_in);
+  ASSERT_TRUE(site.contains("rooms"));
+  site.erase("rooms");
+  const std::string bare = write_temp("rooms_bare.site.json", site.dump());
+  const Result plain = run_cli_stdout("run --site " + bare + " --log " + dir + "walk.log --mode best --json");
+  ASSERT_EQ(plain.exit_code, 0) << plain.out;
+  EXPECT_FALSE(nlohmann::json::parse(plain.out).contains("rooms"));
 }
 
 TEST(Cli, AnEspresenseConfigBecomesASiteWithItsRooms) {
