@@ -110,18 +110,15 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
       s.bias_var_db2 *= Real(1) - gain;
       Real sigma2 = heard[j].model.shadowing_sigma_db * heard[j].model.shadowing_sigma_db;
       if (config_.shadowing_corr_m > 0) {
-        // The shadowing this reading shares with the beacon's last one used.
-        Real inflation = config_.shadowing_max_inflation;
+        // The shadowing this reading shares with the beacon's last one used (none for its first).
+        Real inflation = 1;
         if (s.has_used_at) {
           const Real moved = std::sqrt((mean_m.x - s.used_at_m.x) * (mean_m.x - s.used_at_m.x) +
                                        (mean_m.y - s.used_at_m.y) * (mean_m.y - s.used_at_m.y));
           const Real rho = std::exp(-moved / config_.shadowing_corr_m);
-          if (rho < Real(1)) {
-            const Real r = (Real(1) + rho) / (Real(1) - rho);
-            if (r < inflation) inflation = r;
-          }
-        } else {
-          inflation = Real(1);
+          const Real cap = config_.shadowing_max_inflation;
+          inflation = rho < Real(1) ? (Real(1) + rho) / (Real(1) - rho) : cap;
+          if (inflation > cap) inflation = cap;
         }
         sigma2 *= inflation;
         s.has_used_at = true;
