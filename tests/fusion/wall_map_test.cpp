@@ -84,11 +84,11 @@ TEST(WallMap, TheGridFindsWhatEverySegmentTestedFinds) {
   for (int k = 0; k < 2000; ++k) {
     const Vec2 c{rng.uniform(0, 60), rng.uniform(0, 40)};
     const WallGrid& g = m.map.grid();
-    const std::size_t col = static_cast<std::size_t>((c.x - g.origin_m.x) / kClearanceCellM);
-    const std::size_t row = static_cast<std::size_t>((c.y - g.origin_m.y) / kClearanceCellM);
+    const Real fx = (c.x - g.origin_m.x) / kClearanceCellM, fy = (c.y - g.origin_m.y) / kClearanceCellM;
     std::uint32_t cols = 0, rows = 0;
     wall_clearance_size(g, &cols, &rows);
-    if (col >= cols || row >= rows) continue;
+    if (!(fx >= 0 && fy >= 0 && fx < static_cast<Real>(cols) && fy < static_cast<Real>(rows))) continue;
+    const std::size_t col = static_cast<std::size_t>(fx), row = static_cast<std::size_t>(fy);
     double nearest = 1e9;
     for (const WallSegment& w : walls) {
       const double ux = w.b_m.x - w.a_m.x, uy = w.b_m.y - w.a_m.y;
