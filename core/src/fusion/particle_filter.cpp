@@ -415,8 +415,8 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
           const Real fy = (old_y[k] - cl.origin_m.y) * inv;
           // Clamped into the grid (branch-free, so the loop vectorises); a start off the grid
           // gets a move no clearance clears.
-          const Real cx = fx < 0 ? Real(0) : (fx > col_hi ? col_hi : fx);
-          const Real cy = fy < 0 ? Real(0) : (fy > row_hi ? row_hi : fy);
+          const Real cx = !(fx > 0) ? Real(0) : (fx > col_hi ? col_hi : fx);  // (a NaN: 0)
+          const Real cy = !(fy > 0) ? Real(0) : (fy > row_hi ? row_hi : fy);
           cell[k] = static_cast<std::int32_t>(cy) * stride + static_cast<std::int32_t>(cx);
           const Real dx = p_.x_m[b + k] - old_x[k], dy = p_.y_m[b + k] - old_y[k];
           const Real off = (fx - cx) * (fx - cx) + (fy - cy) * (fy - cy);  // 0 on the grid
