@@ -27,7 +27,8 @@ set(INDOORFUSE_CORE_SOURCES
     src/fusion/localizer.cpp
     src/fusion/site_image.cpp
     src/fusion/wall_map.cpp
-    src/fusion/room_map.cpp)
+    src/fusion/room_map.cpp
+    src/fusion/floor_tracker.cpp)
 
 function(indoorfuse_add_core name)
   add_library(${name} STATIC ${INDOORFUSE_CORE_SOURCES})

@@ -47,10 +47,12 @@ void ipin_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   };
   std::vector<EventLog> logs(trials.size());
   std::vector<std::vector<std::array<double, 3>>> marks(trials.size());
+  std::vector<std::vector<int>> mark_floors(trials.size());  // truth_floor at each landmark
   std::vector<double> truth_length(trials.size(), 0), swing_sum(trials.size(), 0);
   for (std::size_t j = 0; j < trials.size(); ++j) {
     for (const LogEvent& e : trials[j].events) {
       if (e.type == EventType::kTruthPos) marks[j].push_back({e.t_s, e.v[0], e.v[1]});
+      if (e.type == EventType::kTruthFloor) mark_floors[j].push_back(static_cast<int>(e.v[0]));
     }
     if (marks[j].size() < 2) continue;
     logs[j].path = trials[j].source;
@@ -71,8 +73,9 @@ void ipin_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
           std::hypot(r.track[k].x_m - r.track[k - 1].x_m, r.track[k].y_m - r.track[k - 1].y_m);
     }
   }
-  std::vector<Real> fused, pdr, ble;
+  std::vector<Real> fused, pdr, ble, evaal;
   std::vector<double> fused_m2;
+  std::size_t floor_hits = 0, floor_scored = 0;
   std::size_t ok_outside_bounds = 0;
   for (std::size_t i = 0; i < trials.size(); ++i) {
     if (marks[i].size() < 2) continue;
@@ -114,7 +117,7 @@ void ipin_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
     // With `mahalanobis`, also each error's squared Mahalanobis distance under the estimate's
     // own covariance (the coverage rows); every track point is checked against the bounds.
     auto score_at_landmarks = [&](const std::vector<TrackPoint>& track, std::vector<Real>* errors,
-                                  std::vector<double>* mahalanobis = nullptr) {
+                                  std::vector<double>* mahalanobis = nullptr, std::vector<Real>* evaal_score = nullptr) {
       for (const TrackPoint& tp : track) {
         if (tp.status == Status::kOk && site.bounds &&
             (tp.x_m < site.bounds->min_x_m || tp.x_m > site.bounds->max_x_m ||
@@ -131,14 +134,26 @@ void ipin_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
         const double ex = at.x_m - landmarks[l][1], ey = at.y_m - landmarks[l][2];
         errors->push_back(static_cast<Real>(std::hypot(ex, ey)));
         if (mahalanobis) mahalanobis->push_back(mahalanobis2(ex, ey, at.cov_xx, at.cov_xy, at.cov_yy));
+        if (evaal_score && l < mark_floors[i].size()) {
+          // EvAAL: horizontal error plus 15 m per floor wrong, the floor the estimate had then
+          // (the start floor before the barometer's first reading).
+          const int floor = at.has_floor ? at.floor : mark_floors[i][0];
+          const int wrong = std::abs(floor - mark_floors[i][l]);
+          evaal_score->push_back(static_cast<Real>(std::hypot(ex, ey) + 15.0 * wrong));
+          floor_hits += wrong == 0 ? 1 : 0;
+          ++floor_scored;
+        }
       }
     };
     ReplayOptions ro;
     ro.seed = 1;
     for (fusion::Mode mode : {fusion::Mode::kBest, fusion::Mode::kPdr}) {
-      const ReplayResult r = replay(log, site, engine_config(mode, kappa), ro);
-      score_at_landmarks(r.track, mode == fusion::Mode::kBest ? &fused : &pdr,
-                         mode == fusion::Mode::kBest ? &fused_m2 : nullptr);
+      fusion::LocalizerConfig cfg = engine_config(mode, kappa);
+      // The competition gives each trial's start, floor included.
+      if (!mark_floors[i].empty()) cfg.floors.start_floor = mark_floors[i][0];
+      const ReplayResult r = replay(log, site, cfg, ro);
+      const bool best = mode == fusion::Mode::kBest;
+      score_at_landmarks(r.track, best ? &fused : &pdr, best ? &fused_m2 : nullptr, best ? &evaal : nullptr);
     }
     // BLE alone: the same engine with the inertial events taken out (its IMU-less motion
     // model: a random walk between scans).
@@ -178,6 +193,15 @@ void ipin_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
                    cov.one_sigma_pct, 39.35, "higher", n});
   rows->push_back({"ipin2023-track3", proto, "fused errors inside the estimate's 2-sigma ellipse", "%",
                    cov.two_sigma_pct, 86.47, "higher", n});
+  if (floor_scored > 0) {
+    const ErrorStats ev = summarize(evaal);
+    rows->push_back({"ipin2023-track3", proto,
+                     "fused (best) EvAAL score p75: horizontal error + 15 m per floor wrong (barometric floor)", "m",
+                     static_cast<double>(ev.p75), std::nullopt, "lower", static_cast<int>(ev.n)});
+    rows->push_back({"ipin2023-track3", proto, "fused (best) floor hit rate at the landmarks", "%",
+                     100.0 * static_cast<double>(floor_hits) / static_cast<double>(floor_scored), 100.0, "higher",
+                     static_cast<int>(floor_scored)});
+  }
   rows->push_back({"ipin2023-track3", proto, "estimates with status ok outside the site bounds", "",
                    static_cast<double>(ok_outside_bounds), 0.0, "lower", n});
 }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "indoorfuse/base/rng.hpp"
+#include "indoorfuse/fusion/floor_tracker.hpp"
 #include "indoorfuse/fusion/particle_filter.hpp"
 
 namespace indoorfuse::fusion {
@@ -239,6 +240,52 @@ TEST(RoomMap, TheParticleMassIsSplitByRoom) {
   ASSERT_EQ(pf.update_fix({3, Real(2.5)}, Real(0.5)), Status::kOk);  // the weights pull west
   pf.room_mass(g, mass);
   EXPECT_GT(static_cast<double>(mass[0]), 0.95);
+}
+
+}  // namespace
+}  // namespace indoorfuse::fusion
+
+namespace indoorfuse::fusion {
+namespace {
+
+/// Pressure at altitude h above a reference of p0 (the inverse of the barometric formula).
+Real pressure_at(Real h, Real p0 = Real(1000)) {
+  return p0 * static_cast<Real>(std::pow(1.0 - static_cast<double>(h) / 44330.8, 1.0 / 0.190263));
+}
+
+TEST(FloorTracker, ClimbsAStoreyAndHoldsThroughNoise) {
+  FloorTrackerConfig cfg;
+  cfg.start_floor = -2;
+  FloorTracker f(cfg);
+  Rng rng(5);
+  double t = 0;
+  // 60 s on the floor with 0.1 hPa of noise (about a metre): the floor holds.
+  for (; t < 60; t += 0.1) {
+    ASSERT_EQ(f.on_pressure(Timestamp::from_seconds(t), pressure_at(0) + rng.gaussian(0, Real(0.1))), Status::kOk);
+  }
+  EXPECT_EQ(f.floor(), -2);
+  EXPECT_EQ(f.changes(), 0u);
+  // Stairs: 4 m up in 10 s, then 60 s there.
+  for (double s = 0; s < 70; s += 0.1) {
+    const Real h = static_cast<Real>(s < 10 ? 0.4 * s : 4.0);
+    ASSERT_EQ(f.on_pressure(Timestamp::from_seconds(t + s), pressure_at(h) + rng.gaussian(0, Real(0.1))), Status::kOk);
+  }
+  t += 70;
+  EXPECT_EQ(f.floor(), -1);
+  EXPECT_EQ(f.changes(), 1u);
+  EXPECT_NEAR(static_cast<double>(f.altitude_m()), 4.0, 0.8);
+  // A lift two storeys down.
+  for (double s = 0; s < 60; s += 0.1) {
+    const Real h = static_cast<Real>(s < 8 ? 4.0 - s : -4.0);
+    ASSERT_EQ(f.on_pressure(Timestamp::from_seconds(t + s), pressure_at(h)), Status::kOk);
+  }
+  EXPECT_EQ(f.floor(), -3);
+  EXPECT_EQ(f.on_pressure(Timestamp::from_seconds(1), pressure_at(0)), Status::kTimeNotMonotonic);
+  EXPECT_EQ(f.on_pressure(Timestamp::from_seconds(1e6), Real(5)), Status::kInvalidArgument);
+  EXPECT_EQ(f.on_pressure(Timestamp::from_seconds(1e6), std::nan("")), Status::kNonFiniteInput);
+  EXPECT_EQ(f.floor(), -3);
+  cfg.switch_fraction = Real(0.4);
+  EXPECT_EQ(cfg.validate(), Status::kInvalidConfig);
 }
 
 }  // namespace

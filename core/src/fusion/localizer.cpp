@@ -158,7 +158,7 @@ Status LocalizerConfig::validate(std::size_t particle_capacity) const {
     return Status::kInvalidConfig;
   }
   if (back_end_of(mode) == BackEnd::kPf && pf.validate(particle_capacity) != Status::kOk) return Status::kInvalidConfig;
-  if (rooms.validate() != Status::kOk) return Status::kInvalidConfig;
+  if (rooms.validate() != Status::kOk || floors.validate() != Status::kOk) return Status::kInvalidConfig;
   return Status::kOk;
 }
 
@@ -169,6 +169,7 @@ const char* to_string(EventKind kind) {
     case EventKind::kOrientation: return "orientation";
     case EventKind::kAdvert: return "advert";
     case EventKind::kScanEnd: return "scan_end";
+    case EventKind::kPressure: return "pressure";
   }
   return "unknown";
 }
@@ -180,6 +181,7 @@ Status Localizer::on_event(const Event& e) {
     case EventKind::kOrientation: return accept_orientation(e.t(), e.as_orientation()->ref_q_body);
     case EventKind::kAdvert: return accept_advert(e.t(), e.as_advert()->beacon_index, e.as_advert()->rssi_dbm);
     case EventKind::kScanEnd: return accept_scan_end(e.t());
+    case EventKind::kPressure: return accept_pressure(e.t(), e.as_pressure()->pressure_hpa);
   }
   updated_ = false;
   ++diag_.events;
@@ -203,7 +205,8 @@ Localizer::Localizer(const LocalizerConfig& config, const SiteInfo& site, Partic
       pdr_(config.pdr),
       kf_(config.kf),
       pf_(config.pf, particles, site.has_bounds, site.bounds_min_m, site.bounds_max_m),
-      room_tracker_(config.rooms) {
+      room_tracker_(config.rooms),
+      floor_tracker_(config.floors) {
   pf_.set_walls(site.walls);
   init_status_ = config.validate(particles.capacity);
   if (back_end_ == BackEnd::kPf && particles.capacity == 0) init_status_ = Status::kInvalidConfig;
@@ -289,6 +292,8 @@ void Localizer::publish(Timestamp t, const Output& out) {
   }
   estimate_ = Estimate{t, p.x, p.y, out.covariance_m2, status, out.source};
   if (site_.rooms != nullptr && !site_.rooms->empty()) publish_room();
+  estimate_.has_floor = floor_tracker_.has_floor();
+  estimate_.floor = floor_tracker_.floor();
   updated_ = true;
 }
 
@@ -370,6 +375,15 @@ void Localizer::on_step(const Step& step) {
     case BackEnd::kKf: return publish(step.t, kf_.on_step(step));
     case BackEnd::kPf: return publish(step.t, pf_.on_step(step));
   }
+}
+
+Status Localizer::accept_pressure(Timestamp t, Real pressure_hpa) {
+  const Status admitted = admit(t);
+  if (admitted != Status::kOk) return admitted;
+  const Status st = floor_tracker_.on_pressure(t, pressure_hpa);
+  if (st != Status::kOk) return refuse(st);
+  last_t_ = t;
+  return Status::kOk;  // the next published estimate carries the floor
 }
 
 Status Localizer::accept_scan_end(Timestamp t) {

@@ -150,10 +150,14 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
         LogEvent a = ev(num(1, "AppTimestamp"), EventType::kAdvert, num(4, "RSSI"));
         a.beacon_id = "BLE" + std::to_string(static_cast<int>(num(7, "Minor")));
         adverts.push_back(a);
+      } else if (type == "PRES") {
+        r.events.push_back(ev(num(1, "AppTimestamp"), EventType::kPressure, num(3, "pressure")));
       } else if (type == "POSI") {
         const double lat = num(3, "latitude"), lon = num(4, "longitude");
-        floors.insert(static_cast<int>(num(5, "floor")));
+        const double floor = num(5, "floor");
+        floors.insert(static_cast<int>(floor));
         r.events.push_back(ev(num(1, "AppTimestamp"), EventType::kTruthPos, east(lon), north(lat)));
+        r.events.push_back(ev(num(1, "AppTimestamp"), EventType::kTruthFloor, floor));
       } else {
         continue;
       }

@@ -354,6 +354,16 @@ std::vector<ConfigField> make_fields() {
                    [](C& c) -> Real& { return c.pf.monitor.bias_walk_db_per_sqrt_s; }));
   f.push_back(real("radio", "gate_z", "Scan gate: chi-square quantile at this normal z (3.09: 99.9 %).",
                    [](C& c) -> Real& { return c.pf.monitor.gate_z; }));
+  f.push_back(real("floors", "height_m", "One storey [m] (the barometric floor tracker, pressure events).",
+                   [](C& c) -> Real& { return c.floors.floor_height_m; }));
+  f.push_back(real("floors", "smoothing_s", "Time constant of the barometric altitude's average [s].",
+                   [](C& c) -> Real& { return c.floors.smoothing_s; }));
+  f.push_back(real("floors", "switch_fraction", "Of a storey from the floor's level, to change floor.",
+                   [](C& c) -> Real& { return c.floors.switch_fraction; }));
+  f.push_back(real("floors", "level_tracking_s", "The floor level's slow average while the floor holds [s].",
+                   [](C& c) -> Real& { return c.floors.level_tracking_s; }));
+  f.push_back(integer("floors", "start", "The floor the walk starts on.",
+                      [](C& c) -> std::int32_t& { return c.floors.start_floor; }));
   f.push_back(real("rooms", "switch_margin", "The published room changes when another leads it by this probability.",
                    [](C& c) -> Real& { return c.rooms.switch_margin; }));
   f.push_back(real("rooms", "min_probability", "... and holds at least this probability.",

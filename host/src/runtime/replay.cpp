@@ -162,7 +162,8 @@ ReplayResult replay_events(Next&& next, std::size_t total, const std::string& pa
                               static_cast<double>(est.covariance_m2.a), static_cast<double>(est.covariance_m2.b),
                               static_cast<double>(est.covariance_m2.d), est.status, est.source,
                               est.room == fusion::kNoRoom ? -1 : static_cast<int>(est.room),
-                              static_cast<double>(est.room_probability)});
+                              static_cast<double>(est.room_probability), est.has_floor,
+                              static_cast<int>(est.floor)});
       if (options.on_update) options.on_update(*engine);
     }
   }
@@ -183,13 +184,15 @@ ReplayResult replay(const EventLog& log, const Site& site, fusion::LocalizerConf
 LogScan scan_event_log(const std::string& path) {
   LogScan scan;
   EventLogReader reader(path);
-  reader.values_only_for({EventType::kTruthPos, EventType::kTruthStep});  // the others: times
+  reader.values_only_for({EventType::kTruthPos, EventType::kTruthStep, EventType::kTruthFloor});  // the others: times
   AccelRateEstimator rate;
   LogEvent e;
   while (reader.next(&e)) {
     ++scan.events;
     if (e.type == EventType::kAccel) rate.add(e.t_s);
-    if (e.type == EventType::kTruthPos || e.type == EventType::kTruthStep) scan.truth.events.push_back(e);
+    if (e.type == EventType::kTruthPos || e.type == EventType::kTruthStep || e.type == EventType::kTruthFloor) {
+      scan.truth.events.push_back(e);
+    }
   }
   scan.truth.path = path;
   scan.truth.boots = reader.boots();

@@ -121,6 +121,11 @@ void visit_config(LocalizerConfig& c, V& v) {
   v.real("radio.shadowing_corr_m", 0, c.pf.monitor.shadowing_corr_m);
   v.real("rooms.switch_margin", 0, c.rooms.switch_margin);
   v.real("rooms.min_probability", 0, c.rooms.min_probability);
+  v.real("floors.height_m", 0, c.floors.floor_height_m);
+  v.real("floors.smoothing_s", 0, c.floors.smoothing_s);
+  v.real("floors.switch_fraction", 0, c.floors.switch_fraction);
+  v.real("floors.level_tracking_s", 0, c.floors.level_tracking_s);
+  v.integer("floors.start", 0, c.floors.start_floor);
   v.real("radio.shadowing_max_inflation", 0, c.pf.monitor.shadowing_max_inflation);
 }
 

@@ -23,9 +23,9 @@
 
 namespace indoorfuse::fusion {
 
-enum class EventKind : unsigned char { kAccel, kGyro, kOrientation, kAdvert, kScanEnd };
+enum class EventKind : unsigned char { kAccel, kGyro, kOrientation, kAdvert, kScanEnd, kPressure };
 
-/// "accel", "gyro", "orientation", "advert", "scan_end".
+/// "accel", "gyro", "orientation", "advert", "scan_end", "pressure".
 const char* to_string(EventKind kind);
 
 struct AccelSample {
@@ -40,6 +40,9 @@ struct OrientationSample {
 struct AdvertSample {
   std::uint32_t beacon_index = 0;
   Real rssi_dbm = 0;
+};
+struct PressureSample {
+  Real pressure_hpa = 0;  ///< Barometric pressure (hPa = mbar).
 };
 
 class Event {
@@ -66,6 +69,11 @@ class Event {
     return e;
   }
   static Event scan_end(Timestamp t) { return Event(t, EventKind::kScanEnd); }
+  static Event pressure(Timestamp t, Real pressure_hpa) {
+    Event e(t, EventKind::kPressure);
+    e.payload_.pressure.pressure_hpa = pressure_hpa;
+    return e;
+  }
 
   Timestamp t() const { return t_; }
   /// The same event at another time (a runtime stamping events from its own clock).
@@ -83,6 +91,7 @@ class Event {
     return kind_ == EventKind::kOrientation ? &payload_.orientation : nullptr;
   }
   const AdvertSample* as_advert() const { return kind_ == EventKind::kAdvert ? &payload_.advert : nullptr; }
+  const PressureSample* as_pressure() const { return kind_ == EventKind::kPressure ? &payload_.pressure : nullptr; }
 
  private:
   Event(Timestamp t, EventKind kind) : t_(t), kind_(kind) {}
@@ -93,6 +102,7 @@ class Event {
     GyroSample gyro;
     OrientationSample orientation;
     AdvertSample advert;
+    PressureSample pressure;
   };
 
   Timestamp t_;

@@ -30,6 +30,7 @@
 #include "indoorfuse/base/status.hpp"
 #include "indoorfuse/base/time.hpp"
 #include "indoorfuse/fusion/back_ends.hpp"
+#include "indoorfuse/fusion/floor_tracker.hpp"
 #include "indoorfuse/fusion/room_map.hpp"
 #include "indoorfuse/fusion/event.hpp"
 #include "indoorfuse/fusion/inertial_front_end.hpp"
@@ -87,6 +88,7 @@ struct LocalizerConfig {
   KfBackEndConfig kf;
   PfBackEndConfig pf;
   RoomTrackerConfig rooms;
+  FloorTrackerConfig floors;
 
   [[nodiscard]] Status validate(std::size_t particle_capacity) const;
 
@@ -108,6 +110,9 @@ struct Estimate {
   /// (the particle mass in it; for a point estimate 1 or 0).
   std::uint8_t room = kNoRoom;
   Real room_probability = 0;
+  /// With pressure events: the floor from the barometer (FloorTracker), from floors.start.
+  bool has_floor = false;
+  std::int32_t floor = 0;
 };
 
 struct LocalizerDiagnostics {
@@ -171,6 +176,7 @@ class Localizer {
   Status accept_orientation(Timestamp t, const Quaternion& ref_q_body);
   Status accept_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm);
   Status accept_scan_end(Timestamp t);
+  Status accept_pressure(Timestamp t, Real pressure_hpa);
   void on_step(const Step& step);
   /// kFirstFix (or kUnknown without a cloud to spread): starts the back end at the first
   /// accepted fix. False while there is none.
@@ -196,6 +202,7 @@ class Localizer {
   bool updated_ = false;
   Estimate estimate_;
   RoomTracker room_tracker_;
+  FloorTracker floor_tracker_;
   LocalizerDiagnostics diag_;
 };
 

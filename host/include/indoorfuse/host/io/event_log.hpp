@@ -28,16 +28,18 @@ namespace indoorfuse::host {
 
 constexpr const char* kEventLogMagic = "# indoorfuse event log v1";
 
-enum class EventType { kAccel, kGyro, kQuat, kAdvert, kScanEnd, kTruthPos, kTruthStep };
+enum class EventType { kAccel, kGyro, kQuat, kAdvert, kScanEnd, kTruthPos, kTruthStep, kPressure, kTruthFloor };
 
-/// "accel", "gyro", "quat", "advert", "scan_end", "truth_pos", "truth_step".
+/// "accel", "gyro", "quat", "advert", "scan_end", "truth_pos", "truth_step", "pressure",
+/// "truth_floor".
 const char* to_string(EventType type);
 
 struct LogEvent {
   double t_s = 0;
   EventType type = EventType::kAccel;
   double v[4] = {0, 0, 0, 0};  ///< accel/gyro: x y z; quat: w x y z; advert: rssi in v[0];
-                               ///< truth_pos: x y; truth_step: length
+                               ///< truth_pos: x y; truth_step: length; pressure: hPa;
+                               ///< truth_floor: floor
   std::string beacon_id;       ///< advert only
   std::size_t line = 0;        ///< where it was read (0 when made in memory)
 };
@@ -149,8 +151,10 @@ std::optional<fusion::Event> to_engine_event(const LogEvent& e, const std::strin
       return fusion::Event::advert(t, index, r(0));
     }
     case EventType::kScanEnd: return fusion::Event::scan_end(t);
+    case EventType::kPressure: return fusion::Event::pressure(t, r(0));
     case EventType::kTruthPos:
-    case EventType::kTruthStep: break;
+    case EventType::kTruthStep:
+    case EventType::kTruthFloor: break;
   }
   return std::nullopt;
 }

@@ -20,6 +20,8 @@ struct TrackPoint {
   fusion::EstimateSource source = fusion::EstimateSource::kNone;
   int room = -1;  ///< Index into Site::rooms, -1 outside every room (or a site without rooms).
   double room_probability = 0;
+  bool has_floor = false;  ///< The barometric floor (a log with pressure events).
+  int floor = 0;
 };
 
 /// Track CSV: `t_s,x_m,y_m,status,source,cov_xx_m2,cov_xy_m2,cov_yy_m2`, and `room,room_p` (the
