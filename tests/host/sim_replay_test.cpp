@@ -1,6 +1,7 @@
 // Event log, simulator and replay: round trips, refusals, simulator properties, golden replay.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -623,6 +624,42 @@ TEST(Simulator, AScenarioWalkingThroughAWallIsRefused) {
     EXPECT_NE(std::string(e.what()).find("path leg 5"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("through a wall"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace indoorfuse::host
+
+namespace indoorfuse::host {
+namespace {
+
+TEST(TrackCsv, APressureLogsTrackCarriesItsFloor) {
+  // A short simulated walk with a barometer added: 10 s on the floor, then 4 m up (a storey);
+  // the track gets a floor column, the floor goes from floors.start (1) to 2, and the CSV reads
+  // back with its positions.
+  const sim::Scenario sc = sim::load_scenario("fc132", std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios");
+  const sim::SimulationOutput out = sim::simulate(sc, 3);
+  std::vector<LogEvent> events = out.events;
+  const double t_end = events.back().t_s;
+  for (double t = 0; t <= t_end; t += 0.2) {
+    const double h = t < 10 ? 0.0 : (t < 20 ? 0.4 * (t - 10) : 4.0);
+    events.push_back(make_event(t, EventType::kPressure, 1000.0 * std::pow(1.0 - h / 44330.8, 1.0 / 0.190263)));
+  }
+  std::stable_sort(events.begin(), events.end(), [](const LogEvent& a, const LogEvent& b) { return a.t_s < b.t_s; });
+  EventLog log;
+  log.path = "pressure.log";
+  log.events = events;
+  fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+  cfg.floors.start_floor = 1;
+  ReplayOptions ro;
+  const ReplayResult r = replay(log, out.engine_site, cfg, ro);
+  ASSERT_GT(r.track.size(), 20u);
+  EXPECT_EQ(r.track.back().floor, 2);
+  EXPECT_TRUE(r.track.back().has_floor);
+  std::ostringstream csv;
+  write_track_csv(csv, r.track);
+  const std::string text = csv.str();
+  EXPECT_EQ(text.substr(0, text.find('\n')), "t_s,x_m,y_m,status,source,cov_xx_m2,cov_xy_m2,cov_yy_m2,floor");
+  EXPECT_EQ(text.substr(text.rfind(',', text.size() - 2) + 1), "2\n");
 }
 
 }  // namespace

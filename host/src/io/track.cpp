@@ -27,7 +27,10 @@ void write_track_csv(std::ostream& out, const std::vector<TrackPoint>& track,
     }
   }
   const bool rooms = room_names != nullptr && !room_names->empty();
-  out << "t_s,x_m,y_m,status,source,cov_xx_m2,cov_xy_m2,cov_yy_m2" << (rooms ? ",room,room_p" : "") << "\n";
+  bool floors = false;
+  for (const TrackPoint& p : track) floors = floors || p.has_floor;
+  out << "t_s,x_m,y_m,status,source,cov_xx_m2,cov_xy_m2,cov_yy_m2" << (rooms ? ",room,room_p" : "")
+      << (floors ? ",floor" : "") << "\n";
   char line[256];
   for (const TrackPoint& p : track) {
     std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,%s,%s,%.6g,%.6g,%.6g", p.t_s, p.x_m, p.y_m,
@@ -38,6 +41,7 @@ void write_track_csv(std::ostream& out, const std::vector<TrackPoint>& track,
       std::snprintf(line, sizeof line, ",%.3f", p.room_probability);
       out << "," << quote_field(known ? (*room_names)[static_cast<std::size_t>(p.room)] : std::string()) << line;
     }
+    if (floors) out << "," << (p.has_floor ? std::to_string(p.floor) : std::string());
     out << "\n";
   }
 }

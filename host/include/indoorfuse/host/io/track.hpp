@@ -26,7 +26,8 @@ struct TrackPoint {
 
 /// Track CSV: `t_s,x_m,y_m,status,source,cov_xx_m2,cov_xy_m2,cov_yy_m2`, and `room,room_p` (the
 /// published room's name, empty outside every room, and its probability) when `room_names`
-/// (the site's rooms, by index) is given and not empty. Written whole or not at all
+/// (the site's rooms, by index) is given and not empty, and `floor` (the barometric floor, empty
+/// before the first pressure reading) when any point has one. Written whole or not at all
 /// (io/output_file.hpp).
 void write_track_csv(const std::string& path, const std::vector<TrackPoint>& track,
                      const std::vector<std::string>* room_names = nullptr);
