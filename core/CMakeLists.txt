@@ -13,6 +13,7 @@ set(INDOORFUSE_CORE_SOURCES
     src/imu/gyro_bias.cpp
     src/orientation/enu_frame.cpp
     src/orientation/mahony_ahrs.cpp
+    src/orientation/magnetic_heading.cpp
     src/steps/peak_trough_detector.cpp
     src/steps/step_detector.cpp
     src/steps/weinberg_calibration.cpp

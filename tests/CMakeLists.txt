@@ -8,6 +8,7 @@ set(INDOORFUSE_CORE_TEST_SOURCES
     imu/butterworth_test.cpp
     imu/calibration_test.cpp
     orientation/orientation_test.cpp
+    orientation/magnetic_heading_test.cpp
     steps/steps_test.cpp
     fusion/kalman_filter_test.cpp
     fusion/particle_filter_test.cpp

@@ -73,7 +73,7 @@ void ipin_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
           std::hypot(r.track[k].x_m - r.track[k - 1].x_m, r.track[k].y_m - r.track[k - 1].y_m);
     }
   }
-  std::vector<Real> fused, pdr, ble, evaal;
+  std::vector<Real> fused, pdr, ble, evaal, gyro_only, gyro_mag;
   std::vector<double> fused_m2;
   std::size_t floor_hits = 0, floor_scored = 0;
   std::size_t ok_outside_bounds = 0;
@@ -155,6 +155,33 @@ void ipin_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
       const bool best = mode == fusion::Mode::kBest;
       score_at_landmarks(r.track, best ? &fused : &pdr, best ? &fused_m2 : nullptr, best ? &evaal : nullptr);
     }
+    // The gyro alone for the heading (the rotation vector, which has the magnetometer in it,
+    // taken out: the Mahony AHRS on gyro and accelerometer, as a device without a fused
+    // orientation runs), with and without the magnetometer's heading aid. The start heading is
+    // the rotation vector's first (the trial's start is given; its direction is then known).
+    {
+      EventLog gyro_log;
+      const LogEvent* first_q = nullptr;
+      for (const LogEvent& e : log.events) {
+        if (e.type == EventType::kQuat) {
+          if (!first_q) first_q = &e;
+          continue;
+        }
+        gyro_log.events.push_back(e);
+      }
+      if (first_q) {
+        // The body +y axis (the phone's top, the walking direction) in ENU: q (0, 1, 0) q*.
+        const double w = first_q->v[0], x = first_q->v[1], y = first_q->v[2], z = first_q->v[3];
+        const double ex = 2 * (x * y - w * z), ey = 1 - 2 * (x * x + z * z);
+        for (const bool magnetic : {false, true}) {
+          fusion::LocalizerConfig cfg = engine_config(fusion::Mode::kPdr, kappa);
+          cfg.inertial.frame.alignment = orientation::FrameAlignment::kYawOnly;
+          cfg.inertial.frame.initial_heading_rad = static_cast<Real>(std::atan2(ey, ex));
+          cfg.inertial.magnetic.enabled = magnetic;
+          score_at_landmarks(replay(gyro_log, site, cfg, ro).track, magnetic ? &gyro_mag : &gyro_only);
+        }
+      }
+    }
     // BLE alone: the same engine with the inertial events taken out (its IMU-less motion
     // model: a random walk between scans).
     EventLog ble_log;
@@ -193,6 +220,18 @@ void ipin_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
                    cov.one_sigma_pct, 39.35, "higher", n});
   rows->push_back({"ipin2023-track3", proto, "fused errors inside the estimate's 2-sigma ellipse", "%",
                    cov.two_sigma_pct, 86.47, "higher", n});
+  if (!gyro_only.empty()) {
+    const ErrorStats g = summarize(gyro_only), gm = summarize(gyro_mag);
+    const int ng = static_cast<int>(g.n);
+    rows->push_back({"ipin2023-track3", proto, "PDR, gyro heading (no rotation vector) mean error", "m",
+                     static_cast<double>(g.mean), std::nullopt, "lower", ng});
+    rows->push_back({"ipin2023-track3", proto, "PDR, gyro heading (no rotation vector) p75 error", "m",
+                     static_cast<double>(g.p75), std::nullopt, "lower", ng});
+    rows->push_back({"ipin2023-track3", proto, "PDR, gyro heading with the magnetometer aid mean error", "m",
+                     static_cast<double>(gm.mean), std::nullopt, "lower", ng});
+    rows->push_back({"ipin2023-track3", proto, "PDR, gyro heading with the magnetometer aid p75 error", "m",
+                     static_cast<double>(gm.p75), std::nullopt, "lower", ng});
+  }
   if (floor_scored > 0) {
     const ErrorStats ev = summarize(evaal);
     rows->push_back({"ipin2023-track3", proto,

@@ -350,6 +350,41 @@ double no_imu_tag_error(const LocalizerConfig& cfg) {
   return sum / n;
 }
 
+TEST(Localizer, TheMagnetometerTakesAGameRotationVectorsDriftOutOfTheHeading) {
+  // A device standing still and level, facing east, whose fused quaternion's yaw drifts at
+  // 0.002 rad/s (a game rotation vector); the calibrated magnetometer sees the Earth's field
+  // (20 uT north, 40 uT down) in the true body frame. The engine's heading must stay east.
+  for (const bool enabled : {false, true}) {
+    LocalizerConfig cfg = LocalizerConfig::preset(Mode::kPdr);
+    cfg.inertial.magnetic.enabled = enabled;
+    Engine e(cfg, test::fc132_site());
+    Localizer& l = e.engine();
+    const double rate = 0.002;
+    for (int k = 0; k <= 50 * 900; ++k) {
+      const double t = k / 50.0;
+      const Timestamp ts = Timestamp::from_seconds(t);
+      const Real half = static_cast<Real>(rate * t / 2);
+      ASSERT_EQ(l.on_orientation(ts, Quaternion{std::cos(half), 0, 0, std::sin(half)}), Status::kOk);
+      ASSERT_EQ(l.on_accel(ts, Vec3{0, 0, Real(9.80665)}), Status::kOk);
+      ASSERT_EQ(l.on_event(Event::magnetometer(ts, Vec3{0, 20, -40})), Status::kOk);
+    }
+    const Real drift_seen = static_cast<Real>(wrap_pi(l.diagnostics().heading_rad));
+    if (enabled) {
+      EXPECT_NEAR(drift_seen, 0.0, 0.03) << "the aid anchors 6 s in; the 120 s loop settles within 900 s";
+      EXPECT_NEAR(l.diagnostics().magnetic_drift_rad, rate * 900, 0.03);
+      EXPECT_GT(l.diagnostics().magnetic_accepted, 44000u);
+    } else {
+      EXPECT_NEAR(drift_seen, rate * 900, 0.01) << "without the aid the heading drifts with the quaternion";
+      EXPECT_EQ(l.diagnostics().magnetic_accepted, 0u);
+    }
+  }
+  // A non-finite field is refused like any other bad sample.
+  Engine e(LocalizerConfig::preset(Mode::kPdr), test::fc132_site());
+  EXPECT_EQ(e.engine().on_event(Event::magnetometer(Timestamp::from_seconds(1), Vec3{Real(NAN), 0, 0})),
+            Status::kNonFiniteInput);
+  EXPECT_EQ(e.engine().diagnostics().refused_events, 1u);
+}
+
 TEST(Localizer, WithoutAnImuThePfFollowsARandomWalk) {
   // With the no-IMU random walk the cloud follows the tag; without, it never predicts and stays.
   auto track = [](Real walk) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -74,6 +75,49 @@ TEST(EventLog, RoundTrips) {
   EXPECT_TRUE(log.has_truth());
 }
 
+TEST(EventLog, EveryTypeRoundTripsAndReachesTheEngineAsItsKind) {
+  // Every type the log has, written and read back with its values, and the engine's event of
+  // each (truth types reach no engine).
+  const struct {
+    EventType type;
+    int values;
+    std::optional<fusion::EventKind> kind;
+  } types[] = {{EventType::kAccel, 3, fusion::EventKind::kAccel},     {EventType::kGyro, 3, fusion::EventKind::kGyro},
+               {EventType::kQuat, 4, fusion::EventKind::kOrientation}, {EventType::kAdvert, 1, fusion::EventKind::kAdvert},
+               {EventType::kScanEnd, 0, fusion::EventKind::kScanEnd},  {EventType::kTruthPos, 2, std::nullopt},
+               {EventType::kTruthStep, 1, std::nullopt},               {EventType::kPressure, 1, fusion::EventKind::kPressure},
+               {EventType::kTruthFloor, 1, std::nullopt},
+               {EventType::kMagnetometer, 3, fusion::EventKind::kMagnetometer}};
+  std::vector<LogEvent> events;
+  for (std::size_t i = 0; i < std::size(types); ++i) {
+    LogEvent e;
+    e.t_s = static_cast<double>(i);
+    e.type = types[i].type;
+    for (int k = 0; k < types[i].values; ++k) e.v[k] = 0.5 + static_cast<double>(k) + static_cast<double>(i);
+    if (e.type == EventType::kQuat) e.v[0] = 1, e.v[1] = e.v[2] = e.v[3] = 0;
+    if (e.type == EventType::kAdvert) e.beacon_id = "a";
+    events.push_back(e);
+  }
+  const std::string path = indoorfuse::test::temp_dir() + "every_type.log";
+  write_event_log_file(path, events);
+  const EventLog log = read_event_log(path);
+  ASSERT_EQ(log.events.size(), events.size());
+  auto index = [](const std::string& id, std::uint32_t* i) {
+    *i = 0;
+    return id == "a";
+  };
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    SCOPED_TRACE(to_string(types[i].type));
+    EXPECT_EQ(log.events[i].type, types[i].type);
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(log.events[i].v[k], events[i].v[k]);
+    const std::optional<fusion::Event> engine_event = to_engine_event(log.events[i], path, index);
+    ASSERT_EQ(engine_event.has_value(), types[i].kind.has_value());
+    if (engine_event) EXPECT_EQ(engine_event->kind(), *types[i].kind);
+  }
+  const fusion::Event m = *to_engine_event(log.events.back(), path, index);
+  EXPECT_EQ(m.as_magnetometer()->field_body_ut.z, Real(11.5));
+}
+
 TEST(EventLog, IdsWithCommasAndQuotesRoundTrip) {
   // Navigine-style ids "(major,minor,UUID)" and an id with a quote survive write and read.
   const std::vector<std::string> ids = {"(1,2,f7826da6-4fa2-4e98-8024-bc5b71e0893e)", "say \"hi\"", " padded ", "plain"};
@@ -129,6 +173,38 @@ TEST(Simulator, DeterministicForASeed) {
   bool differs = a.events.size() != c.events.size();
   for (std::size_t i = 0; !differs && i < a.events.size(); ++i) differs = a.events[i].v[0] != c.events[i].v[0];
   EXPECT_TRUE(differs);
+}
+
+TEST(Simulator, AMagnetometerSeesTheEarthsFieldBentByTheBuilding) {
+  sim::Scenario sc = small_walk();
+  const auto without = sim::simulate(sc, 4);
+  sc.imu.mag_rate_hz = 50;
+  const auto with = sim::simulate(sc, 4);
+  std::vector<double> field;
+  auto inertial = [](const LogEvent& e) {
+    return e.type == EventType::kAccel || e.type == EventType::kGyro || e.type == EventType::kQuat;
+  };
+  std::vector<LogEvent> imu_with, imu_without;
+  for (const LogEvent& e : with.events) {
+    if (e.type == EventType::kMagnetometer) field.push_back(std::sqrt(e.v[0] * e.v[0] + e.v[1] * e.v[1] + e.v[2] * e.v[2]));
+    if (inertial(e)) imu_with.push_back(e);
+  }
+  for (const LogEvent& e : without.events) {
+    EXPECT_NE(e.type, EventType::kMagnetometer);
+    if (inertial(e)) imu_without.push_back(e);
+  }
+  // The magnetometer draws from a stream of its own, seeded after the other inertial sensors:
+  // they are as without it (the radio, drawn after, is another draw).
+  ASSERT_EQ(imu_with.size(), imu_without.size());
+  for (std::size_t i = 0; i < imu_with.size(); ++i) {
+    ASSERT_EQ(imu_with[i].v[0], imu_without[i].v[0]) << i;
+    ASSERT_EQ(imu_with[i].t_s, imu_without[i].t_s) << i;
+  }
+  EXPECT_NEAR(static_cast<double>(field.size()), with.duration_s * 50, 2);
+  std::sort(field.begin(), field.end());
+  // The median near the Earth's 48 uT; the steel makes a tail on either side.
+  EXPECT_NEAR(field[field.size() / 2], 48, 5);
+  EXPECT_GT(field.back() - field.front(), 5);
 }
 
 TEST(Simulator, StepCountFollowsCadenceAndPathLength) {
@@ -369,7 +445,7 @@ TEST(Simulator, ADuplicateFilteringScannerReportsEachBeaconOncePerScan) {
 
 TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
   const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios";
-  for (const char* name : {"fc132", "fc132-nimble", "fc112", "hall-12x12", "multi-room", "tp-b08-sweep"}) {
+  for (const char* name : {"fc132", "fc132-nimble", "fc112", "hall-12x12", "multi-room", "office-drift", "tp-b08-sweep"}) {
     EXPECT_NO_THROW((void)sim::load_scenario(name, dir)) << name;
   }
   const std::string walk =
@@ -382,6 +458,8 @@ TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
                {R"("radio": {"shadowing_corr_m": 0})", "correlation lengths"},
                {R"("radio": {"miss_probability": 1.5})", "miss_probability"},
                {R"("imu": {"accel_noise_mps2": -1})", "imu noise"},
+               {R"("imu": {"mag_rate_hz": 0.5})", "imu.mag_rate_hz"},
+               {R"("imu": {"mag_dip_deg": 95})", "mag_dip_deg"},
                {R"("loops": 100000)", "20 km"},
                {R"("loop": 2)", "unknown key 'loop'"},
                {R"("walker": {"cadence": 100})", "walker: unknown key 'cadence'"},

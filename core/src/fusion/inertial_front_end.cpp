@@ -32,7 +32,7 @@ Status InertialFrontEndConfig::validate() const {
                    m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
   // A scale matrix that folds the axes together (or is not finite) is no calibration.
   if (!is_finite(det) || !(std::fabs(det) > Real(1e-6))) return Status::kInvalidConfig;
-  return Status::kOk;
+  return magnetic.validate();
 }
 
 InertialFrontEnd::InertialFrontEnd(const InertialFrontEndConfig& config)
@@ -41,6 +41,7 @@ InertialFrontEnd::InertialFrontEnd(const InertialFrontEndConfig& config)
       ahrs_(config.ahrs),
       vertical_steps_(config.steps),
       magnitude_steps_(magnitude_config(config)),
+      magnetic_(config.magnetic),
       heading_rad_(config.frame.initial_heading_rad),
       // (clamped: a gap of a million seconds is "never"; no conversion overflows)
       gap_us_(static_cast<std::int64_t>(std::fmin(static_cast<double>(config.orientation_gap_s), 1e6) * 1e6)) {}
@@ -97,9 +98,18 @@ Status InertialFrontEnd::on_accel(Timestamp t, const Vec3& raw_accel, bool* step
   }
   if (detected) {
     *step_detected = true;
-    *step = Step{t, last_step_event_.length_m, heading_rad_};
+    *step = Step{t, last_step_event_.length_m, heading_rad()};
   }
   return st;
+}
+
+Real InertialFrontEnd::heading_rad() const {
+  return magnetic_.drift_rad() == Real(0) ? heading_rad_ : wrap_two_pi(heading_rad_ - magnetic_.drift_rad());
+}
+
+Status InertialFrontEnd::on_magnetometer(Timestamp t, const Vec3& field_body_ut) {
+  if (!config_.magnetic.enabled || !frame_.initialised()) return Status::kOk;
+  return magnetic_.update(t, frame_.to_enu(field_body_ut));
 }
 
 void InertialFrontEnd::on_gyro(const Vec3& raw_gyro) {

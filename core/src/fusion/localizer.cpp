@@ -87,6 +87,7 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
       c.kf.filter = KalmanConfig{};  // Q = 0.01 I, R = 200 I, P0 = 0.01 I
       c.pf.filter = ParticleFilterConfig::seed_preset();
       c.pf.fix_sigma_m = 20;
+      c.inertial.magnetic.enabled = false;  // the seed's heading is the game rotation vector's
       break;
     case Mode::kKf:
       c.trilateration.gauss_newton = true;
@@ -170,6 +171,7 @@ const char* to_string(EventKind kind) {
     case EventKind::kAdvert: return "advert";
     case EventKind::kScanEnd: return "scan_end";
     case EventKind::kPressure: return "pressure";
+    case EventKind::kMagnetometer: return "magnetometer";
   }
   return "unknown";
 }
@@ -182,6 +184,7 @@ Status Localizer::on_event(const Event& e) {
     case EventKind::kAdvert: return accept_advert(e.t(), e.as_advert()->beacon_index, e.as_advert()->rssi_dbm);
     case EventKind::kScanEnd: return accept_scan_end(e.t());
     case EventKind::kPressure: return accept_pressure(e.t(), e.as_pressure()->pressure_hpa);
+    case EventKind::kMagnetometer: return accept_magnetometer(e.t(), e.as_magnetometer()->field_body_ut);
   }
   updated_ = false;
   ++diag_.events;
@@ -384,6 +387,21 @@ Status Localizer::accept_pressure(Timestamp t, Real pressure_hpa) {
   if (st != Status::kOk) return refuse(st);
   last_t_ = t;
   return Status::kOk;  // the next published estimate carries the floor
+}
+
+Status Localizer::accept_magnetometer(Timestamp t, const Vec3& field_body_ut) {
+  const Status admitted = admit(t);
+  if (admitted != Status::kOk) return admitted;
+  if (!field_body_ut.finite()) return refuse(Status::kNonFiniteInput);
+  const Status st = inertial_.on_magnetometer(t, field_body_ut);
+  if (st != Status::kOk) return refuse(st);
+  last_t_ = t;
+  const orientation::MagneticHeadingAid& aid = inertial_.magnetic_aid();
+  diag_.magnetic_accepted = aid.accepted();
+  diag_.magnetic_refused = aid.refused();
+  diag_.magnetic_drift_rad = aid.drift_rad();
+  diag_.heading_rad = inertial_.heading_rad();
+  return Status::kOk;  // the next step takes the corrected heading
 }
 
 Status Localizer::accept_scan_end(Timestamp t) {

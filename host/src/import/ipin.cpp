@@ -138,9 +138,9 @@ std::vector<ImportedRecording> import_ipin(const std::string& path) {
         if (i >= f.size()) throw InputError(file, n, type + ": missing field " + what);
         return parse_finite(f[i], file, n, what);
       };
-      if (type == "ACCE" || type == "GYRO") {
-        r.events.push_back(ev(num(1, "AppTimestamp"), type == "ACCE" ? EventType::kAccel : EventType::kGyro,
-                              num(3, "x"), num(4, "y"), num(5, "z")));
+      if (type == "ACCE" || type == "GYRO" || type == "MAGN") {
+        const EventType et = type == "ACCE" ? EventType::kAccel : type == "GYRO" ? EventType::kGyro : EventType::kMagnetometer;
+        r.events.push_back(ev(num(1, "AppTimestamp"), et, num(3, "x"), num(4, "y"), num(5, "z")));
       } else if (type == "AHRS") {
         const double x = num(6, "q2"), y = num(7, "q3"), z = num(8, "q4");
         const double w2 = 1 - x * x - y * y - z * z;

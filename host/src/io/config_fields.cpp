@@ -364,6 +364,30 @@ std::vector<ConfigField> make_fields() {
                    [](C& c) -> Real& { return c.floors.level_tracking_s; }));
   f.push_back(integer("floors", "start", "The floor the walk starts on.",
                       [](C& c) -> std::int32_t& { return c.floors.start_floor; }));
+  f.push_back(boolean("magnetic", "enabled",
+                      "The magnetometer's heading aid (magnetometer events): corrects the heading's drift while the field "
+                      "looks undisturbed.",
+                      [](C& c) -> bool& { return c.inertial.magnetic.enabled; }));
+  f.push_back(real("magnetic", "time_constant_s", "How fast the drift estimate follows the field [s].",
+                   [](C& c) -> Real& { return c.inertial.magnetic.time_constant_s; }));
+  f.push_back(real("magnetic", "field_tolerance", "A sample's |B| within this share of the reference, to be used.",
+                   [](C& c) -> Real& { return c.inertial.magnetic.field_tolerance; }));
+  f.push_back(real("magnetic", "dip_tolerance_rad", "... and its dip within this of the reference's [rad].",
+                   [](C& c) -> Real& { return c.inertial.magnetic.dip_tolerance_rad; }));
+  f.push_back(real("magnetic", "innovation_gate_rad", "... and the drift it implies within this of the estimate's [rad].",
+                   [](C& c) -> Real& { return c.inertial.magnetic.innovation_gate_rad; }));
+  f.push_back(real("magnetic", "reference_s", "Learning the reference field from the walk's first samples [s].",
+                   [](C& c) -> Real& { return c.inertial.magnetic.reference_s; }));
+  f.push_back(real("magnetic", "relearn_s", "Nothing accepted for this long: the learned reference is learned anew [s].",
+                   [](C& c) -> Real& { return c.inertial.magnetic.relearn_s; }));
+  f.push_back(real("magnetic", "anchor_s", "The field's direction averaged over this long as the anchor [s].",
+                   [](C& c) -> Real& { return c.inertial.magnetic.anchor_s; }));
+  f.push_back(real("magnetic", "max_drift_rate_rps", "The drift rate the aid may estimate at most [rad/s].",
+                   [](C& c) -> Real& { return c.inertial.magnetic.max_drift_rate_rps; }));
+  f.push_back(real("magnetic", "field_ut", "The site's field magnitude [uT] (0: learned from the walk).",
+                   [](C& c) -> Real& { return c.inertial.magnetic.field_ut; }));
+  f.push_back(real("magnetic", "dip_rad", "The site's dip, positive downwards [rad] (with field_ut).",
+                   [](C& c) -> Real& { return c.inertial.magnetic.dip_rad; }));
   f.push_back(real("rooms", "switch_margin", "The published room changes when another leads it by this probability.",
                    [](C& c) -> Real& { return c.rooms.switch_margin; }));
   f.push_back(real("rooms", "min_probability", "... and holds at least this probability.",

@@ -25,7 +25,7 @@ constexpr TypeInfo kTypes[] = {{EventType::kAccel, "accel", 3},       {EventType
                                {EventType::kQuat, "quat", 4},         {EventType::kAdvert, "advert", 1},
                                {EventType::kScanEnd, "scan_end", 0},  {EventType::kTruthPos, "truth_pos", 2},
                                {EventType::kTruthStep, "truth_step", 1},  {EventType::kPressure, "pressure", 1},
-                               {EventType::kTruthFloor, "truth_floor", 1}};
+                               {EventType::kTruthFloor, "truth_floor", 1}, {EventType::kMagnetometer, "magnetometer", 3}};
 
 
 std::string format_number(double v) {

@@ -40,6 +40,82 @@ class DeviceAttitude {
   double align_error_ = 0, sway_phase_ = 0, roll_phase_ = 0;
 };
 
+/// The building's magnetic field (uT, ENU) at a point 1.1 m above the floor: the Earth's, a
+/// smooth bend, and steel dipoles scattered over the walk's area.
+class BuildingField {
+ public:
+  BuildingField(const ImuParams& imu, const Walker& walker, Random& r)
+      : smooth_x_(r, imu.mag_smooth_ut, imu.mag_smooth_corr_m),
+        smooth_y_(r, imu.mag_smooth_ut, imu.mag_smooth_corr_m),
+        smooth_z_(r, imu.mag_smooth_ut, imu.mag_smooth_corr_m) {
+    const double dip = imu.mag_dip_deg * kDeg;
+    earth_[1] = imu.mag_field_ut * std::cos(dip);
+    earth_[2] = -imu.mag_field_ut * std::sin(dip);
+    double lo[2], hi[2];
+    walker.route().box(lo, hi);
+    for (int a = 0; a < 2; ++a) {
+      lo[a] -= 3;
+      hi[a] += 3;
+    }
+    const double area = (hi[0] - lo[0]) * (hi[1] - lo[1]);
+    const int n = static_cast<int>(std::lround(area / 100 * imu.mag_dipoles_per_100m2));
+    for (int k = 0; k < n; ++k) {
+      Dipole d;
+      d.p[0] = lo[0] + (hi[0] - lo[0]) * r.uniform();
+      d.p[1] = lo[1] + (hi[1] - lo[1]) * r.uniform();
+      d.p[2] = 3 * r.uniform();  // floor to ceiling
+      double m[3] = {r.gaussian(), r.gaussian(), r.gaussian()};
+      const double norm = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+      const double strength = imu.mag_dipole_ut_at_1m * std::exp(r.gaussian(0.7)) / 2;
+      for (int a = 0; a < 3; ++a) d.m[a] = strength * m[a] / norm;
+      dipoles_.push_back(d);
+    }
+  }
+  void at(double x, double y, double* b) const {
+    b[0] = earth_[0] + smooth_x_.at(x, y);
+    b[1] = earth_[1] + smooth_y_.at(x, y);
+    b[2] = earth_[2] + smooth_z_.at(x, y);
+    const double p[3] = {x, y, 1.1};
+    for (const Dipole& d : dipoles_) {
+      // B = (3 (m . u) u - m) / r^3, m scaled so that the on-axis field at 1 m is 2 |m|.
+      double u[3] = {p[0] - d.p[0], p[1] - d.p[1], p[2] - d.p[2]};
+      const double dist = std::max(0.3, std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]));
+      for (double& c : u) c /= dist;
+      const double mu = d.m[0] * u[0] + d.m[1] * u[1] + d.m[2] * u[2];
+      const double r3 = dist * dist * dist;
+      for (int a = 0; a < 3; ++a) b[a] += (3 * mu * u[a] - d.m[a]) / r3;
+    }
+  }
+
+ private:
+  struct Dipole {
+    double p[3], m[3];
+  };
+  ShadowField smooth_x_, smooth_y_, smooth_z_;
+  double earth_[3] = {0, 0, 0};
+  std::vector<Dipole> dipoles_;
+};
+
+void simulate_magnetometer(const Scenario& sc, Walker& walker, const DeviceAttitude& attitude, Random& r,
+                           std::vector<LogEvent>* events) {
+  const ImuParams& imu = sc.imu;
+  const BuildingField field(imu, walker, r);
+  double hard_iron[3];
+  for (double& h : hard_iron) h = r.gaussian(imu.mag_hard_iron_ut);
+  const int n = static_cast<int>(walker.duration_s() * imu.mag_rate_hz);
+  walker.rewind();
+  for (int k = 0; k < n; ++k) {
+    const double tt = k / imu.mag_rate_hz;
+    const Pose p = walker.pose_at(tt);
+    double b_world[3], b_body[3];
+    field.at(p.x, p.y, b_world);
+    attitude.at(tt, p).conjugate().rotate(b_world, b_body);
+    double meas[3];
+    for (int a = 0; a < 3; ++a) meas[a] = b_body[a] + hard_iron[a] + r.gaussian(imu.mag_noise_ut);
+    events->push_back(make_event(tt, EventType::kMagnetometer, meas[0], meas[1], meas[2], 0));
+  }
+}
+
 }  // namespace
 
 void simulate_imu(const Scenario& sc, Walker& walker, Random& r, double start_heading, std::vector<LogEvent>* events) {
@@ -126,6 +202,12 @@ void simulate_imu(const Scenario& sc, Walker& walker, Random& r, double start_he
     const double noise_x = r.gaussian(imu.gyro_noise_rps);
     push(tt, EventType::kGyro, rate[0] * yaw_scale + gyro_bias[0] + noise_x, rate[1] * yaw_scale + gyro_bias[1] + noise_y,
          rate[2] * yaw_scale + gyro_bias[2] + noise_z, 0);
+  }
+  if (imu.mag_rate_hz > 0) {
+    // Drawn from a stream of its own (seeded from the run's only when there is a magnetometer,
+    // so a scenario without one simulates what it always did).
+    Random rm(static_cast<std::uint64_t>(r.uniform() * 9007199254740992.0));
+    simulate_magnetometer(sc, walker, attitude, rm, events);
   }
 }
 

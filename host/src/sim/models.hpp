@@ -103,6 +103,13 @@ struct Route {
   std::vector<double> x, y, s;  // vertices and arc length at each
   std::vector<double> pause;    // pause at each vertex
   double length() const { return s.back(); }
+  /// The vertices' bounding box.
+  void box(double* lo, double* hi) const {
+    lo[0] = *std::min_element(x.begin(), x.end());
+    lo[1] = *std::min_element(y.begin(), y.end());
+    hi[0] = *std::max_element(x.begin(), x.end());
+    hi[1] = *std::max_element(y.begin(), y.end());
+  }
   void at(double arc, double* px, double* py, double* heading, double blend) const {
     arc = std::clamp(arc, 0.0, length());
     std::size_t i = 1;

@@ -165,7 +165,11 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
                   {"yaw_scale_error", &m.yaw_scale_error}, {"yaw_wander_deg", &m.yaw_wander_deg},
                   {"yaw_wander_corr_s", &m.yaw_wander_corr_s}, {"device_pitch_deg", &m.device_pitch_deg},
                   {"device_roll_deg", &m.device_roll_deg}, {"tilt_sway_deg", &m.tilt_sway_deg},
-                  {"quat_tilt_error_deg", &m.quat_tilt_error_deg}, {"tilt_error_corr_s", &m.tilt_error_corr_s}});
+                  {"quat_tilt_error_deg", &m.quat_tilt_error_deg}, {"tilt_error_corr_s", &m.tilt_error_corr_s},
+                  {"mag_rate_hz", &m.mag_rate_hz}, {"mag_field_ut", &m.mag_field_ut}, {"mag_dip_deg", &m.mag_dip_deg},
+                  {"mag_noise_ut", &m.mag_noise_ut}, {"mag_hard_iron_ut", &m.mag_hard_iron_ut},
+                  {"mag_dipoles_per_100m2", &m.mag_dipoles_per_100m2}, {"mag_dipole_ut_at_1m", &m.mag_dipole_ut_at_1m},
+                  {"mag_smooth_ut", &m.mag_smooth_ut}, {"mag_smooth_corr_m", &m.mag_smooth_corr_m}});
   }
   // Each bound names the parameter, so that a user sees which one to mend. The upper bounds
   // keep a simulation to a size a host can hold (at most 20 km walked: ~5 million events).
@@ -204,6 +208,13 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
   for (double rate : {m.accel_rate_hz, m.gyro_rate_hz, m.quat_rate_hz}) {
     need(within(rate, 1, 10000), "imu rates in [1, 10000] Hz");
   }
+  need(m.mag_rate_hz == 0 || within(m.mag_rate_hz, 1, 1000), "imu.mag_rate_hz 0 (none) or in [1, 1000] Hz");
+  need(within(m.mag_field_ut, 1, 200) && within(m.mag_dip_deg, -90, 90) && within(m.mag_noise_ut, 0, 50) &&
+           within(m.mag_hard_iron_ut, 0, 50) && within(m.mag_dipoles_per_100m2, 0, 100) &&
+           within(m.mag_dipole_ut_at_1m, 0, 1000) && within(m.mag_smooth_ut, 0, 100) &&
+           within(m.mag_smooth_corr_m, 0.1, 1000),
+       "imu.mag_field_ut in [1, 200] uT, mag_dip_deg in [-90, 90], mag noise, offsets and disturbances >= 0 "
+       "and bounded, mag_smooth_corr_m in [0.1, 1000] m");
   need(m.accel_noise_mps2 >= 0 && m.accel_bias_mps2 >= 0 && m.accel_scale_error >= 0 && m.gyro_noise_rps >= 0 &&
            m.gyro_bias_rps >= 0 && m.yaw_drift_deg_per_min >= 0 && m.initial_yaw_error_deg >= 0 &&
            m.quat_noise_rad >= 0 && m.yaw_scale_error >= 0,

@@ -119,6 +119,17 @@ void visit_config(LocalizerConfig& c, V& v) {
   v.real("radio.bias_walk_db_per_sqrt_s", 0, c.pf.monitor.bias_walk_db_per_sqrt_s);
   v.real("radio.gate_z", 0, c.pf.monitor.gate_z);
   v.real("radio.shadowing_corr_m", 0, c.pf.monitor.shadowing_corr_m);
+  v.flag("magnetic.enabled", 0, c.inertial.magnetic.enabled);
+  v.real("magnetic.time_constant_s", 0, c.inertial.magnetic.time_constant_s);
+  v.real("magnetic.field_tolerance", 0, c.inertial.magnetic.field_tolerance);
+  v.real("magnetic.dip_tolerance_rad", 0, c.inertial.magnetic.dip_tolerance_rad);
+  v.real("magnetic.innovation_gate_rad", 0, c.inertial.magnetic.innovation_gate_rad);
+  v.real("magnetic.reference_s", 0, c.inertial.magnetic.reference_s);
+  v.real("magnetic.relearn_s", 0, c.inertial.magnetic.relearn_s);
+  v.real("magnetic.anchor_s", 0, c.inertial.magnetic.anchor_s);
+  v.real("magnetic.max_drift_rate_rps", 0, c.inertial.magnetic.max_drift_rate_rps);
+  v.real("magnetic.field_ut", 0, c.inertial.magnetic.field_ut);
+  v.real("magnetic.dip_rad", 0, c.inertial.magnetic.dip_rad);
   v.real("rooms.switch_margin", 0, c.rooms.switch_margin);
   v.real("rooms.min_probability", 0, c.rooms.min_probability);
   v.real("floors.height_m", 0, c.floors.floor_height_m);

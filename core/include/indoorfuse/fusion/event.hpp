@@ -10,6 +10,8 @@
 //                                 reference frame (the BNO085's game rotation vector)
 //   advert       beacon_index     index into SiteInfo::beacons; rssi_dbm the received power
 //   scan_end     (no payload)     the end of a BLE scan window: the radio is evaluated here
+//   pressure     pressure_hpa     barometric pressure [hPa]
+//   magnetometer field_body_ut    the calibrated magnetic field in the body frame [uT]
 // Localizer::on_event is the one place where an event is dispatched; replay, the threaded
 // runtime, the device image and the ESP32 receiver all build Events and call it.
 #pragma once
@@ -23,9 +25,9 @@
 
 namespace indoorfuse::fusion {
 
-enum class EventKind : unsigned char { kAccel, kGyro, kOrientation, kAdvert, kScanEnd, kPressure };
+enum class EventKind : unsigned char { kAccel, kGyro, kOrientation, kAdvert, kScanEnd, kPressure, kMagnetometer };
 
-/// "accel", "gyro", "orientation", "advert", "scan_end", "pressure".
+/// "accel", "gyro", "orientation", "advert", "scan_end", "pressure", "magnetometer".
 const char* to_string(EventKind kind);
 
 struct AccelSample {
@@ -43,6 +45,9 @@ struct AdvertSample {
 };
 struct PressureSample {
   Real pressure_hpa = 0;  ///< Barometric pressure (hPa = mbar).
+};
+struct MagnetometerSample {
+  Vec3 field_body_ut;
 };
 
 class Event {
@@ -75,6 +80,12 @@ class Event {
     return e;
   }
 
+  static Event magnetometer(Timestamp t, const Vec3& field_body_ut) {
+    Event e(t, EventKind::kMagnetometer);
+    e.payload_.magnetometer.field_body_ut = field_body_ut;
+    return e;
+  }
+
   Timestamp t() const { return t_; }
   /// The same event at another time (a runtime stamping events from its own clock).
   Event at(Timestamp t) const {
@@ -92,6 +103,9 @@ class Event {
   }
   const AdvertSample* as_advert() const { return kind_ == EventKind::kAdvert ? &payload_.advert : nullptr; }
   const PressureSample* as_pressure() const { return kind_ == EventKind::kPressure ? &payload_.pressure : nullptr; }
+  const MagnetometerSample* as_magnetometer() const {
+    return kind_ == EventKind::kMagnetometer ? &payload_.magnetometer : nullptr;
+  }
 
  private:
   Event(Timestamp t, EventKind kind) : t_(t), kind_(kind) {}
@@ -103,6 +117,7 @@ class Event {
     OrientationSample orientation;
     AdvertSample advert;
     PressureSample pressure;
+    MagnetometerSample magnetometer;
   };
 
   Timestamp t_;

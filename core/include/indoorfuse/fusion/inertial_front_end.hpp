@@ -16,6 +16,7 @@
 #include "indoorfuse/base/vec3.hpp"
 #include "indoorfuse/imu/accel_calibration.hpp"
 #include "indoorfuse/orientation/enu_frame.hpp"
+#include "indoorfuse/orientation/magnetic_heading.hpp"
 #include "indoorfuse/orientation/mahony_ahrs.hpp"
 #include "indoorfuse/steps/step_detector.hpp"
 
@@ -28,6 +29,8 @@ struct InertialFrontEndConfig {
   Vec3 gyro_bias_rps;
   orientation::EnuFrameConfig frame;  ///< initial_heading_rad: heading of the device at start.
   orientation::MahonyConfig ahrs;
+  /// The magnetometer's heading aid (magnetometer events; magnetic_heading.hpp).
+  orientation::MagneticHeadingConfig magnetic;
   steps::StepDetectorConfig steps;    ///< filter.rate_hz must be the accelerometer rate.
   /// Delta a of the |a| detector used when there is neither orientation nor gyro.
   Real magnitude_min_swing_mps2 = Real(2.0);
@@ -75,11 +78,17 @@ class InertialFrontEnd {
   /// Quaternions refused as a turn no gyro could measure.
   std::uint32_t orientation_jumps() const { return orientation_jumps_; }
 
+  /// A finite magnetometer sample in the body frame [uT] (the caller checks): rotated into ENU
+  /// by the current orientation and given to the heading aid. Ignored before an orientation.
+  [[nodiscard]] Status on_magnetometer(Timestamp t, const Vec3& field_body_ut);
+  const orientation::MagneticHeadingAid& magnetic_aid() const { return magnetic_; }
+
   /// The detector's record of the last step (peak, trough, length), from whichever detector
   /// found it.
   const steps::StepEvent& last_step_event() const { return last_step_event_; }
-  /// The heading steps are taken along (the configured initial heading until an orientation).
-  Real heading_rad() const { return heading_rad_; }
+  /// The heading steps are taken along (the configured initial heading until an orientation),
+  /// less the magnetometer's drift estimate.
+  Real heading_rad() const;
   bool has_accel() const { return have_accel_; }
 
  private:
@@ -88,6 +97,7 @@ class InertialFrontEnd {
   orientation::MahonyAhrs ahrs_;
   steps::VerticalStepDetector vertical_steps_;
   steps::MagnitudeStepDetector magnitude_steps_;
+  orientation::MagneticHeadingAid magnetic_;
   Vec3 last_gyro_rps_;
   steps::StepEvent last_step_event_;
   Real heading_rad_ = 0;

@@ -127,6 +127,9 @@ struct LocalizerDiagnostics {
   std::uint32_t imu_out_of_range = 0; ///< IMU samples beyond the sensor's full scale (refused).
   std::uint32_t steps_dropped = 0;    ///< Steps longer than the inertial max_step_length_m.
   std::uint32_t orientation_jumps = 0;  ///< Quaternions refused as turning faster than the gyro can.
+  std::uint32_t magnetic_accepted = 0;  ///< Magnetometer samples the heading aid took as undisturbed.
+  std::uint32_t magnetic_refused = 0;   ///< ... and refused as disturbed.
+  Real magnetic_drift_rad = 0;          ///< The aid's estimate of the heading's drift.
   Status last_fix_status = Status::kNoData;
   Real heading_rad = 0;
 };
@@ -177,6 +180,7 @@ class Localizer {
   Status accept_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm);
   Status accept_scan_end(Timestamp t);
   Status accept_pressure(Timestamp t, Real pressure_hpa);
+  Status accept_magnetometer(Timestamp t, const Vec3& field_body_ut);
   void on_step(const Step& step);
   /// kFirstFix (or kUnknown without a cloud to spread): starts the back end at the first
   /// accepted fix. False while there is none.

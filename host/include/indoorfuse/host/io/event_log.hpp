@@ -28,10 +28,10 @@ namespace indoorfuse::host {
 
 constexpr const char* kEventLogMagic = "# indoorfuse event log v1";
 
-enum class EventType { kAccel, kGyro, kQuat, kAdvert, kScanEnd, kTruthPos, kTruthStep, kPressure, kTruthFloor };
+enum class EventType { kAccel, kGyro, kQuat, kAdvert, kScanEnd, kTruthPos, kTruthStep, kPressure, kTruthFloor, kMagnetometer };
 
 /// "accel", "gyro", "quat", "advert", "scan_end", "truth_pos", "truth_step", "pressure",
-/// "truth_floor".
+/// "truth_floor", "magnetometer".
 const char* to_string(EventType type);
 
 struct LogEvent {
@@ -39,7 +39,7 @@ struct LogEvent {
   EventType type = EventType::kAccel;
   double v[4] = {0, 0, 0, 0};  ///< accel/gyro: x y z; quat: w x y z; advert: rssi in v[0];
                                ///< truth_pos: x y; truth_step: length; pressure: hPa;
-                               ///< truth_floor: floor
+                               ///< truth_floor: floor; magnetometer: x y z [uT]
   std::string beacon_id;       ///< advert only
   std::size_t line = 0;        ///< where it was read (0 when made in memory)
 };
@@ -58,10 +58,11 @@ struct EventLog {
   bool has_truth() const;
 };
 
-/// The engine's event for a log line: accel, gyro, quat and scan_end convert as they are; an
+/// The engine's event for a log line: accel, gyro, quat, scan_end, pressure and magnetometer
+/// convert as they are; an
 /// advert needs its beacon's index in the site (`beacon_index`, called only for adverts, returns
 /// false for a beacon the site does not list, and the InputError names the line). Ground truth
-/// (truth_pos, truth_step) is not an engine event: std::nullopt.
+/// (truth_pos, truth_step, truth_floor) is not an engine event: std::nullopt.
 template <typename BeaconIndex>
 std::optional<fusion::Event> to_engine_event(const LogEvent& e, const std::string& path, BeaconIndex&& beacon_index);
 
@@ -152,6 +153,7 @@ std::optional<fusion::Event> to_engine_event(const LogEvent& e, const std::strin
     }
     case EventType::kScanEnd: return fusion::Event::scan_end(t);
     case EventType::kPressure: return fusion::Event::pressure(t, r(0));
+    case EventType::kMagnetometer: return fusion::Event::magnetometer(t, Vec3{r(0), r(1), r(2)});
     case EventType::kTruthPos:
     case EventType::kTruthStep:
     case EventType::kTruthFloor: break;

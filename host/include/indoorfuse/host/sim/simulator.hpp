@@ -77,6 +77,18 @@ struct ImuParams {
   double tilt_sway_deg = 3.0;         ///< Amplitude of the tilt's swing while walking (pocket: 20).
   double quat_tilt_error_deg = 1.0;   ///< sd of the reported quaternion's slow tilt error ...
   double tilt_error_corr_s = 10.0;    ///< ... correlated over this long.
+  // The magnetometer (off at rate 0): the Earth's field plus the building's (steel dipoles and
+  // a smooth bend), measured in the true device frame with noise and a residual hard-iron
+  // offset. The map's +y is magnetic north.
+  double mag_rate_hz = 0.0;
+  double mag_field_ut = 48.0;          ///< The Earth's field at the site ...
+  double mag_dip_deg = 60.0;           ///< ... and its dip (positive: pointing down).
+  double mag_noise_ut = 0.4;           ///< Per sample, per axis.
+  double mag_hard_iron_ut = 0.5;       ///< sd of the calibration's residual offset per axis.
+  double mag_dipoles_per_100m2 = 2.0;  ///< Steel (doors, radiators, cabinets) ...
+  double mag_dipole_ut_at_1m = 40.0;   ///< ... each this strong on its axis at 1 m (median).
+  double mag_smooth_ut = 2.0;          ///< The building's smooth bend of the field, per axis ...
+  double mag_smooth_corr_m = 3.0;      ///< ... correlated over this distance.
 };
 
 /// How the walk's calibration sweep (the one `best`'s site is fitted to in the demo) differs
