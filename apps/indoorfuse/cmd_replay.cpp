@@ -242,6 +242,17 @@ int run_run(const RunOptions& opt) {
                       {"point_estimate_accuracy_pct", rs.raw_accuracy_pct},
                       {"point_estimate_flaps_per_min", rs.raw_flaps_per_min}};
       }
+      if (scored) {
+        const std::vector<host::RoomAdvert> adverts = room_adverts(opt.log, site);
+        const host::FloorScore fs = host::score_floors(r.track, log, site, &adverts);
+        if (fs.n > 0) {
+          j["floors"] = {{"scored", fs.n},
+                         {"accuracy_pct", fs.accuracy_pct},
+                         {"changes_per_min", fs.changes_per_min},
+                         {"truth_changes_per_min", fs.truth_changes_per_min},
+                         {"strongest_beacon_accuracy_pct", fs.baseline_accuracy_pct}};
+        }
+      }
       j["config"] = host::config_to_json(r.config);
       std::cout << host::json_text(j) << "\n";
       return 0;
@@ -270,6 +281,14 @@ int run_run(const RunOptions& opt) {
             "%.2f per minute)\n",
             rs.accuracy_pct, rs.flaps_per_min, rs.truth_changes_per_min, rs.raw_accuracy_pct, rs.raw_flaps_per_min,
             rs.baseline_accuracy_pct, rs.baseline_flaps_per_min);
+      }
+      const std::vector<host::RoomAdvert> floor_adverts = room_adverts(opt.log, site);
+      const host::FloorScore fs = host::score_floors(r.track, log, site, &floor_adverts);
+      if (fs.n > 0) {
+        std::printf(
+            "floors: %.1f %% of estimates on the truth's floor, %.2f changes per minute (the truth: %.2f; the "
+            "strongest beacon's floor: %.1f %%)\n",
+            fs.accuracy_pct, fs.changes_per_min, fs.truth_changes_per_min, fs.baseline_accuracy_pct);
       }
     } else if (truth) {
       std::printf(

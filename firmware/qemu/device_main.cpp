@@ -190,7 +190,7 @@ fusion::Event to_event(const device::EmbeddedEvent& ev) {
 /// (little-endian bytes, binary32 bits and the config entries on this FPU and ABI).
 void site_image_check() {
   static fusion::SiteImageBeacon beacons[3];
-  static std::uint8_t bytes[fusion::site_image_size(3, 128)];
+  static std::uint8_t bytes[fusion::site_image_size(3, 160)];
   for (int i = 0; i < 3; ++i) {
     beacons[i].id[0] = static_cast<char>('a' + i);
     beacons[i].info = {{Real(1.5) * static_cast<Real>(i), Real(2)}, {Real(-60), Real(1.9), Real(4)}, Real(2.2)};
@@ -201,7 +201,7 @@ void site_image_check() {
   h.config.pf.filter.particles = 1234;
   h.config.inertial.steps.detector.weinberg_kappa = Real(0.47);
   std::size_t n = 0;
-  CHECK(fusion::site_image_config_entries() <= 128);
+  CHECK(fusion::site_image_config_entries() <= 160);
   CHECK(fusion::encode_site_image(h, beacons, bytes, sizeof bytes, &n) == Status::kOk);
   static fusion::SiteImageBeacon back[3];
   fusion::SiteImageHeader got;
@@ -219,7 +219,7 @@ void site_image_check() {
 /// through the door's rows.
 void walls_check() {
   static const fusion::WallSegment walls[2] = {{{5, 0}, {5, Real(2.5)}}, {{5, Real(3.5)}, {5, 6}}};
-  static std::uint8_t bytes[fusion::site_image_size(0, 128, 2)];
+  static std::uint8_t bytes[fusion::site_image_size(0, 160, 2)];
   fusion::SiteImageHeader h;
   h.walls = 2;
   h.config = fusion::LocalizerConfig::preset(fusion::Mode::kBest);

@@ -290,3 +290,124 @@ TEST(FloorTracker, ClimbsAStoreyAndHoldsThroughNoise) {
 
 }  // namespace
 }  // namespace indoorfuse::fusion
+
+namespace indoorfuse::fusion {
+namespace {
+
+// Two floors, 4 m apart, a beacon on each at the same x, y. Expected RSSI follows the filter's
+// own FloorModel: the test checks that the particles' floors decide which model they use.
+FloorModel two_floors() {
+  FloorModel m;
+  m.min_floor = 0;
+  m.max_floor = 1;
+  return m;
+}
+
+BeaconRssi beacon(Real rssi) {
+  BeaconRssi b;
+  b.anchor_m = {5, 5};
+  b.rssi_dbm = rssi;
+  b.model = {Real(-59), Real(2), Real(4)};
+  return b;
+}
+
+TEST(ParticleFloors, TheRadioFindsTheFloorOfACloudSpreadOverBoth) {
+  auto storage = std::make_unique<ParticleStorage<2000>>();
+  ParticleFilterConfig cfg;
+  cfg.particles = 2000;
+  ParticleFilter pf(cfg, storage->buffers());
+  ASSERT_EQ(pf.set_floors(two_floors(), 0), Status::kOk);
+  ASSERT_EQ(pf.reset_uniform({0, 0}, {10, 10}), Status::kOk);
+  Real p = 0;
+  (void)pf.floor_estimate(&p);
+  EXPECT_NEAR(static_cast<double>(p), 0.5, 0.01) << "a start nobody knows is on either floor";
+  // The walker is at (5, 5) on floor 1: the floor-1 beacon strong (-59 dB at ~1 m), the floor-0
+  // one 4 m below and through the floor (-59 - 20 log10 4 - 15 = -86 dB).
+  const BeaconRssi heard[2] = {beacon(Real(-59)), beacon(Real(-86))};
+  const std::int8_t floors[2] = {1, 0};
+  for (int k = 0; k < 3; ++k) ASSERT_EQ(pf.update_rssi(Span<const BeaconRssi>(heard, 2), nullptr, floors), Status::kOk);
+  EXPECT_EQ(pf.floor_estimate(&p), 1);
+  EXPECT_GT(static_cast<double>(p), 0.95);
+  // The same readings with the beacons' floors swapped: floor 0.
+  ASSERT_EQ(pf.reset_uniform({0, 0}, {10, 10}), Status::kOk);
+  const std::int8_t swapped[2] = {0, 1};
+  for (int k = 0; k < 3; ++k) ASSERT_EQ(pf.update_rssi(Span<const BeaconRssi>(heard, 2), nullptr, swapped), Status::kOk);
+  EXPECT_EQ(pf.floor_estimate(&p), 0);
+  EXPECT_GT(static_cast<double>(p), 0.95);
+}
+
+TEST(ParticleFloors, OneFloorsShortcutWeighsAsEachParticlesOwnFloor) {
+  // Two filters with the same seed and cloud, all on floor 1; in the second one particle is
+  // moved to floor 0, which sends the update through the per-particle kernel. Every other
+  // particle must get the same weight from both.
+  auto sa = std::make_unique<ParticleStorage<1000>>();
+  auto sb = std::make_unique<ParticleStorage<1000>>();
+  ParticleFilterConfig cfg;
+  cfg.particles = 1000;
+  cfg.ess_threshold = Real(1e-4);  // no resampling here: the weights stay comparable
+  ParticleFilter a(cfg, sa->buffers()), b(cfg, sb->buffers());
+  ASSERT_EQ(a.set_floors(two_floors(), 1), Status::kOk);
+  ASSERT_EQ(b.set_floors(two_floors(), 1), Status::kOk);
+  ASSERT_EQ(a.reset({4, 4}, 3), Status::kOk);
+  ASSERT_EQ(b.reset({4, 4}, 3), Status::kOk);
+  ASSERT_EQ(b.reset_uniform({0, 0}, {0, 0}), Status::kOk);  // marks b's floors mixed; set below
+  for (std::size_t i = 0; i < 1000; ++i) {
+    sb->x_m[i] = sa->x_m[i];
+    sb->y_m[i] = sa->y_m[i];
+    sb->floor[i] = 1;
+  }
+  sb->floor[0] = 0;
+  // reset_uniform marked b mixed (its floors alternate); with floor[0] alone on floor 0 it is
+  // still mixed, so b's update takes the per-particle path.
+  const BeaconRssi heard[3] = {beacon(Real(-65)), beacon(Real(-88)), beacon(Real(-70))};
+  const std::int8_t floors[3] = {1, 0, 1};
+  ASSERT_EQ(a.update_rssi(Span<const BeaconRssi>(heard, 3), nullptr, floors), Status::kOk);
+  ASSERT_EQ(b.update_rssi(Span<const BeaconRssi>(heard, 3), nullptr, floors), Status::kOk);
+  // Normalised weights differ by particle 0's share; compare log-weight differences.
+  for (std::size_t i = 2; i < 1000; ++i) {
+    const double da = static_cast<double>(sa->log_weight[i] - sa->log_weight[1]);
+    const double db = static_cast<double>(sb->log_weight[i] - sb->log_weight[1]);
+    ASSERT_NEAR(da, db, 1e-3 * (1 + std::fabs(da))) << i;
+  }
+  EXPECT_NE(sa->log_weight[0] - sa->log_weight[1], sb->log_weight[0] - sb->log_weight[1]);
+}
+
+TEST(ParticleFloors, TheBarometerMovesEveryParticleAndTheSitesFloorsBoundThem) {
+  auto storage = std::make_unique<ParticleStorage<1000>>();
+  ParticleFilterConfig cfg;
+  cfg.particles = 1000;
+  ParticleFilter pf(cfg, storage->buffers());
+  FloorModel m = two_floors();
+  m.max_floor = 2;
+  ASSERT_EQ(pf.set_floors(m, 0), Status::kOk);
+  ASSERT_EQ(pf.reset({1, 1}, 1), Status::kOk);
+  pf.shift_floors(1);
+  Real p = 0;
+  EXPECT_EQ(pf.floor_estimate(&p), 1);
+  EXPECT_EQ(static_cast<double>(p), 1.0);
+  // Spread over floors 0-2, then up by one: the cloud on floor 2 has nowhere to go and loses
+  // its share; floors 1 and 2 now hold the old 0 and 1.
+  ASSERT_EQ(pf.reset_uniform({0, 0}, {2, 2}), Status::kOk);
+  pf.shift_floors(1);
+  int on[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < pf.size(); ++i) ++on[storage->floor[i]];
+  EXPECT_EQ(on[0], 0);
+  (void)pf.floor_estimate(&p);
+  EXPECT_NEAR(static_cast<double>(p), 0.5, 0.05) << "two live floors of three";
+  // Every particle at the top and the barometer says up: nothing is emptied.
+  ASSERT_EQ(pf.reset({1, 1}, 1), Status::kOk);
+  pf.shift_floors(5);
+  EXPECT_EQ(pf.floor_estimate(&p), 2);
+  EXPECT_NEAR(static_cast<double>(p), 1.0, 1e-6);
+  for (std::size_t i = 0; i < pf.size(); ++i) ASSERT_TRUE(std::isfinite(static_cast<double>(pf.weight(i))));
+  // No floor buffer: refused.
+  ParticleBuffers no_floor = storage->buffers();
+  no_floor.floor = nullptr;
+  ParticleFilter plain(cfg, no_floor);
+  EXPECT_EQ(plain.set_floors(m, 0), Status::kInvalidArgument);
+  m.max_floor = 40;
+  EXPECT_EQ(pf.set_floors(m, 0), Status::kInvalidConfig);
+}
+
+}  // namespace
+}  // namespace indoorfuse::fusion

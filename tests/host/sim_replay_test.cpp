@@ -445,7 +445,7 @@ TEST(Simulator, ADuplicateFilteringScannerReportsEachBeaconOncePerScan) {
 
 TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
   const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios";
-  for (const char* name : {"fc132", "fc132-nimble", "fc112", "hall-12x12", "multi-room", "office-drift", "tp-b08-sweep"}) {
+  for (const char* name : {"fc132", "fc132-nimble", "fc112", "hall-12x12", "multi-room", "office-drift", "two-floor", "tp-b08-sweep"}) {
     EXPECT_NO_THROW((void)sim::load_scenario(name, dir)) << name;
   }
   const std::string walk =
@@ -460,6 +460,8 @@ TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
                {R"("imu": {"accel_noise_mps2": -1})", "imu noise"},
                {R"("imu": {"mag_rate_hz": 0.5})", "imu.mag_rate_hz"},
                {R"("imu": {"mag_dip_deg": 95})", "mag_dip_deg"},
+               {R"("imu": {"pressure_rate_hz": 0.01})", "imu.pressure_rate_hz"},
+               {R"("radio": {"storey_m": 0.5})", "radio.storey_m"},
                {R"("loops": 100000)", "20 km"},
                {R"("loop": 2)", "unknown key 'loop'"},
                {R"("walker": {"cadence": 100})", "walker: unknown key 'cadence'"},
@@ -738,6 +740,74 @@ TEST(TrackCsv, APressureLogsTrackCarriesItsFloor) {
   const std::string text = csv.str();
   EXPECT_EQ(text.substr(0, text.find('\n')), "t_s,x_m,y_m,status,source,cov_xx_m2,cov_xy_m2,cov_yy_m2,floor");
   EXPECT_EQ(text.substr(text.rfind(',', text.size() - 2) + 1), "2\n");
+}
+
+}  // namespace
+}  // namespace indoorfuse::host
+
+namespace indoorfuse::host {
+namespace {
+
+TEST(Simulator, TwoFloorsWithStairsAndABarometerAndTheEngineKeepsToTheFloor) {
+  // two-floor: the walker climbs and descends a staircase twice; the phone's barometer sees it,
+  // and the beacons of the other floor are heard through a slab. The engine with the site's
+  // floors (a floor per particle, beacons weighed through the floors between) against the same
+  // log with the floors left out of the site.
+  const sim::Scenario sc = sim::load_scenario("two-floor", std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios");
+  const sim::SimulationOutput out = sim::simulate(sc, 3);
+  std::size_t pressure = 0;
+  std::vector<double> truth_floors;
+  for (const LogEvent& e : out.events) {
+    pressure += e.type == EventType::kPressure ? 1 : 0;
+    if (e.type == EventType::kTruthFloor) truth_floors.push_back(e.v[0]);
+  }
+  EXPECT_NEAR(static_cast<double>(pressure), out.duration_s * 10, 2);
+  EXPECT_EQ(truth_floors, (std::vector<double>{0, 1, 0, 1, 0}));
+  ASSERT_TRUE(out.engine_site.multi_floor());
+  EventLog log;
+  log.events = out.events;
+  Site flat = out.engine_site;
+  flat.floors.clear();
+  for (SiteBeacon& b : flat.beacons) b.floor = 0;
+  ReplayOptions ro;
+  ro.seed = 1;
+  fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+  cfg.start_m = {2, 2};
+  const ReplayResult with = replay(log, out.engine_site, cfg, ro);
+  const ReplayResult without = replay(log, flat, cfg, ro);
+  const TrackErrors ew = score_track(with.track, log), eo = score_track(without.track, log);
+  EXPECT_LT(ew.stats.mean, 0.85 * eo.stats.mean) << "the other floor's beacons through a slab, not as if beside";
+  const FloorScore fs = score_floors(with.track, log, out.engine_site);
+  EXPECT_GT(fs.accuracy_pct, 85.0) << "the published floor lags each flight by a few seconds at most";
+  EXPECT_NEAR(fs.changes_per_min, fs.truth_changes_per_min, 0.5) << "no flapping between the floors";
+  // A start nobody knows: the particles on both floors, the radio finds which.
+  cfg.start = fusion::StartPolicy::kUnknown;
+  const FloorScore fu = score_floors(replay(log, out.engine_site, cfg, ro).track, log, out.engine_site);
+  EXPECT_GT(fu.accuracy_pct, 85.0);
+}
+
+TEST(Site, FloorsOfBeaconsAndTheFloorsListRoundTripAndBadOnesAreNamed) {
+  const std::string text =
+      R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0}, {"id": "b", "x_m": 1, "y_m": 0, "floor": 2}],
+          "floors": [{"id": 0, "name": "ground"}, {"id": 2, "name": "second"}]})";
+  const Site s = parse_site_text(text, "floors.json");
+  EXPECT_EQ(s.beacons[1].floor, 2);
+  ASSERT_EQ(s.floors.size(), 2u);
+  EXPECT_EQ(s.floors[1].name, "second");
+  int lo = 0, hi = 0;
+  s.floor_range(&lo, &hi);
+  EXPECT_EQ(lo, 0);
+  EXPECT_EQ(hi, 2);
+  EXPECT_TRUE(s.multi_floor());
+  const Site back = parse_site_text(site_to_json(s), "back.json");
+  EXPECT_EQ(back.beacons[1].floor, 2);
+  EXPECT_EQ(back.floors.size(), 2u);
+  for (const char* bad : {R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0, "floor": 1.5}]})",
+                          R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0}], "floors": [{"name": "x"}]})",
+                          R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0}], "floors": [{"id": 0}, {"id": 0}]})",
+                          R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0}], "floors": [{"id": 0}, {"id": 40}]})"}) {
+    EXPECT_THROW((void)parse_site_text(bad, "bad.json"), InputError) << bad;
+  }
 }
 
 }  // namespace

@@ -156,8 +156,13 @@ Output PfBackEnd::on_scan(Timestamp t, const RadioScan& scan, const Fix& fix, bo
     // The cloud as the last step or update left it (a pass over the particles only when it
     // moved since without a published estimate).
     const ParticleEstimate prior = estimate_fresh_ ? estimate_ : refresh_estimate();
+    // With floors the monitor weighs each beacon as the cloud's likeliest floor sees it; the
+    // filter then takes the corrected readings with the beacons' own floors, each particle
+    // through its own.
+    const bool floors = pf_.has_floors();
     if (monitor_.assess(t, scan.rssi_span(), scan.rssi_beacon, prior.mean_m, prior.covariance_m2, moving, adjusted,
-                        &ra) != Status::kOk) {
+                        &ra, floors ? &pf_.floor_model() : nullptr, floors ? pf_.floor_estimate() : 0,
+                        scan.rssi_floor) != Status::kOk) {
       ra.consistent = true;  // cannot happen for a finite cloud; the readings as they are
       for (std::size_t k = 0; k < scan.rssi_count; ++k) adjusted[k] = scan.rssi[k];
     }
@@ -166,7 +171,8 @@ Output PfBackEnd::on_scan(Timestamp t, const RadioScan& scan, const Fix& fix, bo
       ++scans_gated_;
       return {true, prior.mean_m, prior.covariance_m2, Status::kDeadReckoning, EstimateSource::kFilterPredict};
     }
-    u = pf_.update_rssi(Span<const BeaconRssi>(adjusted, scan.rssi_count), fix.ok() ? &fix.result.position_m : nullptr);
+    u = pf_.update_rssi(Span<const BeaconRssi>(adjusted, scan.rssi_count), fix.ok() ? &fix.result.position_m : nullptr,
+                        scan.rssi_floor);
   } else if (fix.ok()) {
     u = pf_.update_fix(fix.result.position_m, config_.fix_sigma_m);
   }

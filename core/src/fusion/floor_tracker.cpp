@@ -9,6 +9,10 @@ Status FloorTrackerConfig::validate() const {
   if (!is_finite(smoothing_s) || !(smoothing_s >= 0)) return Status::kInvalidConfig;
   if (!is_finite(switch_fraction) || !(switch_fraction > Real(0.5)) || !(switch_fraction < 1)) return Status::kInvalidConfig;
   if (!is_finite(level_tracking_s) || !(level_tracking_s > 0)) return Status::kInvalidConfig;
+  if (!is_finite(beacon_loss_db) || !(beacon_loss_db >= 0) || !is_finite(beacon_loss_extra_db) ||
+      !(beacon_loss_extra_db >= 0)) {
+    return Status::kInvalidConfig;
+  }
   return Status::kOk;
 }
 

@@ -220,6 +220,14 @@ Localizer::Localizer(const LocalizerConfig& config, const SiteInfo& site, Partic
       init_status_ = Status::kInvalidConfig;
     }
   }
+  if (init_status_ == Status::kOk && site.has_floors) {
+    if (floor_model().validate() != Status::kOk) init_status_ = Status::kInvalidConfig;
+    // The particle modes keep a floor per particle when the buffers have room for it.
+    if (back_end_ == BackEnd::kPf && particles.floor != nullptr &&
+        pf_.set_floors(floor_model(), config.floors.start_floor) != Status::kOk) {
+      init_status_ = Status::kInvalidConfig;
+    }
+  }
   if (init_status_ != Status::kOk) return;
   Mat2 start_cov = Mat2::diagonal(config.start_var_m2, config.start_var_m2);
   switch (back_end_) {
@@ -295,9 +303,30 @@ void Localizer::publish(Timestamp t, const Output& out) {
   }
   estimate_ = Estimate{t, p.x, p.y, out.covariance_m2, status, out.source};
   if (site_.rooms != nullptr && !site_.rooms->empty()) publish_room();
-  estimate_.has_floor = floor_tracker_.has_floor();
-  estimate_.floor = floor_tracker_.floor();
+  if (back_end_ == BackEnd::kPf && pf_.filter().has_floors()) {
+    estimate_.has_floor = true;
+    estimate_.floor = pf_.filter().floor_estimate(&estimate_.floor_probability);
+  } else {
+    estimate_.has_floor = floor_tracker_.has_floor() || site_.has_floors;
+    estimate_.floor = floor_tracker_.floor();
+    estimate_.floor_probability = estimate_.has_floor ? Real(1) : Real(0);
+  }
   updated_ = true;
+}
+
+FloorModel Localizer::floor_model() const {
+  FloorModel m;
+  m.min_floor = site_.min_floor;
+  m.max_floor = site_.max_floor;
+  m.storey_m = config_.floors.floor_height_m;
+  m.loss_db = config_.floors.beacon_loss_db;
+  m.loss_extra_db = config_.floors.beacon_loss_extra_db;
+  return m;
+}
+
+std::int32_t Localizer::walker_floor() const {
+  if (back_end_ == BackEnd::kPf && pf_.filter().has_floors()) return pf_.filter().floor_estimate();
+  return floor_tracker_.floor();
 }
 
 void Localizer::publish_room() {
@@ -383,9 +412,13 @@ void Localizer::on_step(const Step& step) {
 Status Localizer::accept_pressure(Timestamp t, Real pressure_hpa) {
   const Status admitted = admit(t);
   if (admitted != Status::kOk) return admitted;
+  const std::int32_t before = floor_tracker_.floor();
   const Status st = floor_tracker_.on_pressure(t, pressure_hpa);
   if (st != Status::kOk) return refuse(st);
   last_t_ = t;
+  // The barometer's change of floor moves every particle with it (a floor the site does not
+  // have costs the particles that would reach it).
+  if (back_end_ == BackEnd::kPf && floor_tracker_.floor() != before) pf_.shift_floors(floor_tracker_.floor() - before);
   return Status::kOk;  // the next published estimate carries the floor
 }
 
@@ -413,7 +446,11 @@ Status Localizer::accept_scan_end(Timestamp t) {
   if (back_end_ == BackEnd::kPdr) return Status::kOk;  // dead reckoning hears no radio
 
   RadioScan scan;
-  radio_.end_scan(t, &scan);
+  if (site_.has_floors) {
+    radio_.end_scan(t, &scan, walker_floor(), floor_model());
+  } else {
+    radio_.end_scan(t, &scan);
+  }
   Fix fix;
   fix.status = trilateration::trilaterate(config_.trilateration, scan.range_span(), &fix.result);
   diag_.last_fix_status = fix.status;

@@ -119,11 +119,99 @@ void ParticleFilter::spread(Vec2 centre, Real radius, bool keep_states) {
   }
 }
 
+Status FloorModel::validate() const {
+  if (!(min_floor <= max_floor) || max_floor - min_floor >= kMaxSpan) return Status::kInvalidConfig;
+  if (min_floor < -128 || max_floor > 127) return Status::kInvalidConfig;
+  if (!is_finite(storey_m) || !(storey_m > 0) || !is_finite(loss_db) || !(loss_db >= 0) ||
+      !is_finite(loss_extra_db) || !(loss_extra_db >= 0)) {
+    return Status::kInvalidConfig;
+  }
+  return Status::kOk;
+}
+
+Status ParticleFilter::set_floors(const FloorModel& model, std::int32_t start_floor) {
+  if (!ok_) return Status::kInvalidConfig;
+  if (p_.floor == nullptr) return Status::kInvalidArgument;
+  if (model.validate() != Status::kOk) return Status::kInvalidConfig;
+  floors_ = true;
+  floor_model_ = model;
+  start_floor_ = start_floor < model.min_floor ? model.min_floor : start_floor > model.max_floor ? model.max_floor : start_floor;
+  for (std::size_t i = 0; i < n_; ++i) p_.floor[i] = static_cast<std::int8_t>(start_floor_);
+  floors_mixed_ = false;
+  floors_common_ = start_floor_;
+  return Status::kOk;
+}
+
+void ParticleFilter::check_floors_mixed() {
+  if (!floors_ || n_ == 0) return;
+  const std::int8_t f0 = p_.floor[0];
+  bool mixed = false;
+  for (std::size_t i = 1; i < n_; ++i) mixed |= p_.floor[i] != f0;
+  floors_mixed_ = mixed;
+  floors_common_ = f0;
+}
+
+void ParticleFilter::shift_floors(std::int32_t delta) {
+  if (!ok_ || !floors_ || delta == 0) return;
+  bool any_out = false;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::int32_t f = p_.floor[i] + delta;
+    any_out |= f < floor_model_.min_floor || f > floor_model_.max_floor;
+  }
+  if (any_out && uniform_) {
+    for (std::size_t i = 0; i < n_; ++i) p_.log_weight[i] = 0;
+    uniform_ = false;
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    std::int32_t f = p_.floor[i] + delta;
+    if (f < floor_model_.min_floor || f > floor_model_.max_floor) {
+      f = f < floor_model_.min_floor ? floor_model_.min_floor : floor_model_.max_floor;
+      p_.log_weight[i] -= config_.wall_penalty_nats;  // a floor the site does not have
+    }
+    p_.floor[i] = static_cast<std::int8_t>(f);
+  }
+  estimate_cached_ = false;
+  if (any_out) {
+    normalise();
+    if (diag_.last_ess < config_.ess_threshold * static_cast<Real>(n_)) resample_from_log_weights(0);
+  }
+  check_floors_mixed();
+}
+
+std::int32_t ParticleFilter::floor_estimate(Real* probability) const {
+  if (!floors_ || n_ == 0) {
+    if (probability) *probability = 1;
+    return floors_ ? start_floor_ : 0;
+  }
+  if (!floors_mixed_) {
+    if (probability) *probability = 1;
+    return floors_common_;
+  }
+  Real mass[FloorModel::kMaxSpan] = {};
+  Real total = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const Real w = uniform_ ? Real(1) : fast_exp(p_.log_weight[i]);
+    total += w;
+    mass[p_.floor[i] - floor_model_.min_floor] += w;
+  }
+  std::int32_t best = 0;
+  for (std::int32_t k = 1; k <= floor_model_.max_floor - floor_model_.min_floor; ++k) {
+    if (mass[k] > mass[best]) best = k;
+  }
+  if (probability) *probability = total > 0 ? mass[best] / total : Real(0);
+  return floor_model_.min_floor + best;
+}
+
 Status ParticleFilter::reset(Vec2 start, Real radius) {
   if (!ok_) return Status::kInvalidConfig;
   if (!is_finite(start.x) || !is_finite(start.y) || !is_finite(radius)) return Status::kNonFiniteInput;
   if (radius < 0) return Status::kInvalidArgument;
   spread(start, radius, /*keep_states=*/false);
+  if (floors_) {
+    for (std::size_t i = 0; i < n_; ++i) p_.floor[i] = static_cast<std::int8_t>(start_floor_);
+    floors_mixed_ = false;
+    floors_common_ = start_floor_;
+  }
   diag_ = ParticleDiagnostics{};
   diag_.last_ess = static_cast<Real>(n_);
   return Status::kOk;
@@ -137,6 +225,14 @@ Status ParticleFilter::reset_uniform(Vec2 lo, Vec2 hi) {
   for (std::size_t i = 0; i < n_; ++i) {
     p_.x_m[i] = lo.x + (hi.x - lo.x) * rng_.uniform();
     p_.y_m[i] = lo.y + (hi.y - lo.y) * rng_.uniform();
+  }
+  if (floors_) {
+    // A start nobody knows is on any of the site's floors, in equal shares.
+    const std::int32_t span = floor_model_.max_floor - floor_model_.min_floor + 1;
+    for (std::size_t i = 0; i < n_; ++i) {
+      p_.floor[i] = static_cast<std::int8_t>(floor_model_.min_floor + static_cast<std::int32_t>(i % static_cast<std::size_t>(span)));
+    }
+    check_floors_mixed();
   }
   diag_ = ParticleDiagnostics{};
   diag_.last_ess = static_cast<Real>(n_);

@@ -142,12 +142,13 @@ Status ParticleFilter::update_fix(Vec2 fix, Real sigma_m) {
   return finish_update(max_ll, max_lw, fix);
 }
 
-Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* fallback_m) {
+Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* fallback_m,
+                                   const std::int8_t* beacon_floors) {
   if (!ok_) return Status::kInvalidConfig;
   if (beacons.empty()) return Status::kTooFewBeacons;
   constexpr std::size_t kMax = kMaxHeardBeacons;
   if (beacons.size() > kMax) return Status::kCapacityExceeded;
-  Real ax[kMax], ay[kMax], h2[kMax], p0[kMax], slope[kMax], inv_sigma[kMax], rssi[kMax];
+  Real ax[kMax], ay[kMax], dz[kMax], p0[kMax], slope[kMax], inv_sigma[kMax], rssi[kMax];
   for (std::size_t j = 0; j < beacons.size(); ++j) {
     const BeaconRssi& b = beacons[j];
     if (!is_finite(b.rssi_dbm) || !is_finite(b.anchor_m.x) || !is_finite(b.anchor_m.y) ||
@@ -159,8 +160,14 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
     }
     ax[j] = b.anchor_m.x;
     ay[j] = b.anchor_m.y;
-    h2[j] = b.height_difference_m * b.height_difference_m;
+    dz[j] = b.height_difference_m;
     p0[j] = b.model.rssi_at_1m_dbm;
+    if (floors_ && !floors_mixed_) {
+      // Every particle on one floor: the floors between it and the beacon, once per beacon.
+      const std::int32_t df = (beacon_floors ? beacon_floors[j] : 0) - floors_common_;
+      dz[j] += static_cast<Real>(df) * floor_model_.storey_m;
+      p0[j] -= floor_model_.loss(df < 0 ? -df : df);
+    }
     slope[j] = b.model.exponent * kTenLog10PerLog2Sq;
     inv_sigma[j] = Real(0.70710678118654752) / b.model.shadowing_sigma_db;  // sqrt(1/2) / sigma
     rssi[j] = b.rssi_dbm;
@@ -181,12 +188,38 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
   const Real* const px = p_.x_m;
   const Real* const py = p_.y_m;
   const bool uniform = uniform_;
+  const bool per_particle_floor = floors_ && floors_mixed_;
+  const Real storey = floor_model_.storey_m, loss_first = floor_model_.loss_db, loss_extra = floor_model_.loss_extra_db;
   for (std::size_t i0 = 0; i0 < n_; i0 += detail::kBlock) {
     const std::size_t nb = n_ - i0 < detail::kBlock ? n_ - i0 : detail::kBlock;
     Real ll[detail::kBlock];
     for (std::size_t i = 0; i < nb; ++i) ll[i] = 0;
-    for (std::size_t j = 0; j < m; ++j) {
-      const Real bx = ax[j], by = ay[j], bh2 = h2[j], bp0 = p0[j], bslope = slope[j];
+    if (per_particle_floor) {
+      // Particles on different floors: each sees each beacon through its own floors
+      // (FloorModel::loss, branch-free).
+      const std::int8_t* const pfl = p_.floor + i0;
+      for (std::size_t j = 0; j < m; ++j) {
+        const Real bx = ax[j], by = ay[j], bdz = dz[j], bp0 = p0[j], bslope = slope[j];
+        const Real binv = inv_sigma[j], brssi = rssi[j];
+        const std::int32_t bf = beacon_floors ? beacon_floors[j] : 0;
+        for (std::size_t i = 0; i < nb; ++i) {
+          const std::int32_t df = bf - pfl[i];
+          const std::int32_t adf = df < 0 ? -df : df;
+          const Real loss = adf > 0 ? loss_first + loss_extra * static_cast<Real>(adf - 1) : Real(0);
+          const Real dx = px[i0 + i] - bx;
+          const Real dy = py[i0 + i] - by;
+          const Real h = bdz + static_cast<Real>(df) * storey;
+          Real d2 = dx * dx + dy * dy + h * h;
+          d2 = d2 > Real(0.01) ? d2 : Real(0.01);
+          const Real predicted = bp0 - loss - bslope * fast_log2_coarse(d2);
+          const Real r = (brssi - predicted) * binv;
+          const Real r2 = r * r;
+          ll[i] -= r2 < cap ? r2 : cap;
+        }
+      }
+    }
+    for (std::size_t j = 0; j < m && !per_particle_floor; ++j) {
+      const Real bx = ax[j], by = ay[j], bh2 = dz[j] * dz[j], bp0 = p0[j], bslope = slope[j];
       const Real binv = inv_sigma[j], brssi = rssi[j];
       for (std::size_t i = 0; i < nb; ++i) {
         const Real dx = px[i0 + i] - bx;
@@ -386,9 +419,11 @@ void ParticleFilter::resample_from_cumulative() {
         p_.heading_bias_rad[hole] = p_.heading_bias_rad[i];
         p_.step_scale[hole] = p_.step_scale[i];
       }
+      if (floors_mixed_) p_.floor[hole] = p_.floor[i];
       put(&slot[hole], 1);
     }
   }
+  if (floors_mixed_) check_floors_mixed();
   uniform_ = true;
   wall_mass_lost_ = 0;
   ++diag_.resamples;

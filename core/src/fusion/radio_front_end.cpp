@@ -21,7 +21,9 @@ Status RadioFrontEnd::on_advert(Timestamp t, std::size_t beacon_index, Real rssi
   return smoother_.update(beacon_index, rssi_dbm, t);
 }
 
-void RadioFrontEnd::end_scan(Timestamp t, RadioScan* scan) {
+void RadioFrontEnd::end_scan(Timestamp t, RadioScan* scan) { end_scan(t, scan, 0, FloorModel{}); }
+
+void RadioFrontEnd::end_scan(Timestamp t, RadioScan* scan, std::int32_t walker_floor, const FloorModel& floors) {
   rssi::HeardBeacon working_set[kMaxHeardBeacons];
   const std::size_t n_heard = smoother_.fresh(t, working_set, kMaxHeardBeacons);
   scan->range_count = 0;
@@ -31,14 +33,20 @@ void RadioFrontEnd::end_scan(Timestamp t, RadioScan* scan) {
     const BeaconInfo& b = beacons_[working_set[k].beacon_index];
     ranging::PathLossModel model = b.model;
     if (!(model.shadowing_sigma_db > 0)) model.shadowing_sigma_db = config_.default_sigma_db;
-    const Real slant = model.range_m(s.rssi_dbm);
     const Real dz = config_.use_heights ? b.height_m - config_.device_height_m : Real(0);
-    const ranging::HorizontalRange h = ranging::horizontal_range(slant, model.range_variance_m2(slant), dz);
+    // The range as the walker's floor sees the beacon: through the floors between.
+    const std::int32_t df = b.floor - walker_floor;
+    ranging::PathLossModel seen = model;
+    seen.rssi_at_1m_dbm -= floors.loss(df < 0 ? -df : df);
+    const Real slant = seen.range_m(s.rssi_dbm);
+    const ranging::HorizontalRange h = ranging::horizontal_range(
+        slant, seen.range_variance_m2(slant), dz + static_cast<Real>(df) * floors.storey_m);
     scan->ranges[scan->range_count++] = {b.position_m, h.range_m, h.range_var_m2};
     if (have_scan_ && !(s.last_heard > last_scan_t_)) continue;  // weighed at an earlier scan
     ranging::PathLossModel likelihood_model = model;
     likelihood_model.shadowing_sigma_db = model.shadowing_sigma_db * config_.likelihood_sigma_scale;
     scan->rssi_beacon[scan->rssi_count] = working_set[k].beacon_index;
+    scan->rssi_floor[scan->rssi_count] = static_cast<std::int8_t>(b.floor);
     scan->rssi[scan->rssi_count++] = {b.position_m, s.rssi_dbm, likelihood_model, dz};
   }
   last_scan_t_ = t;

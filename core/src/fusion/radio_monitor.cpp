@@ -55,7 +55,8 @@ bool RadioMonitor::beacon_offset(std::size_t beacon_index, Real* bias_db, Real* 
 
 Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std::size_t* beacon_index,
                             Vec2 mean_m, const Mat2& cov, bool learn_offsets, BeaconRssi* adjusted,
-                            RadioAssessment* out) {
+                            RadioAssessment* out, const FloorModel* floors, std::int32_t from_floor,
+                            const std::int8_t* beacon_floors) {
   if (!config_ok_) return Status::kInvalidConfig;
   if (heard.size() > kMaxHeardBeacons) return Status::kCapacityExceeded;
   if (!is_finite(mean_m.x) || !is_finite(mean_m.y) || !is_finite(cov.a) || !is_finite(cov.b) ||
@@ -78,10 +79,16 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
     s.last_t = t;
     // The calibrated model at the predicted cloud: h(mu) and the linearised spread g' P g.
     const Real dx = mean_m.x - b.anchor_m.x, dy = mean_m.y - b.anchor_m.y;
-    Real d2 = dx * dx + dy * dy + b.height_difference_m * b.height_difference_m;
+    Real dz = b.height_difference_m;
+    Real p0 = b.model.rssi_at_1m_dbm;
+    if (floors != nullptr) {
+      const std::int32_t df = (beacon_floors ? beacon_floors[j] : 0) - from_floor;
+      dz += static_cast<Real>(df) * floors->storey_m;
+      p0 -= floors->loss(df < 0 ? -df : df);
+    }
+    Real d2 = dx * dx + dy * dy + dz * dz;
     if (d2 < Real(0.01)) d2 = Real(0.01);
-    const Real predicted =
-        b.model.rssi_at_1m_dbm - b.model.exponent * kTenOverLn10 * Real(0.5) * std::log(d2);
+    const Real predicted = p0 - b.model.exponent * kTenOverLn10 * Real(0.5) * std::log(d2);
     const Real k = -b.model.exponent * kTenOverLn10 / d2;
     const Real gx = k * dx, gy = k * dy;
     const Real position_var = gx * gx * cov.a + gx * gy * (cov.b + cov.c) + gy * gy * cov.d;

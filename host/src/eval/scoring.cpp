@@ -135,4 +135,57 @@ RoomScore score_rooms(const std::vector<TrackPoint>& track, const EventLog& trut
   return out;
 }
 
+FloorScore score_floors(const std::vector<TrackPoint>& track, const EventLog& truth, const Site& site,
+                        const std::vector<RoomAdvert>* adverts) {
+  FloorScore out;
+  std::vector<std::pair<double, int>> floors;  // truth_floor events in time order
+  for (const LogEvent& e : truth.events) {
+    if (e.type == EventType::kTruthFloor) floors.emplace_back(e.t_s, static_cast<int>(std::lround(e.v[0])));
+  }
+  if (floors.empty()) return out;
+  std::stable_sort(floors.begin(), floors.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::size_t k = 0, next_advert = 0, window_start = 0, hits = 0, base_hits = 0, changes = 0, truth_changes = 0;
+  int last = 0, last_truth = 0;
+  double t0 = 0, t1 = 0;
+  for (const TrackPoint& p : track) {
+    if (!is_position_estimate(p.status) || !p.has_floor || p.t_s < floors.front().first) continue;
+    while (k + 1 < floors.size() && floors[k + 1].first <= p.t_s) ++k;
+    const int want = floors[k].second;
+    if (out.n == 0) t0 = p.t_s;
+    if (out.n > 0 && p.floor != last) ++changes;
+    if (out.n > 0 && want != last_truth) ++truth_changes;
+    t1 = p.t_s;
+    ++out.n;
+    hits += p.floor == want ? 1 : 0;
+    last = p.floor;
+    last_truth = want;
+    if (adverts) {
+      while (next_advert < adverts->size() && (*adverts)[next_advert].t_s <= p.t_s) ++next_advert;
+      while (window_start < next_advert && (*adverts)[window_start].t_s <= p.t_s - 1.0) ++window_start;
+      double best = -1e300;
+      int base = 0;
+      bool heard = false;
+      for (std::size_t a = window_start; a < next_advert; ++a) {
+        const RoomAdvert& ad = (*adverts)[a];
+        if (ad.rssi_dbm > best && ad.beacon < site.beacons.size()) {
+          best = ad.rssi_dbm;
+          base = site.beacons[ad.beacon].floor;
+          heard = true;
+        }
+      }
+      ++out.baseline_n;
+      base_hits += heard && base == want ? 1 : 0;
+    }
+  }
+  if (out.n == 0) return out;
+  out.accuracy_pct = 100.0 * static_cast<double>(hits) / static_cast<double>(out.n);
+  const double minutes = (t1 - t0) / 60.0;
+  if (minutes > 0) {
+    out.changes_per_min = static_cast<double>(changes) / minutes;
+    out.truth_changes_per_min = static_cast<double>(truth_changes) / minutes;
+  }
+  if (out.baseline_n > 0) out.baseline_accuracy_pct = 100.0 * static_cast<double>(base_hits) / static_cast<double>(out.baseline_n);
+  return out;
+}
+
 }  // namespace indoorfuse::host

@@ -364,6 +364,10 @@ std::vector<ConfigField> make_fields() {
                    [](C& c) -> Real& { return c.floors.level_tracking_s; }));
   f.push_back(integer("floors", "start", "The floor the walk starts on.",
                       [](C& c) -> std::int32_t& { return c.floors.start_floor; }));
+  f.push_back(real("floors", "beacon_loss_db", "A beacon one floor away is attenuated by this [dB] (multi-floor sites).",
+                   [](C& c) -> Real& { return c.floors.beacon_loss_db; }));
+  f.push_back(real("floors", "beacon_loss_extra_db", "... and by this for each further floor [dB].",
+                   [](C& c) -> Real& { return c.floors.beacon_loss_extra_db; }));
   f.push_back(boolean("magnetic", "enabled",
                       "The magnetometer's heading aid (magnetometer events): corrects the heading's drift while the field "
                       "looks undisturbed.",

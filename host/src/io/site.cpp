@@ -30,7 +30,7 @@ class SiteParser {
     if (!doc.contains("beacons") || !doc["beacons"].is_array()) {
       fail(1, "expected a \"beacons\" array");
     }
-    const std::string unknown = first_unknown_key(doc, {"beacons", "bounds", "walls", "rooms", "name", "description"});
+    const std::string unknown = first_unknown_key(doc, {"beacons", "bounds", "walls", "rooms", "floors", "name", "description"});
     if (!unknown.empty()) fail(line_near("\"" + unknown + "\"", 0), "unknown key \"" + unknown + "\"");
     Site site;
     site.path = path_;
@@ -42,7 +42,7 @@ class SiteParser {
       const std::size_t line = line_near("\"id\"", search_from_);
       beacon.id = id_of(b, line);
       const std::string unknown_key = first_unknown_key(
-          b, {"id", "x_m", "y_m", "z_m", "rssi_at_1m_dbm", "path_loss_exponent", "shadowing_sigma_db", "calibration"});
+          b, {"id", "x_m", "y_m", "z_m", "floor", "rssi_at_1m_dbm", "path_loss_exponent", "shadowing_sigma_db", "calibration"});
       if (!unknown_key.empty()) fail(line, "beacon '" + beacon.id + "': unknown key \"" + unknown_key + "\"");
       beacon.x_m = number(b, "x_m", line);
       beacon.y_m = number(b, "y_m", line);
@@ -50,6 +50,12 @@ class SiteParser {
       beacon.rssi_at_1m_dbm = optional_number(b, "rssi_at_1m_dbm", line);
       beacon.path_loss_exponent = optional_number(b, "path_loss_exponent", line);
       beacon.shadowing_sigma_db = optional_number(b, "shadowing_sigma_db", line);
+      if (b.contains("floor")) {
+        if (!b["floor"].is_number_integer() || b["floor"].get<long long>() < -128 || b["floor"].get<long long>() > 127) {
+          fail(line, "beacon '" + beacon.id + "': \"floor\" must be an integer in [-128, 127]");
+        }
+        beacon.floor = b["floor"].get<int>();
+      }
       if (b.contains("calibration")) apply_calibration_file(b["calibration"], line, &beacon);
       if (beacon.path_loss_exponent && !(*beacon.path_loss_exponent > 0)) {
         fail(line, "beacon '" + beacon.id + "': path_loss_exponent must be > 0");
@@ -112,6 +118,34 @@ class SiteParser {
         site.rooms.push_back(std::move(room));
       }
       if (site.rooms.size() > 254) fail(line, "more than 254 rooms");
+    }
+    if (doc.contains("floors")) {
+      const json& floors = doc["floors"];
+      const std::size_t line = line_near("\"floors\"", 0);
+      if (!floors.is_array()) fail(line, "\"floors\" must be an array");
+      std::set<int> ids;
+      for (const json& f : floors) {
+        if (!f.is_object()) fail(line, "each floor must be an object");
+        const std::string bad = first_unknown_key(f, {"id", "name"});
+        if (!bad.empty()) fail(line, "unknown floor key \"" + bad + "\"");
+        if (!f.contains("id") || !f["id"].is_number_integer() || f["id"].get<long long>() < -128 ||
+            f["id"].get<long long>() > 127) {
+          fail(line, "each floor needs an integer \"id\" in [-128, 127]");
+        }
+        SiteFloor floor;
+        floor.id = f["id"].get<int>();
+        if (f.contains("name")) {
+          if (!f["name"].is_string()) fail(line, "floor " + std::to_string(floor.id) + ": \"name\" must be a string");
+          floor.name = f["name"].get<std::string>();
+        }
+        if (!ids.insert(floor.id).second) fail(line, "duplicate floor id " + std::to_string(floor.id));
+        site.floors.push_back(floor);
+      }
+    }
+    {
+      int lo = 0, hi = 0;
+      site.floor_range(&lo, &hi);
+      if (hi - lo >= 32) fail(1, "the floors span more than 32 storeys (" + std::to_string(lo) + " to " + std::to_string(hi) + ")");
     }
     // A floor plan alone (walls, no beacons) is a site for dead reckoning with map matching.
     if (site.beacons.empty() && site.walls.empty()) fail(1, "the \"beacons\" array is empty");
@@ -213,6 +247,7 @@ std::string site_to_json(const Site& site) {
     if (b.rssi_at_1m_dbm) o["rssi_at_1m_dbm"] = *b.rssi_at_1m_dbm;
     if (b.path_loss_exponent) o["path_loss_exponent"] = *b.path_loss_exponent;
     if (b.shadowing_sigma_db) o["shadowing_sigma_db"] = *b.shadowing_sigma_db;
+    if (b.floor != 0) o["floor"] = b.floor;
     j["beacons"].push_back(o);
   }
   if (site.bounds) {
@@ -234,7 +269,30 @@ std::string site_to_json(const Site& site) {
       j["rooms"].push_back({{"name", r.name}, {"floor", r.floor}, {"polygon", poly}});
     }
   }
+  if (!site.floors.empty()) {
+    j["floors"] = json::array();
+    for (const SiteFloor& f : site.floors) j["floors"].push_back({{"id", f.id}, {"name", f.name}});
+  }
   return json_text(j) + "\n";
+}
+
+void Site::floor_range(int* lo, int* hi) const {
+  bool any = false;
+  auto take = [&](int f) {
+    *lo = any ? std::min(*lo, f) : f;
+    *hi = any ? std::max(*hi, f) : f;
+    any = true;
+  };
+  for (const SiteFloor& f : floors) take(f.id);
+  for (const SiteBeacon& b : beacons) take(b.floor);
+  for (const SiteRoom& r : rooms) take(r.floor);
+  if (!any) *lo = *hi = 0;
+}
+
+bool Site::multi_floor() const {
+  int lo = 0, hi = 0;
+  floor_range(&lo, &hi);
+  return hi > lo;
 }
 
 void save_site(const std::string& path, const Site& site) {

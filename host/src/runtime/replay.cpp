@@ -31,6 +31,14 @@ EngineSite::EngineSite(const Site& site) : beacons_(site.beacons.size()) {
                          static_cast<Real>(b.path_loss_exponent.value_or(2)),
                          static_cast<Real>(b.shadowing_sigma_db.value_or(0))};
     beacons_[i].height_m = static_cast<Real>(b.z_m.value_or(0));
+    beacons_[i].floor = b.floor;
+  }
+  if (site.multi_floor()) {
+    info_.has_floors = true;
+    int lo = 0, hi = 0;
+    site.floor_range(&lo, &hi);
+    info_.min_floor = lo;
+    info_.max_floor = hi;
   }
   info_.beacons = Span<const fusion::BeaconInfo>(beacons_.data(), beacons_.size());
   if (site.bounds) {
@@ -131,7 +139,9 @@ ReplayResult replay_events(Next&& next, std::size_t total, const std::string& pa
   // Particle storage sized to this run (the core takes caller-owned buffers of any capacity).
   const std::size_t n = std::max<std::size_t>(1, config.pf.filter.particles);
   std::vector<Real> x(n), y(n), log_weight(n), heading_bias(n), step_scale(n);
-  const fusion::ParticleBuffers buffers{x.data(), y.data(), log_weight.data(), heading_bias.data(), step_scale.data(), n};
+  std::vector<std::int8_t> floor(n);
+  const fusion::ParticleBuffers buffers{x.data(), y.data(), log_weight.data(), heading_bias.data(), step_scale.data(), n,
+                                        floor.data()};
   const EngineSite engine_site(site);
   auto engine = std::make_unique<fusion::Localizer>(config, engine_site.info(), buffers);
   if (engine->init_status() != Status::kOk) {

@@ -116,6 +116,27 @@ void simulate_magnetometer(const Scenario& sc, Walker& walker, const DeviceAttit
   }
 }
 
+/// The barometer: an isothermal atmosphere (scale height R T / g, T = 288.15 K: the engine's
+/// international formula is another model) at the device, 1.1 m above the walker's floor, over
+/// a sea-level pressure that drifts as a random walk, with noise and 0.01 hPa steps.
+void simulate_barometer(const Scenario& sc, Walker& walker, Random& r, std::vector<LogEvent>* events) {
+  const ImuParams& imu = sc.imu;
+  constexpr double kScaleHeightM = 287.05 * 288.15 / kG;
+  double p0 = 1013.25 + r.gaussian(10.0);
+  const double dt = 1 / imu.pressure_rate_hz;
+  const double drift_sd = imu.pressure_drift_hpa_per_h * std::sqrt(dt / 3600);
+  const int n = static_cast<int>(walker.duration_s() * imu.pressure_rate_hz);
+  walker.rewind();
+  for (int k = 0; k < n; ++k) {
+    const double tt = k * dt;
+    const Pose p = walker.pose_at(tt);
+    const double z = p.level * sc.radio.storey_m + 1.1;
+    const double hpa = p0 * std::exp(-z / kScaleHeightM) + r.gaussian(imu.pressure_noise_hpa);
+    events->push_back(make_event(tt, EventType::kPressure, std::round(hpa * 100) / 100, 0, 0, 0));
+    p0 += r.gaussian(drift_sd);
+  }
+}
+
 }  // namespace
 
 void simulate_imu(const Scenario& sc, Walker& walker, Random& r, double start_heading, std::vector<LogEvent>* events) {
@@ -202,6 +223,10 @@ void simulate_imu(const Scenario& sc, Walker& walker, Random& r, double start_he
     const double noise_x = r.gaussian(imu.gyro_noise_rps);
     push(tt, EventType::kGyro, rate[0] * yaw_scale + gyro_bias[0] + noise_x, rate[1] * yaw_scale + gyro_bias[1] + noise_y,
          rate[2] * yaw_scale + gyro_bias[2] + noise_z, 0);
+  }
+  if (imu.pressure_rate_hz > 0) {
+    Random rp(static_cast<std::uint64_t>(r.uniform() * 9007199254740992.0));
+    simulate_barometer(sc, walker, rp, events);
   }
   if (imu.mag_rate_hz > 0) {
     // Drawn from a stream of its own (seeded from the run's only when there is a magnetometer,

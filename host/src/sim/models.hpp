@@ -102,7 +102,18 @@ class SlowError {
 struct Route {
   std::vector<double> x, y, s;  // vertices and arc length at each
   std::vector<double> pause;    // pause at each vertex
+  std::vector<double> floor;    // floor of each vertex (a leg between two floors is stairs)
   double length() const { return s.back(); }
+  /// The floor at an arc length: fractional on a staircase, linear in the leg's length.
+  double level_at(double arc) const {
+    arc = std::clamp(arc, 0.0, length());
+    std::size_t i = 1;
+    while (i + 1 < s.size() && s[i] < arc) ++i;
+    const double seg = s[i] - s[i - 1];
+    const double f = seg > 0 ? (arc - s[i - 1]) / seg : 0;
+    return floor[i - 1] + f * (floor[i] - floor[i - 1]);
+  }
+  bool multi_floor() const { return *std::min_element(floor.begin(), floor.end()) != *std::max_element(floor.begin(), floor.end()); }
   /// The vertices' bounding box.
   void box(double* lo, double* hi) const {
     lo[0] = *std::min_element(x.begin(), x.end());
@@ -157,6 +168,7 @@ struct Pose {
   bool walking = false;
   double gait_level = 0;  ///< 0 standing .. 1 walking, ramped over half a second
   double step_phase = 0;  ///< Phase of the gait in cycles (steps), continuous within a bout
+  double level = 0;       ///< The floor, fractional on stairs.
 };
 
 /// The walker of a scenario: its route, its gait timeline (step lengths drawn from `r` when

@@ -71,6 +71,13 @@ void simulate_radio(const Scenario& sc, Walker& walker, Random& r, std::vector<L
   // ramps in over a tenth of a standard deviation (some 20 cm at a patch's edge), not a cliff.
   const double nlos_threshold = normal_upper_quantile(rad.nlos_fraction);
   const double receiver_offset = r.gaussian(rad.receiver_offset_db);
+  // A multi-floor building (drawn only then, so a one-floor scenario simulates what it did):
+  // each beacon's slabs lose floor_loss_db each, plus an offset of its own.
+  std::vector<double> slab_offset(sc.site.beacons.size(), 0.0);
+  const bool floors = sc.site.multi_floor() || walker.route().multi_floor();
+  if (floors) {
+    for (double& o : slab_offset) o = r.gaussian(rad.floor_loss_sd_db);
+  }
   struct Rx {
     double t;
     std::size_t beacon;
@@ -92,7 +99,10 @@ void simulate_radio(const Scenario& sc, Walker& walker, Random& r, std::vector<L
         const Pose p = walker.pose_at(tp);
         const double x = p.x, y = p.y, heading = p.heading;
         const double dx = beacon.x_m - x, dy = beacon.y_m - y;
-        const double d = std::max(0.1, std::sqrt(dx * dx + dy * dy + rad.height_difference_m * rad.height_difference_m));
+        // The walker's nearest floor's slabs lie between it and a beacon on another floor.
+        const double dz = rad.height_difference_m + (beacon.floor - p.level) * rad.storey_m;
+        const double d = std::max(0.1, std::sqrt(dx * dx + dy * dy + dz * dz));
+        const int slabs = std::abs(beacon.floor - static_cast<int>(std::lround(p.level)));
         const double nlos = rad.nlos_excess_db * std::clamp((obstruction[b].at(x, y) - nlos_threshold) / 0.1, 0.0, 1.0);
         double rssi = two_slope_rssi(rad, p0, n, d) + receiver_offset + shadow[b].at(x, y) +
                       channel[b][static_cast<std::size_t>(ch)].at(x, y) - nlos + rician_fade_db(rad, r) +
@@ -102,6 +112,7 @@ void simulate_radio(const Scenario& sc, Walker& walker, Random& r, std::vector<L
         for (const SiteWall& wall : sc.site.walls) {
           if (segments_cross(x, y, beacon.x_m, beacon.y_m, wall)) rssi -= wall.attenuation_db;
         }
+        if (slabs > 0) rssi -= slabs * rad.floor_loss_db + slab_offset[b];
         rssi = std::round(rssi);
         if (rssi < rad.sensitivity_dbm) continue;
         received.push_back({tp, b, rssi});

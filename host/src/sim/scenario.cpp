@@ -84,13 +84,17 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
       throw InputError(path, 0, "a walk scenario needs a \"path\" of two or more [x, y] or [x, y, pause_s]");
     }
     for (const json& p : j["path"]) {
-      if (!p.is_array() || (p.size() != 2 && p.size() != 3)) {
-        throw InputError(path, 0, "each path point must be [x_m, y_m] or [x_m, y_m, pause_s]");
+      if (!p.is_array() || p.size() < 2 || p.size() > 4) {
+        throw InputError(path, 0, "each path point must be [x_m, y_m], [x_m, y_m, pause_s] or [x_m, y_m, pause_s, floor]");
       }
       for (const json& v : p) {
         if (!v.is_number()) throw InputError(path, 0, "path points must be numbers");
       }
-      sc.path.push_back({p[0].get<double>(), p[1].get<double>(), p.size() == 3 ? p[2].get<double>() : 0.0});
+      if (p.size() == 4 && (!p[3].is_number_integer() || std::abs(p[3].get<long long>()) > 100)) {
+        throw InputError(path, 0, "a path point's floor must be an integer in [-100, 100]");
+      }
+      sc.path.push_back({p[0].get<double>(), p[1].get<double>(), p.size() >= 3 ? p[2].get<double>() : 0.0,
+                         p.size() == 4 ? p[3].get<int>() : 0});
     }
     sc.loops = j.value("loops", 1);
     if (sc.loops < 1) throw InputError(path, 0, "loops must be >= 1");
@@ -130,7 +134,8 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
                   {"breakpoint_m", &r.breakpoint_m}, {"far_exponent_extra", &r.far_exponent_extra},
                   {"nlos_fraction", &r.nlos_fraction}, {"nlos_excess_db", &r.nlos_excess_db},
                   {"nlos_corr_m", &r.nlos_corr_m}, {"rician_k_db", &r.rician_k_db},
-                  {"receiver_offset_db", &r.receiver_offset_db}});
+                  {"receiver_offset_db", &r.receiver_offset_db}, {"storey_m", &r.storey_m},
+                  {"floor_loss_db", &r.floor_loss_db}, {"floor_loss_sd_db", &r.floor_loss_sd_db}});
   }
   WalkerParams& w = sc.walker;
   if (j.contains("walker")) {
@@ -169,7 +174,9 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
                   {"mag_rate_hz", &m.mag_rate_hz}, {"mag_field_ut", &m.mag_field_ut}, {"mag_dip_deg", &m.mag_dip_deg},
                   {"mag_noise_ut", &m.mag_noise_ut}, {"mag_hard_iron_ut", &m.mag_hard_iron_ut},
                   {"mag_dipoles_per_100m2", &m.mag_dipoles_per_100m2}, {"mag_dipole_ut_at_1m", &m.mag_dipole_ut_at_1m},
-                  {"mag_smooth_ut", &m.mag_smooth_ut}, {"mag_smooth_corr_m", &m.mag_smooth_corr_m}});
+                  {"mag_smooth_ut", &m.mag_smooth_ut}, {"mag_smooth_corr_m", &m.mag_smooth_corr_m},
+                  {"pressure_rate_hz", &m.pressure_rate_hz}, {"pressure_noise_hpa", &m.pressure_noise_hpa},
+                  {"pressure_drift_hpa_per_h", &m.pressure_drift_hpa_per_h}});
   }
   // Each bound names the parameter, so that a user sees which one to mend. The upper bounds
   // keep a simulation to a size a host can hold (at most 20 km walked: ~5 million events).
@@ -209,6 +216,11 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
     need(within(rate, 1, 10000), "imu rates in [1, 10000] Hz");
   }
   need(m.mag_rate_hz == 0 || within(m.mag_rate_hz, 1, 1000), "imu.mag_rate_hz 0 (none) or in [1, 1000] Hz");
+  need(m.pressure_rate_hz == 0 || within(m.pressure_rate_hz, 0.1, 200), "imu.pressure_rate_hz 0 (none) or in [0.1, 200] Hz");
+  need(within(m.pressure_noise_hpa, 0, 10) && within(m.pressure_drift_hpa_per_h, 0, 50),
+       "imu.pressure_noise_hpa in [0, 10], pressure_drift_hpa_per_h in [0, 50]");
+  need(within(r.storey_m, 1, 20) && within(r.floor_loss_db, 0, 100) && within(r.floor_loss_sd_db, 0, 30),
+       "radio.storey_m in [1, 20] m, floor_loss_db in [0, 100], floor_loss_sd_db in [0, 30]");
   need(within(m.mag_field_ut, 1, 200) && within(m.mag_dip_deg, -90, 90) && within(m.mag_noise_ut, 0, 50) &&
            within(m.mag_hard_iron_ut, 0, 50) && within(m.mag_dipoles_per_100m2, 0, 100) &&
            within(m.mag_dipole_ut_at_1m, 0, 1000) && within(m.mag_smooth_ut, 0, 100) &&

@@ -90,6 +90,17 @@ SimulationOutput simulate(const Scenario& sc, std::uint64_t seed) {
     const model::Pose p = walker.pose_at(tt);
     out.events.push_back(make_event(tt, EventType::kTruthPos, p.x, p.y, 0, 0));
   }
+  if (walker.route().multi_floor() || sc.site.multi_floor()) {
+    // The true floor (the nearest one on stairs), at the start and at each change.
+    walker.rewind();
+    long floor = 0;
+    for (int k = 0; k <= static_cast<int>(walker.duration_s() * 10); ++k) {
+      const double tt = k / 10.0;
+      const long f = std::lround(walker.pose_at(tt).level);
+      if (k == 0 || f != floor) out.events.push_back(make_event(tt, EventType::kTruthFloor, static_cast<double>(f), 0, 0, 0));
+      floor = f;
+    }
+  }
   for (const model::Step& st : walker.steps()) out.events.push_back(make_event(st.t1, EventType::kTruthStep, st.length, 0, 0, 0));
   model::simulate_radio(sc, walker, r, &out.events);
   std::stable_sort(out.events.begin(), out.events.end(), [](const LogEvent& a, const LogEvent& b) { return a.t_s < b.t_s; });

@@ -14,6 +14,7 @@ Route make_route(const Scenario& sc) {
       r.x.push_back(sc.path[k].x_m);
       r.y.push_back(sc.path[k].y_m);
       r.pause.push_back(sc.path[k].pause_s);
+      r.floor.push_back(static_cast<double>(sc.path[k].floor));
       const double d = r.s.empty() ? 0 : std::hypot(r.x.back() - r.x[r.x.size() - 2], r.y.back() - r.y[r.y.size() - 2]);
       r.s.push_back(r.s.empty() ? 0 : r.s.back() + d);
     }
@@ -91,6 +92,7 @@ Pose Walker::pose_at(double tt) {
   }
   p.gait_level = gait_level(tt);
   route_.at(p.arc, &p.x, &p.y, &p.heading, w_.turn_blend_m);
+  p.level = route_.level_at(p.arc);
   return p;
 }
 

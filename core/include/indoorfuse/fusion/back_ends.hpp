@@ -130,6 +130,15 @@ class PfBackEnd {
   const ParticleEstimate& reset_uniform(Vec2 lo_m, Vec2 hi_m);
   /// The site's walls (when config.site_walls; the map must outlive the back end).
   void set_walls(const WallMap* walls) { pf_.set_walls(config_.site_walls ? walls : nullptr); }
+  /// A floor per particle (the site's floors; the particle buffers' floor array).
+  [[nodiscard]] Status set_floors(const FloorModel& model, std::int32_t start_floor) {
+    return pf_.set_floors(model, start_floor);
+  }
+  /// The barometer changed floor by delta: the particles move with it.
+  void shift_floors(std::int32_t delta) {
+    pf_.shift_floors(delta);
+    estimate_fresh_ = false;
+  }
   Output on_step(const Step& step);
   /// `moving`: steps carry the position (an accelerometer has been heard); without, the no-IMU
   /// random walk predicts and the radio monitor learns no offsets.

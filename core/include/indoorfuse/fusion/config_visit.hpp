@@ -137,6 +137,8 @@ void visit_config(LocalizerConfig& c, V& v) {
   v.real("floors.switch_fraction", 0, c.floors.switch_fraction);
   v.real("floors.level_tracking_s", 0, c.floors.level_tracking_s);
   v.integer("floors.start", 0, c.floors.start_floor);
+  v.real("floors.beacon_loss_db", 0, c.floors.beacon_loss_db);
+  v.real("floors.beacon_loss_extra_db", 0, c.floors.beacon_loss_extra_db);
   v.real("radio.shadowing_max_inflation", 0, c.pf.monitor.shadowing_max_inflation);
 }
 

@@ -26,6 +26,11 @@ struct FloorTrackerConfig {
   Real switch_fraction = Real(0.6);   ///< Of a storey, from the level, to change floor.
   Real level_tracking_s = Real(600);  ///< The level's slow average while the floor holds.
   std::int32_t start_floor = 0;
+  /// A beacon on another floor of a multi-floor site: the first floor between attenuates its
+  /// signal by beacon_loss_db, each further one by beacon_loss_extra_db (ITU-R P.1238's office
+  /// floor-penetration factor at 2 GHz, 15 + 4 (n - 1) dB), and the storeys add to the distance.
+  Real beacon_loss_db = Real(15);
+  Real beacon_loss_extra_db = Real(4);
   [[nodiscard]] Status validate() const;
 };
 

@@ -73,6 +73,12 @@ struct SiteInfo {
   /// The rooms' raster (room_map.hpp; the caller's, null: none): each estimate then carries
   /// the room it is in, held by a RoomTracker so that it does not flap at a wall.
   const RoomGrid* rooms = nullptr;
+  /// A multi-floor site: the floors a walker may be on (beacons carry their own floor). The
+  /// particle filter modes then keep a floor per particle (the buffers' floor array), moved by
+  /// the barometer, and weigh each beacon through the floors between.
+  bool has_floors = false;
+  std::int32_t min_floor = 0;
+  std::int32_t max_floor = 0;
 };
 
 /// Every parameter, by the component that owns it.
@@ -110,8 +116,11 @@ struct Estimate {
   /// (the particle mass in it; for a point estimate 1 or 0).
   std::uint8_t room = kNoRoom;
   Real room_probability = 0;
-  /// With pressure events: the floor from the barometer (FloorTracker), from floors.start.
+  /// The floor: on a multi-floor site with a particle filter, the floor holding most of the
+  /// particles (floor_probability their share); otherwise, with pressure events, the
+  /// barometer's (FloorTracker), from floors.start.
   bool has_floor = false;
+  Real floor_probability = 0;
   std::int32_t floor = 0;
 };
 
@@ -189,6 +198,10 @@ class Localizer {
   void publish(Timestamp t, const Output& out);
   /// The estimate's room, when the site has rooms.
   void publish_room();
+  /// The floor model of the site's floors and the floors.* config.
+  FloorModel floor_model() const;
+  /// The floor the walker is on as the engine sees it (for the ranges).
+  std::int32_t walker_floor() const;
 
   LocalizerConfig config_;
   SiteInfo site_;

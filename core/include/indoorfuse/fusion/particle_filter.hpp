@@ -60,6 +60,8 @@ struct ParticleBuffers {
   Real* heading_bias_rad = nullptr;
   Real* step_scale = nullptr;
   std::size_t capacity = 0;
+  /// Optional: each particle's floor (set_floors). Null: a one-floor filter.
+  std::int8_t* floor = nullptr;
 };
 
 /// In-object storage for up to N particles.
@@ -71,11 +73,31 @@ struct ParticleStorage {
   Real log_weight[N];
   Real heading_bias_rad[N];
   Real step_scale[N];
-  ParticleBuffers buffers() { return {x_m, y_m, log_weight, heading_bias_rad, step_scale, N}; }
+  std::int8_t floor[N];
+  ParticleBuffers buffers() { return {x_m, y_m, log_weight, heading_bias_rad, step_scale, N, floor}; }
 };
 
-/// Bytes of state per particle.
-constexpr std::size_t kParticleBytes = 5 * sizeof(Real);
+/// Bytes of state per particle (the floor byte included).
+constexpr std::size_t kParticleBytes = 5 * sizeof(Real) + sizeof(std::int8_t);
+
+/// The floors a multi-storey site's particles may be on, and what a floor between a particle
+/// and a beacon does to the beacon's signal: the storeys' height adds to the distance, and each
+/// floor crossed attenuates (the first loss_db, each further one loss_extra_db: the indoor
+/// floor-penetration form of ITU-R P.1238).
+struct FloorModel {
+  std::int32_t min_floor = 0;
+  std::int32_t max_floor = 0;
+  Real storey_m = Real(4);
+  Real loss_db = Real(15);
+  Real loss_extra_db = Real(4);
+  /// The most floors a site may span (one byte per particle).
+  static constexpr std::int32_t kMaxSpan = 32;
+  [[nodiscard]] Status validate() const;
+  /// The loss of a signal crossing `floors` floors (0 for none) [dB].
+  Real loss(std::int32_t floors) const {
+    return floors <= 0 ? Real(0) : loss_db + loss_extra_db * static_cast<Real>(floors - 1);
+  }
+};
 
 enum class ResamplePolicy : unsigned char {
   kEveryUpdate,  ///< The seed: after every measurement update.
@@ -182,12 +204,28 @@ class ParticleFilter {
   /// Tight coupling on beacons' smoothed RSSI. `fallback_m` (e.g. an LSQ fix or the strongest
   /// beacon's position) is where a degenerate cloud is re-spread; when null the current mean
   /// is used. kTooFewBeacons for an empty span, kCapacityExceeded above kMaxHeardBeacons.
-  [[nodiscard]] Status update_rssi(Span<const BeaconRssi> beacons, const Vec2* fallback_m = nullptr);
+  /// `beacon_floors` (one per beacon, or null: all on floor 0): with the filter's floors
+  /// (set_floors) a particle on another floor sees a beacon through the floors between them.
+  [[nodiscard]] Status update_rssi(Span<const BeaconRssi> beacons, const Vec2* fallback_m = nullptr,
+                                   const std::int8_t* beacon_floors = nullptr);
 
   /// Walls the particles' steps may not cross (the caller's map, which must outlive the
   /// filter; null or empty: none). A crossing particle's weight falls by wall_penalty_nats,
   /// and the cloud is resampled when its effective size falls below the ESS threshold.
   void set_walls(const WallMap* walls) { walls_ = (walls != nullptr && !walls->empty()) ? walls : nullptr; }
+
+  /// A floor state per particle (needs the buffers' floor array): every particle starts on
+  /// start_floor (clamped to the model's range) and reset_uniform spreads them over the range.
+  /// kInvalidArgument without a floor buffer, kInvalidConfig for a bad model.
+  [[nodiscard]] Status set_floors(const FloorModel& model, std::int32_t start_floor);
+  bool has_floors() const { return floors_; }
+  const FloorModel& floor_model() const { return floor_model_; }
+  /// The barometer went up (delta > 0) or down by delta floors: every particle moves with it;
+  /// one that would leave the site's floors stays at the top (bottom) and loses
+  /// wall_penalty_nats of log-weight (unless every particle does: nothing is emptied).
+  void shift_floors(std::int32_t delta);
+  /// The floor holding most of the posterior, and that mass (1 without floors).
+  std::int32_t floor_estimate(Real* probability = nullptr) const;
 
   /// The posterior's mass in each of rooms.rooms rooms (`mass`, that many entries; the rest is
   /// outside every room): one raster lookup and one weight per particle.
@@ -228,6 +266,8 @@ class ParticleFilter {
   void spread(Vec2 centre_m, Real radius_m, bool keep_states);
   /// Particles outside the bounds (when used) get zero weight.
   void apply_bounds();
+  /// After the particles' floors changed: whether they still share one.
+  void check_floors_mixed();
 
   ParticleFilterConfig config_;
   ParticleBuffers p_;
@@ -251,6 +291,13 @@ class ParticleFilter {
   /// The share of the posterior (as last normalised) that has crossed walls since: the weights
   /// are normalised again when it reaches one half, or by the next update.
   Real wall_mass_lost_ = 0;
+  bool floors_ = false;
+  FloorModel floor_model_;
+  std::int32_t start_floor_ = 0;
+  /// Whether the particles are on different floors (else all on floors_common_): the tight
+  /// update then takes each particle's own floor.
+  bool floors_mixed_ = false;
+  std::int32_t floors_common_ = 0;
 };
 
 }  // namespace indoorfuse::fusion

@@ -27,6 +27,7 @@ struct BeaconInfo {
   Vec2 position_m;
   ranging::PathLossModel model;
   Real height_m = 0;  ///< Above the floor; used when RadioFrontEndConfig::use_heights is set.
+  std::int32_t floor = 0;  ///< The storey it is on (a multi-floor site; 0 otherwise).
 };
 
 struct RadioFrontEndConfig {
@@ -55,6 +56,7 @@ struct RadioScan {
   std::size_t rssi_count = 0;
   BeaconRssi rssi[kMaxHeardBeacons];
   std::size_t rssi_beacon[kMaxHeardBeacons];
+  std::int8_t rssi_floor[kMaxHeardBeacons];  ///< Each RSSI observation's beacon's floor.
 
   Span<const trilateration::RangeObservation> range_span() const { return {ranges, range_count}; }
   Span<const BeaconRssi> rssi_span() const { return {rssi, rssi_count}; }
@@ -70,6 +72,10 @@ class RadioFrontEnd {
   [[nodiscard]] Status on_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm);
   /// Fills *scan for a scan ending at t; the next scan's "heard since" starts here.
   void end_scan(Timestamp t, RadioScan* scan);
+  /// The same, seen from `walker_floor` of a multi-floor site: a beacon on another floor is
+  /// further (the storeys between) and attenuated (`floors`) for the ranges; the RSSI
+  /// observations carry each beacon's own floor (the particle filter applies its floors).
+  void end_scan(Timestamp t, RadioScan* scan, std::int32_t walker_floor, const FloorModel& floors);
 
   const rssi::RssiSmoother& smoother() const { return smoother_; }
 

@@ -79,9 +79,12 @@ class RadioMonitor {
   /// predicted cloud (mean, covariance) at time t, learns the offsets when learn_offsets, and
   /// writes the adjusted readings to `adjusted` (same size); a scan the gate refuses teaches the
   /// offsets nothing. kInvalidConfig, kNonFiniteInput, kCapacityExceeded (> kMaxHeardBeacons).
+  /// With `floors`, each beacon (on its `beacon_floors` entry) is modelled as `from_floor` sees
+  /// it: the storeys between in the distance, the slabs' loss in the model.
   [[nodiscard]] Status assess(Timestamp t, Span<const BeaconRssi> heard, const std::size_t* beacon_index,
                               Vec2 mean_m, const Mat2& covariance_m2, bool learn_offsets,
-                              BeaconRssi* adjusted, RadioAssessment* out);
+                              BeaconRssi* adjusted, RadioAssessment* out, const FloorModel* floors = nullptr,
+                              std::int32_t from_floor = 0, const std::int8_t* beacon_floors = nullptr);
 
   /// A beacon's learned offset and its standard deviation; false if the monitor holds nothing
   /// for it.

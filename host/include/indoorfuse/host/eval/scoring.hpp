@@ -54,6 +54,19 @@ struct RoomAdvert {
 RoomScore score_rooms(const std::vector<TrackPoint>& track, const EventLog& truth, const Site& site,
                       const std::vector<RoomAdvert>* adverts = nullptr);
 
+/// Floor output against the truth's floor (the log's truth_floor events: the last one at or
+/// before each scored estimate's time), with the strongest beacon's floor as the baseline.
+struct FloorScore {
+  std::size_t n = 0;                 ///< Estimates scored (with a floor and a truth floor).
+  double accuracy_pct = 0;           ///< Published floor == truth's floor.
+  double changes_per_min = 0;        ///< Changes of the published floor.
+  double truth_changes_per_min = 0;  ///< Changes of the truth's floor.
+  std::size_t baseline_n = 0;
+  double baseline_accuracy_pct = 0;  ///< The floor of the beacon heard strongest in the second before.
+};
+FloorScore score_floors(const std::vector<TrackPoint>& track, const EventLog& truth, const Site& site,
+                        const std::vector<RoomAdvert>* adverts = nullptr);
+
 /// Squared Mahalanobis distance of an error (ex, ey) under a covariance [[xx, xy], [xy, yy]];
 /// infinity for a covariance that is not positive definite (an estimate that claims no
 /// uncertainty covers nothing).

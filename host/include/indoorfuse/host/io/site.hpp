@@ -4,7 +4,8 @@
 // "x_m", "y_m", optional "z_m", and optionally its calibration "rssi_at_1m_dbm",
 // "path_loss_exponent" and "shadowing_sigma_db". Optional "bounds": {"min_x_m", "min_y_m",
 // "max_x_m", "max_y_m"}; optional "walls": [{"x1_m", "y1_m", "x2_m", "y2_m", "attenuation_db"}];
-// optional "rooms": [{"name", "polygon": [[x_m, y_m], ...], "floor"}].
+// optional "rooms": [{"name", "polygon": [[x_m, y_m], ...], "floor"}]; beacons' optional
+// integer "floor"; optional "floors": [{"id", "name"}].
 // Specified in docs/site-format.md.
 #pragma once
 
@@ -24,6 +25,13 @@ struct SiteBeacon {
   std::optional<double> rssi_at_1m_dbm;
   std::optional<double> path_loss_exponent;
   std::optional<double> shadowing_sigma_db;
+  int floor = 0;  ///< The storey it is on (a multi-floor site).
+};
+
+/// A floor of a multi-floor site.
+struct SiteFloor {
+  int id = 0;
+  std::string name;
 };
 
 struct SiteWall {
@@ -51,6 +59,12 @@ struct Site {
   std::optional<SiteBounds> bounds;
   std::vector<SiteWall> walls;
   std::vector<SiteRoom> rooms;
+  std::vector<SiteFloor> floors;
+
+  /// Whether the site has more than one floor (listed, or among its beacons and rooms).
+  bool multi_floor() const;
+  /// The lowest and highest floor of the site (its listed floors, beacons and rooms).
+  void floor_range(int* lo, int* hi) const;
 
   /// Index of the beacon with this id, or npos.
   std::size_t find(const std::string& id) const;

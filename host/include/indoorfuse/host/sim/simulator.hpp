@@ -27,6 +27,11 @@ struct RadioParams {
   double scan_window_s = 0.02;          ///< Seed: 20 ms.
   double scan_duration_s = 1.0;         ///< Seed: 1 s windows.
   double height_difference_m = 0.5;     ///< Beacon above the receiver (slant range).
+  // A multi-floor building: the storeys' height and each floor slab's loss between a beacon and
+  // the walker (a loss per slab, plus an offset per beacon fixed per run).
+  double storey_m = 3.6;
+  double floor_loss_db = 17.0;
+  double floor_loss_sd_db = 3.0;
   /// A scanner with duplicate filtering (NimBLE's default, as the ESP32 receiver scans): each
   /// beacon reported at most once per scan (scan_duration_s), its first packet heard.
   bool duplicate_filter = false;
@@ -89,6 +94,11 @@ struct ImuParams {
   double mag_dipole_ut_at_1m = 40.0;   ///< ... each this strong on its axis at 1 m (median).
   double mag_smooth_ut = 2.0;          ///< The building's smooth bend of the field, per axis ...
   double mag_smooth_corr_m = 3.0;      ///< ... correlated over this distance.
+  // The barometer (off at rate 0): the isothermal atmosphere at the walker's altitude, the
+  // weather's slow drift (a random walk) and noise.
+  double pressure_rate_hz = 0.0;
+  double pressure_noise_hpa = 0.05;      ///< Per sample (a phone's barometer: 0.03-0.1).
+  double pressure_drift_hpa_per_h = 0.5; ///< sd of the weather's change over an hour.
 };
 
 /// How the walk's calibration sweep (the one `best`'s site is fitted to in the demo) differs
@@ -102,6 +112,7 @@ struct CalibrationParams {
 struct Waypoint {
   double x_m = 0, y_m = 0;
   double pause_s = 0;  ///< Stand still here before walking on.
+  int floor = 0;       ///< A leg between points of different floors is a staircase.
 };
 
 struct Scenario {
