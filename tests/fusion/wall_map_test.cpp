@@ -411,3 +411,83 @@ TEST(ParticleFloors, TheBarometerMovesEveryParticleAndTheSitesFloorsBoundThem) {
 
 }  // namespace
 }  // namespace indoorfuse::fusion
+
+namespace indoorfuse::fusion {
+namespace {
+
+TEST(WallMap, TheFirstCrossingAndAConstrainedMoveKeepToTheirSide) {
+  // 200 random walls, 5,000 random moves of up to 3 m: the first crossing is the brute-force
+  // nearest one, and a constrained move never ends across a wall from where it began.
+  Rng rng(23);
+  std::vector<WallSegment> walls;
+  for (int k = 0; k < 200; ++k) {
+    const Vec2 a{rng.uniform(0, 60), rng.uniform(0, 40)};
+    const Real len = rng.uniform(Real(0.5), 8), ang = rng.uniform(0, Real(6.283));
+    walls.push_back({a, {a.x + len * std::cos(ang), a.y + len * std::sin(ang)}});
+  }
+  const BuiltMap m(walls);
+  int crossed = 0, slid = 0;
+  for (int k = 0; k < 5000; ++k) {
+    const Vec2 p{rng.uniform(0, 60), rng.uniform(0, 40)};
+    const Real len = rng.uniform(0, Real(3)), ang = rng.uniform(0, Real(6.283));
+    const Vec2 q{p.x + len * std::cos(ang), p.y + len * std::sin(ang)};
+    double brute = 2;
+    for (const WallSegment& w : walls) {
+      if (!segments_cross(p, q, w.a_m, w.b_m)) continue;
+      const double d1 = (w.b_m.x - w.a_m.x) * (p.y - w.a_m.y) - (w.b_m.y - w.a_m.y) * (p.x - w.a_m.x);
+      const double d2 = (w.b_m.x - w.a_m.x) * (q.y - w.a_m.y) - (w.b_m.y - w.a_m.y) * (q.x - w.a_m.x);
+      brute = std::min(brute, d1 / (d1 - d2));
+    }
+    Real f = 0;
+    Vec2 along;
+    const bool any = m.map.first_crossing(p, q, &f, &along);
+    ASSERT_EQ(any, brute < 2) << k;
+    if (any) {
+      ++crossed;
+      ASSERT_NEAR(static_cast<double>(f), brute, 1e-3) << k;
+      ASSERT_NEAR(static_cast<double>(along.x * along.x + along.y * along.y), 1.0, 1e-4);
+    }
+    Vec2 corners[2];
+    int n = 0;
+    const Vec2 c = m.map.constrain(p, q, Real(0.1), corners, &n);
+    Vec2 at = p;
+    for (int i = 0; i < n; ++i) {
+      ASSERT_FALSE(m.map.crosses(at, corners[i])) << "move " << k << ": a leg of its path crosses a wall";
+      at = corners[i];
+    }
+    ASSERT_FALSE(m.map.crosses(at, c)) << "move " << k << ": its last leg crosses a wall";
+    if (!any) ASSERT_TRUE(c.x == q.x && c.y == q.y) << "a free move is left alone";
+    slid += any && std::hypot(c.x - p.x, c.y - p.y) > 0.2 ? 1 : 0;
+  }
+  EXPECT_GT(crossed, 300);
+  EXPECT_GT(slid, 100) << "moves into a wall slide along it, not only stop";
+  // Straight into a wall at 45 degrees: it stops 0.1 m short and slides the rest along it.
+  const std::vector<WallSegment> one = {{{5, -10}, {5, 10}}};
+  const BuiltMap w1(one);
+  const Vec2 c = w1.map.constrain({4, 0}, {6, 2}, Real(0.1));
+  EXPECT_NEAR(static_cast<double>(c.x), 4.9, 1e-4);
+  EXPECT_NEAR(static_cast<double>(c.y), 2.0, 1e-4);
+}
+
+TEST(RoomMap, APointOutsideEveryRoomSnapsToTheNearestRoomWithinReach) {
+  const Vec2 west[4] = {{0, 0}, {6, 0}, {6, 5}, {0, 5}};
+  const RoomPolygon rooms[1] = {{Span<const Vec2>(west, 4)}};
+  RoomGrid g;
+  ASSERT_EQ(room_grid_size(Span<const RoomPolygon>(rooms, 1), 1u << 20, &g), Status::kOk);
+  std::vector<std::uint8_t> cells(static_cast<std::size_t>(g.cols) * g.rows);
+  ASSERT_EQ(rasterise_rooms(Span<const RoomPolygon>(rooms, 1), Span<std::uint8_t>(cells.data(), cells.size()), &g),
+            Status::kOk);
+  Vec2 q;
+  ASSERT_TRUE(nearest_room_point(g, {3, 2}, 2, &q));
+  EXPECT_EQ(q.x, 3);  // inside: itself
+  // The raster covers the rooms' box only: a point beside it is off the grid, and still snaps.
+  ASSERT_TRUE(nearest_room_point(g, {7, Real(2.6)}, 2, &q));
+  EXPECT_EQ(g.at(q), 0);
+  EXPECT_NEAR(static_cast<double>(q.x), 5.875, 1e-4);
+  EXPECT_NEAR(static_cast<double>(q.y), 2.625, 1e-4);
+  EXPECT_FALSE(nearest_room_point(g, {9, Real(2.5)}, 2, &q)) << "3 m out, 2 m of reach";
+  EXPECT_FALSE(nearest_room_point(g, {Real(NAN), 0}, 2, &q));
+}
+
+}  // namespace
+}  // namespace indoorfuse::fusion

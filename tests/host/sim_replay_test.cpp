@@ -17,6 +17,7 @@
 #include "indoorfuse/host/eval/scoring.hpp"
 #include "indoorfuse/host/runtime/replay.hpp"
 #include "indoorfuse/host/sim/simulator.hpp"
+#include "indoorfuse/fusion/room_map.hpp"
 #include "indoorfuse/ranging/path_loss_fit.hpp"
 
 namespace indoorfuse::host {
@@ -807,6 +808,44 @@ TEST(Site, FloorsOfBeaconsAndTheFloorsListRoundTripAndBadOnesAreNamed) {
                           R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0}], "floors": [{"id": 0}, {"id": 0}]})",
                           R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0}], "floors": [{"id": 0}, {"id": 40}]})"}) {
     EXPECT_THROW((void)parse_site_text(bad, "bad.json"), InputError) << bad;
+  }
+}
+
+}  // namespace
+}  // namespace indoorfuse::host
+
+namespace indoorfuse::host {
+namespace {
+
+TEST(Walkable, TheKfAndLsqPresetsKeepTheirEstimatesInTheRooms) {
+  // multi-room: every kf and lsq estimate is in a room, or more than the 2 m of reach from
+  // every room (then left where it is); without the projection some are just outside.
+  const sim::Scenario sc = sim::load_scenario("multi-room", std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios");
+  const sim::SimulationOutput out = sim::simulate(sc, 3);
+  EventLog log;
+  log.events = out.events;
+  const EngineSite es(out.engine_site);
+  const fusion::RoomGrid& rooms = *es.info().rooms;
+  ReplayOptions ro;
+  ro.seed = 1;
+  for (const fusion::Mode mode : {fusion::Mode::kKf, fusion::Mode::kLsq}) {
+    SCOPED_TRACE(fusion::to_string(mode));
+    fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(mode);
+    ASSERT_EQ(cfg.walkable.room_snap_m, Real(2));
+    std::size_t outside_within_reach = 0, outside_before = 0;
+    for (const TrackPoint& p : replay(log, out.engine_site, cfg, ro).track) {
+      Vec2 q;
+      const Vec2 at{static_cast<Real>(p.x_m), static_cast<Real>(p.y_m)};
+      if (rooms.at(at) == fusion::kNoRoom && fusion::nearest_room_point(rooms, at, 2, &q)) ++outside_within_reach;
+    }
+    cfg.walkable.room_snap_m = 0;
+    for (const TrackPoint& p : replay(log, out.engine_site, cfg, ro).track) {
+      Vec2 q;
+      const Vec2 at{static_cast<Real>(p.x_m), static_cast<Real>(p.y_m)};
+      if (rooms.at(at) == fusion::kNoRoom && fusion::nearest_room_point(rooms, at, 2, &q)) ++outside_before;
+    }
+    EXPECT_EQ(outside_within_reach, 0u);
+    EXPECT_GT(outside_before, 0u) << "the walk does put estimates just outside the rooms";
   }
 }
 

@@ -72,6 +72,8 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
   steps.filter.prewarp = true;
   switch (mode) {
     case Mode::kLsq:
+      c.walkable.room_snap_m = 2;  // decision 0014
+      break;
     case Mode::kPdr:
       break;
     case Mode::kSeedKf:
@@ -90,6 +92,7 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
       c.inertial.magnetic.enabled = false;  // the seed's heading is the game rotation vector's
       break;
     case Mode::kKf:
+      c.walkable.room_snap_m = 2;  // decision 0014
       c.trilateration.gauss_newton = true;
       c.trilateration.check_intersections = false;
       c.kf.filter.process_noise_m2 = Mat2::diagonal(Real(0.02), Real(0.02));
@@ -159,7 +162,9 @@ Status LocalizerConfig::validate(std::size_t particle_capacity) const {
     return Status::kInvalidConfig;
   }
   if (back_end_of(mode) == BackEnd::kPf && pf.validate(particle_capacity) != Status::kOk) return Status::kInvalidConfig;
-  if (rooms.validate() != Status::kOk || floors.validate() != Status::kOk) return Status::kInvalidConfig;
+  if (rooms.validate() != Status::kOk || floors.validate() != Status::kOk || walkable.validate() != Status::kOk) {
+    return Status::kInvalidConfig;
+  }
   return Status::kOk;
 }
 
@@ -314,6 +319,28 @@ void Localizer::publish(Timestamp t, const Output& out) {
   updated_ = true;
 }
 
+void Localizer::keep_walkable(const Vec2* from, Output* out) {
+  if (!out->publish) return;
+  Vec2 p = out->position_m;
+  if (from != nullptr && config_.walkable.walls && site_.walls != nullptr && !site_.walls->empty()) {
+    p = site_.walls->constrain(*from, p, config_.walkable.wall_margin_m);
+  }
+  if (config_.walkable.room_snap_m > 0 && site_.rooms != nullptr && !site_.rooms->empty()) {
+    Vec2 q;
+    if (nearest_room_point(*site_.rooms, p, config_.walkable.room_snap_m, &q)) p = q;
+  }
+  if (p.x == out->position_m.x && p.y == out->position_m.y) return;
+  out->position_m = p;
+  if (back_end_ == BackEnd::kKf) kf_.set_state(p);
+}
+
+Status WalkableConfig::validate() const {
+  if (!is_finite(wall_margin_m) || !(wall_margin_m >= 0) || !is_finite(room_snap_m) || !(room_snap_m >= 0)) {
+    return Status::kInvalidConfig;
+  }
+  return Status::kOk;
+}
+
 FloorModel Localizer::floor_model() const {
   FloorModel m;
   m.min_floor = site_.min_floor;
@@ -404,7 +431,12 @@ void Localizer::on_step(const Step& step) {
   switch (back_end_) {
     case BackEnd::kLsq: return;
     case BackEnd::kPdr: return publish(step.t, pdr_.on_step(step, estimate_.covariance_m2));
-    case BackEnd::kKf: return publish(step.t, kf_.on_step(step));
+    case BackEnd::kKf: {
+      const Vec2 from = kf_.filter().state_m();
+      Output out = kf_.on_step(step);
+      keep_walkable(&from, &out);
+      return publish(step.t, out);
+    }
     case BackEnd::kPf: return publish(step.t, pf_.on_step(step));
   }
 }
@@ -461,10 +493,18 @@ Status Localizer::accept_scan_end(Timestamp t) {
   }
   if (awaiting_fix_ && !start_at_fix(fix)) return Status::kOk;  // still nowhere: nothing to publish
   switch (back_end_) {
-    case BackEnd::kLsq:
-      publish(t, lsq_.on_scan(fix, {estimate_.x_m, estimate_.y_m}, estimate_.covariance_m2));
+    case BackEnd::kLsq: {
+      Output out = lsq_.on_scan(fix, {estimate_.x_m, estimate_.y_m}, estimate_.covariance_m2);
+      keep_walkable(nullptr, &out);
+      publish(t, out);
       break;
-    case BackEnd::kKf: publish(t, kf_.on_scan(t, fix, inertial_.has_accel())); break;
+    }
+    case BackEnd::kKf: {
+      Output out = kf_.on_scan(t, fix, inertial_.has_accel());
+      keep_walkable(nullptr, &out);
+      publish(t, out);
+      break;
+    }
     case BackEnd::kPf:
       publish(t, pf_.on_scan(t, scan, fix, inertial_.has_accel()));
       diag_.scans_gated = pf_.scans_gated();

@@ -1,5 +1,7 @@
 #include "indoorfuse/fusion/room_map.hpp"
 
+#include <cmath>
+
 namespace indoorfuse::fusion {
 namespace {
 
@@ -95,6 +97,37 @@ std::uint8_t RoomTracker::update(const Real* probability, std::size_t n) {
   }
   probability_ = room_ != kNoRoom && room_ < n ? probability[room_] : outside;
   return room_;
+}
+
+bool nearest_room_point(const RoomGrid& grid, Vec2 p, Real max_m, Vec2* q) {
+  if (grid.empty() || !is_finite(p.x) || !is_finite(p.y) || !(max_m >= 0)) return false;
+  if (grid.at(p) != kNoRoom) {
+    *q = p;
+    return true;
+  }
+  const Real fx = (p.x - grid.origin_m.x) / kRoomCellM, fy = (p.y - grid.origin_m.y) / kRoomCellM;
+  const Real reach = max_m / kRoomCellM;
+  // The square of cells within reach of p, clipped to the grid (empty when p is far off it).
+  const Real lo_x = std::fmax(Real(0), std::floor(fx - reach)), hi_x = std::fmin(static_cast<Real>(grid.cols) - 1, std::floor(fx + reach));
+  const Real lo_y = std::fmax(Real(0), std::floor(fy - reach)), hi_y = std::fmin(static_cast<Real>(grid.rows) - 1, std::floor(fy + reach));
+  if (!(lo_x <= hi_x) || !(lo_y <= hi_y)) return false;
+  const Real max2 = max_m * max_m;
+  Real best = max2;
+  bool found = false;
+  for (auto row = static_cast<std::uint32_t>(lo_y); row <= static_cast<std::uint32_t>(hi_y); ++row) {
+    for (auto col = static_cast<std::uint32_t>(lo_x); col <= static_cast<std::uint32_t>(hi_x); ++col) {
+      if (grid.room[static_cast<std::size_t>(row) * grid.cols + col] == kNoRoom) continue;
+      const Vec2 c{grid.origin_m.x + (static_cast<Real>(col) + Real(0.5)) * kRoomCellM,
+                   grid.origin_m.y + (static_cast<Real>(row) + Real(0.5)) * kRoomCellM};
+      const Real d2 = (c.x - p.x) * (c.x - p.x) + (c.y - p.y) * (c.y - p.y);
+      if (d2 <= best) {
+        best = d2;
+        *q = c;
+        found = true;
+      }
+    }
+  }
+  return found;
 }
 
 }  // namespace indoorfuse::fusion

@@ -402,6 +402,13 @@ std::vector<ConfigField> make_fields() {
                    [](C& c) -> Real& { return c.pf.monitor.shadowing_corr_m; }));
   f.push_back(real("radio", "shadowing_max_inflation", "The most that decorrelation scales a reading's variance by.",
                    [](C& c) -> Real& { return c.pf.monitor.shadowing_max_inflation; }));
+  f.push_back(boolean("walkable", "walls", "kf: a step does not take the estimate through a site wall (it slides along it).",
+                      [](C& c) -> bool& { return c.walkable.walls; }));
+  f.push_back(real("walkable", "wall_margin_m", "... stopping this far short of the wall [m].",
+                   [](C& c) -> Real& { return c.walkable.wall_margin_m; }));
+  f.push_back(real("walkable", "room_snap_m",
+                   "lsq, kf: an estimate outside every room moves to the nearest room within this [m] (0: off).",
+                   [](C& c) -> Real& { return c.walkable.room_snap_m; }));
   return f;
 }
 

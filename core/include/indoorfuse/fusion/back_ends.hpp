@@ -94,6 +94,7 @@ class KfBackEnd {
   /// `moving` as for PfBackEnd::on_scan.
   Output on_scan(Timestamp t, const Fix& fix, bool moving);
   const KalmanFilter& filter() const { return kf_; }
+  void set_state(Vec2 x_m) { kf_.set_state(x_m); }
 
  private:
   KfBackEndConfig config_;

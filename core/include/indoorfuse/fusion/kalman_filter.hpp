@@ -50,6 +50,9 @@ class KalmanFilter {
   [[nodiscard]] Status update(Vec2 fix_m, const Mat2& measurement_noise_m2);
 
   Vec2 state_m() const { return x_; }
+  /// Moves the state (the covariance stays): the estimate projection onto a constraint, such as
+  /// walkable space.
+  void set_state(Vec2 x_m) { x_ = x_m; }
   const Mat2& covariance_m2() const { return p_; }
   const KalmanDiagnostics& diagnostics() const { return diag_; }
   const KalmanConfig& config() const { return config_; }

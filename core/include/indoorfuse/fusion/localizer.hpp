@@ -81,6 +81,19 @@ struct SiteInfo {
   std::int32_t max_floor = 0;
 };
 
+/// Point estimates (the lsq and kf modes) kept to walkable space (decision 0014).
+struct WalkableConfig {
+  /// kf: a step does not take the state through one of the site's walls; the rest of the step
+  /// slides along the wall (WallMap::constrain), wall_margin_m short of it. Radio updates may
+  /// still cross (they are evidence of where the walker is, not a motion).
+  bool walls = false;
+  Real wall_margin_m = Real(0.1);
+  /// lsq, kf: an estimate outside every room of a site with rooms moves to the nearest room
+  /// cell within this many metres (0: off); further out it stays (and says so by its room).
+  Real room_snap_m = 0;
+  [[nodiscard]] Status validate() const;
+};
+
 /// Every parameter, by the component that owns it.
 struct LocalizerConfig {
   Mode mode = Mode::kBest;  ///< The preset this config started from; its back end runs.
@@ -95,6 +108,7 @@ struct LocalizerConfig {
   PfBackEndConfig pf;
   RoomTrackerConfig rooms;
   FloorTrackerConfig floors;
+  WalkableConfig walkable;
 
   [[nodiscard]] Status validate(std::size_t particle_capacity) const;
 
@@ -198,6 +212,9 @@ class Localizer {
   void publish(Timestamp t, const Output& out);
   /// The estimate's room, when the site has rooms.
   void publish_room();
+  /// A point estimate (lsq, kf) kept to walkable space (config walkable.*): `from` is where the
+  /// state was before a step (null for a radio update).
+  void keep_walkable(const Vec2* from, Output* out);
   /// The floor model of the site's floors and the floors.* config.
   FloorModel floor_model() const;
   /// The floor the walker is on as the engine sees it (for the ranges).

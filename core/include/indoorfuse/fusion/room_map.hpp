@@ -50,6 +50,11 @@ struct RoomGrid {
   }
 };
 
+/// The centre of the raster cell nearest to p that lies in a room, within max_m of p: p itself
+/// when p is in a room; false when no room cell is that near. Searches the square of cells
+/// within max_m (at most (2 max_m / kRoomCellM + 1)^2 byte loads).
+bool nearest_room_point(const RoomGrid& grid, Vec2 p, Real max_m, Vec2* q);
+
 /// The raster's box over `rooms` (their vertices' extent): origin, cols and rows.
 /// kInvalidArgument for no rooms, more than kMaxRooms or a polygon with fewer than 3 vertices;
 /// kNonFiniteInput; kCapacityExceeded above max_cells cells.

@@ -109,6 +109,16 @@ class WallMap {
   }
   /// The index's answer, without the clearance shortcut.
   bool crosses_indexed(Vec2 p, Vec2 q) const;
+  /// The first wall the straight move p -> q crosses: where along it (0 < *fraction < 1) and
+  /// the wall's unit direction. False when it crosses none.
+  bool first_crossing(Vec2 p, Vec2 q, Real* fraction, Vec2* wall_direction) const;
+  /// The move p -> q kept to p's side of the walls: up to the first wall it crosses (margin_m
+  /// short of it, on p's side), then the rest of the move slid along that wall while the slide
+  /// crosses nothing (a second wall stops it there). What a walker does whose heading says
+  /// "through the wall": follow it. The estimate projection of a point estimate (the KF).
+  /// `corners` (room for 2, optional) receives the points where the path turned, *n_corners
+  /// how many: p, the corners and the result form a path that crosses no wall.
+  Vec2 constrain(Vec2 p, Vec2 q, Real margin_m, Vec2* corners = nullptr, int* n_corners = nullptr) const;
 
  private:
   /// The cell column (or row) of coordinate v along an axis of `count` cells, clamped.
