@@ -213,6 +213,8 @@ void site_image_check() {
   CHECK(fusion::decode_site_image(bytes, n, &got, back, 3) != Status::kOk);
 }
 
+fusion::WallStorage<4, 64, 64, 1024> g_wall_storage;
+
 /// Walls on the device: a site image with a wall and its door, decoded into fixed arrays, the
 /// index and the clearance grid built in static storage (no heap), and a particle filter whose
 /// cloud walks east through the door: every particle east of the wall after resampling came
@@ -225,27 +227,13 @@ void walls_check() {
   h.config = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
   std::size_t n = 0;
   CHECK(fusion::encode_site_image(h, nullptr, bytes, sizeof bytes, &n, walls) == Status::kOk);
-  static fusion::WallSegment got[4];
+  // The receiver's fixed capacity (WallStorage, as the ESP32 boot path has it: g_wall_storage,
+  // at namespace scope): a site of 6 x 2 m holds few cells.
+  fusion::WallStorage<4, 64, 64, 1024>& stored = g_wall_storage;
   fusion::SiteImageHeader back;
-  CHECK(fusion::decode_site_image(bytes, n, &back, nullptr, 0, got, 4) == Status::kOk && back.walls == 2);
-  // The receiver's fixed capacity: a site of 6 x 2 m holds few cells.
-  static std::uint32_t first[65], items[64];
-  static std::uint8_t clearance[1024];
-  fusion::WallGrid grid;
-  std::size_t n_items = 0;
-  const Span<const fusion::WallSegment> view(got, back.walls);
-  CHECK(fusion::wall_index_size(view, 2, 64, &grid, &n_items) == Status::kOk && n_items <= 64);
-  CHECK(fusion::build_wall_index(view, grid, Span<std::uint32_t>(first, grid.cells() + 1),
-                                 Span<std::uint32_t>(items, n_items)) == Status::kOk);
-  fusion::WallMap map(view, grid, Span<const std::uint32_t>(first, grid.cells() + 1),
-                      Span<const std::uint32_t>(items, n_items));
-  fusion::WallClearance cl;
-  cl.origin_m = grid.origin_m;
-  fusion::wall_clearance_size(grid, &cl.cols, &cl.rows);
-  CHECK(static_cast<std::size_t>(cl.cols) * cl.rows <= sizeof clearance);
-  CHECK(map.build_clearance(Span<std::uint8_t>(clearance, static_cast<std::size_t>(cl.cols) * cl.rows)) == Status::kOk);
-  cl.clearance_cm = Span<const std::uint8_t>(clearance, static_cast<std::size_t>(cl.cols) * cl.rows);
-  map.set_clearance(cl);
+  CHECK(fusion::decode_site_image(bytes, n, &back, nullptr, 0, stored.walls, 4) == Status::kOk && back.walls == 2);
+  CHECK(stored.build(back.walls) == Status::kOk && stored.has_clearance);
+  const fusion::WallMap& map = stored.map;
   CHECK(map.crosses({4, 1}, {6, 1}) && !map.crosses({4, 3}, {6, 3}));
   static fusion::ParticleStorage<512> storage;
   fusion::ParticleFilterConfig pc;

@@ -491,3 +491,34 @@ TEST(RoomMap, APointOutsideEveryRoomSnapsToTheNearestRoomWithinReach) {
 
 }  // namespace
 }  // namespace indoorfuse::fusion
+
+namespace indoorfuse::fusion {
+namespace {
+
+TEST(WallStorage, BuildsInFixedArraysAndRefusesWhatDoesNotFit) {
+  auto s = std::make_unique<WallStorage<8, 64, 64, 1024>>();
+  s->walls[0] = {{5, 0}, {5, Real(2.5)}};
+  s->walls[1] = {{5, Real(3.5)}, {5, 6}};
+  ASSERT_EQ(s->build(2), Status::kOk);
+  EXPECT_TRUE(s->has_clearance);
+  EXPECT_TRUE(s->map.crosses({4, 1}, {6, 1}));
+  EXPECT_FALSE(s->map.crosses({4, 3}, {6, 3}));
+  ASSERT_EQ(s->build(0), Status::kOk);
+  EXPECT_TRUE(s->map.empty());
+  EXPECT_EQ(s->build(9), Status::kCapacityExceeded);
+  // A wall 300 m long needs more than 64 cells of 2 m: refused, the map left empty.
+  s->walls[0] = {{0, 0}, {300, 0}};
+  EXPECT_EQ(s->build(1), Status::kCapacityExceeded);
+  EXPECT_TRUE(s->map.empty());
+  // The index fits and the clearance does not: exact without it.
+  auto small = std::make_unique<WallStorage<2, 64, 64, 16>>();
+  small->walls[0] = {{5, 0}, {5, Real(2.5)}};
+  small->walls[1] = {{5, Real(3.5)}, {5, 6}};
+  ASSERT_EQ(small->build(2), Status::kOk);
+  EXPECT_FALSE(small->has_clearance);
+  EXPECT_TRUE(small->map.crosses({4, 1}, {6, 1}));
+  EXPECT_FALSE(small->map.crosses({4, 3}, {6, 3}));
+}
+
+}  // namespace
+}  // namespace indoorfuse::fusion

@@ -14,6 +14,11 @@ using namespace indoorfuse;
 
 constexpr std::size_t kParticles = 5000;
 constexpr std::size_t kMaxSiteBeacons = 256;  // site.bin capacity: 64 bytes of RAM each
+// site.bin's walls: 256 segments (16 bytes each), an index of up to 2,048 cells of 2 m (a
+// building of some 90 x 90 m) and 4,096 entries, and a 16 KB clearance grid (32 x 32 m at
+// 0.25 m; a larger site runs without it, exactly and a little slower): 28 KB of RAM.
+using SiteWalls = fusion::WallStorage<256, 2048, 4096, 16384>;
+SiteWalls g_site_walls;
 const char* const kBeaconUuids[] = {"6e400001-b5a3-f393-e0a9-e50e24dcca9e",
                                     "6e400002-b5a3-f393-e0a9-e50e24dcca9e",
                                     "6e400003-b5a3-f393-e0a9-e50e24dcca9e"};
@@ -137,14 +142,15 @@ BootSite load_site() {
   static fusion::SiteImageBeacon image_beacons[kMaxSiteBeacons];
   static fusion::BeaconInfo infos[kMaxSiteBeacons];
   static const char* ids[kMaxSiteBeacons];
-  static std::uint8_t bytes[fusion::site_image_size(kMaxSiteBeacons, 256)];
+  static std::uint8_t bytes[fusion::site_image_size(kMaxSiteBeacons, 256, 256)];
   BootSite out;
   File f = SD.open("/site.bin", FILE_READ);
   if (f) {
     const std::size_t n = f.read(bytes, sizeof bytes);
     f.close();
     fusion::SiteImageHeader h;
-    const Status st = fusion::decode_site_image(bytes, n, &h, image_beacons, kMaxSiteBeacons);
+    const Status st =
+        fusion::decode_site_image(bytes, n, &h, image_beacons, kMaxSiteBeacons, g_site_walls.walls, 256);
     const bool fits = st == Status::kOk && h.config.validate(kParticles) == Status::kOk;
     if (fits) {
       for (std::size_t i = 0; i < h.beacons; ++i) {
@@ -158,6 +164,15 @@ BootSite load_site() {
       out.config = h.config;
       out.ids = ids;
       out.count = h.beacons;
+      const Status walls = g_site_walls.build(h.walls);
+      if (walls == Status::kOk && h.walls > 0) {
+        out.site.walls = &g_site_walls.map;
+        Serial.printf("indoorfuse: site.bin: %u walls%s\n", static_cast<unsigned>(h.walls),
+                      g_site_walls.has_clearance ? "" : " (no clearance grid: the site is larger than it)");
+      } else if (walls != Status::kOk) {
+        Serial.printf("indoorfuse: site.bin's %u walls do not fit this build's index (%s); running without them\n",
+                      static_cast<unsigned>(h.walls), to_string(walls));
+      }
       Serial.printf("indoorfuse: site.bin: %u beacons, mode %s, %u particles, %u unknown settings\n",
                     static_cast<unsigned>(h.beacons), fusion::to_string(h.config.mode),
                     static_cast<unsigned>(out.config.pf.filter.particles), static_cast<unsigned>(h.unknown_entries));

@@ -132,4 +132,49 @@ class WallMap {
   WallClearance clearance_;
 };
 
+/// A site's walls on a device: fixed arrays for the segments, the index and the clearance, and
+/// the map over them, built without heap (the receiver reads the walls from its site image into
+/// `walls` and calls build). A site whose index does not fit is refused (kCapacityExceeded: run
+/// without walls); one whose clearance does not fit runs without it (exact, only slower).
+template <std::size_t Walls, std::size_t Cells, std::size_t Items, std::size_t ClearanceBytes>
+struct WallStorage {
+  static constexpr Real kCellM = Real(2);  ///< The index's cells, as on the host.
+  WallSegment walls[Walls];
+  std::uint32_t cell_first[Cells + 1];
+  std::uint32_t cell_items[Items];
+  std::uint8_t clearance[ClearanceBytes > 0 ? ClearanceBytes : 1];
+  WallMap map;
+  bool has_clearance = false;
+
+  /// The map over walls[0, n).
+  [[nodiscard]] Status build(std::size_t n) {
+    map = WallMap();
+    has_clearance = false;
+    if (n > Walls) return Status::kCapacityExceeded;
+    if (n == 0) return Status::kOk;
+    const Span<const WallSegment> view(walls, n);
+    WallGrid grid;
+    std::size_t items = 0;
+    const Status sized = wall_index_size(view, kCellM, Cells, &grid, &items);
+    if (sized != Status::kOk) return sized;
+    if (items > Items) return Status::kCapacityExceeded;
+    const Status built = build_wall_index(view, grid, Span<std::uint32_t>(cell_first, grid.cells() + 1),
+                                          Span<std::uint32_t>(cell_items, items));
+    if (built != Status::kOk) return built;
+    map = WallMap(view, grid, Span<const std::uint32_t>(cell_first, grid.cells() + 1),
+                  Span<const std::uint32_t>(cell_items, items));
+    WallClearance c;
+    c.origin_m = grid.origin_m;
+    wall_clearance_size(grid, &c.cols, &c.rows);
+    const std::size_t bytes = static_cast<std::size_t>(c.cols) * c.rows;
+    if (ClearanceBytes > 0 && bytes <= ClearanceBytes &&
+        map.build_clearance(Span<std::uint8_t>(clearance, bytes)) == Status::kOk) {
+      c.clearance_cm = Span<const std::uint8_t>(clearance, bytes);
+      map.set_clearance(c);
+      has_clearance = true;
+    }
+    return Status::kOk;
+  }
+};
+
 }  // namespace indoorfuse::fusion
