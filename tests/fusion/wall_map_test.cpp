@@ -54,16 +54,22 @@ TEST(WallMap, SegmentsCrossOnlyWhenEachSplitsTheOther) {
   EXPECT_FALSE(segments_cross({0, 0}, {2, 0}, {1, 0}, {3, 0}));         // collinear overlap
 }
 
-TEST(WallMap, TheGridFindsWhatEverySegmentTestedFinds) {
-  // 200 random walls over 60 x 40 m, 20,000 random moves of up to 1.5 m: the index's answer
-  // equals the brute-force loop over every wall, also for moves partly or wholly off the grid.
-  Rng rng(11);
+/// 200 random walls of 0.5-8 m over 60 x 40 m.
+std::vector<WallSegment> random_walls(Rng& rng) {
   std::vector<WallSegment> walls;
   for (int k = 0; k < 200; ++k) {
     const Vec2 a{rng.uniform(0, 60), rng.uniform(0, 40)};
     const Real len = rng.uniform(Real(0.5), 8), ang = rng.uniform(0, Real(6.283));
     walls.push_back({a, {a.x + len * std::cos(ang), a.y + len * std::sin(ang)}});
   }
+  return walls;
+}
+
+TEST(WallMap, TheGridFindsWhatEverySegmentTestedFinds) {
+  // 200 random walls over 60 x 40 m, 20,000 random moves of up to 1.5 m: the index's answer
+  // equals the brute-force loop over every wall, also for moves partly or wholly off the grid.
+  Rng rng(11);
+  const std::vector<WallSegment> walls = random_walls(rng);
   const BuiltMap m(walls), plain(walls, 2, false);
   int crossed = 0;
   for (int k = 0; k < 20000; ++k) {
@@ -220,14 +226,23 @@ TEST(RoomMap, TheTrackerDoesNotFlapOnACloudAtTheWall) {
   EXPECT_EQ(c.validate(), Status::kInvalidConfig);
 }
 
+/// One 6 x 5 m room with its corner at the origin, rasterised.
+struct WestRoom {
+  std::vector<std::uint8_t> cells;
+  RoomGrid grid;
+  WestRoom() {
+    const Vec2 corners[4] = {{0, 0}, {6, 0}, {6, 5}, {0, 5}};
+    const RoomPolygon rooms[1] = {{Span<const Vec2>(corners, 4)}};
+    EXPECT_EQ(room_grid_size(Span<const RoomPolygon>(rooms, 1), 1u << 20, &grid), Status::kOk);
+    cells.resize(static_cast<std::size_t>(grid.cols) * grid.rows);
+    EXPECT_EQ(rasterise_rooms(Span<const RoomPolygon>(rooms, 1), Span<std::uint8_t>(cells.data(), cells.size()), &grid),
+              Status::kOk);
+  }
+};
+
 TEST(RoomMap, TheParticleMassIsSplitByRoom) {
-  const Vec2 west[4] = {{0, 0}, {6, 0}, {6, 5}, {0, 5}};
-  const RoomPolygon rooms[1] = {{Span<const Vec2>(west, 4)}};
-  RoomGrid g;
-  ASSERT_EQ(room_grid_size(Span<const RoomPolygon>(rooms, 1), 1u << 20, &g), Status::kOk);
-  std::vector<std::uint8_t> cells(static_cast<std::size_t>(g.cols) * g.rows);
-  ASSERT_EQ(rasterise_rooms(Span<const RoomPolygon>(rooms, 1), Span<std::uint8_t>(cells.data(), cells.size()), &g),
-            Status::kOk);
+  const WestRoom west;
+  const RoomGrid& g = west.grid;
   auto storage = std::make_unique<ParticleStorage<1000>>();
   ParticleFilterConfig cfg;
   cfg.particles = 1000;
@@ -419,12 +434,7 @@ TEST(WallMap, TheFirstCrossingAndAConstrainedMoveKeepToTheirSide) {
   // 200 random walls, 5,000 random moves of up to 3 m: the first crossing is the brute-force
   // nearest one, and a constrained move never ends across a wall from where it began.
   Rng rng(23);
-  std::vector<WallSegment> walls;
-  for (int k = 0; k < 200; ++k) {
-    const Vec2 a{rng.uniform(0, 60), rng.uniform(0, 40)};
-    const Real len = rng.uniform(Real(0.5), 8), ang = rng.uniform(0, Real(6.283));
-    walls.push_back({a, {a.x + len * std::cos(ang), a.y + len * std::sin(ang)}});
-  }
+  const std::vector<WallSegment> walls = random_walls(rng);
   const BuiltMap m(walls);
   int crossed = 0, slid = 0;
   for (int k = 0; k < 5000; ++k) {
@@ -470,13 +480,8 @@ TEST(WallMap, TheFirstCrossingAndAConstrainedMoveKeepToTheirSide) {
 }
 
 TEST(RoomMap, APointOutsideEveryRoomSnapsToTheNearestRoomWithinReach) {
-  const Vec2 west[4] = {{0, 0}, {6, 0}, {6, 5}, {0, 5}};
-  const RoomPolygon rooms[1] = {{Span<const Vec2>(west, 4)}};
-  RoomGrid g;
-  ASSERT_EQ(room_grid_size(Span<const RoomPolygon>(rooms, 1), 1u << 20, &g), Status::kOk);
-  std::vector<std::uint8_t> cells(static_cast<std::size_t>(g.cols) * g.rows);
-  ASSERT_EQ(rasterise_rooms(Span<const RoomPolygon>(rooms, 1), Span<std::uint8_t>(cells.data(), cells.size()), &g),
-            Status::kOk);
+  const WestRoom west;
+  const RoomGrid& g = west.grid;
   Vec2 q;
   ASSERT_TRUE(nearest_room_point(g, {3, 2}, 2, &q));
   EXPECT_EQ(q.x, 3);  // inside: itself

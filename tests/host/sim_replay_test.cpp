@@ -832,18 +832,19 @@ TEST(Walkable, TheKfAndLsqPresetsKeepTheirEstimatesInTheRooms) {
     SCOPED_TRACE(fusion::to_string(mode));
     fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(mode);
     ASSERT_EQ(cfg.walkable.room_snap_m, Real(2));
-    std::size_t outside_within_reach = 0, outside_before = 0;
-    for (const TrackPoint& p : replay(log, out.engine_site, cfg, ro).track) {
-      Vec2 q;
-      const Vec2 at{static_cast<Real>(p.x_m), static_cast<Real>(p.y_m)};
-      if (rooms.at(at) == fusion::kNoRoom && fusion::nearest_room_point(rooms, at, 2, &q)) ++outside_within_reach;
-    }
+    // Estimates outside every room but within 2 m of one.
+    auto just_outside = [&](const fusion::LocalizerConfig& c) {
+      std::size_t n = 0;
+      for (const TrackPoint& p : replay(log, out.engine_site, c, ro).track) {
+        Vec2 q;
+        const Vec2 at{static_cast<Real>(p.x_m), static_cast<Real>(p.y_m)};
+        if (rooms.at(at) == fusion::kNoRoom && fusion::nearest_room_point(rooms, at, 2, &q)) ++n;
+      }
+      return n;
+    };
+    const std::size_t outside_within_reach = just_outside(cfg);
     cfg.walkable.room_snap_m = 0;
-    for (const TrackPoint& p : replay(log, out.engine_site, cfg, ro).track) {
-      Vec2 q;
-      const Vec2 at{static_cast<Real>(p.x_m), static_cast<Real>(p.y_m)};
-      if (rooms.at(at) == fusion::kNoRoom && fusion::nearest_room_point(rooms, at, 2, &q)) ++outside_before;
-    }
+    const std::size_t outside_before = just_outside(cfg);
     EXPECT_EQ(outside_within_reach, 0u);
     EXPECT_GT(outside_before, 0u) << "the walk does put estimates just outside the rooms";
   }

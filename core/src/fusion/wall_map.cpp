@@ -181,40 +181,47 @@ Status WallMap::build_clearance(Span<std::uint8_t> out) const {
   return Status::kOk;
 }
 
-bool WallMap::first_crossing(Vec2 p, Vec2 q, Real* fraction, Vec2* wall_direction) const {
-  if (walls_.size() == 0) return false;
+template <class Visit>
+void WallMap::visit_near(Vec2 p, Vec2 q, Visit&& visit) const {
+  if (walls_.size() == 0) return;
+  // A move whose box lies wholly beside the grid meets no wall.
   const Real x_hi = grid_.origin_m.x + static_cast<Real>(grid_.cols) * grid_.cell_m;
   const Real y_hi = grid_.origin_m.y + static_cast<Real>(grid_.rows) * grid_.cell_m;
   if (max2(p.x, q.x) < grid_.origin_m.x || min2(p.x, q.x) > x_hi || max2(p.y, q.y) < grid_.origin_m.y ||
       min2(p.y, q.y) > y_hi) {
-    return false;
+    return;
   }
   const std::uint32_t c0 = cell_of(min2(p.x, q.x), grid_.origin_m.x, grid_.cols);
   const std::uint32_t c1 = cell_of(max2(p.x, q.x), grid_.origin_m.x, grid_.cols);
   const std::uint32_t r0 = cell_of(min2(p.y, q.y), grid_.origin_m.y, grid_.rows);
   const std::uint32_t r1 = cell_of(max2(p.y, q.y), grid_.origin_m.y, grid_.rows);
-  bool found = false;
-  Real best = 2;
   for (std::uint32_t row = r0; row <= r1; ++row) {
     const std::size_t base = static_cast<std::size_t>(row) * grid_.cols;
     for (std::uint32_t col = c0; col <= c1; ++col) {
       const std::uint32_t end = cell_first_[base + col + 1];
       for (std::uint32_t k = cell_first_[base + col]; k < end; ++k) {
-        const WallSegment& w = walls_[cell_items_[k]];
-        if (!segments_cross(p, q, w.a_m, w.b_m)) continue;
-        // Where along p -> q: the signed distances of p and q from the wall's line.
-        const Real d1 = cross(w.a_m, w.b_m, p), d2 = cross(w.a_m, w.b_m, q);
-        const Real f = d1 / (d1 - d2);
-        if (f < best) {
-          best = f;
-          const Vec2 d = w.b_m - w.a_m;
-          const Real len = std::sqrt(d.x * d.x + d.y * d.y);
-          *wall_direction = d * (Real(1) / len);
-          found = true;
-        }
+        if (!visit(walls_[cell_items_[k]])) return;
       }
     }
   }
+}
+
+bool WallMap::first_crossing(Vec2 p, Vec2 q, Real* fraction, Vec2* wall_direction) const {
+  bool found = false;
+  Real best = 2;
+  visit_near(p, q, [&](const WallSegment& w) {
+    if (!segments_cross(p, q, w.a_m, w.b_m)) return true;
+    // Where along p -> q: the signed distances of p and q from the wall's line.
+    const Real d1 = cross(w.a_m, w.b_m, p), d2 = cross(w.a_m, w.b_m, q);
+    const Real f = d1 / (d1 - d2);
+    if (f < best) {
+      best = f;
+      const Vec2 d = w.b_m - w.a_m;
+      *wall_direction = d * (Real(1) / std::sqrt(d.x * d.x + d.y * d.y));
+      found = true;
+    }
+    return true;
+  });
   if (found) *fraction = best;
   return found;
 }
@@ -259,29 +266,12 @@ Vec2 WallMap::constrain(Vec2 p, Vec2 q, Real margin_m, Vec2* corners, int* n_cor
 }
 
 bool WallMap::crosses_indexed(Vec2 p, Vec2 q) const {
-  if (walls_.size() == 0) return false;
-  // A move whose box lies wholly beside the grid meets no wall.
-  const Real x_hi = grid_.origin_m.x + static_cast<Real>(grid_.cols) * grid_.cell_m;
-  const Real y_hi = grid_.origin_m.y + static_cast<Real>(grid_.rows) * grid_.cell_m;
-  if (max2(p.x, q.x) < grid_.origin_m.x || min2(p.x, q.x) > x_hi || max2(p.y, q.y) < grid_.origin_m.y ||
-      min2(p.y, q.y) > y_hi) {
-    return false;
-  }
-  const std::uint32_t c0 = cell_of(min2(p.x, q.x), grid_.origin_m.x, grid_.cols);
-  const std::uint32_t c1 = cell_of(max2(p.x, q.x), grid_.origin_m.x, grid_.cols);
-  const std::uint32_t r0 = cell_of(min2(p.y, q.y), grid_.origin_m.y, grid_.rows);
-  const std::uint32_t r1 = cell_of(max2(p.y, q.y), grid_.origin_m.y, grid_.rows);
-  for (std::uint32_t row = r0; row <= r1; ++row) {
-    const std::size_t base = static_cast<std::size_t>(row) * grid_.cols;
-    for (std::uint32_t col = c0; col <= c1; ++col) {
-      const std::uint32_t end = cell_first_[base + col + 1];
-      for (std::uint32_t k = cell_first_[base + col]; k < end; ++k) {
-        const WallSegment& w = walls_[cell_items_[k]];
-        if (segments_cross(p, q, w.a_m, w.b_m)) return true;
-      }
-    }
-  }
-  return false;
+  bool crossed = false;
+  visit_near(p, q, [&](const WallSegment& w) {
+    crossed = segments_cross(p, q, w.a_m, w.b_m);
+    return !crossed;
+  });
+  return crossed;
 }
 
 }  // namespace indoorfuse::fusion

@@ -123,6 +123,10 @@ class WallMap {
  private:
   /// The cell column (or row) of coordinate v along an axis of `count` cells, clamped.
   std::uint32_t cell_of(Real v, Real origin, std::uint32_t count) const;
+  /// Calls visit(wall) for each wall indexed in a cell the box of p-q touches (a wall in two
+  /// such cells twice) until visit returns false; defined and used in wall_map.cpp.
+  template <class Visit>
+  void visit_near(Vec2 p, Vec2 q, Visit&& visit) const;
 
   Span<const WallSegment> walls_;
   WallGrid grid_;
