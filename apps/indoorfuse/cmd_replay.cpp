@@ -212,6 +212,13 @@ int run_run(const RunOptions& opt) {
     }
     const bool truth = log.has_truth();
     const host::TrackErrors err = truth ? host::score_track(r.track, log) : host::TrackErrors{};
+    // The adverts for the rooms' and floors' strongest-beacon baselines: one more pass over the
+    // log, made once and only when a baseline is scored.
+    std::optional<std::vector<host::RoomAdvert>> adverts_read;
+    auto adverts = [&]() -> const std::vector<host::RoomAdvert>& {
+      if (!adverts_read) adverts_read = room_adverts(opt.log, site);
+      return *adverts_read;
+    };
     // Statistics only when there is something to score: zeros would read as a perfect track.
     const bool scored = err.stats.n > 0;
     if (opt.json) {
@@ -231,8 +238,7 @@ int run_run(const RunOptions& opt) {
         j["coverage"] = {{"one_sigma_pct", c.one_sigma_pct}, {"two_sigma_pct", c.two_sigma_pct}};
       }
       if (scored && !site.rooms.empty()) {
-        const std::vector<host::RoomAdvert> adverts = room_adverts(opt.log, site);
-        const host::RoomScore rs = host::score_rooms(r.track, log, site, &adverts);
+        const host::RoomScore rs = host::score_rooms(r.track, log, site, &adverts());
         j["rooms"] = {{"scored", rs.n},
                       {"nearest_beacon_accuracy_pct", rs.baseline_accuracy_pct},
                       {"nearest_beacon_flaps_per_min", rs.baseline_flaps_per_min},
@@ -243,8 +249,8 @@ int run_run(const RunOptions& opt) {
                       {"point_estimate_flaps_per_min", rs.raw_flaps_per_min}};
       }
       if (scored) {
-        const std::vector<host::RoomAdvert> adverts = room_adverts(opt.log, site);
-        const host::FloorScore fs = host::score_floors(r.track, log, site, &adverts);
+        const host::FloorScore fs =
+            log.has_truth_floor() ? host::score_floors(r.track, log, site, &adverts()) : host::FloorScore{};
         if (fs.n > 0) {
           j["floors"] = {{"scored", fs.n},
                          {"accuracy_pct", fs.accuracy_pct},
@@ -273,8 +279,7 @@ int run_run(const RunOptions& opt) {
           "39.3 / 86.5)\n",
           c.one_sigma_pct, c.two_sigma_pct);
       if (!site.rooms.empty()) {
-        const std::vector<host::RoomAdvert> adverts = room_adverts(opt.log, site);
-        const host::RoomScore rs = host::score_rooms(r.track, log, site, &adverts);
+        const host::RoomScore rs = host::score_rooms(r.track, log, site, &adverts());
         std::printf(
             "rooms: %.1f %% of estimates in the truth's room, %.2f changes per minute (the truth: %.2f; the point "
             "estimate's room without hysteresis: %.1f %%, %.2f per minute; the strongest beacon's room: %.1f %%, "
@@ -282,8 +287,8 @@ int run_run(const RunOptions& opt) {
             rs.accuracy_pct, rs.flaps_per_min, rs.truth_changes_per_min, rs.raw_accuracy_pct, rs.raw_flaps_per_min,
             rs.baseline_accuracy_pct, rs.baseline_flaps_per_min);
       }
-      const std::vector<host::RoomAdvert> floor_adverts = room_adverts(opt.log, site);
-      const host::FloorScore fs = host::score_floors(r.track, log, site, &floor_adverts);
+      const host::FloorScore fs =
+          log.has_truth_floor() ? host::score_floors(r.track, log, site, &adverts()) : host::FloorScore{};
       if (fs.n > 0) {
         std::printf(
             "floors: %.1f %% of estimates on the truth's floor, %.2f changes per minute (the truth: %.2f; the "

@@ -950,6 +950,32 @@ TEST(Cli, RunReportsTheRoomsOfASiteWithRooms) {
   EXPECT_FALSE(nlohmann::json::parse(plain.out).contains("rooms"));
 }
 
+TEST(Cli, RunReportsTheFloorsOfAMultiFloorWalk) {
+  // two-floor (stairs, a barometer, beacons on both floors): run --json scores the published
+  // floor against the truth's, the text output says it, and the track has a floor column.
+  const std::string dir = indoorfuse::test::temp_dir() + "floors_";
+  const Result sim =
+      run_cli("simulate --scenario two-floor --seed 3 --out " + dir + "walk.log --site-out " + dir + "walk.site.json");
+  ASSERT_EQ(sim.exit_code, 0) << sim.out;
+  const std::string run = "run --site " + dir + "walk.site.json --log " + dir + "walk.log --mode best";
+  const Result r = run_cli_stdout(run + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("floors")) << r.out;
+  EXPECT_GT(j["floors"]["scored"].get<int>(), 100);
+  EXPECT_GT(j["floors"]["accuracy_pct"].get<double>(), 85.0);
+  EXPECT_GT(j["floors"]["truth_changes_per_min"].get<double>(), 1.0);
+  EXPECT_GT(j["floors"]["strongest_beacon_accuracy_pct"].get<double>(), 50.0);
+  std::filesystem::remove(dir + "track.csv");
+  const Result text = run_cli(run + " --out " + dir + "track.csv");
+  ASSERT_EQ(text.exit_code, 0) << text.out;
+  EXPECT_NE(text.out.find("floors: "), std::string::npos) << text.out;
+  std::ifstream track(dir + "track.csv");
+  std::string header;
+  std::getline(track, header);
+  EXPECT_NE(header.find(",floor"), std::string::npos) << header;
+}
+
 TEST(Cli, AnEspresenseConfigBecomesASiteWithItsRooms) {
   const std::string out = indoorfuse::test::temp_dir() + "espresense.site.json";
   std::filesystem::remove(out);

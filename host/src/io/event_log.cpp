@@ -43,6 +43,10 @@ const char* to_string(EventType type) {
   return "unknown";
 }
 
+bool EventLog::has_truth_floor() const {
+  return std::any_of(events.begin(), events.end(), [](const LogEvent& e) { return e.type == EventType::kTruthFloor; });
+}
+
 bool EventLog::has_truth() const {
   return std::any_of(events.begin(), events.end(),
                      [](const LogEvent& e) { return e.type == EventType::kTruthPos; });

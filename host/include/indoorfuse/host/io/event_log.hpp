@@ -56,6 +56,8 @@ struct EventLog {
   std::vector<LogEvent> events;
 
   bool has_truth() const;
+  /// Whether it has truth_floor events (a floor to score against).
+  bool has_truth_floor() const;
 };
 
 /// The engine's event for a log line: accel, gyro, quat, scan_end, pressure and magnetometer
