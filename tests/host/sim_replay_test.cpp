@@ -852,3 +852,41 @@ TEST(Walkable, TheKfAndLsqPresetsKeepTheirEstimatesInTheRooms) {
 
 }  // namespace
 }  // namespace indoorfuse::host
+
+namespace indoorfuse::host {
+namespace {
+
+TEST(Rooms, RoomsOfTwoFloorsAboveEachOtherAreToldApartByTheFloor) {
+  // two-floor with a west and an east room on each floor, the upper ones right above the lower:
+  // the published room must be the truth floor's, which one raster for both floors cannot do.
+  const sim::Scenario sc = sim::load_scenario("two-floor", std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios");
+  const sim::SimulationOutput out = sim::simulate(sc, 3);
+  EventLog log;
+  log.events = out.events;
+  Site site = out.engine_site;
+  const char* names[4] = {"ground west", "ground east", "first west", "first east"};
+  for (int k = 0; k < 4; ++k) {
+    SiteRoom r;
+    r.name = names[k];
+    r.floor = k / 2;
+    const double x0 = k % 2 == 0 ? 0 : 10;
+    r.polygon = {{x0, 0}, {x0 + 10, 0}, {x0 + 10, 12}, {x0, 12}};
+    site.rooms.push_back(r);
+  }
+  ReplayOptions ro;
+  ro.seed = 1;
+  fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+  cfg.start_m = {2, 2};
+  const ReplayResult r = replay(log, site, cfg, ro);
+  const RoomScore rs = score_rooms(r.track, log, site);
+  EXPECT_GT(rs.accuracy_pct, 80.0);
+  bool upper = false, lower = false;
+  for (const TrackPoint& p : r.track) {
+    upper = upper || p.room == 2 || p.room == 3;
+    lower = lower || p.room == 0 || p.room == 1;
+  }
+  EXPECT_TRUE(upper && lower) << "both floors' rooms are published";
+}
+
+}  // namespace
+}  // namespace indoorfuse::host

@@ -325,9 +325,10 @@ void Localizer::keep_walkable(const Vec2* from, Output* out) {
   if (from != nullptr && config_.walkable.walls && site_.walls != nullptr && !site_.walls->empty()) {
     p = site_.walls->constrain(*from, p, config_.walkable.wall_margin_m);
   }
-  if (config_.walkable.room_snap_m > 0 && site_.rooms != nullptr && !site_.rooms->empty()) {
+  const RoomGrid* rooms = room_grid_of(site_.rooms, site_.room_grids, walker_floor());
+  if (config_.walkable.room_snap_m > 0 && rooms != nullptr && !rooms->empty()) {
     Vec2 q;
-    if (nearest_room_point(*site_.rooms, p, config_.walkable.room_snap_m, &q)) p = q;
+    if (nearest_room_point(*rooms, p, config_.walkable.room_snap_m, &q)) p = q;
   }
   if (p.x == out->position_m.x && p.y == out->position_m.y) return;
   out->position_m = p;
@@ -360,10 +361,11 @@ void Localizer::publish_room() {
   const RoomGrid& rooms = *site_.rooms;
   Real mass[kMaxRooms];
   if (back_end_ == BackEnd::kPf) {
-    pf_.filter().room_mass(rooms, mass);
+    pf_.filter().room_mass(site_.rooms, site_.room_grids, mass);
   } else {
     for (std::size_t r = 0; r < rooms.rooms; ++r) mass[r] = 0;
-    const std::uint8_t r = rooms.at({estimate_.x_m, estimate_.y_m});
+    const RoomGrid* g = room_grid_of(site_.rooms, site_.room_grids, walker_floor());
+    const std::uint8_t r = g != nullptr ? g->at({estimate_.x_m, estimate_.y_m}) : kNoRoom;
     if (r < rooms.rooms) mass[r] = 1;
   }
   estimate_.room = room_tracker_.update(mass, rooms.rooms);

@@ -451,6 +451,23 @@ void ParticleFilter::room_mass(const RoomGrid& rooms, Real* mass) const {
   for (std::size_t r = 0; r < rooms.rooms; ++r) mass[r] /= total;
 }
 
+void ParticleFilter::room_mass(const RoomGrid* grids, std::size_t n, Real* mass) const {
+  if (n == 1 || !floors_) return room_mass(grids[0], mass);
+  const std::size_t rooms = grids[0].rooms;
+  for (std::size_t r = 0; r < rooms; ++r) mass[r] = 0;
+  if (!ok_ || n_ == 0) return;
+  Real total = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const Real w = uniform_ ? Real(1) : fast_exp(p_.log_weight[i]);
+    total += w;
+    const RoomGrid* g = room_grid_of(grids, n, p_.floor[i]);
+    const std::uint8_t r = g != nullptr ? g->at({p_.x_m[i], p_.y_m[i]}) : kNoRoom;
+    if (r < rooms) mass[r] += w;
+  }
+  if (!(total > 0)) return;
+  for (std::size_t r = 0; r < rooms; ++r) mass[r] /= total;
+}
+
 Real ParticleFilter::weight(std::size_t i) const {
   if (i >= n_) return 0;
   return uniform_ ? Real(1) / static_cast<Real>(n_) : fast_exp(p_.log_weight[i]);

@@ -44,7 +44,8 @@ Status room_grid_size(Span<const RoomPolygon> rooms, std::size_t max_cells, Room
   return Status::kOk;
 }
 
-Status rasterise_rooms(Span<const RoomPolygon> rooms, Span<std::uint8_t> cells, RoomGrid* grid) {
+Status rasterise_rooms(Span<const RoomPolygon> rooms, Span<std::uint8_t> cells, RoomGrid* grid,
+                       const std::int32_t* only_floor) {
   if (rooms.size() == 0 || rooms.size() > kMaxRooms) return Status::kInvalidArgument;
   if (cells.size() != static_cast<std::size_t>(grid->cols) * grid->rows) return Status::kCapacityExceeded;
   for (std::uint32_t r = 0; r < grid->rows; ++r) {
@@ -53,6 +54,7 @@ Status rasterise_rooms(Span<const RoomPolygon> rooms, Span<std::uint8_t> cells, 
                         grid->origin_m.y + (static_cast<Real>(r) + Real(0.5)) * kRoomCellM};
       std::uint8_t id = kNoRoom;
       for (std::size_t k = 0; k < rooms.size() && id == kNoRoom; ++k) {
+        if (only_floor != nullptr && rooms[k].floor != *only_floor) continue;
         if (inside(centre, rooms[k].vertices)) id = static_cast<std::uint8_t>(k);
       }
       cells[static_cast<std::size_t>(r) * grid->cols + c] = id;
@@ -60,6 +62,7 @@ Status rasterise_rooms(Span<const RoomPolygon> rooms, Span<std::uint8_t> cells, 
   }
   grid->room = Span<const std::uint8_t>(cells.data(), cells.size());
   grid->rooms = rooms.size();
+  if (only_floor != nullptr) grid->floor = *only_floor;
   return Status::kOk;
 }
 

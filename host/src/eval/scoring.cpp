@@ -69,10 +69,21 @@ RoomScore score_rooms(const std::vector<TrackPoint>& track, const EventLog& trut
   RoomScore out;
   if (site.rooms.empty()) return out;
   const EngineSite engine_site(site);
-  const fusion::RoomGrid& grid = *engine_site.info().rooms;
+  const fusion::SiteInfo& info = engine_site.info();
   const TruthTrack tt = TruthTrack::of(truth.events);
+  // On a multi-floor site the truth's room is looked up on the truth's floor (its truth_floor
+  // events; floor 0 before the first), the point estimate's on its own floor.
+  std::vector<std::pair<double, int>> truth_floors;
+  for (const LogEvent& e : truth.events) {
+    if (e.type == EventType::kTruthFloor) truth_floors.emplace_back(e.t_s, static_cast<int>(std::lround(e.v[0])));
+  }
+  std::stable_sort(truth_floors.begin(), truth_floors.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::size_t next_floor = 0;
+  int truth_floor = 0;
+  int at_floor = 0;  // the floor room_at looks on
   auto room_at = [&](double x, double y) {
-    const std::uint8_t r = grid.at({static_cast<Real>(x), static_cast<Real>(y)});
+    const fusion::RoomGrid* grid = fusion::room_grid_of(info.rooms, info.room_grids, at_floor);
+    const std::uint8_t r = grid != nullptr ? grid->at({static_cast<Real>(x), static_cast<Real>(y)}) : fusion::kNoRoom;
     return r == fusion::kNoRoom ? -1 : static_cast<int>(r);
   };
   std::size_t hits = 0, raw_hits = 0, flaps = 0, raw_flaps = 0, truth_changes = 0;
@@ -85,7 +96,14 @@ RoomScore score_rooms(const std::vector<TrackPoint>& track, const EventLog& trut
     if (!is_position_estimate(p.status)) continue;
     double tx = 0, ty = 0;
     if (!tt.at(p.t_s, &tx, &ty)) continue;
-    const int want = room_at(tx, ty), raw = room_at(p.x_m, p.y_m);
+    while (next_floor < truth_floors.size() && truth_floors[next_floor].first <= p.t_s) {
+      truth_floor = truth_floors[next_floor++].second;
+    }
+    at_floor = truth_floor;
+    const int want = room_at(tx, ty);
+    at_floor = p.has_floor ? p.floor : truth_floor;
+    const int raw = room_at(p.x_m, p.y_m);
+    at_floor = truth_floor;
     if (out.n == 0) t0 = p.t_s;
     t1 = p.t_s;
     ++out.n;
@@ -111,6 +129,7 @@ RoomScore score_rooms(const std::vector<TrackPoint>& track, const EventLog& trut
         const RoomAdvert& a = (*adverts)[k];
         if (a.rssi_dbm > best && a.beacon < site.beacons.size()) {
           best = a.rssi_dbm;
+          at_floor = site.beacons[a.beacon].floor;  // the strongest beacon's room, on its floor
           base = room_at(site.beacons[a.beacon].x_m, site.beacons[a.beacon].y_m);
         }
       }

@@ -83,17 +83,30 @@ EngineSite::EngineSite(const Site& site) : beacons_(site.beacons.size()) {
     }
     std::size_t at = 0;
     for (const SiteRoom& r : site.rooms) {
-      polygons.push_back({Span<const Vec2>(room_vertices_.data() + at, r.polygon.size())});
+      polygons.push_back({Span<const Vec2>(room_vertices_.data() + at, r.polygon.size()), r.floor});
       at += r.polygon.size();
     }
     const Span<const fusion::RoomPolygon> view(polygons.data(), polygons.size());
     constexpr std::size_t kMaxCells = std::size_t{1} << 26;
-    if (fusion::room_grid_size(view, kMaxCells, &room_grid_) != Status::kOk) {
+    fusion::RoomGrid box;
+    if (fusion::room_grid_size(view, kMaxCells, &box) != Status::kOk) {
       throw std::runtime_error(site.path + ": the rooms span too large an area for the room raster");
     }
-    room_cells_.assign(static_cast<std::size_t>(room_grid_.cols) * room_grid_.rows, fusion::kNoRoom);
-    (void)fusion::rasterise_rooms(view, Span<std::uint8_t>(room_cells_.data(), room_cells_.size()), &room_grid_);
-    info_.rooms = &room_grid_;
+    // A multi-floor site: one raster per floor, so rooms of different floors that overlap in
+    // x, y are told apart by the walker's floor (each particle's, in the particle filter).
+    int lo = 0, hi = 0;
+    site.floor_range(&lo, &hi);
+    const bool per_floor = site.multi_floor();
+    const std::size_t n = per_floor ? static_cast<std::size_t>(hi - lo + 1) : 1;
+    room_cells_.assign(n, std::vector<std::uint8_t>(static_cast<std::size_t>(box.cols) * box.rows, fusion::kNoRoom));
+    room_grids_.assign(n, box);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::int32_t floor = lo + static_cast<std::int32_t>(k);
+      (void)fusion::rasterise_rooms(view, Span<std::uint8_t>(room_cells_[k].data(), room_cells_[k].size()),
+                                    &room_grids_[k], per_floor ? &floor : nullptr);
+    }
+    info_.rooms = room_grids_.data();
+    info_.room_grids = n;
   }
 }
 

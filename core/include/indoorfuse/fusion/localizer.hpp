@@ -73,6 +73,9 @@ struct SiteInfo {
   /// The rooms' raster (room_map.hpp; the caller's, null: none): each estimate then carries
   /// the room it is in, held by a RoomTracker so that it does not flap at a wall.
   const RoomGrid* rooms = nullptr;
+  /// How many rasters `rooms` points to: 1 (one plan for every floor), or one per floor of a
+  /// multi-floor site (each with its floor; room_grid_of picks the walker's).
+  std::size_t room_grids = 1;
   /// A multi-floor site: the floors a walker may be on (beacons carry their own floor). The
   /// particle filter modes then keep a floor per particle (the buffers' floor array), moved by
   /// the barometer, and weigh each beacon through the floors between.

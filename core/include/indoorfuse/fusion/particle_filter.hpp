@@ -230,6 +230,9 @@ class ParticleFilter {
   /// The posterior's mass in each of rooms.rooms rooms (`mass`, that many entries; the rest is
   /// outside every room): one raster lookup and one weight per particle.
   void room_mass(const RoomGrid& rooms, Real* mass) const;
+  /// The same over one raster per floor (`grids`, n of them, all numbering the same rooms):
+  /// each particle is looked up in its own floor's raster.
+  void room_mass(const RoomGrid* grids, std::size_t n, Real* mass) const;
 
   /// Systematic resampling now, whatever the policy.
   [[nodiscard]] Status resample_now();

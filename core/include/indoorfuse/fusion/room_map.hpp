@@ -31,6 +31,7 @@ constexpr Real kRoomCellM = Real(0.25);
 /// A room's outline: vertices in order (closed implicitly), in the caller's array.
 struct RoomPolygon {
   Span<const Vec2> vertices;
+  std::int32_t floor = 0;
 };
 
 struct RoomGrid {
@@ -39,6 +40,8 @@ struct RoomGrid {
   std::uint32_t rows = 0;
   Span<const std::uint8_t> room;  ///< cols x rows, row-major.
   std::size_t rooms = 0;          ///< Rooms rasterised (indices 0 .. rooms - 1).
+  /// The floor this raster is of (a multi-floor site has one raster per floor, same box).
+  std::int32_t floor = 0;
 
   bool empty() const { return rooms == 0; }
   /// The room at p, or kNoRoom (also off the grid).
@@ -60,8 +63,21 @@ bool nearest_room_point(const RoomGrid& grid, Vec2 p, Real max_m, Vec2* q);
 /// kNonFiniteInput; kCapacityExceeded above max_cells cells.
 [[nodiscard]] Status room_grid_size(Span<const RoomPolygon> rooms, std::size_t max_cells, RoomGrid* grid);
 
-/// Fills `cells` (grid.cols x grid.rows bytes) and sets grid->room and grid->rooms.
-[[nodiscard]] Status rasterise_rooms(Span<const RoomPolygon> rooms, Span<std::uint8_t> cells, RoomGrid* grid);
+/// Fills `cells` (grid.cols x grid.rows bytes) and sets grid->room and grid->rooms. With
+/// `only_floor`, only that floor's rooms are drawn (each keeps its index in `rooms`, so the
+/// rasters of a multi-floor site share one numbering) and grid->floor is set to it.
+[[nodiscard]] Status rasterise_rooms(Span<const RoomPolygon> rooms, Span<std::uint8_t> cells, RoomGrid* grid,
+                                     const std::int32_t* only_floor = nullptr);
+
+/// The raster of `floor` among `n` rasters (one per floor, or a single one for every floor).
+inline const RoomGrid* room_grid_of(const RoomGrid* grids, std::size_t n, std::int32_t floor) {
+  if (grids == nullptr || n == 0) return nullptr;
+  if (n == 1) return grids;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (grids[k].floor == floor) return &grids[k];
+  }
+  return nullptr;
+}
 
 struct RoomTrackerConfig {
   Real switch_margin = Real(0.2);    ///< Another room must lead the published one by this much.

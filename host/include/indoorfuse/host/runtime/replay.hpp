@@ -34,8 +34,9 @@ class EngineSite {
   std::vector<std::uint32_t> wall_cell_first_, wall_cell_items_;
   std::vector<std::uint8_t> wall_clearance_;
   std::vector<Vec2> room_vertices_;
-  std::vector<std::uint8_t> room_cells_;
-  fusion::RoomGrid room_grid_;
+  /// One raster per floor of a multi-floor site (one for every floor otherwise), same box.
+  std::vector<std::vector<std::uint8_t>> room_cells_;
+  std::vector<fusion::RoomGrid> room_grids_;
   fusion::WallMap wall_map_;
   fusion::SiteInfo info_;
   bool uncalibrated_ = false;
