@@ -76,7 +76,10 @@ int run_site(const SiteOptions& opt) {
         std::memcpy(beacons[i].id, id.data(), id.size());
         beacons[i].info = engine_site.info().beacons[i];
       }
-      std::vector<std::uint8_t> bytes(fusion::site_image_size(h.beacons, fusion::site_image_config_entries(), h.walls));
+      bool floors = false;
+      for (const fusion::SiteImageBeacon& b : beacons) floors = floors || b.info.floor != 0;
+      std::vector<std::uint8_t> bytes(
+          fusion::site_image_size(h.beacons, fusion::site_image_config_entries(), h.walls, floors));
       std::size_t written = 0;
       const Status st = fusion::encode_site_image(h, beacons.data(), bytes.data(), bytes.size(), &written, walls.data());
       if (st != Status::kOk) throw host::InputError(opt.compile, 0, std::string("cannot encode the site: ") + to_string(st));
@@ -91,7 +94,7 @@ int run_site(const SiteOptions& opt) {
     std::ifstream in(opt.inspect, std::ios::binary);
     if (!in) throw host::InputError(opt.inspect, 0, "cannot open file");
     const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (bytes.size() > fusion::site_image_size(0xFFFF, 0xFFFF, std::size_t{1} << 24)) {
+    if (bytes.size() > fusion::site_image_size(0xFFFF, 0xFFFF, std::size_t{1} << 24, true)) {
       throw host::InputError(opt.inspect, 0, "too large for a site image");
     }
     fusion::SiteImageHeader h;
@@ -125,6 +128,7 @@ int run_site(const SiteOptions& opt) {
                               {"z_m", b.info.height_m}, {"rssi_at_1m_dbm", b.info.model.rssi_at_1m_dbm},
                               {"path_loss_exponent", b.info.model.exponent},
                               {"shadowing_sigma_db", b.info.model.shadowing_sigma_db}});
+      if (h.has_floors) j["beacons"].back()["floor"] = b.info.floor;
     }
     if (opt.json) {
       std::cout << host::json_text(j) << "\n";

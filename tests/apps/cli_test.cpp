@@ -842,6 +842,22 @@ TEST(Cli, SiteCompilesToAnImageTheInspectorReadsBack) {
   EXPECT_NE(r.out.find("longer than 39 bytes"), std::string::npos) << r.out;
 }
 
+TEST(Cli, AMultiFloorSiteCompilesWithItsBeaconsFloors) {
+  const std::string site = write_temp("floors_site.json", R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0},
+    {"id": "b", "x_m": 4, "y_m": 0, "floor": 1}, {"id": "c", "x_m": 0, "y_m": 4, "floor": -1}]})");
+  const std::string bin = indoorfuse::test::temp_dir() + "floors_site.bin";
+  std::filesystem::remove(bin);
+  Result r = run_cli("site --compile " + site + " --out " + bin);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = run_cli_stdout("site --inspect " + bin + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["beacons"].size(), 3u);
+  EXPECT_EQ(j["beacons"][0]["floor"], 0);
+  EXPECT_EQ(j["beacons"][1]["floor"], 1);
+  EXPECT_EQ(j["beacons"][2]["floor"], -1);
+}
+
 TEST(Cli, BenchSpeedReportsMrptBothWaysOrNeither) {
   // The MRPT comparison is there in both numerics (as shipped, and MRPT's framework with
   // indoorfuse's numerics) when the build found libmrpt-dev, and null in both without it.

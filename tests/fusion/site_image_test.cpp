@@ -184,3 +184,46 @@ TEST(SiteImage, WallsMakeAVersionTwoImageThatRoundTrips) {
 
 }  // namespace
 }  // namespace indoorfuse::fusion
+
+namespace indoorfuse::fusion {
+namespace {
+
+TEST(SiteImage, BeaconsFloorsMakeAVersionThreeImageThatRoundTrips) {
+  auto b = three();
+  b[1].info.floor = 1;
+  b[2].info.floor = -2;
+  const WallSegment walls[1] = {{{5, 0}, {5, Real(2.5)}}};
+  SiteImageHeader hdr = header();
+  hdr.walls = 1;
+  std::vector<std::uint8_t> bytes(site_image_size(3, site_image_config_entries(), 1, true));
+  std::size_t n = 0;
+  ASSERT_EQ(encode_site_image(hdr, b.data(), bytes.data(), bytes.size(), &n, walls), Status::kOk);
+  ASSERT_EQ(n, bytes.size());
+  EXPECT_EQ(bytes[4], kSiteImageVersionFloors);
+  EXPECT_EQ(bytes[8], 7);  // bounds, walls and floors
+  SiteImageHeader h;
+  SiteImageBeacon out[3];
+  WallSegment got[1];
+  ASSERT_EQ(decode_site_image(bytes.data(), n, &h, out, 3, got, 1), Status::kOk);
+  EXPECT_TRUE(h.has_floors);
+  EXPECT_EQ(out[0].info.floor, 0);
+  EXPECT_EQ(out[1].info.floor, 1);
+  EXPECT_EQ(out[2].info.floor, -2);
+  EXPECT_EQ(got[0].b_m.y, Real(2.5));
+  EXPECT_EQ(dump(h.config), dump(hdr.config));
+  // Floors without the version (or the version without floors) are refused, and so is a floor
+  // outside a byte.
+  std::vector<std::uint8_t> bad = bytes;
+  bad[4] = kSiteImageVersionWalls;
+  EXPECT_EQ(decode_site_image(bad.data(), n, &h, out, 3, got, 1), Status::kInvalidArgument);
+  b[2].info.floor = 300;
+  EXPECT_EQ(encode_site_image(hdr, b.data(), bytes.data(), bytes.size(), &n, walls), Status::kInvalidArgument);
+  // A one-floor site stays at its version: no floors block.
+  b[1].info.floor = b[2].info.floor = 0;
+  std::vector<std::uint8_t> plain(site_image_size(3, site_image_config_entries(), 1));
+  ASSERT_EQ(encode_site_image(hdr, b.data(), plain.data(), plain.size(), &n, walls), Status::kOk);
+  EXPECT_EQ(plain[4], kSiteImageVersionWalls);
+}
+
+}  // namespace
+}  // namespace indoorfuse::fusion

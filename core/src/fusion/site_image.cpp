@@ -184,17 +184,23 @@ Status encode_site_image(const SiteImageHeader& h, const SiteImageBeacon* beacon
   if (h.beacons > 0xFFFF || (h.beacons > 0 && !beacons) || !out || !written) return Status::kInvalidArgument;
   if (h.walls > 0xFFFFFFFFu || (h.walls > 0 && !walls)) return Status::kInvalidArgument;
   const std::size_t entries = site_image_config_entries();
-  const std::size_t size = site_image_size(h.beacons, entries, h.walls);
+  bool floors = false;
+  for (std::size_t i = 0; i < h.beacons; ++i) {
+    if (beacons[i].info.floor < -128 || beacons[i].info.floor > 127) return Status::kInvalidArgument;
+    floors = floors || beacons[i].info.floor != 0;
+  }
+  const std::size_t size = site_image_size(h.beacons, entries, h.walls, floors);
   if (capacity < size) return Status::kCapacityExceeded;
   if (!finite(h.bounds_min_m.x) || !finite(h.bounds_min_m.y) || !finite(h.bounds_max_m.x) || !finite(h.bounds_max_m.y)) {
     return Status::kNonFiniteInput;
   }
   std::memset(out, 0, size);
   std::memcpy(out, "IFSI", 4);
-  // Without walls the image is version 1, which every reader so far reads.
-  put_u16(out + 4, h.walls > 0 ? kSiteImageVersionWalls : kSiteImageVersion);
+  // Without walls or floors the image is version 1, which every reader so far reads; with walls
+  // and no floors version 2, which readers since the walls read.
+  put_u16(out + 4, floors ? kSiteImageVersionFloors : h.walls > 0 ? kSiteImageVersionWalls : kSiteImageVersion);
   put_u16(out + 6, static_cast<std::uint16_t>(h.beacons));
-  out[8] = static_cast<std::uint8_t>((h.has_bounds ? 1 : 0) | (h.walls > 0 ? 2 : 0));
+  out[8] = static_cast<std::uint8_t>((h.has_bounds ? 1 : 0) | (h.walls > 0 ? 2 : 0) | (floors ? 4 : 0));
   put_u16(out + 10, static_cast<std::uint16_t>(entries));
   put_u32(out + 12, static_cast<std::uint32_t>(h.walls));
   put_f32(out + 24, h.bounds_min_m.x);
@@ -221,7 +227,11 @@ Status encode_site_image(const SiteImageHeader& h, const SiteImageBeacon* beacon
       put_f32(wall_bytes + i * kSiteImageWallBytes + 4 * k, v[k]);
     }
   }
-  Writer w{wall_bytes + h.walls * kSiteImageWallBytes};
+  std::uint8_t* const floor_bytes = wall_bytes + h.walls * kSiteImageWallBytes;
+  for (std::size_t i = 0; floors && i < h.beacons; ++i) {
+    floor_bytes[i] = static_cast<std::uint8_t>(static_cast<std::int8_t>(beacons[i].info.floor));
+  }
+  Writer w{floor_bytes + (floors ? (h.beacons + 3) / 4 * 4 : 0)};
   LocalizerConfig config = h.config;
   visit_config(config, w);
   put_u32(out + size - 4, crc32(out, size - 4));
@@ -233,12 +243,16 @@ Status decode_site_image(const std::uint8_t* data, std::size_t size, SiteImageHe
                          std::size_t capacity, WallSegment* walls, std::size_t wall_capacity) {
   if (!data || !h || size < site_image_size(0, 0) || std::memcmp(data, "IFSI", 4) != 0) return Status::kInvalidArgument;
   const std::uint16_t version = get_u16(data + 4);
-  if (version != kSiteImageVersion && version != kSiteImageVersionWalls) return Status::kInvalidArgument;
+  if (version != kSiteImageVersion && version != kSiteImageVersionWalls && version != kSiteImageVersionFloors) {
+    return Status::kInvalidArgument;
+  }
   const std::size_t n = get_u16(data + 6);
   const std::size_t entries = get_u16(data + 10);
-  const std::size_t n_walls = version == kSiteImageVersionWalls ? get_u32(data + 12) : 0;
+  const std::size_t n_walls = version >= kSiteImageVersionWalls ? get_u32(data + 12) : 0;
+  const bool floors = (data[8] & 4) != 0;
   if (((data[8] & 2) != 0) != (n_walls > 0)) return Status::kInvalidArgument;
-  if (n_walls > (size / kSiteImageWallBytes) || size != site_image_size(n, entries, n_walls)) {
+  if (floors != (version == kSiteImageVersionFloors)) return Status::kInvalidArgument;
+  if (n_walls > (size / kSiteImageWallBytes) || size != site_image_size(n, entries, n_walls, floors)) {
     return Status::kInvalidArgument;
   }
   if (crc32(data, size - 4) != get_u32(data + size - 4)) return Status::kInvalidArgument;
@@ -248,9 +262,11 @@ Status decode_site_image(const std::uint8_t* data, std::size_t size, SiteImageHe
   out.beacons = n;
   out.walls = n_walls;
   out.has_bounds = (data[8] & 1) != 0;
+  out.has_floors = floors;
   const std::uint8_t* const wall_bytes = data + kSiteImageHeaderBytes + n * kSiteImageBeaconBytes;
+  const std::uint8_t* const floor_bytes = wall_bytes + n_walls * kSiteImageWallBytes;
   // The config: the preset of its mode, then every entry this build knows.
-  Reader r{wall_bytes + n_walls * kSiteImageWallBytes, entries};
+  Reader r{floor_bytes + (floors ? (n + 3) / 4 * 4 : 0), entries};
   std::uint64_t mode = 0;
   if (!r.find("mode", 0, kEnum, &mode) || mode > static_cast<std::uint64_t>(Mode::kBest)) return Status::kInvalidConfig;
   out.config = LocalizerConfig::preset(static_cast<Mode>(mode));
@@ -278,6 +294,7 @@ Status decode_site_image(const std::uint8_t* data, std::size_t size, SiteImageHe
     b.info.position_m = {v[0], v[1]};
     b.info.height_m = v[2];
     b.info.model = {v[3], v[4], v[5]};
+    b.info.floor = floors ? static_cast<std::int8_t>(floor_bytes[i]) : 0;
     if (b.info.model.validate() != Status::kOk) return Status::kInvalidConfig;
     beacons[i] = b;
   }

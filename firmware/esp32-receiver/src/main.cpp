@@ -142,7 +142,7 @@ BootSite load_site() {
   static fusion::SiteImageBeacon image_beacons[kMaxSiteBeacons];
   static fusion::BeaconInfo infos[kMaxSiteBeacons];
   static const char* ids[kMaxSiteBeacons];
-  static std::uint8_t bytes[fusion::site_image_size(kMaxSiteBeacons, 256, 256)];
+  static std::uint8_t bytes[fusion::site_image_size(kMaxSiteBeacons, 256, 256, true)];
   BootSite out;
   File f = SD.open("/site.bin", FILE_READ);
   if (f) {
@@ -156,7 +156,12 @@ BootSite load_site() {
       for (std::size_t i = 0; i < h.beacons; ++i) {
         infos[i] = image_beacons[i].info;
         ids[i] = image_beacons[i].id;
+        // A multi-floor site: the floors its beacons are on (each particle then keeps a floor).
+        const std::int32_t f = infos[i].floor;
+        out.site.min_floor = i == 0 ? f : (f < out.site.min_floor ? f : out.site.min_floor);
+        out.site.max_floor = i == 0 ? f : (f > out.site.max_floor ? f : out.site.max_floor);
       }
+      out.site.has_floors = out.site.max_floor > out.site.min_floor;
       out.site.beacons = Span<const fusion::BeaconInfo>(infos, h.beacons);
       out.site.has_bounds = h.has_bounds;
       out.site.bounds_min_m = h.bounds_min_m;
