@@ -246,10 +246,11 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
     for (std::size_t k = 0; k < legs; ++k) {
       const Waypoint& a = sc.path[k];
       const Waypoint& b = sc.path[(k + 1) % sc.path.size()];
-      for (const SiteWall& w : sc.site.walls) {
+      for (const SiteWall& wall : sc.site.walls) {
         const bool through = fusion::segments_cross(
             {static_cast<Real>(a.x_m), static_cast<Real>(a.y_m)}, {static_cast<Real>(b.x_m), static_cast<Real>(b.y_m)},
-            {static_cast<Real>(w.x1_m), static_cast<Real>(w.y1_m)}, {static_cast<Real>(w.x2_m), static_cast<Real>(w.y2_m)});
+            {static_cast<Real>(wall.x1_m), static_cast<Real>(wall.y1_m)},
+            {static_cast<Real>(wall.x2_m), static_cast<Real>(wall.y2_m)});
         if (through) {
           throw InputError(path, 0, "path leg " + std::to_string(k + 1) + " (point " + std::to_string(k + 1) + " to " +
                                         std::to_string((k + 1) % sc.path.size() + 1) +
