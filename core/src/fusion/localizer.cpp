@@ -325,10 +325,10 @@ void Localizer::keep_walkable(const Vec2* from, Output* out) {
   if (from != nullptr && config_.walkable.walls && site_.walls != nullptr && !site_.walls->empty()) {
     p = site_.walls->constrain(*from, p, config_.walkable.wall_margin_m);
   }
-  const RoomGrid* rooms = room_grid_of(site_.rooms, site_.room_grids, walker_floor());
-  if (config_.walkable.room_snap_m > 0 && rooms != nullptr && !rooms->empty()) {
+  if (config_.walkable.room_snap_m > 0 && site_.rooms != nullptr) {
+    const RoomGrid* rooms = room_grid_of(site_.rooms, site_.room_grids, walker_floor());
     Vec2 q;
-    if (nearest_room_point(*rooms, p, config_.walkable.room_snap_m, &q)) p = q;
+    if (rooms != nullptr && !rooms->empty() && nearest_room_point(*rooms, p, config_.walkable.room_snap_m, &q)) p = q;
   }
   if (p.x == out->position_m.x && p.y == out->position_m.y) return;
   out->position_m = p;
