@@ -63,8 +63,12 @@ int run_site(const SiteOptions& opt) {
       h.bounds_min_m = engine_site.info().bounds_min_m;
       h.bounds_max_m = engine_site.info().bounds_max_m;
       h.config = cfg;
-      const fusion::WallMap* wall_map = engine_site.info().walls;
-      const Span<const fusion::WallSegment> walls = wall_map ? wall_map->walls() : Span<const fusion::WallSegment>();
+      // Every wall of the site (the image has no walls' floors: one plan on the MCU).
+      std::vector<fusion::WallSegment> walls;
+      for (const host::SiteWall& w : site.walls) {
+        walls.push_back({{static_cast<Real>(w.x1_m), static_cast<Real>(w.y1_m)},
+                         {static_cast<Real>(w.x2_m), static_cast<Real>(w.y2_m)}});
+      }
       h.walls = walls.size();
       std::vector<fusion::SiteImageBeacon> beacons(site.beacons.size());
       for (std::size_t i = 0; i < site.beacons.size(); ++i) {

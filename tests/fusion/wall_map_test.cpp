@@ -527,3 +527,42 @@ TEST(WallStorage, BuildsInFixedArraysAndRefusesWhatDoesNotFit) {
 
 }  // namespace
 }  // namespace indoorfuse::fusion
+
+namespace indoorfuse::fusion {
+namespace {
+
+TEST(ParticleFloors, EachParticleKeepsToItsOwnFloorsWalls) {
+  // Floor 1 has a wall at x = 5 where floor 0 has none: a cloud on both floors stepping east
+  // across x = 5 keeps only its floor-0 particles beyond the wall.
+  const std::vector<WallSegment> none = {{{50, 50}, {51, 50}}};  // far away: floor 0 is open here
+  const std::vector<WallSegment> wall = {{{5, -10}, {5, 10}}};
+  const BuiltMap floor0(none), floor1(wall);
+  const WallMap maps[2] = {floor0.map, floor1.map};
+  auto storage = std::make_unique<ParticleStorage<2000>>();
+  ParticleFilterConfig cfg;
+  cfg.particles = 2000;
+  cfg.step_length_sigma_m = Real(0.01);
+  cfg.heading_sigma_rad = Real(0.01);
+  ParticleFilter pf(cfg, storage->buffers());
+  ASSERT_EQ(pf.set_floors(two_floors(), 0), Status::kOk);
+  pf.set_walls(maps, 2);
+  ASSERT_EQ(pf.reset_uniform({Real(4.2), -1}, {Real(4.6), 1}), Status::kOk);  // both floors, mixed
+  ASSERT_EQ(pf.predict_step(Real(1.5), 0), Status::kOk);
+  ASSERT_EQ(pf.resample_now(), Status::kOk);
+  std::size_t east_floor0 = 0, east_floor1 = 0;
+  for (std::size_t i = 0; i < pf.size(); ++i) {
+    if (storage->x_m[i] <= 5) continue;
+    (storage->floor[i] == 0 ? east_floor0 : east_floor1) += 1;
+  }
+  EXPECT_GT(east_floor0, 1500u);
+  EXPECT_EQ(east_floor1, 0u) << "floor 1's particles do not walk through floor 1's wall";
+  // All on floor 1 (one floor: the shortcut path): none gets through.
+  ASSERT_EQ(pf.set_floors(two_floors(), 1), Status::kOk);
+  ASSERT_EQ(pf.reset({Real(4.4), 0}, Real(0.2)), Status::kOk);
+  const std::uint32_t before = pf.diagnostics().wall_crossings;
+  ASSERT_EQ(pf.predict_step(Real(1.5), 0), Status::kOk);
+  EXPECT_EQ(pf.diagnostics().wall_crossings - before, 2000u);
+}
+
+}  // namespace
+}  // namespace indoorfuse::fusion

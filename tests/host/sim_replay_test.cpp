@@ -803,7 +803,24 @@ TEST(Site, FloorsOfBeaconsAndTheFloorsListRoundTripAndBadOnesAreNamed) {
   const Site back = parse_site_text(site_to_json(s), "back.json");
   EXPECT_EQ(back.beacons[1].floor, 2);
   EXPECT_EQ(back.floors.size(), 2u);
+  // Walls with a floor: on a multi-floor site, one map per floor (a wall without a floor is on
+  // every floor's).
+  const Site walled = parse_site_text(
+      R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0}, {"id": "b", "x_m": 1, "y_m": 0, "floor": 1}],
+          "walls": [{"x1_m": 5, "y1_m": 0, "x2_m": 5, "y2_m": 4, "attenuation_db": 6, "floor": 1},
+                    {"x1_m": 0, "y1_m": 9, "x2_m": 9, "y2_m": 9, "attenuation_db": 6}]})",
+      "walled.json");
+  ASSERT_TRUE(walled.walls[0].floor.has_value());
+  EXPECT_EQ(*walled.walls[0].floor, 1);
+  EXPECT_EQ(*parse_site_text(site_to_json(walled), "back.json").walls[0].floor, 1);
+  const EngineSite es(walled);
+  ASSERT_EQ(es.info().wall_maps, 2u);
+  EXPECT_EQ(es.info().walls[0].walls().size(), 1u);  // floor 0: the wall of every floor
+  EXPECT_EQ(es.info().walls[1].walls().size(), 2u);
+  EXPECT_FALSE(es.info().walls[0].crosses({4, 2}, {6, 2}));
+  EXPECT_TRUE(es.info().walls[1].crosses({4, 2}, {6, 2}));
   for (const char* bad : {R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0, "floor": 1.5}]})",
+                          R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0}], "walls": [{"x1_m": 0, "y1_m": 0, "x2_m": 1, "y2_m": 0, "attenuation_db": 1, "floor": "x"}]})",
                           R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0}], "floors": [{"name": "x"}]})",
                           R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0}], "floors": [{"id": 0}, {"id": 0}]})",
                           R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0}], "floors": [{"id": 0}, {"id": 40}]})"}) {

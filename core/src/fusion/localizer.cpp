@@ -215,7 +215,7 @@ Localizer::Localizer(const LocalizerConfig& config, const SiteInfo& site, Partic
       pf_(config.pf, particles, site.has_bounds, site.bounds_min_m, site.bounds_max_m),
       room_tracker_(config.rooms),
       floor_tracker_(config.floors) {
-  pf_.set_walls(site.walls);
+  pf_.set_walls(site.walls, site.wall_maps);
   init_status_ = config.validate(particles.capacity);
   if (back_end_ == BackEnd::kPf && particles.capacity == 0) init_status_ = Status::kInvalidConfig;
   if (site.beacons.size() > 0 && site.beacons.data() == nullptr) init_status_ = Status::kInvalidConfig;
@@ -322,8 +322,11 @@ void Localizer::publish(Timestamp t, const Output& out) {
 void Localizer::keep_walkable(const Vec2* from, Output* out) {
   if (!out->publish) return;
   Vec2 p = out->position_m;
-  if (from != nullptr && config_.walkable.walls && site_.walls != nullptr && !site_.walls->empty()) {
-    p = site_.walls->constrain(*from, p, config_.walkable.wall_margin_m);
+  if (from != nullptr && config_.walkable.walls && site_.walls != nullptr) {
+    // The walker's floor's walls (a multi-floor site may have a map per floor).
+    const std::int32_t k = site_.wall_maps > 1 ? walker_floor() - site_.min_floor : 0;
+    const WallMap& walls = k >= 0 && static_cast<std::size_t>(k) < site_.wall_maps ? site_.walls[k] : site_.walls[0];
+    if (!walls.empty()) p = walls.constrain(*from, p, config_.walkable.wall_margin_m);
   }
   if (config_.walkable.room_snap_m > 0 && site_.rooms != nullptr) {
     const RoomGrid* rooms = room_grid_of(site_.rooms, site_.room_grids, walker_floor());

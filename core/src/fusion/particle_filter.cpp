@@ -119,6 +119,19 @@ void ParticleFilter::spread(Vec2 centre, Real radius, bool keep_states) {
   }
 }
 
+void ParticleFilter::set_walls(const WallMap* walls, std::size_t n) {
+  bool any = false;
+  for (std::size_t k = 0; walls != nullptr && k < n; ++k) any = any || !walls[k].empty();
+  walls_ = any ? walls : nullptr;
+  wall_maps_ = any ? n : 0;
+}
+
+const WallMap* ParticleFilter::walls_of(std::int32_t floor) const {
+  if (wall_maps_ <= 1 || !floors_) return walls_;
+  const std::int32_t k = floor - floor_model_.min_floor;
+  return k >= 0 && static_cast<std::size_t>(k) < wall_maps_ ? &walls_[k] : walls_;
+}
+
 Status FloorModel::validate() const {
   if (!(min_floor <= max_floor) || max_floor - min_floor >= kMaxSpan) return Status::kInvalidConfig;
   if (min_floor < -128 || max_floor > 127) return Status::kInvalidConfig;
@@ -480,6 +493,10 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
     // Block by block: the block's old positions, its prediction, then each particle's move
     // against the walls.
     Real old_x[kWallBlock], old_y[kWallBlock];
+    // Every particle on one floor (or one map for all): that floor's map, with its clearance
+    // shortcut. Particles on different floors with a map per floor: each its own floor's map.
+    const bool per_particle = floors_ && floors_mixed_ && wall_maps_ > 1;
+    const WallMap& step_map = *walls_of(floors_common_);
     std::size_t crossed = 0;
     Real lost = 0;  // the crossing particles' share of the posterior
     const bool was_uniform = uniform_;
@@ -496,8 +513,8 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
       // move, without a clearance grid). The cell arithmetic vectorises; the byte loads do not.
       std::uint32_t near[kWallBlock];
       std::size_t n_near = 0;
-      const WallClearance& cl = walls_->clearance();
-      if (cl.cols == 0) {
+      const WallClearance& cl = step_map.clearance();
+      if (cl.cols == 0 || per_particle) {
         for (std::size_t k = 0; k < count; ++k) near[k] = static_cast<std::uint32_t>(k);
         n_near = count;
       } else {
@@ -526,7 +543,8 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
       }
       for (std::size_t j = 0; j < n_near; ++j) {
         const std::size_t k = near[j], i = b + k;
-        if (!walls_->crosses_indexed({old_x[k], old_y[k]}, {p_.x_m[i], p_.y_m[i]})) continue;
+        const Vec2 from{old_x[k], old_y[k]}, to{p_.x_m[i], p_.y_m[i]};
+        if (per_particle ? !walls_of(p_.floor[i])->crosses(from, to) : !step_map.crosses_indexed(from, to)) continue;
         if (was_uniform) {
           if (crossed == 0) {
             for (std::size_t q = 0; q < n_; ++q) p_.log_weight[q] = 0;  // the scratch becomes weights

@@ -81,8 +81,14 @@ class SiteParser {
       for (const json& w : walls) {
         if (!w.is_object()) fail(line, "each wall must be an object");
         SiteWall wall{number(w, "x1_m", line), number(w, "y1_m", line), number(w, "x2_m", line),
-                      number(w, "y2_m", line), number(w, "attenuation_db", line)};
+                      number(w, "y2_m", line), number(w, "attenuation_db", line), std::nullopt};
         if (wall.attenuation_db < 0) fail(line, "wall attenuation_db must be >= 0");
+        if (w.contains("floor")) {
+          if (!w["floor"].is_number_integer() || w["floor"].get<long long>() < -128 || w["floor"].get<long long>() > 127) {
+            fail(line, "a wall's \"floor\" must be an integer in [-128, 127]");
+          }
+          wall.floor = w["floor"].get<int>();
+        }
         site.walls.push_back(wall);
       }
     }
@@ -259,6 +265,7 @@ std::string site_to_json(const Site& site) {
     for (const SiteWall& w : site.walls) {
       j["walls"].push_back({{"x1_m", w.x1_m}, {"y1_m", w.y1_m}, {"x2_m", w.x2_m}, {"y2_m", w.y2_m},
                             {"attenuation_db", w.attenuation_db}});
+      if (w.floor) j["walls"].back()["floor"] = *w.floor;
     }
   }
   if (!site.rooms.empty()) {
@@ -286,6 +293,9 @@ void Site::floor_range(int* lo, int* hi) const {
   for (const SiteFloor& f : floors) take(f.id);
   for (const SiteBeacon& b : beacons) take(b.floor);
   for (const SiteRoom& r : rooms) take(r.floor);
+  for (const SiteWall& w : walls) {
+    if (w.floor) take(*w.floor);
+  }
   if (!any) *lo = *hi = 0;
 }
 

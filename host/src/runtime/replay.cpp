@@ -22,6 +22,40 @@
 
 namespace indoorfuse::host {
 
+namespace {
+
+/// The map over index->walls (empty: an empty map), its index and clearance in index's arrays.
+template <class Index>
+fusion::WallMap build_wall_map(const std::string& path, Index* index) {
+  if (index->walls.empty()) return fusion::WallMap();
+  const Span<const fusion::WallSegment> walls(index->walls.data(), index->walls.size());
+  fusion::WallGrid grid;
+  std::size_t items = 0;
+  // A site file's walls are finite (load_site checks), and a grid of 2 m cells over a
+  // building is small; a site kilometres wide is refused here rather than allocated.
+  constexpr std::size_t kMaxCells = std::size_t{1} << 24;
+  if (fusion::wall_index_size(walls, static_cast<Real>(kWallCellM), kMaxCells, &grid, &items) != Status::kOk) {
+    throw std::runtime_error(path + ": the walls span too large an area for the wall index (" +
+                             std::to_string(kMaxCells) + " cells of " + std::to_string(kWallCellM) + " m)");
+  }
+  index->cell_first.assign(grid.cells() + 1, 0);
+  index->cell_items.assign(items, 0);
+  (void)fusion::build_wall_index(walls, grid, Span<std::uint32_t>(index->cell_first.data(), index->cell_first.size()),
+                                 Span<std::uint32_t>(index->cell_items.data(), index->cell_items.size()));
+  fusion::WallMap map(walls, grid, Span<const std::uint32_t>(index->cell_first.data(), index->cell_first.size()),
+                      Span<const std::uint32_t>(index->cell_items.data(), index->cell_items.size()));
+  fusion::WallClearance clearance;
+  clearance.origin_m = grid.origin_m;
+  fusion::wall_clearance_size(grid, &clearance.cols, &clearance.rows);
+  index->clearance.assign(static_cast<std::size_t>(clearance.cols) * clearance.rows, 0);
+  (void)map.build_clearance(Span<std::uint8_t>(index->clearance.data(), index->clearance.size()));
+  clearance.clearance_cm = Span<const std::uint8_t>(index->clearance.data(), index->clearance.size());
+  map.set_clearance(clearance);
+  return map;
+}
+
+}  // namespace
+
 EngineSite::EngineSite(const Site& site) : beacons_(site.beacons.size()) {
   for (std::size_t i = 0; i < site.beacons.size(); ++i) {
     const SiteBeacon& b = site.beacons[i];
@@ -47,34 +81,25 @@ EngineSite::EngineSite(const Site& site) : beacons_(site.beacons.size()) {
     info_.bounds_max_m = {static_cast<Real>(site.bounds->max_x_m), static_cast<Real>(site.bounds->max_y_m)};
   }
   if (!site.walls.empty()) {
-    for (const SiteWall& w : site.walls) {
-      walls_.push_back({{static_cast<Real>(w.x1_m), static_cast<Real>(w.y1_m)},
-                        {static_cast<Real>(w.x2_m), static_cast<Real>(w.y2_m)}});
+    // A multi-floor site whose walls say their floor: one map per floor (its walls and those
+    // of every floor); otherwise one map for all.
+    bool wall_floors = false;
+    for (const SiteWall& w : site.walls) wall_floors = wall_floors || w.floor.has_value();
+    const bool per_floor = wall_floors && info_.has_floors;
+    const std::size_t n = per_floor ? static_cast<std::size_t>(info_.max_floor - info_.min_floor + 1) : 1;
+    for (std::size_t k = 0; k < n; ++k) {
+      auto index = std::make_unique<WallIndex>();
+      const int floor = info_.min_floor + static_cast<int>(k);
+      for (const SiteWall& w : site.walls) {
+        if (per_floor && w.floor && *w.floor != floor) continue;
+        index->walls.push_back({{static_cast<Real>(w.x1_m), static_cast<Real>(w.y1_m)},
+                                {static_cast<Real>(w.x2_m), static_cast<Real>(w.y2_m)}});
+      }
+      wall_maps_.push_back(build_wall_map(site.path, index.get()));
+      wall_indexes_.push_back(std::move(index));
     }
-    const Span<const fusion::WallSegment> walls(walls_.data(), walls_.size());
-    fusion::WallGrid grid;
-    std::size_t items = 0;
-    // A site file's walls are finite (load_site checks), and a grid of 2 m cells over a
-    // building is small; a site kilometres wide is refused here rather than allocated.
-    constexpr std::size_t kMaxCells = std::size_t{1} << 24;
-    if (fusion::wall_index_size(walls, static_cast<Real>(kWallCellM), kMaxCells, &grid, &items) != Status::kOk) {
-      throw std::runtime_error(site.path + ": the walls span too large an area for the wall index (" +
-                               std::to_string(kMaxCells) + " cells of " + std::to_string(kWallCellM) + " m)");
-    }
-    wall_cell_first_.assign(grid.cells() + 1, 0);
-    wall_cell_items_.assign(items, 0);
-    (void)fusion::build_wall_index(walls, grid, Span<std::uint32_t>(wall_cell_first_.data(), wall_cell_first_.size()),
-                                   Span<std::uint32_t>(wall_cell_items_.data(), wall_cell_items_.size()));
-    wall_map_ = fusion::WallMap(walls, grid, Span<const std::uint32_t>(wall_cell_first_.data(), wall_cell_first_.size()),
-                                Span<const std::uint32_t>(wall_cell_items_.data(), wall_cell_items_.size()));
-    fusion::WallClearance clearance;
-    clearance.origin_m = grid.origin_m;
-    fusion::wall_clearance_size(grid, &clearance.cols, &clearance.rows);
-    wall_clearance_.assign(static_cast<std::size_t>(clearance.cols) * clearance.rows, 0);
-    (void)wall_map_.build_clearance(Span<std::uint8_t>(wall_clearance_.data(), wall_clearance_.size()));
-    clearance.clearance_cm = Span<const std::uint8_t>(wall_clearance_.data(), wall_clearance_.size());
-    wall_map_.set_clearance(clearance);
-    info_.walls = &wall_map_;
+    info_.walls = wall_maps_.data();
+    info_.wall_maps = n;
   }
   if (!site.rooms.empty()) {
     std::vector<fusion::RoomPolygon> polygons;

@@ -110,6 +110,7 @@ void simulate_radio(const Scenario& sc, Walker& walker, Random& r, std::vector<L
         const double facing = std::cos(std::atan2(dy, dx) - heading);
         if (facing < 0) rssi += rad.body_loss_db * facing;  // body between walker and beacon
         for (const SiteWall& wall : sc.site.walls) {
+          if (wall.floor && *wall.floor != std::lround(p.level)) continue;  // another floor's wall
           if (segments_cross(x, y, beacon.x_m, beacon.y_m, wall)) rssi -= wall.attenuation_db;
         }
         if (slabs > 0) rssi -= slabs * rad.floor_loss_db + slab_offset[b];

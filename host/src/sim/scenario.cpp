@@ -247,6 +247,7 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
       const Waypoint& a = sc.path[k];
       const Waypoint& b = sc.path[(k + 1) % sc.path.size()];
       for (const SiteWall& wall : sc.site.walls) {
+        if (wall.floor && *wall.floor != a.floor && *wall.floor != b.floor) continue;  // another floor's
         const bool through = fusion::segments_cross(
             {static_cast<Real>(a.x_m), static_cast<Real>(a.y_m)}, {static_cast<Real>(b.x_m), static_cast<Real>(b.y_m)},
             {static_cast<Real>(wall.x1_m), static_cast<Real>(wall.y1_m)},

@@ -130,7 +130,7 @@ class PfBackEnd {
   /// The cloud over [lo, hi] (a start nobody knows); returns its estimate.
   const ParticleEstimate& reset_uniform(Vec2 lo_m, Vec2 hi_m);
   /// The site's walls (when config.site_walls; the map must outlive the back end).
-  void set_walls(const WallMap* walls) { pf_.set_walls(config_.site_walls ? walls : nullptr); }
+  void set_walls(const WallMap* walls, std::size_t n = 1) { pf_.set_walls(config_.site_walls ? walls : nullptr, n); }
   /// A floor per particle (the site's floors; the particle buffers' floor array).
   [[nodiscard]] Status set_floors(const FloorModel& model, std::int32_t start_floor) {
     return pf_.set_floors(model, start_floor);

@@ -70,6 +70,9 @@ struct SiteInfo {
   /// Walls a walker cannot cross (the caller's, like the beacons; null: none). The particle
   /// filter modes with pf.site_walls keep their particles' steps from crossing them.
   const WallMap* walls = nullptr;
+  /// How many maps `walls` points to: 1 (every floor), or one per floor from min_floor to
+  /// max_floor of a multi-floor site (each particle then keeps to its own floor's walls).
+  std::size_t wall_maps = 1;
   /// The rooms' raster (room_map.hpp; the caller's, null: none): each estimate then carries
   /// the room it is in, held by a RoomTracker so that it does not flap at a wall.
   const RoomGrid* rooms = nullptr;

@@ -212,7 +212,10 @@ class ParticleFilter {
   /// Walls the particles' steps may not cross (the caller's map, which must outlive the
   /// filter; null or empty: none). A crossing particle's weight falls by wall_penalty_nats,
   /// and the cloud is resampled when its effective size falls below the ESS threshold.
-  void set_walls(const WallMap* walls) { walls_ = (walls != nullptr && !walls->empty()) ? walls : nullptr; }
+  void set_walls(const WallMap* walls) { set_walls(walls, 1); }
+  /// One map per floor of the filter's floors (set_floors; `n` of them, the first for its
+  /// min_floor): each particle keeps to its own floor's walls. n = 1: one map for every floor.
+  void set_walls(const WallMap* walls, std::size_t n);
 
   /// A floor state per particle (needs the buffers' floor array): every particle starts on
   /// start_floor (clamped to the model's range) and reset_uniform spreads them over the range.
@@ -290,7 +293,10 @@ class ParticleFilter {
   /// FPU computes it on demand), valid until the particles or weights change again.
   ParticleEstimate cached_estimate_;
   bool estimate_cached_ = false;
-  const WallMap* walls_ = nullptr;
+  /// The map for a particle on `floor` (the one map, without floors or with one map).
+  const WallMap* walls_of(std::int32_t floor) const;
+  const WallMap* walls_ = nullptr;  ///< The first map (null: no walls) ...
+  std::size_t wall_maps_ = 0;       ///< ... of this many.
   /// The share of the posterior (as last normalised) that has crossed walls since: the weights
   /// are normalised again when it reaches one half, or by the next update.
   Real wall_mass_lost_ = 0;

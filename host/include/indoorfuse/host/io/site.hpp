@@ -37,6 +37,7 @@ struct SiteFloor {
 struct SiteWall {
   double x1_m = 0, y1_m = 0, x2_m = 0, y2_m = 0;
   double attenuation_db = 0;
+  std::optional<int> floor;  ///< The floor it stands on; none: every floor.
 };
 
 /// A named room: its outline (vertices in order, closed implicitly) and floor.

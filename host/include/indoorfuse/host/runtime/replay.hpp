@@ -4,6 +4,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <memory>
 #include <vector>
 
 #include "indoorfuse/fusion/localizer.hpp"
@@ -30,14 +31,19 @@ class EngineSite {
 
  private:
   std::vector<fusion::BeaconInfo> beacons_;
-  std::vector<fusion::WallSegment> walls_;
-  std::vector<std::uint32_t> wall_cell_first_, wall_cell_items_;
-  std::vector<std::uint8_t> wall_clearance_;
+  /// A wall map and the arrays it points into (not moved once built).
+  struct WallIndex {
+    std::vector<fusion::WallSegment> walls;
+    std::vector<std::uint32_t> cell_first, cell_items;
+    std::vector<std::uint8_t> clearance;
+  };
+  /// One index for every floor, or one per floor of a multi-floor site whose walls have floors.
+  std::vector<std::unique_ptr<WallIndex>> wall_indexes_;
+  std::vector<fusion::WallMap> wall_maps_;
   std::vector<Vec2> room_vertices_;
   /// One raster per floor of a multi-floor site (one for every floor otherwise), same box.
   std::vector<std::vector<std::uint8_t>> room_cells_;
   std::vector<fusion::RoomGrid> room_grids_;
-  fusion::WallMap wall_map_;
   fusion::SiteInfo info_;
   bool uncalibrated_ = false;
 };
