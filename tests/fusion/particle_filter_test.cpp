@@ -221,6 +221,47 @@ TEST(ParticleFilter, TheLanePredictionHasTheSerialPredictionsStatistics) {
   }
 }
 
+double bias_sd(const ParticleFilter& pf) {
+  double m = 0, m2 = 0;
+  for (std::size_t i = 0; i < pf.size(); ++i) {
+    const double b = static_cast<double>(pf.buffers().heading_bias_rad[i]);
+    m += b;
+    m2 += b * b;
+  }
+  m /= static_cast<double>(pf.size());
+  return std::sqrt(m2 / static_cast<double>(pf.size()) - m * m);
+}
+
+TEST(ParticleFilter, TheHeadingBiasWalksWithTheTurnsNotTheStraightSteps) {
+  // No per-step walk, 0.2 rad of bias walk per radian turned: 100 straight steps leave the
+  // bias spread as the reset drew it; four right-angle turns
+  // add 0.2 * pi / 2 each in quadrature, sd sqrt(0.1^2 + 4 (0.2 pi / 2)^2) = 0.637 rad. The
+  // headings are given on both sides of the +-pi seam: the turn is the wrapped difference.
+  constexpr double kPiD = 3.14159265358979323846;
+  ParticleFilterConfig cfg = noiseless_config();
+  cfg.estimate_heading_bias = true;
+  cfg.heading_bias_init_sigma_rad = Real(0.1);
+  cfg.heading_bias_walk_rad = 0;
+  cfg.heading_bias_turn_walk = Real(0.2);
+  Fixture f;
+  ParticleFilter pf(cfg, f.storage->buffers());
+  ASSERT_EQ(pf.reset({0, 0}, 0), Status::kOk);
+  const double start = bias_sd(pf);
+  EXPECT_NEAR(start, 0.1, 0.01);
+  for (int k = 0; k < 100; ++k) ASSERT_EQ(pf.predict_step(Real(0.7), Real(3.1)), Status::kOk);
+  EXPECT_NEAR(bias_sd(pf), start, 1e-6);
+  const double headings[4] = {3.1 + kPiD / 2 - 2 * kPiD, 3.1 - 2 * kPiD, 3.1 - kPiD / 2, 3.1};
+  for (double h : headings) ASSERT_EQ(pf.predict_step(Real(0.7), static_cast<Real>(h)), Status::kOk);
+  const double turned = 0.2 * kPiD / 2;
+  const double expected = std::sqrt(start * start + 4 * turned * turned);
+  EXPECT_NEAR(bias_sd(pf), expected, 5 * expected / std::sqrt(2.0 * kN));
+  // A reset forgets the last heading: the first step after it adds no turn.
+  ASSERT_EQ(pf.reset({0, 0}, 0), Status::kOk);
+  const double again = bias_sd(pf);
+  ASSERT_EQ(pf.predict_step(Real(0.7), Real(0)), Status::kOk);
+  EXPECT_NEAR(bias_sd(pf), again, 1e-6);
+}
+
 TEST(ParticleFilter, WeightsSumToOneAfterEveryUpdate) {
   Fixture f;
   ParticleFilterConfig cfg;

@@ -118,9 +118,11 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
       pf.resample = ResamplePolicy::kEssBelow;
       pf.estimate_heading_bias = true;
       pf.heading_bias_init_sigma_rad = Real(0.15);
-      // The DMP's heading error grows at every turn (gyro scale error), so the bias state must be
-      // free to follow it: 0.05 rad per step.
-      pf.heading_bias_walk_rad = Real(0.05);
+      // An integrated heading's error grows at every turn (the gyro's scale error), hardly while
+      // walking straight: the bias walks 0.075 rad per radian turned beside 0.01 rad per step
+      // (docs/decisions/0015-turn-driven-heading-bias.md).
+      pf.heading_bias_walk_rad = Real(0.01);
+      pf.heading_bias_turn_walk = Real(0.075);
       pf.estimate_step_scale = true;
       pf.step_scale_init_sigma = Real(0.15);
       pf.step_scale_walk = Real(0.004);

@@ -6,6 +6,7 @@
 
 #include "indoorfuse/base/capacity.hpp"
 #include "indoorfuse/base/fast_math.hpp"
+#include "indoorfuse/base/quaternion.hpp"
 #include "particle_filter_internal.hpp"
 
 namespace indoorfuse::fusion {
@@ -68,7 +69,8 @@ Status ParticleFilterConfig::validate(std::size_t capacity) const {
   if (particles < 1 || particles > capacity) return Status::kInvalidConfig;
   const Real values[] = {init_radius_m, step_length_sigma_m, heading_sigma_rad, position_sigma_m,
                          heading_bias_init_sigma_rad, heading_bias_walk_rad, step_scale_init_sigma,
-                         step_scale_walk, recovery_radius_m, rssi_outlier_cap_sigma, wall_penalty_nats};
+                         step_scale_walk, recovery_radius_m, rssi_outlier_cap_sigma, wall_penalty_nats,
+                         heading_bias_turn_walk};
   for (Real v : values) {
     if (!is_finite(v) || v < 0) return Status::kInvalidConfig;
   }
@@ -105,6 +107,7 @@ void ParticleFilter::spread(Vec2 centre, Real radius, bool keep_states) {
   wall_mass_lost_ = 0;
   estimate_cached_ = false;
   if (!keep_states) bias_ref_ = 0;  // fresh biases are centred on zero
+  has_last_step_heading_ = false;
   for (std::size_t i = 0; i < n_; ++i) {
     const Real r = radius * std::sqrt(rng_.uniform());
     const Real a = Real(2) * kPi * rng_.uniform();
@@ -392,7 +395,7 @@ inline void predict_chunk(RngLanes<K>& rng, const ParticleBuffers& p, std::size_
 /// the cloud's mean).
 template <bool kBias, bool kScale, bool kDiffuse>
 Real predict_loop(RngLanes<K>* rng, const ParticleBuffers& p, std::size_t begin, std::size_t end, Real length_m,
-                  Real c0, Real s0, Real bias_ref, const ParticleFilterConfig& cfg) {
+                  Real c0, Real s0, Real bias_ref, Real bias_walk, const ParticleFilterConfig& cfg) {
   const PredictArgs a{length_m,
                       c0,
                       s0,
@@ -400,7 +403,7 @@ Real predict_loop(RngLanes<K>* rng, const ParticleBuffers& p, std::size_t begin,
                       cfg.heading_sigma_rad,
                       cfg.step_length_sigma_m,
                       cfg.position_sigma_m,
-                      cfg.heading_bias_walk_rad,
+                      bias_walk,
                       cfg.step_scale_walk};
   Real bias_sum[K] = {};
   std::size_t i0 = begin;
@@ -469,6 +472,13 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
   const Real ref = bias ? bias_ref_ : Real(0);
   const Real c0 = std::cos(heading_rad + ref);
   const Real s0 = std::sin(heading_rad + ref);
+  Real bias_walk = config_.heading_bias_walk_rad;
+  if (bias && config_.heading_bias_turn_walk > 0 && has_last_step_heading_) {
+    const Real turn = wrap_pi(heading_rad - last_step_heading_) * config_.heading_bias_turn_walk;
+    bias_walk = std::sqrt(bias_walk * bias_walk + turn * turn);
+  }
+  last_step_heading_ = heading_rad;
+  has_last_step_heading_ = true;
   const bool tabulated = !bias && !scale;
   StepTables tables;
   if (tabulated) tables.fill(length_m, c0, s0, config_);
@@ -481,10 +491,10 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
       }
       return 0;
     }
-    if (bias && scale && diffuse) return predict_loop<true, true, true>(&lanes_, p_, begin, end, length_m, c0, s0, ref, config_);
-    if (bias && scale) return predict_loop<true, true, false>(&lanes_, p_, begin, end, length_m, c0, s0, ref, config_);
-    if (bias) return predict_loop<true, false, true>(&lanes_, p_, begin, end, length_m, c0, s0, ref, config_);
-    return predict_loop<false, true, true>(&lanes_, p_, begin, end, length_m, c0, s0, ref, config_);
+    if (bias && scale && diffuse) return predict_loop<true, true, true>(&lanes_, p_, begin, end, length_m, c0, s0, ref, bias_walk, config_);
+    if (bias && scale) return predict_loop<true, true, false>(&lanes_, p_, begin, end, length_m, c0, s0, ref, bias_walk, config_);
+    if (bias) return predict_loop<true, false, true>(&lanes_, p_, begin, end, length_m, c0, s0, ref, bias_walk, config_);
+    return predict_loop<false, true, true>(&lanes_, p_, begin, end, length_m, c0, s0, ref, bias_walk, config_);
   };
   Real bias_total = 0;
   if (walls_ == nullptr) {

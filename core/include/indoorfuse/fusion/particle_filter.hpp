@@ -116,6 +116,10 @@ struct ParticleFilterConfig {
   bool estimate_heading_bias = false;
   Real heading_bias_init_sigma_rad = Real(0.2);
   Real heading_bias_walk_rad = Real(0.005);  ///< Random walk per step.
+  /// Random walk per radian the heading turned since the last step (an integrated heading's
+  /// scale error grows with turning, not with walking straight): each step's bias walk is
+  /// sqrt(heading_bias_walk_rad^2 + (this * |turn|)^2). 0: per step only.
+  Real heading_bias_turn_walk = 0;
   bool estimate_step_scale = false;
   Real step_scale_init_sigma = Real(0.1);
   Real step_scale_walk = Real(0.005);
@@ -289,6 +293,9 @@ class ParticleFilter {
   /// The cloud's mean heading bias after the last prediction: the next prediction rotates
   /// about heading + bias_ref_, so each particle's own angle stays small and on a polynomial.
   Real bias_ref_ = 0;
+  /// The last step's heading (for heading_bias_turn_walk); none after a reset.
+  Real last_step_heading_ = 0;
+  bool has_last_step_heading_ = false;
   /// The estimate as the last normalisation computed it from its weights (on a host; a scalar
   /// FPU computes it on demand), valid until the particles or weights change again.
   ParticleEstimate cached_estimate_;
