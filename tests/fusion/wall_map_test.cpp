@@ -127,6 +127,74 @@ std::vector<WallSegment> room_with_door() {
   return {{{5, 0}, {5, Real(2.5)}}, {{5, Real(3.5)}, {5, 6}}};
 }
 
+/// A floor of 3 x 2.5 m rooms, four by three, each wall with a 0.9 m door, and the outline.
+std::vector<WallSegment> grid_of_rooms() {
+  std::vector<WallSegment> w;
+  const Real door = Real(0.9);
+  for (int c = 0; c <= 4; ++c) {
+    for (int r = 0; r < 3; ++r) {
+      const Real x = Real(3) * static_cast<Real>(c), y0 = Real(2.5) * static_cast<Real>(r);
+      if (c == 0 || c == 4) {
+        w.push_back({{x, y0}, {x, y0 + Real(2.5)}});
+      } else {
+        w.push_back({{x, y0}, {x, y0 + Real(0.8)}});
+        w.push_back({{x, y0 + Real(0.8) + door}, {x, y0 + Real(2.5)}});
+      }
+    }
+  }
+  for (int r = 0; r <= 3; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      const Real y = Real(2.5) * static_cast<Real>(r), x0 = Real(3) * static_cast<Real>(c);
+      if (r == 0 || r == 3) {
+        w.push_back({{x0, y}, {x0 + Real(3), y}});
+      } else {
+        w.push_back({{x0, y}, {x0 + Real(1), y}});
+        w.push_back({{x0 + Real(1) + door, y}, {x0 + Real(3), y}});
+      }
+    }
+  }
+  return w;
+}
+
+TEST(WallMap, TheClearanceShortcutsNeverChangeWhichParticlesCrossed) {
+  // The same cloud walked through the same steps twice, once with the clearance grid (the
+  // start's clearance, then the start's and the end's discs) and once with the index alone:
+  // every particle's weight and the crossing count must come out the same. The cloud covers
+  // the floor and a margin off the grids; the steps go every way, short and long.
+  const BuiltMap fast(grid_of_rooms());
+  const BuiltMap exact(grid_of_rooms(), 2, false);
+  ASSERT_GT(fast.map.clearance().cols, 0u);
+  ASSERT_EQ(exact.map.clearance().cols, 0u);
+  constexpr std::size_t n = 4000;
+  auto s1 = std::make_unique<ParticleStorage<n>>();
+  auto s2 = std::make_unique<ParticleStorage<n>>();
+  ParticleFilterConfig cfg;
+  cfg.particles = n;
+  cfg.estimate_heading_bias = true;
+  cfg.estimate_step_scale = true;
+  cfg.heading_sigma_rad = Real(0.6);
+  cfg.step_length_sigma_m = Real(0.2);
+  cfg.position_sigma_m = Real(0.05);
+  ParticleFilter a(cfg, s1->buffers()), b(cfg, s2->buffers());
+  a.set_walls(&fast.map);
+  b.set_walls(&exact.map);
+  ASSERT_EQ(a.reset({6, Real(3.75)}, Real(8)), Status::kOk);
+  ASSERT_EQ(b.reset({6, Real(3.75)}, Real(8)), Status::kOk);
+  Rng rng(5);
+  for (int k = 0; k < 60; ++k) {
+    const Real length = Real(0.2) + Real(1.6) * rng.uniform();
+    const Real heading = Real(6.2831853) * rng.uniform();
+    ASSERT_EQ(a.predict_step(length, heading), Status::kOk);
+    ASSERT_EQ(b.predict_step(length, heading), Status::kOk);
+    ASSERT_EQ(a.diagnostics().wall_crossings, b.diagnostics().wall_crossings) << "step " << k;
+  }
+  EXPECT_GT(a.diagnostics().wall_crossings, 1000u);
+  for (std::size_t i = 0; i < n; ++i) {
+    ASSERT_EQ(a.buffers().x_m[i], b.buffers().x_m[i]) << i;
+    ASSERT_EQ(a.weight(i), b.weight(i)) << i;
+  }
+}
+
 TEST(WallMap, ParticlesDoNotWalkThroughAWallButPassTheDoor) {
   const BuiltMap m(room_with_door());
   auto storage = std::make_unique<ParticleStorage<2000>>();
