@@ -140,6 +140,11 @@ int run_demo_cli(const DemoCliOptions& opt) {
                     runs, s["seed_protocol"]["mean_m"].get<double>(), seed_range,
                     s["compute_us_per_update"].get<double>());
       }
+      if (methods["best"].contains("fusion_gain")) {
+        const double gain = methods["best"]["fusion_gain"].get<double>();
+        std::printf("  fusion gain %.2f (best's p75 over the better of pdr and lsq; %s)\n", gain,
+                    gain <= 1 ? "fusion helps" : "fusion hurts");
+      }
     }
     std::printf("\nbest = %s\n", j.begin()->at("best")["config"].get<std::string>().c_str());
     if (!opt.report.empty()) std::printf("report -> %s\n", opt.report.c_str());

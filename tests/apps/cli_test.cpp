@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -409,6 +410,12 @@ TEST(Cli, DemoRunsAndPrintsJson) {
     }
   }
   EXPECT_TRUE(j["fc132"]["best"].contains("config"));
+  // The fusion gain: best's p75 over the better of dead reckoning alone and the radio alone.
+  ASSERT_TRUE(j["fc132"]["best"].contains("fusion_gain"));
+  const double single =
+      std::min(j["fc132"]["pdr"]["p75_m"].get<double>(), j["fc132"]["lsq"]["p75_m"].get<double>());
+  EXPECT_NEAR(j["fc132"]["best"]["fusion_gain"].get<double>(), j["fc132"]["best"]["p75_m"].get<double>() / single,
+              1e-9);
   // The seed's protocol: each run scored over its first 200 estimates, so at most 2 x 200
   // errors; the whole walk (about 200 s) has more for every method that publishes per step.
   for (const char* m : {"pdr", "seed-kf", "seed-pf", "best"}) {

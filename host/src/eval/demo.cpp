@@ -198,6 +198,12 @@ nlohmann::json run_demo(const DemoOptions& opt) {
       if (key == "lsq-omega") j["omega_m"] = {omega.x, omega.y};
       scen[key] = j;
     }
+    if (scen.contains("best") && scen.contains("pdr") && scen.contains("lsq")) {
+      // Issue 13's figure: best's p75 over the better single source's (dead reckoning alone,
+      // the radio alone as the seed's LSQ); below 1 the fusion gains.
+      const double single = std::min(scen["pdr"]["p75_m"].get<double>(), scen["lsq"]["p75_m"].get<double>());
+      if (single > 0) scen["best"]["fusion_gain"] = scen["best"]["p75_m"].get<double>() / single;
+    }
     out[name] = scen;
     if (opt.figures) {
       for (const Method& m : methods) {
