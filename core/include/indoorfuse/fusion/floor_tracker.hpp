@@ -9,7 +9,9 @@
 // start_floor with the first smoothed altitude as its level; when the altitude is more than
 // switch_fraction of floor_height_m above (below) the level the floor goes up (down) by one and
 // the level by a storey. While the floor holds, the level follows the altitude with a slow
-// average (level_tracking_s), so that weather drift over an hour does not add up to a storey.
+// average (level_tracking_s, 60 s), so that the weather's drift does not add up to the
+// switching distance between two climbs; a flight of stairs (some 10 s) loses about a sixth of
+// its rise to it (docs/decisions/0016-barometer-level-tracking.md).
 #pragma once
 
 #include <cstdint>
@@ -22,9 +24,9 @@ namespace indoorfuse::fusion {
 
 struct FloorTrackerConfig {
   Real floor_height_m = Real(4);      ///< One storey.
-  Real smoothing_s = Real(2);         ///< The altitude's exponential average.
+  Real smoothing_s = Real(1);         ///< The altitude's exponential average.
   Real switch_fraction = Real(0.6);   ///< Of a storey, from the level, to change floor.
-  Real level_tracking_s = Real(600);  ///< The level's slow average while the floor holds.
+  Real level_tracking_s = Real(60);   ///< The level's slow average while the floor holds.
   std::int32_t start_floor = 0;
   /// A beacon on another floor of a multi-floor site: the first floor between attenuates its
   /// signal by beacon_loss_db, each further one by beacon_loss_extra_db (ITU-R P.1238's office
