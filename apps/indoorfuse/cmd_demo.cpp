@@ -166,9 +166,9 @@ void add_demo_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--runs", opt->runs, "Seeded runs per scenario")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
-  cmd->add_option("--scenario", opt->scenarios,
-                  "Scenarios to run (default: fc132 fc132-nimble fc112 hall-12x12 multi-room museum-hall "
-                  "museum-hall-misplaced)");
+  std::string defaults;  // the list run_demo takes when none is given, named once (demo.hpp)
+  for (const std::string& name : host::DemoOptions{}.scenarios) defaults += (defaults.empty() ? "" : " ") + name;
+  cmd->add_option("--scenario", opt->scenarios, "Scenarios to run (default: " + defaults + ")");
   cmd->add_option("--scenario-dir", opt->dir, "Where scenario names are looked up");
   cmd->add_option("--best-config", opt->best_config, "Engine config JSON to run as `best`");
   cmd->add_option("--report", opt->report,
