@@ -147,7 +147,10 @@ void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
     map_walls = fm.walls.size();
     const EngineSite engine_site(site);
     for (const bool with_map : {true, false}) {
-      fusion::ParticleFilterConfig pc = fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter;
+      // best's filter as the engine runs it on this heading (the rotation vector: magnetic north).
+      fusion::LocalizerConfig best = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+      best.inertial.frame.alignment = orientation::FrameAlignment::kReferenceIsEnu;
+      fusion::ParticleFilterConfig pc = best.effective_pf().filter;
       pc.particles = 5000;
       pc.seed = 1;
       auto storage = std::make_unique<fusion::ParticleStorage<5000>>();

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <type_traits>
 #include <utility>
@@ -64,6 +65,26 @@ TEST(Localizer, ModeNamesRoundTrip) {
   }
   Mode m;
   EXPECT_EQ(parse_mode("nope", &m), Status::kInvalidArgument);
+}
+
+TEST(Localizer, AMagneticallyReferencedHeadingRunsTheFilterWithItsOwnTurnWalk) {
+  LocalizerConfig cfg = LocalizerConfig::preset(Mode::kBest);
+  cfg.pf.filter.heading_bias_turn_walk = Real(0.075);
+  cfg.pf.absolute_heading_turn_walk = Real(0.02);
+  // A gyro-integrated heading (the yaw alignment of a game rotation vector) keeps its own.
+  cfg.inertial.frame.alignment = orientation::FrameAlignment::kYawOnly;
+  EXPECT_EQ(cfg.effective_pf().filter.heading_bias_turn_walk, Real(0.075));
+  // An east-north-up reference is magnetic north: the absolute one, nothing else changed.
+  cfg.inertial.frame.alignment = orientation::FrameAlignment::kReferenceIsEnu;
+  const PfBackEndConfig p = cfg.effective_pf();
+  EXPECT_EQ(p.filter.heading_bias_turn_walk, Real(0.02));
+  EXPECT_EQ(p.filter.heading_bias_walk_rad, cfg.pf.filter.heading_bias_walk_rad);
+  EXPECT_EQ(p.filter.heading_bias_init_sigma_rad, cfg.pf.filter.heading_bias_init_sigma_rad);
+  // A negative or non-finite one is refused like every other parameter.
+  cfg.pf.absolute_heading_turn_walk = Real(-0.01);
+  EXPECT_EQ(cfg.validate(5000), Status::kInvalidConfig);
+  cfg.pf.absolute_heading_turn_walk = std::numeric_limits<Real>::quiet_NaN();
+  EXPECT_EQ(cfg.validate(5000), Status::kInvalidConfig);
 }
 
 TEST(StartPolicy, NamesRoundTripAndDeadReckoningNeedsAKnownStart) {

@@ -331,6 +331,77 @@ TEST(Simulator, RotationVectorDriftsAtTheConfiguredRate) {
   EXPECT_NEAR(drift, 0.5 * M_PI / 180 / 60 * last_t, 2e-3);
 }
 
+// The reported quaternion's yaw minus the true heading's, unwrapped, at each quaternion sample
+// of a level device (body x forward).
+std::vector<double> yaw_errors(const sim::Scenario& sc, std::uint64_t seed) {
+  const auto out = sim::simulate(sc, seed);
+  std::vector<double> errors;
+  double unwrapped = 0, prev = 0;
+  bool first = true;
+  for (const LogEvent& e : out.events) {
+    if (e.type != EventType::kQuat) continue;
+    const double yaw = std::atan2(2 * (e.v[0] * e.v[3] + e.v[1] * e.v[2]), 1 - 2 * (e.v[2] * e.v[2] + e.v[3] * e.v[3]));
+    unwrapped = first ? yaw : unwrapped + std::remainder(yaw - prev, 2 * M_PI);
+    first = false;
+    prev = yaw;
+    errors.push_back(unwrapped);
+  }
+  return errors;
+}
+
+TEST(Simulator, ARotationVectorReferencedToTheFieldDoesNotCollectItsScaleErrorOverTurns) {
+  // Eleven quarter turns with a 5 % gyro scale error: a game rotation vector ends about
+  // 0.05 * 11 pi / 2 = 0.86 rad off; one pulled to magnetic north (the building's field left
+  // undisturbed) ends near the truth and is off only for a few seconds after each turn.
+  sim::Scenario sc = small_walk();
+  sc.imu.initial_yaw_error_deg = 0;
+  sc.imu.quat_noise_rad = 0;
+  sc.imu.yaw_wander_deg = 0;
+  sc.imu.yaw_drift_deg_per_min = 0;
+  sc.imu.quat_tilt_error_deg = 0;
+  sc.imu.device_pitch_deg = 0;
+  sc.imu.tilt_sway_deg = 0;
+  sc.imu.mag_dipoles_per_100m2 = 0;
+  sc.imu.mag_smooth_ut = 0;
+  sc.imu.yaw_scale_error = 0.05;  // sd of the run's draw (the same draw for both: seed 4)
+  const std::vector<double> game_scaled = yaw_errors(sc, 4);
+  sc.imu.quat_mag_time_constant_s = 2;
+  const std::vector<double> magnetic_scaled = yaw_errors(sc, 4);
+  const double game_off = std::fabs((game_scaled.back() - game_scaled.front()) - 11 * M_PI / 2);
+  const double magnetic_off = std::fabs((magnetic_scaled.back() - magnetic_scaled.front()) - 11 * M_PI / 2);
+  EXPECT_GT(game_off, 0.01);  // the draw put some scale error in
+  EXPECT_LT(magnetic_off, 0.25 * game_off + 0.01);
+}
+
+TEST(Simulator, ARotationVectorFollowsTheBuildingsDeflectionOfTheField) {
+  // With steel about, the reported yaw's error is the field's local deflection, smoothed: it
+  // varies along the walk and stays bounded.
+  sim::Scenario sc = small_walk();
+  sc.imu.yaw_scale_error = 0;
+  sc.imu.initial_yaw_error_deg = 0;
+  sc.imu.quat_noise_rad = 0;
+  sc.imu.yaw_drift_deg_per_min = 0;
+  sc.imu.quat_tilt_error_deg = 0;
+  sc.imu.device_pitch_deg = 0;
+  sc.imu.tilt_sway_deg = 0;
+  sc.imu.quat_mag_time_constant_s = 2;
+  sc.imu.mag_dipoles_per_100m2 = 0;
+  sc.imu.mag_smooth_ut = 0;
+  const std::vector<double> clean = yaw_errors(sc, 5);
+  sc.imu.mag_smooth_ut = 6;
+  const std::vector<double> bent = yaw_errors(sc, 5);
+  ASSERT_EQ(clean.size(), bent.size());
+  double largest = 0, sum2 = 0;
+  for (std::size_t k = 0; k < clean.size(); ++k) {
+    const double d = bent[k] - clean[k];
+    largest = std::max(largest, std::fabs(d));
+    sum2 += d * d;
+  }
+  const double rms = std::sqrt(sum2 / static_cast<double>(clean.size()));
+  EXPECT_GT(rms, 0.01);   // the bend moves the heading (6 uT against the Earth's 24 uT horizontal) ...
+  EXPECT_LT(largest, 0.8);  // ... but no further than a field that strong can turn it
+}
+
 // Rotates a body-frame vector into the reference frame of a reported quaternion (w, x, y, z).
 void rotate_by(const double q[4], const double v[3], double out[3]) {
   const double w = q[0], x = q[1], y = q[2], z = q[3];
@@ -446,7 +517,8 @@ TEST(Simulator, ADuplicateFilteringScannerReportsEachBeaconOncePerScan) {
 
 TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
   const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios";
-  for (const char* name : {"fc132", "fc132-nimble", "fc112", "hall-12x12", "multi-room", "office-drift", "two-floor", "tp-b08-sweep"}) {
+  for (const char* name : {"fc132", "fc132-nimble", "fc112", "hall-12x12", "multi-room", "office-drift", "two-floor",
+                           "tp-b08-sweep", "museum-hall", "museum-hall-misplaced", "museum-hall-phone", "fc132-phone"}) {
     EXPECT_NO_THROW((void)sim::load_scenario(name, dir)) << name;
   }
   const std::string walk =
@@ -466,7 +538,11 @@ TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
                {R"("loops": 100000)", "20 km"},
                {R"("loop": 2)", "unknown key 'loop'"},
                {R"("walker": {"cadence": 100})", "walker: unknown key 'cadence'"},
-               {R"("radio": {"duplicate_filter": 1})", "duplicate_filter must be true or false"}};
+               {R"("radio": {"duplicate_filter": 1})", "duplicate_filter must be true or false"},
+               {R"("imu": {"quat_mag_time_constant_s": 0.001})", "imu.quat_mag_time_constant_s"},
+               {R"("engine_config": [1])", "engine_config must be a config object"},
+               {R"("engine_config": {"orientation": {"alignment": "north"}})", "alignment"},
+               {R"("engine_config": {"pf": {"heading_bias_walks": 1}})", "heading_bias_walks"}};
   const std::string good = indoorfuse::test::temp_dir() + "good_scenario.json";
   std::ofstream(good) << "{" << walk << "}";
   EXPECT_NO_THROW((void)sim::load_scenario(good, dir));  // so each case below fails by its extra

@@ -98,7 +98,8 @@ Status PfBackEndConfig::validate(std::size_t particle_capacity) const {
     return Status::kInvalidConfig;
   }
   if (!(fix_sigma_m > 0) || !is_finite(fix_sigma_m) || !(no_imu_walk_m_per_sqrt_s >= 0) ||
-      !is_finite(no_imu_walk_m_per_sqrt_s)) {
+      !is_finite(no_imu_walk_m_per_sqrt_s) || !(absolute_heading_turn_walk >= 0) ||
+      !is_finite(absolute_heading_turn_walk)) {
     return Status::kInvalidConfig;
   }
   return Status::kOk;

@@ -123,6 +123,7 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
       // (docs/decisions/0015-turn-driven-heading-bias.md).
       pf.heading_bias_walk_rad = Real(0.01);
       pf.heading_bias_turn_walk = Real(0.075);
+      c.pf.absolute_heading_turn_walk = Real(0.075);  // decision 0017: not moved
       pf.estimate_step_scale = true;
       pf.step_scale_init_sigma = Real(0.15);
       pf.step_scale_walk = Real(0.004);
@@ -206,6 +207,14 @@ Status Localizer::on_advert(Timestamp t, std::size_t beacon_index, Real rssi_dbm
 }
 
 
+PfBackEndConfig LocalizerConfig::effective_pf() const {
+  PfBackEndConfig p = pf;
+  if (inertial.frame.alignment == orientation::FrameAlignment::kReferenceIsEnu) {
+    p.filter.heading_bias_turn_walk = pf.absolute_heading_turn_walk;
+  }
+  return p;
+}
+
 Localizer::Localizer(const LocalizerConfig& config, const SiteInfo& site, ParticleBuffers particles)
     : config_(config),
       site_(site),
@@ -214,7 +223,7 @@ Localizer::Localizer(const LocalizerConfig& config, const SiteInfo& site, Partic
       radio_(config.radio, site.beacons),
       pdr_(config.pdr),
       kf_(config.kf),
-      pf_(config.pf, particles, site.has_bounds, site.bounds_min_m, site.bounds_max_m),
+      pf_(config.effective_pf(), particles, site.has_bounds, site.bounds_min_m, site.bounds_max_m),
       room_tracker_(config.rooms),
       floor_tracker_(config.floors) {
   pf_.set_walls(site.walls, site.wall_maps);

@@ -58,6 +58,12 @@ EventLog as_log(const sim::SimulationOutput& sim, const std::string& name) {
 
 }  // namespace
 
+/// What the scenario's device needs every engine to know (its engine_config), laid over `cfg`.
+void with_scenario_engine_config(const sim::Scenario& sc, fusion::LocalizerConfig* cfg) {
+  if (sc.engine_config_json.empty()) return;
+  apply_config_json(nlohmann::json::parse(sc.engine_config_json), sc.name + " (engine_config)", cfg);
+}
+
 Site calibrate_site_by_sweep(const sim::Scenario& scenario, const Site& engine_site,
                              std::uint64_t seed) {
   sim::Scenario sweep = scenario;
@@ -115,6 +121,7 @@ nlohmann::json run_demo(const DemoOptions& opt) {
       cfg.trilateration.reference = trilateration::LinearReference::kLastBeacon;
       cfg.trilateration.check_intersections = false;
       cfg.trilateration.residual_gate_z = 0;  // the seed's LSQ: no residual gate
+      with_scenario_engine_config(sc, &cfg);
       ReplayOptions ro;
       const ReplayResult r = replay(as_log(simulated, name), simulated.engine_site, cfg, ro);
       std::vector<Vec2> fixes;
@@ -153,6 +160,7 @@ nlohmann::json run_demo(const DemoOptions& opt) {
           cfg.trilateration.use_omega = key == "lsq-omega";
           cfg.trilateration.omega_m = omega;
         }
+        with_scenario_engine_config(sc, &cfg);
         ReplayOptions ro;
         ro.seed = seed;
         const ReplayResult r =

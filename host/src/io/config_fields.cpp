@@ -316,6 +316,9 @@ std::vector<ConfigField> make_fields() {
   f.push_back(real("pf", "heading_bias_turn_walk",
                    "... and per radian the heading turned since the last step (an integrated heading's scale error).",
                    [](C& c) -> Real& { return c.pf.filter.heading_bias_turn_walk; }));
+  f.push_back(real("pf", "absolute_heading_turn_walk",
+                   "The same for a heading referenced to magnetic north (orientation.alignment enu), used instead.",
+                   [](C& c) -> Real& { return c.pf.absolute_heading_turn_walk; }));
   f.push_back(boolean("pf", "step_scale", "Estimate a step-length scale per particle.",
                       [](C& c) -> bool& { return c.pf.filter.estimate_step_scale; }));
   f.push_back(real("pf", "step_scale_init_sigma", "Its initial spread.", [](C& c) -> Real& { return c.pf.filter.step_scale_init_sigma; }));

@@ -3,6 +3,7 @@
 // fused quaternion (its own yaw reference, drift, gyro scale error, a slow heading wander and a
 // slow tilt error) and the three-axis gyroscope.
 #include <cmath>
+#include <memory>
 
 #include "models.hpp"
 
@@ -96,10 +97,9 @@ class BuildingField {
   std::vector<Dipole> dipoles_;
 };
 
-void simulate_magnetometer(const Scenario& sc, Walker& walker, const DeviceAttitude& attitude, Random& r,
-                           std::vector<LogEvent>* events) {
+void simulate_magnetometer(const Scenario& sc, Walker& walker, const DeviceAttitude& attitude,
+                           const BuildingField& field, Random& r, std::vector<LogEvent>* events) {
   const ImuParams& imu = sc.imu;
-  const BuildingField field(imu, walker, r);
   double hard_iron[3];
   for (double& h : hard_iron) h = r.gaussian(imu.mag_hard_iron_ut);
   const int n = static_cast<int>(walker.duration_s() * imu.mag_rate_hz);
@@ -174,20 +174,47 @@ void simulate_imu(const Scenario& sc, Walker& walker, Random& r, double start_he
     for (int a = 0; a < 3; ++a) meas[a] = scale[a] * f_body[a] + accel_bias[a] + r.gaussian(imu.accel_noise_mps2);
     push(tt, EventType::kAccel, meas[0], meas[1], meas[2], 0);
   }
-  // The fused quaternion: the true orientation seen from the DMP's own yaw reference, with a
-  // heading error (gyro scale error on every turn, drift, a slow wander, noise) and a slow
-  // tilt error, both applied in the world frame.
+  // A magnetically referenced rotation vector needs the building's field (from a stream of its
+  // own, drawn only then, so a game rotation vector simulates what it always did).
+  const bool magnetic_reference = imu.quat_mag_time_constant_s > 0;
+  std::unique_ptr<BuildingField> field;
+  Random rf(magnetic_reference ? static_cast<std::uint64_t>(r.uniform() * 9007199254740992.0) : 0);
+  if (magnetic_reference) field = std::make_unique<BuildingField>(imu, walker, rf);
+  // The fused quaternion. A game rotation vector: the true orientation seen from the DMP's own
+  // yaw reference, with a heading error (gyro scale error on every turn, drift, a slow wander,
+  // noise). A rotation vector: referenced to magnetic north (the map's +y), its yaw error
+  // integrating the gyro's (scale error, drift) and pulled with the time constant towards where
+  // the local field points: a complementary filter's error, bounded by the building's field
+  // rather than growing. Both with a slow tilt error, applied in the world frame.
   const int n_quat = static_cast<int>(duration * imu.quat_rate_hz);
   walker.rewind();
-  double unwrapped = 0, prev_q_yaw = 0;
+  double unwrapped = 0, prev_q_yaw = 0, magnetic_error = 0;
   for (int k = 0; k < n_quat; ++k) {
     const double tt = k / imu.quat_rate_hz;
     const Pose p = walker.pose_at(tt);
     const double yaw_now = attitude.yaw(tt, p);
-    unwrapped = k == 0 ? yaw_now : unwrapped + std::remainder(yaw_now - prev_q_yaw, 2 * kPiD);
+    const double turned = k == 0 ? 0 : std::remainder(yaw_now - prev_q_yaw, 2 * kPiD);
+    unwrapped = k == 0 ? yaw_now : unwrapped + turned;
     prev_q_yaw = yaw_now;
-    const double yaw_error = ref_yaw + (yaw_scale - 1) * (unwrapped - start_heading) + drift_rps * tt + wander.at(tt) +
-                             r.gaussian(imu.quat_noise_rad);
+    double yaw_error = 0;
+    if (magnetic_reference) {
+      // Where the local field's horizontal part points, east of north: the yaw the device
+      // believes north to be at (tilt compensated perfectly).
+      double b[3];
+      field->at(p.x, p.y, b);
+      const double deflection = std::atan2(b[0], b[1]);
+      const double dt = 1 / imu.quat_rate_hz;
+      if (k == 0) {
+        magnetic_error = deflection;
+      } else {
+        magnetic_error += (yaw_scale - 1) * turned + drift_rps * dt;
+        magnetic_error += std::remainder(deflection - magnetic_error, 2 * kPiD) * dt / imu.quat_mag_time_constant_s;
+      }
+      yaw_error = magnetic_error + r.gaussian(imu.quat_noise_rad);
+    } else {
+      yaw_error = ref_yaw + (yaw_scale - 1) * (unwrapped - start_heading) + drift_rps * tt + wander.at(tt) +
+                  r.gaussian(imu.quat_noise_rad);
+    }
     const double ex = tilt_error_x.at(tt) + r.gaussian(imu.quat_noise_rad);
     const double ey = tilt_error_y.at(tt) + r.gaussian(imu.quat_noise_rad);
     const QuatD q = QuatD::axis_angle(0, 0, 1, yaw_error) * QuatD::axis_angle(1, 0, 0, ex) *
@@ -232,7 +259,12 @@ void simulate_imu(const Scenario& sc, Walker& walker, Random& r, double start_he
     // Drawn from a stream of its own (seeded from the run's only when there is a magnetometer,
     // so a scenario without one simulates what it always did).
     Random rm(static_cast<std::uint64_t>(r.uniform() * 9007199254740992.0));
-    simulate_magnetometer(sc, walker, attitude, rm, events);
+    if (field) {
+      simulate_magnetometer(sc, walker, attitude, *field, rm, events);  // the rotation vector's field
+    } else {
+      const BuildingField own(imu, walker, rm);
+      simulate_magnetometer(sc, walker, attitude, own, rm, events);
+    }
   }
 }
 

@@ -5,6 +5,7 @@
 
 #include "indoorfuse/fusion/wall_map.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/io/localizer_config.hpp"
 #include "indoorfuse/host/io/json_reader.hpp"
 #include "indoorfuse/host/sim/simulator.hpp"
 
@@ -41,7 +42,7 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
   if (!j.is_object() || !j.contains("site")) throw InputError(path, 0, "scenario needs a \"site\" object");
   const std::string unknown = first_unknown_key(
       j, {"name", "description", "kind", "site", "engine_exponent", "engine_p0_error_db", "engine_position_error_m", "path",
-          "loops", "sweep", "radio", "walker", "imu", "calibration"});
+          "loops", "sweep", "radio", "walker", "imu", "calibration", "engine_config"});
   if (!unknown.empty()) throw InputError(path, 0, "scenario: unknown key '" + unknown + "'");
   Scenario sc;
   sc.name = j.value("name", name_or_path);
@@ -74,6 +75,13 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
     if (!finite_number(j["engine_position_error_m"], &sc.engine_position_error_m)) {
       throw InputError(path, 0, "engine_position_error_m must be a finite number");
     }
+  }
+  if (j.contains("engine_config")) {
+    if (!j["engine_config"].is_object()) throw InputError(path, 0, "engine_config must be a config object (docs/config.md)");
+    // Refused here, naming the key, rather than at the demo's first run.
+    fusion::LocalizerConfig probe = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+    apply_config_json(j["engine_config"], path + " (engine_config)", &probe);
+    sc.engine_config_json = j["engine_config"].dump();
   }
   if (j.contains("calibration")) {
     read_numbers(j["calibration"], path, "calibration",
@@ -168,7 +176,8 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
                   {"yaw_drift_deg_per_min", &m.yaw_drift_deg_per_min},
                   {"initial_yaw_error_deg", &m.initial_yaw_error_deg}, {"quat_noise_rad", &m.quat_noise_rad},
                   {"yaw_scale_error", &m.yaw_scale_error}, {"yaw_wander_deg", &m.yaw_wander_deg},
-                  {"yaw_wander_corr_s", &m.yaw_wander_corr_s}, {"device_pitch_deg", &m.device_pitch_deg},
+                  {"yaw_wander_corr_s", &m.yaw_wander_corr_s},
+                  {"quat_mag_time_constant_s", &m.quat_mag_time_constant_s}, {"device_pitch_deg", &m.device_pitch_deg},
                   {"device_roll_deg", &m.device_roll_deg}, {"tilt_sway_deg", &m.tilt_sway_deg},
                   {"quat_tilt_error_deg", &m.quat_tilt_error_deg}, {"tilt_error_corr_s", &m.tilt_error_corr_s},
                   {"mag_rate_hz", &m.mag_rate_hz}, {"mag_field_ut", &m.mag_field_ut}, {"mag_dip_deg", &m.mag_dip_deg},
@@ -215,6 +224,8 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
   for (double rate : {m.accel_rate_hz, m.gyro_rate_hz, m.quat_rate_hz}) {
     need(within(rate, 1, 10000), "imu rates in [1, 10000] Hz");
   }
+  need(m.quat_mag_time_constant_s == 0 || within(m.quat_mag_time_constant_s, 0.05, 1e4),
+       "imu.quat_mag_time_constant_s 0 (game rotation vector) or in [0.05, 1e4] s");
   need(m.mag_rate_hz == 0 || within(m.mag_rate_hz, 1, 1000), "imu.mag_rate_hz 0 (none) or in [1, 1000] Hz");
   need(m.pressure_rate_hz == 0 || within(m.pressure_rate_hz, 0.1, 200), "imu.pressure_rate_hz 0 (none) or in [0.1, 200] Hz");
   need(within(m.pressure_noise_hpa, 0, 10) && within(m.pressure_drift_hpa_per_h, 0, 50),

@@ -116,6 +116,11 @@ struct PfBackEndConfig {
   Real no_imu_walk_m_per_sqrt_s = Real(0.7);
   /// Tight coupling: per-beacon offsets, fades and the scan gate (radio_monitor.hpp).
   RadioMonitorConfig monitor{false};
+  /// filter.heading_bias_turn_walk is for a heading integrated from the gyro, whose scale error
+  /// adds up at every turn. A heading referenced to magnetic north (orientation alignment
+  /// "enu", Android's rotation vector) is pulled back to the field after each turn: the filter
+  /// runs with this turn walk instead (docs/decisions/0017-absolute-heading-bias.md).
+  Real absolute_heading_turn_walk = 0;
   [[nodiscard]] Status validate(std::size_t particle_capacity) const;
 };
 

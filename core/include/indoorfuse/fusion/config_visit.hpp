@@ -101,6 +101,7 @@ void visit_config(LocalizerConfig& c, V& v) {
   v.real("pf.heading_bias_init_sigma_rad", 0, c.pf.filter.heading_bias_init_sigma_rad);
   v.real("pf.heading_bias_walk_rad", 0, c.pf.filter.heading_bias_walk_rad);
   v.real("pf.heading_bias_turn_walk", 0, c.pf.filter.heading_bias_turn_walk);
+  v.real("pf.absolute_heading_turn_walk", 0, c.pf.absolute_heading_turn_walk);
   v.flag("pf.step_scale", 0, c.pf.filter.estimate_step_scale);
   v.real("pf.step_scale_init_sigma", 0, c.pf.filter.step_scale_init_sigma);
   v.real("pf.step_scale_walk", 0, c.pf.filter.step_scale_walk);

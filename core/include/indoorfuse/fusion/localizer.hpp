@@ -120,6 +120,11 @@ struct LocalizerConfig {
 
   /// Defaults of a mode (the seed presets are exact). start_m and the site come separately.
   static LocalizerConfig preset(Mode mode);
+
+  /// The pf back end's configuration as the engine runs it: with a magnetically referenced
+  /// heading (inertial.frame.alignment kReferenceIsEnu), filter.heading_bias_turn_walk is
+  /// pf.absolute_heading_turn_walk.
+  [[nodiscard]] PfBackEndConfig effective_pf() const;
 };
 
 struct Estimate {

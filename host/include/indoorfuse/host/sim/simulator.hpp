@@ -74,6 +74,11 @@ struct ImuParams {
   double yaw_scale_error = 0.025;     ///< sd of the heading scale factor (gyro scale error).
   double yaw_wander_deg = 1.5;        ///< Slow heading error, not a bias, scale or drift ...
   double yaw_wander_corr_s = 20.0;    ///< ... correlated over this long.
+  /// 0: a game rotation vector (its own yaw reference; the error above). Above 0: a rotation
+  /// vector referenced to magnetic north (Android's TYPE_ROTATION_VECTOR): its yaw error is the
+  /// gyro's pulled towards the building field's local deflection with this time constant (s),
+  /// bounded by the field instead of growing; the wander is left out.
+  double quat_mag_time_constant_s = 0.0;
   /// How the device is carried: "hand" (held in front, bobbing at the step frequency) or
   /// "pocket" (swinging with the leg at the stride frequency, half the step frequency).
   std::string carry = "hand";
@@ -134,6 +139,10 @@ struct Scenario {
   /// sd per axis of the error in the beacon positions the engine is told (a tape survey).
   double engine_position_error_m = 0.1;
   CalibrationParams calibration;
+  /// A config object (docs/config.md) laid over every engine the demo runs on this scenario:
+  /// what the simulated device needs the engine to know (e.g. an ENU-referenced quaternion).
+  /// Empty: none.
+  std::string engine_config_json;
   // pathloss_sweep: distances and readings per distance, per beacon.
   std::vector<double> sweep_distances_m;
   int sweep_readings = 50;
