@@ -349,20 +349,26 @@ std::vector<double> yaw_errors(const sim::Scenario& sc, std::uint64_t seed) {
   return errors;
 }
 
+// A level device whose quaternion errs only in what a test sets after: no initial yaw error,
+// noise, wander, drift or tilt error, and no building steel or bend of the field.
+void quiet_quaternion(sim::Scenario* sc) {
+  sc->imu.initial_yaw_error_deg = 0;
+  sc->imu.quat_noise_rad = 0;
+  sc->imu.yaw_wander_deg = 0;
+  sc->imu.yaw_drift_deg_per_min = 0;
+  sc->imu.quat_tilt_error_deg = 0;
+  sc->imu.device_pitch_deg = 0;
+  sc->imu.tilt_sway_deg = 0;
+  sc->imu.mag_dipoles_per_100m2 = 0;
+  sc->imu.mag_smooth_ut = 0;
+}
+
 TEST(Simulator, ARotationVectorReferencedToTheFieldDoesNotCollectItsScaleErrorOverTurns) {
   // Eleven quarter turns with a 5 % gyro scale error: a game rotation vector ends about
   // 0.05 * 11 pi / 2 = 0.86 rad off; one pulled to magnetic north (the building's field left
   // undisturbed) ends near the truth and is off only for a few seconds after each turn.
   sim::Scenario sc = small_walk();
-  sc.imu.initial_yaw_error_deg = 0;
-  sc.imu.quat_noise_rad = 0;
-  sc.imu.yaw_wander_deg = 0;
-  sc.imu.yaw_drift_deg_per_min = 0;
-  sc.imu.quat_tilt_error_deg = 0;
-  sc.imu.device_pitch_deg = 0;
-  sc.imu.tilt_sway_deg = 0;
-  sc.imu.mag_dipoles_per_100m2 = 0;
-  sc.imu.mag_smooth_ut = 0;
+  quiet_quaternion(&sc);
   sc.imu.yaw_scale_error = 0.05;  // sd of the run's draw (the same draw for both: seed 4)
   const std::vector<double> game_scaled = yaw_errors(sc, 4);
   sc.imu.quat_mag_time_constant_s = 2;
@@ -377,16 +383,9 @@ TEST(Simulator, ARotationVectorFollowsTheBuildingsDeflectionOfTheField) {
   // With steel about, the reported yaw's error is the field's local deflection, smoothed: it
   // varies along the walk and stays bounded.
   sim::Scenario sc = small_walk();
+  quiet_quaternion(&sc);
   sc.imu.yaw_scale_error = 0;
-  sc.imu.initial_yaw_error_deg = 0;
-  sc.imu.quat_noise_rad = 0;
-  sc.imu.yaw_drift_deg_per_min = 0;
-  sc.imu.quat_tilt_error_deg = 0;
-  sc.imu.device_pitch_deg = 0;
-  sc.imu.tilt_sway_deg = 0;
   sc.imu.quat_mag_time_constant_s = 2;
-  sc.imu.mag_dipoles_per_100m2 = 0;
-  sc.imu.mag_smooth_ut = 0;
   const std::vector<double> clean = yaw_errors(sc, 5);
   sc.imu.mag_smooth_ut = 6;
   const std::vector<double> bent = yaw_errors(sc, 5);
