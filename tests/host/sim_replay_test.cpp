@@ -14,6 +14,7 @@
 #include "indoorfuse/base/rng.hpp"
 #include "indoorfuse/host/io/event_log.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/eval/demo.hpp"
 #include "indoorfuse/host/eval/scoring.hpp"
 #include "indoorfuse/host/runtime/replay.hpp"
 #include "indoorfuse/host/sim/simulator.hpp"
@@ -555,6 +556,32 @@ TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
       EXPECT_NE(std::string(e.what()).find(c.named), std::string::npos) << c.extra << ": " << e.what();
     }
   }
+}
+
+TEST(Scenario, TheDemoRunsEveryEngineWithTheScenariosEngineConfig) {
+  // museum-hall-phone as shipped (its quaternion east-north-up) and a copy whose engine_config
+  // also flattens the radio's likelihood: best then walks on its steps alone, PDR is untouched.
+  const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios";
+  nlohmann::json sc;
+  std::ifstream(dir + "/museum-hall-phone.json") >> sc;
+  sc["name"] = "phone-flat-radio";
+  sc["engine_config"]["rssi"] = {{"sigma_scale", 100}};
+  const std::string tmp = indoorfuse::test::temp_dir();
+  std::ofstream(tmp + "phone-flat-radio.json") << sc.dump();
+  std::ofstream(tmp + "museum-hall-phone.json") << std::ifstream(dir + "/museum-hall-phone.json").rdbuf();
+  DemoOptions opt;
+  opt.scenarios = {"museum-hall-phone", "phone-flat-radio"};
+  opt.runs = 1;
+  opt.first_seed = 7;
+  opt.scenario_dir = tmp;
+  const nlohmann::json d = run_demo(opt);
+  const nlohmann::json& shipped = d["museum-hall-phone"];
+  const nlohmann::json& flat = d["phone-flat-radio"];
+  EXPECT_EQ(shipped["pdr"]["mean_m"], flat["pdr"]["mean_m"]);
+  EXPECT_NE(shipped["best"]["mean_m"], flat["best"]["mean_m"]);
+  // Read as east-north-up, the phone's quaternion gives a dead-reckoned track that keeps to the
+  // walk (a few metres' mean error, not the tens of a heading off by a constant).
+  EXPECT_LT(shipped["pdr"]["mean_m"].get<double>(), 6.0);
 }
 
 TEST(ScoreTrack, ScoresOkPointsAgainstInterpolatedTruthAndCapsTheCount) {

@@ -56,13 +56,13 @@ EventLog as_log(const sim::SimulationOutput& sim, const std::string& name) {
   return log;
 }
 
-}  // namespace
-
 /// What the scenario's device needs every engine to know (its engine_config), laid over `cfg`.
 void with_scenario_engine_config(const sim::Scenario& sc, fusion::LocalizerConfig* cfg) {
   if (sc.engine_config_json.empty()) return;
   apply_config_json(nlohmann::json::parse(sc.engine_config_json), sc.name + " (engine_config)", cfg);
 }
+
+}  // namespace
 
 Site calibrate_site_by_sweep(const sim::Scenario& scenario, const Site& engine_site,
                              std::uint64_t seed) {
