@@ -10,6 +10,7 @@
 #include "indoorfuse/host/eval/imu_calibration.hpp"
 #include "indoorfuse/host/io/imu_logs.hpp"
 #include "indoorfuse/host/eval/step_counting.hpp"
+#include "indoorfuse/fusion/localizer.hpp"
 #include "indoorfuse/steps/weinberg_calibration.hpp"
 #include "step_options.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
@@ -191,6 +192,7 @@ int run_weinberg(const WeinbergOptions& opt) {
                                   std::to_string(opt.distances_m.size()) + " distances)");
     }
     std::vector<steps::WeinbergSample> samples;
+    std::vector<Real> walk_kappas;
     nlohmann::json walks = nlohmann::json::array();
     for (std::size_t w = 0; w < opt.inputs.size(); ++w) {
       if (!(opt.distances_m[w] > 0)) throw std::invalid_argument("--distance-m must be > 0");
@@ -201,11 +203,20 @@ int run_weinberg(const WeinbergOptions& opt) {
         throw host::InputError(opt.inputs[w], 0, "no steps detected: cannot calibrate kappa");
       }
       const double length = opt.distances_m[w] / static_cast<double>(steps.steps.size());
+      const std::size_t first = samples.size();
       for (const auto& s : steps.steps) {
         samples.push_back({static_cast<Real>(length), s.peak_mps2 - s.trough_mps2});
       }
+      // This walk's own kappa: how much the walks disagree is the step-scale prior's spread.
+      std::vector<steps::KappaCandidate> own(samples.size() - first);
+      Real walk_kappa = 0;
+      if (steps::fit_weinberg_kappa(Span<const steps::WeinbergSample>(samples.data() + first, own.size()),
+                                    Span<steps::KappaCandidate>(own.data(), own.size()), &walk_kappa) != Status::kOk) {
+        throw host::InputError(opt.inputs[w], 0, "no step with a positive swing: cannot calibrate kappa");
+      }
+      walk_kappas.push_back(walk_kappa);
       walks.push_back({{"input", opt.inputs[w]}, {"distance_m", opt.distances_m[w]},
-                       {"steps", steps.steps.size()}, {"step_length_m", length}});
+                       {"steps", steps.steps.size()}, {"step_length_m", length}, {"kappa", walk_kappa}});
     }
     std::vector<steps::KappaCandidate> scratch(samples.size());
     Real kappa = 0;
@@ -215,16 +226,29 @@ int run_weinberg(const WeinbergOptions& opt) {
     if (st != Status::kOk) {
       throw std::invalid_argument(std::string("cannot fit kappa: ") + to_string(st));
     }
+    // With two walks or more: the spread a step-scale state should start with (decision 0018),
+    // the walks' disagreement pooled with best's preset as one walk's worth of prior.
+    Real scale_spread = 0;
+    const bool have_spread =
+        steps::kappa_scale_spread(Span<const Real>(walk_kappas.data(), walk_kappas.size()),
+                                  fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter.step_scale_init_sigma,
+                                  &scale_spread) == Status::kOk;
     if (opt.json) {
       nlohmann::json j;
       j["kappa"] = kappa;
       j["steps"] = samples.size();
       j["walks"] = walks;
+      if (have_spread) j["step_scale_init_sigma"] = scale_spread;
       std::cout << host::json_text(j) << "\n";
     } else {
       std::printf("Weinberg kappa (least absolute deviations, seed eq. 36): %.4f from %zu steps "
                   "in %zu walk(s)\n",
                   static_cast<double>(kappa), samples.size(), walks.size());
+      if (have_spread) {
+        std::printf("The walks' own kappas differ: start a step-scale state with "
+                    "{\"steps\": {\"kappa\": %.4f}, \"pf\": {\"step_scale_init_sigma\": %.4f}}\n",
+                    static_cast<double>(kappa), static_cast<double>(scale_spread));
+      }
     }
     return 0;
   } catch (const std::exception& e) {
@@ -296,7 +320,9 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
   weinberg->add_option("--format", wb->format, "csv, navigine or oxford")
       ->check(CLI::IsMember({"csv", "navigine", "oxford"}))
       ->capture_default_str();
-  weinberg->add_flag("--json", wb->json, "Print JSON (key kappa)");
+  weinberg->add_flag("--json", wb->json,
+                     "Print JSON (keys kappa, steps, walks[] with each walk's own kappa; with two walks or more "
+                     "step_scale_init_sigma)");
   wb->flags.add_to(*weinberg);
   weinberg->callback([wb, &exit_code] { exit_code = run_weinberg(*wb); });
 }

@@ -76,31 +76,49 @@ void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   std::vector<Real> raw_errors, rotated_errors, map_errors, no_map_errors;
   std::size_t map_walls = 0;
   bool have_map = true;
+  // Each trace's Weinberg samples (seed eq. 36 with each step = path length / steps) and its
+  // own kappa, for the pooled fit of the others and the spread between them.
+  std::vector<std::vector<steps::WeinbergSample>> trace_samples(traces.size());
+  std::vector<Real> trace_kappa(traces.size(), Real(0));
+  for (std::size_t j = 0; j < traces.size(); ++j) {
+    const Trace& o = traces[j];
+    double length = 0;
+    for (std::size_t k = 1; k < o.waypoints.size(); ++k) {
+      length += std::hypot(o.waypoints[k][1] - o.waypoints[k - 1][1], o.waypoints[k][2] - o.waypoints[k - 1][2]);
+    }
+    std::vector<const StepRec*> inside;
+    for (const StepRec& s : o.steps) {
+      if (s.t >= o.waypoints.front()[0] && s.t <= o.waypoints.back()[0]) inside.push_back(&s);
+    }
+    for (const StepRec* s : inside) {
+      trace_samples[j].push_back({static_cast<Real>(length / static_cast<double>(inside.size())),
+                                  static_cast<Real>(s->swing)});
+    }
+    std::vector<steps::KappaCandidate> scratch(trace_samples[j].size());
+    (void)steps::fit_weinberg_kappa(
+        Span<const steps::WeinbergSample>(trace_samples[j].data(), trace_samples[j].size()),
+        Span<steps::KappaCandidate>(scratch.data(), scratch.size()), &trace_kappa[j]);
+  }
   for (std::size_t i = 0; i < traces.size(); ++i) {
-    // kappa from the other traces only (seed eq. 36 with each step = path length / steps).
+    // kappa from the other traces only, and how much their own kappas disagree.
     std::vector<steps::WeinbergSample> samples;
+    std::vector<Real> other_kappas;
     for (std::size_t j = 0; j < traces.size(); ++j) {
       if (j == i) continue;
-      const Trace& o = traces[j];
-      double length = 0;
-      for (std::size_t k = 1; k < o.waypoints.size(); ++k) {
-        length += std::hypot(o.waypoints[k][1] - o.waypoints[k - 1][1],
-                             o.waypoints[k][2] - o.waypoints[k - 1][2]);
-      }
-      std::vector<const StepRec*> inside;
-      for (const StepRec& s : o.steps) {
-        if (s.t >= o.waypoints.front()[0] && s.t <= o.waypoints.back()[0]) inside.push_back(&s);
-      }
-      for (const StepRec* s : inside) {
-        samples.push_back({static_cast<Real>(length / static_cast<double>(inside.size())),
-                           static_cast<Real>(s->swing)});
-      }
+      samples.insert(samples.end(), trace_samples[j].begin(), trace_samples[j].end());
+      if (trace_kappa[j] > 0) other_kappas.push_back(trace_kappa[j]);
     }
     std::vector<steps::KappaCandidate> scratch(samples.size());
     Real kappa = Real(0.5309);
     (void)steps::fit_weinberg_kappa(
         Span<const steps::WeinbergSample>(samples.data(), samples.size()),
         Span<steps::KappaCandidate>(scratch.data(), scratch.size()), &kappa);
+    Real kappa_spread = 0;
+    const bool have_spread =
+        steps::kappa_scale_spread(Span<const Real>(other_kappas.data(), other_kappas.size()),
+                                  fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter.step_scale_init_sigma,
+                                  &kappa_spread) ==
+        Status::kOk;
     const Trace& tr = traces[i];
     // Open-loop PDR from the first waypoint; position at each later waypoint's time.
     double x = tr.waypoints[0][1], y = tr.waypoints[0][2];
@@ -153,6 +171,8 @@ void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
       fusion::ParticleFilterConfig pc = best.effective_pf().filter;
       pc.particles = 5000;
       pc.seed = 1;
+      // The step-scale prior as uncertain as the calibration traces disagree (decision 0018).
+      if (have_spread) pc.step_scale_init_sigma = kappa_spread;
       auto storage = std::make_unique<fusion::ParticleStorage<5000>>();
       fusion::ParticleFilter pf(pc, storage->buffers());
       if (with_map) pf.set_walls(engine_site.info().walls);

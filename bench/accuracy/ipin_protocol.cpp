@@ -88,6 +88,17 @@ void ipin_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
     }
     const Real kappa =
         other_swing > 0 ? static_cast<Real>(other_length / other_swing) : Real(0.5309);
+    // How much the other trials' own kappas disagree: best's step-scale prior (decision 0018).
+    std::vector<Real> other_kappas;
+    for (std::size_t j = 0; j < trials.size(); ++j) {
+      if (j != i && swing_sum[j] > 0) other_kappas.push_back(static_cast<Real>(truth_length[j] / swing_sum[j]));
+    }
+    Real kappa_spread = 0;
+    const bool have_spread =
+        steps::kappa_scale_spread(Span<const Real>(other_kappas.data(), other_kappas.size()),
+                                  fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter.step_scale_init_sigma,
+                                  &kappa_spread) ==
+        Status::kOk;
     std::vector<ranging::RssiDistanceSample> samples;
     for (std::size_t j = 0; j < trials.size(); ++j) {
       if (j == i) continue;
@@ -151,6 +162,7 @@ void ipin_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
       fusion::LocalizerConfig cfg = engine_config(mode, kappa);
       // The competition gives each trial's start, floor included.
       if (!mark_floors[i].empty()) cfg.floors.start_floor = mark_floors[i][0];
+      if (have_spread) cfg.pf.filter.step_scale_init_sigma = kappa_spread;
       const ReplayResult r = replay(log, site, cfg, ro);
       const bool best = mode == fusion::Mode::kBest;
       score_at_landmarks(r.track, best ? &fused : &pdr, best ? &fused_m2 : nullptr, best ? &evaal : nullptr);

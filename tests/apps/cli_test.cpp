@@ -496,8 +496,20 @@ TEST(Cli, CalibrateWeinbergRecoversTheStride) {
   // Every step has swing 6 m/s^2, so kappa = (25 / n) / 6^(1/4).
   EXPECT_NEAR(nlohmann::json::parse(r.out)["kappa"].get<double>(), 25.0 / n / std::pow(6.0, 0.25),
               0.01);
+  EXPECT_FALSE(nlohmann::json::parse(r.out).contains("step_scale_init_sigma"));  // one walk: no spread
   EXPECT_EQ(run_cli("calibrate weinberg --input " + p).exit_code, 2);
   EXPECT_EQ(run_cli("calibrate weinberg --input " + p + " --distance-m -3").exit_code, 2);
+  // The same walk said to be 25 m and 30 m long: kappas 20 % apart, pooled with best's prior
+  // (0.15, one degree of freedom) into the step-scale spread of decision 0018.
+  const Result two = run_cli_stdout("calibrate weinberg --input " + p + " --distance-m 25 --input " + p +
+                                    " --distance-m 30 --json");
+  ASSERT_EQ(two.exit_code, 0) << two.out;
+  const auto j = nlohmann::json::parse(two.out);
+  const double k1 = j["walks"][0]["kappa"].get<double>(), k2 = j["walks"][1]["kappa"].get<double>();
+  EXPECT_NEAR(k2 / k1, 30.0 / 25.0, 0.01);
+  const double mean = (k1 + k2) / 2;
+  const double ss = ((k1 - mean) * (k1 - mean) + (k2 - mean) * (k2 - mean)) / (mean * mean);
+  EXPECT_NEAR(j["step_scale_init_sigma"].get<double>(), std::sqrt((0.15 * 0.15 + ss) / 2), 1e-4);
 }
 
 TEST(Cli, CalibrateAccelAndGyroJson) {

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "indoorfuse/base/rng.hpp"
@@ -156,6 +157,35 @@ TEST(Weinberg, LadKappaMatchesABruteForceMinimum) {
   EXPECT_NEAR(kappa, best_k, 2e-3);
   EXPECT_EQ(fit_weinberg_kappa(Span<const WeinbergSample>(), Span<KappaCandidate>(), &kappa),
             Status::kInsufficientData);
+}
+
+TEST(Weinberg, TheScaleSpreadPoolsTheWalksDisagreementWithThePrior) {
+  Real spread = 0;
+  // Two walks that agree exactly: no evidence of spread, but one degree of freedom less than
+  // needed to silence the prior: 0.15 / sqrt(2).
+  const Real agree[] = {Real(0.4), Real(0.4)};
+  ASSERT_EQ(kappa_scale_spread(Span<const Real>(agree, 2), Real(0.15), &spread), Status::kOk);
+  EXPECT_NEAR(spread, 0.15 / std::sqrt(2.0), 1e-6);
+  // Many walks outweigh the prior: 200 kappas with a relative sd of 10 % give about 10 %.
+  Rng rng(11);
+  std::vector<Real> many;
+  for (int i = 0; i < 200; ++i) many.push_back(Real(0.4) * (Real(1) + Real(0.1) * rng.gaussian()));
+  ASSERT_EQ(kappa_scale_spread(Span<const Real>(many.data(), many.size()), Real(0.15), &spread), Status::kOk);
+  EXPECT_NEAR(spread, 0.1, 0.012);
+  // The formula on five walks, by hand: relative deviations from the mean.
+  const Real five[] = {Real(0.387), Real(0.410), Real(0.335), Real(0.319), Real(0.375)};
+  double mean = 0, ss = 0;
+  for (Real k : five) mean += static_cast<double>(k) / 5;
+  for (Real k : five) ss += (static_cast<double>(k) - mean) * (static_cast<double>(k) - mean) / (mean * mean);
+  ASSERT_EQ(kappa_scale_spread(Span<const Real>(five, 5), Real(0.15), &spread), Status::kOk);
+  EXPECT_NEAR(spread, std::sqrt((0.0225 + ss) / 5), 1e-5);
+  // Refused: one walk, a kappa that is not positive, a NaN, a negative prior.
+  EXPECT_EQ(kappa_scale_spread(Span<const Real>(five, 1), Real(0.15), &spread), Status::kInsufficientData);
+  const Real zero[] = {Real(0.4), Real(0)};
+  EXPECT_EQ(kappa_scale_spread(Span<const Real>(zero, 2), Real(0.15), &spread), Status::kInvalidArgument);
+  const Real nan[] = {Real(0.4), std::numeric_limits<Real>::quiet_NaN()};
+  EXPECT_EQ(kappa_scale_spread(Span<const Real>(nan, 2), Real(0.15), &spread), Status::kNonFiniteInput);
+  EXPECT_EQ(kappa_scale_spread(Span<const Real>(agree, 2), Real(-0.1), &spread), Status::kInvalidArgument);
 }
 
 }  // namespace

@@ -33,4 +33,22 @@ Status fit_weinberg_kappa(Span<const WeinbergSample> samples, Span<KappaCandidat
   return Status::kOk;
 }
 
+Status kappa_scale_spread(Span<const Real> per_walk_kappa, Real prior_relative_sd, Real* relative_sd) {
+  const std::size_t n = per_walk_kappa.size();
+  if (n < 2) return Status::kInsufficientData;
+  if (!is_finite(prior_relative_sd)) return Status::kNonFiniteInput;
+  if (prior_relative_sd < 0) return Status::kInvalidArgument;
+  Real mean = 0;
+  for (Real k : per_walk_kappa) {
+    if (!is_finite(k)) return Status::kNonFiniteInput;
+    if (!(k > 0)) return Status::kInvalidArgument;
+    mean += k;
+  }
+  mean /= static_cast<Real>(n);
+  Real ss = 0;  // sum of squared relative deviations: (n - 1) s^2
+  for (Real k : per_walk_kappa) ss += (k - mean) * (k - mean) / (mean * mean);
+  *relative_sd = std::sqrt((prior_relative_sd * prior_relative_sd + ss) / static_cast<Real>(n));
+  return Status::kOk;
+}
+
 }  // namespace indoorfuse::steps

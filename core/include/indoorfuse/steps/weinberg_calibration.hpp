@@ -31,4 +31,16 @@ struct KappaCandidate {
 [[nodiscard]] Status fit_weinberg_kappa(Span<const WeinbergSample> samples,
                                         Span<KappaCandidate> scratch, Real* kappa);
 
+/// How far a new walk's step-length scale may stray from the calibrated kappa: the walks'
+/// own kappas (each fitted on its walk alone) disagree by a relative sample variance s^2 with
+/// n - 1 degrees of freedom; `prior_relative_sd` (what the filter assumes without calibration
+/// walks) counts as one degree more, the conjugate (scaled inverse chi-square) pooling:
+///   sqrt((prior^2 + (n - 1) s^2) / n).
+/// Two walks that agree by chance cannot make the prior vanish, many walks outweigh it. A
+/// filter with a step-scale state starts it with this spread (pf.step_scale_init_sigma) when
+/// its kappa came from such walks (docs/decisions/0018-step-scale-from-the-calibration.md).
+/// kInsufficientData below two walks; kNonFiniteInput; kInvalidArgument (a kappa <= 0 or a
+/// negative prior).
+[[nodiscard]] Status kappa_scale_spread(Span<const Real> per_walk_kappa, Real prior_relative_sd, Real* relative_sd);
+
 }  // namespace indoorfuse::steps
