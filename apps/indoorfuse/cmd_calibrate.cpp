@@ -10,7 +10,6 @@
 #include "indoorfuse/host/eval/imu_calibration.hpp"
 #include "indoorfuse/host/io/imu_logs.hpp"
 #include "indoorfuse/host/eval/step_counting.hpp"
-#include "indoorfuse/fusion/localizer.hpp"
 #include "indoorfuse/steps/weinberg_calibration.hpp"
 #include "step_options.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
@@ -228,26 +227,22 @@ int run_weinberg(const WeinbergOptions& opt) {
     }
     // With two walks or more: the spread a step-scale state should start with (decision 0018),
     // the walks' disagreement pooled with best's preset as one walk's worth of prior.
-    Real scale_spread = 0;
-    const bool have_spread =
-        steps::kappa_scale_spread(Span<const Real>(walk_kappas.data(), walk_kappas.size()),
-                                  fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter.step_scale_init_sigma,
-                                  &scale_spread) == Status::kOk;
+    const std::optional<Real> scale_spread = host::calibrated_step_scale_sigma(walk_kappas);
     if (opt.json) {
       nlohmann::json j;
       j["kappa"] = kappa;
       j["steps"] = samples.size();
       j["walks"] = walks;
-      if (have_spread) j["step_scale_init_sigma"] = scale_spread;
+      if (scale_spread) j["step_scale_init_sigma"] = *scale_spread;
       std::cout << host::json_text(j) << "\n";
     } else {
       std::printf("Weinberg kappa (least absolute deviations, seed eq. 36): %.4f from %zu steps "
                   "in %zu walk(s)\n",
                   static_cast<double>(kappa), samples.size(), walks.size());
-      if (have_spread) {
+      if (scale_spread) {
         std::printf("The walks' own kappas differ: start a step-scale state with "
                     "{\"steps\": {\"kappa\": %.4f}, \"pf\": {\"step_scale_init_sigma\": %.4f}}\n",
-                    static_cast<double>(kappa), static_cast<double>(scale_spread));
+                    static_cast<double>(kappa), static_cast<double>(*scale_spread));
       }
     }
     return 0;

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -113,12 +114,7 @@ void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
     (void)steps::fit_weinberg_kappa(
         Span<const steps::WeinbergSample>(samples.data(), samples.size()),
         Span<steps::KappaCandidate>(scratch.data(), scratch.size()), &kappa);
-    Real kappa_spread = 0;
-    const bool have_spread =
-        steps::kappa_scale_spread(Span<const Real>(other_kappas.data(), other_kappas.size()),
-                                  fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter.step_scale_init_sigma,
-                                  &kappa_spread) ==
-        Status::kOk;
+    const std::optional<Real> scale_sigma = calibrated_step_scale_sigma(other_kappas);
     const Trace& tr = traces[i];
     // Open-loop PDR from the first waypoint; position at each later waypoint's time.
     double x = tr.waypoints[0][1], y = tr.waypoints[0][2];
@@ -172,7 +168,7 @@ void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
       pc.particles = 5000;
       pc.seed = 1;
       // The step-scale prior as uncertain as the calibration traces disagree (decision 0018).
-      if (have_spread) pc.step_scale_init_sigma = kappa_spread;
+      if (scale_sigma) pc.step_scale_init_sigma = *scale_sigma;
       auto storage = std::make_unique<fusion::ParticleStorage<5000>>();
       fusion::ParticleFilter pf(pc, storage->buffers());
       if (with_map) pf.set_walls(engine_site.info().walls);

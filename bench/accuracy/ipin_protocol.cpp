@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -93,12 +94,7 @@ void ipin_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
     for (std::size_t j = 0; j < trials.size(); ++j) {
       if (j != i && swing_sum[j] > 0) other_kappas.push_back(static_cast<Real>(truth_length[j] / swing_sum[j]));
     }
-    Real kappa_spread = 0;
-    const bool have_spread =
-        steps::kappa_scale_spread(Span<const Real>(other_kappas.data(), other_kappas.size()),
-                                  fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter.step_scale_init_sigma,
-                                  &kappa_spread) ==
-        Status::kOk;
+    const std::optional<Real> scale_sigma = calibrated_step_scale_sigma(other_kappas);
     std::vector<ranging::RssiDistanceSample> samples;
     for (std::size_t j = 0; j < trials.size(); ++j) {
       if (j == i) continue;
@@ -162,7 +158,7 @@ void ipin_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
       fusion::LocalizerConfig cfg = engine_config(mode, kappa);
       // The competition gives each trial's start, floor included.
       if (!mark_floors[i].empty()) cfg.floors.start_floor = mark_floors[i][0];
-      if (have_spread) cfg.pf.filter.step_scale_init_sigma = kappa_spread;
+      if (scale_sigma) cfg.pf.filter.step_scale_init_sigma = *scale_sigma;
       const ReplayResult r = replay(log, site, cfg, ro);
       const bool best = mode == fusion::Mode::kBest;
       score_at_landmarks(r.track, best ? &fused : &pdr, best ? &fused_m2 : nullptr, best ? &evaal : nullptr);

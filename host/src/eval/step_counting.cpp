@@ -1,6 +1,8 @@
 #include "indoorfuse/host/eval/step_counting.hpp"
 
 #include "indoorfuse/base/status.hpp"
+#include "indoorfuse/fusion/localizer.hpp"
+#include "indoorfuse/steps/weinberg_calibration.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/fusion/inertial_front_end.hpp"
 
@@ -56,6 +58,16 @@ StepCountResult count_steps(const ImuLog& log, const StepCountOptions& options) 
     }
   }
   return result;
+}
+
+std::optional<Real> calibrated_step_scale_sigma(const std::vector<Real>& per_walk_kappa) {
+  const Real prior = fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter.step_scale_init_sigma;
+  Real spread = 0;
+  if (steps::kappa_scale_spread(Span<const Real>(per_walk_kappa.data(), per_walk_kappa.size()), prior, &spread) !=
+      Status::kOk) {
+    return std::nullopt;
+  }
+  return spread;
 }
 
 }  // namespace indoorfuse::host

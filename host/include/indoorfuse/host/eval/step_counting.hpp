@@ -39,4 +39,9 @@ struct StepCountResult {
 /// Throws InputError for a log the detector refuses (bad config for its rate, bad sample).
 StepCountResult count_steps(const ImuLog& log, const StepCountOptions& options);
 
+/// `best`'s step-scale prior for a walk whose kappa came from calibration walks with these own
+/// kappas: steps::kappa_scale_spread with best's preset spread as the prior (decision 0018).
+/// nullopt below two walks or on a kappa the pooling refuses.
+std::optional<Real> calibrated_step_scale_sigma(const std::vector<Real>& per_walk_kappa);
+
 }  // namespace indoorfuse::host
