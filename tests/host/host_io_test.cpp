@@ -285,6 +285,16 @@ TEST(LocalizerConfigJson, CalibrationFilesPlugInByPath) {
   EXPECT_FLOAT_EQ(c.inertial.gyro_bias_rps.z, 0.003f);
   EXPECT_FLOAT_EQ(c.inertial.steps.detector.weinberg_kappa, 0.47f);
   EXPECT_EQ(config_to_json(c)["imu"]["gyro_bias_rps"][2].get<double>(), 0.003);
+  // One walk leaves the step-scale prior as the preset has it; two or more set it.
+  EXPECT_EQ(c.pf.filter.step_scale_init_sigma, fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter.step_scale_init_sigma);
+  write_temp("cal_kappa2.json", R"({"kappa": 0.41, "steps": 240, "step_scale_init_sigma": 0.08})");
+  const std::string cfg2 = write_temp("with_cal2.json", R"({"calibration": {"weinberg": "indoorfuse_cal_kappa2.json"}})");
+  const fusion::LocalizerConfig c2 = load_localizer_config(cfg2, fusion::Mode::kBest);
+  EXPECT_FLOAT_EQ(c2.inertial.steps.detector.weinberg_kappa, 0.41f);
+  EXPECT_FLOAT_EQ(c2.pf.filter.step_scale_init_sigma, 0.08f);
+  write_temp("cal_kappa_bad.json", R"({"kappa": 0.41, "step_scale_init_sigma": "wide"})");
+  const std::string bad = write_temp("with_cal_bad.json", R"({"calibration": {"weinberg": "indoorfuse_cal_kappa_bad.json"}})");
+  expect_input_error([&] { load_localizer_config(bad, fusion::Mode::kBest); }, {"step_scale_init_sigma"});
   const std::string wrong = write_temp("wrong_cal.json", R"({"calibration": {"accel": "indoorfuse_cal_gyro.json"}})");
   expect_input_error([&] { load_localizer_config(wrong, fusion::Mode::kBest); },
                      {"cal_gyro.json", "calibrate accel --json", "bias_mps2"});

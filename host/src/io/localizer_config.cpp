@@ -26,7 +26,8 @@ std::string where_of(const ConfigField& f) {
 }
 
 /// The `calibration` section: files written by `indoorfuse calibrate ... --json`, by path
-/// (relative to the config file), whose values land in imu.* and steps.kappa.
+/// (relative to the config file), whose values land in imu.*, steps.kappa and (from two
+/// calibration walks or more) pf.step_scale_init_sigma.
 void apply_calibration_files(const json& cal, const std::string& source, LocalizerConfig* c) {
   if (!cal.is_object()) fail(source, "calibration", "must be a JSON object");
   for (auto it = cal.begin(); it != cal.end(); ++it) {
@@ -53,6 +54,11 @@ void apply_calibration_files(const json& cal, const std::string& source, Localiz
       c->inertial.gyro_bias_rps = vec3_of(need("bias_rps", "gyro"), path, "bias_rps");
     } else {
       c->inertial.steps.detector.weinberg_kappa = static_cast<Real>(number(need("kappa", "weinberg"), path, "kappa"));
+      // From two walks or more: how uncertain a new walk's scale is (decision 0018).
+      if (j.contains("step_scale_init_sigma")) {
+        c->pf.filter.step_scale_init_sigma =
+            static_cast<Real>(number(j["step_scale_init_sigma"], path, "step_scale_init_sigma"));
+      }
     }
   }
 }
@@ -196,7 +202,8 @@ std::string config_reference_markdown() {
       << "| key | file from | sets |\n|---|---|---|\n"
       << "| `accel` | `calibrate accel --json` | `imu.accel_bias_mps2`, `imu.accel_matrix` |\n"
       << "| `gyro` | `calibrate gyro --json` | `imu.gyro_bias_rps` |\n"
-      << "| `weinberg` | `calibrate weinberg --json` | `steps.kappa` |\n\n"
+      << "| `weinberg` | `calibrate weinberg --json` | `steps.kappa`; with two walks or more also "
+         "`pf.step_scale_init_sigma` (decision 0018) |\n\n"
       << "Path-loss fits (`calibrate pathloss --json`) belong to each beacon: the site file takes them "
          "by path (`\"calibration\": \"b1.json\"`, docs/site-format.md).\n";
   std::string section = "\x01";
