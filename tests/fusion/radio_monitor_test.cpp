@@ -30,6 +30,49 @@ TEST(ChiSquareQuantile, WilsonHilfertyIsCloseToTheTable) {
 
 BeaconRssi beacon_at(Vec2 anchor, Real rssi) { return {anchor, rssi, {Real(-59), Real(2), Real(4)}, 0}; }
 
+TEST(RadioMonitor, ABeaconMappedMetresOffIsMovedToWhereItsReadingsPutIt) {
+  // The beacon hangs at (3, -2) but the map says (0, 0). A walker circles the mapped spot at
+  // 6 m, its position known to 0.1 m; the readings follow the true distance.
+  const Vec2 mapped{0, 0}, truth{3, -2};
+  const ranging::PathLossModel model{Real(-59), Real(2), Real(4)};
+  const std::size_t index[1] = {5};
+  auto circle = [&](Real prior_m, Vec2* shift, double* last_abs_innovation) {
+    RadioMonitorConfig cfg;
+    cfg.anchor_prior_sigma_m = prior_m;
+    RadioMonitor m(cfg);
+    Rng rng(9);
+    BeaconRssi adjusted[1];
+    double sum = 0;
+    for (int k = 0; k < 600; ++k) {
+      const double angle = 2 * M_PI * k / 120.0;  // five laps
+      const Vec2 at{Real(6 * std::cos(angle)), Real(6 * std::sin(angle))};
+      const Real d = (at - truth).norm();
+      const BeaconRssi heard[1] = {beacon_at(mapped, model.rssi_at_dbm(d) + rng.gaussian(0, 2))};
+      RadioAssessment a;
+      EXPECT_EQ(m.assess(at_s(k), heard, index, at, Mat2::diagonal(Real(0.01), Real(0.01)), true, adjusted, &a),
+                Status::kOk);
+      if (k >= 480) {  // the last lap: the adjusted reading against the adjusted model
+        const Real predicted = model.rssi_at_dbm((at - adjusted[0].anchor_m).norm());
+        sum += std::fabs(static_cast<double>(adjusted[0].rssi_dbm - predicted));
+      }
+    }
+    EXPECT_TRUE(m.beacon_shift(5, shift));
+    *last_abs_innovation = sum / 120;
+  };
+  Vec2 shift;
+  double learned = 0, exact = 0;
+  circle(Real(5), &shift, &learned);
+  EXPECT_NEAR(static_cast<double>(shift.x), 3.0, 1.0);
+  EXPECT_NEAR(static_cast<double>(shift.y), -2.0, 1.0);
+  circle(Real(0), &shift, &exact);  // the map taken as exact: nothing moves
+  EXPECT_EQ(shift.x, 0);
+  EXPECT_EQ(shift.y, 0);
+  // Moved, the beacon's readings fit: the mean absolute residual near the noise's (1.6 dB),
+  // well below what the mapped position leaves even after its offset is learned.
+  EXPECT_LT(learned, 2.5);
+  EXPECT_GT(exact, learned + 1.0);
+}
+
 TEST(RadioMonitor, LearnsAConstantOffsetWhileTheStepsCarryThePosition) {
   RadioMonitorConfig cfg;
   RadioMonitor m(cfg);

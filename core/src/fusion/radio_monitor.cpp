@@ -17,6 +17,7 @@ Status RadioMonitorConfig::validate() const {
   if (!is_finite(gate_z) || !(gate_z > 0)) return Status::kInvalidConfig;
   if (!is_finite(shadowing_corr_m) || !(shadowing_corr_m >= 0)) return Status::kInvalidConfig;
   if (!is_finite(shadowing_max_inflation) || !(shadowing_max_inflation >= 1)) return Status::kInvalidConfig;
+  if (!is_finite(anchor_prior_sigma_m) || !(anchor_prior_sigma_m >= 0)) return Status::kInvalidConfig;
   return Status::kOk;
 }
 
@@ -40,7 +41,20 @@ RadioMonitor::Slot& RadioMonitor::slot_for(std::size_t beacon_index, Timestamp t
   s.beacon_index = beacon_index;
   s.last_t = t;
   s.bias_var_db2 = config_.bias_prior_sigma_db * config_.bias_prior_sigma_db;
+  const Real a2 = config_.anchor_prior_sigma_m * config_.anchor_prior_sigma_m;
+  s.cov[0][0] = s.bias_var_db2;
+  s.cov[1][1] = a2;
+  s.cov[2][2] = a2;
   return s;
+}
+
+bool RadioMonitor::beacon_shift(std::size_t beacon_index, Vec2* shift_m) const {
+  for (const Slot& s : slots_) {
+    if (!s.used || s.beacon_index != beacon_index) continue;
+    if (shift_m) *shift_m = s.shift_m;
+    return true;
+  }
+  return false;
 }
 
 bool RadioMonitor::beacon_offset(std::size_t beacon_index, Real* bias_db, Real* bias_sigma_db) const {
@@ -67,6 +81,7 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
   const Real walk2 = config_.bias_walk_db_per_sqrt_s * config_.bias_walk_db_per_sqrt_s;
   Slot* slot[kMaxHeardBeacons];
   Real innovation[kMaxHeardBeacons], variance[kMaxHeardBeacons];
+  Vec2 slope[kMaxHeardBeacons];  // each reading's dh/dx at the cloud (anchor shifts: H = (1, -slope))
   const std::size_t m = heard.size();
   for (std::size_t j = 0; j < m; ++j) {
     const BeaconRssi& b = heard[j];
@@ -76,9 +91,12 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
     slot[j] = &s;
     const Real dt = static_cast<Real>((t - s.last_t).seconds());
     s.bias_var_db2 += walk2 * (dt > 0 ? dt : Real(0));
+    s.cov[0][0] += walk2 * (dt > 0 ? dt : Real(0));
     s.last_t = t;
     // The calibrated model at the predicted cloud: h(mu) and the linearised spread g' P g.
-    const Real dx = mean_m.x - b.anchor_m.x, dy = mean_m.y - b.anchor_m.y;
+    const bool shifts = learn_offsets && config_.anchor_prior_sigma_m > 0;
+    const Vec2 anchor = shifts ? Vec2{b.anchor_m.x + s.shift_m.x, b.anchor_m.y + s.shift_m.y} : b.anchor_m;
+    const Real dx = mean_m.x - anchor.x, dy = mean_m.y - anchor.y;
     Real dz = b.height_difference_m;
     Real p0 = b.model.rssi_at_1m_dbm;
     if (floors != nullptr) {
@@ -95,7 +113,19 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
     const Real sigma2 = b.model.shadowing_sigma_db * b.model.shadowing_sigma_db;
     // Without inertial motion the cloud comes from these same readings: an offset would absorb
     // the tag's movement, so the model is taken as calibrated (offset 0, no offset variance).
-    const Real offset_var = learn_offsets ? s.bias_var_db2 : Real(0);
+    // The learned parameters' spread at this reading: H Sigma H' with H = (1, -gx, -gy) (the
+    // model's slope in the anchor is minus its slope in the walker's position); the offset's
+    // variance alone without shifts.
+    Real offset_var = learn_offsets ? s.bias_var_db2 : Real(0);
+    if (shifts) {
+      const Real h[3] = {1, -gx, -gy};
+      Real q = 0;
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) q += h[r] * s.cov[r][c] * h[c];
+      }
+      offset_var = q;
+      slope[j] = {gx, gy};
+    }
     const Real offset = learn_offsets ? s.bias_db : Real(0);
     innovation[j] = b.rssi_dbm - offset - predicted;
     variance[j] = position_var + sigma2 + offset_var;
@@ -112,9 +142,26 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
       // The offset's Kalman update, the innovation clipped at 3 sigma.
       Slot& s = *slot[j];
       const Real limit = Real(3) * std::sqrt(variance[j]);
-      const Real gain = s.bias_var_db2 / variance[j];
-      s.bias_db += gain * clamp(innovation[j], -limit, limit);
-      s.bias_var_db2 *= Real(1) - gain;
+      const Real e = clamp(innovation[j], -limit, limit);
+      if (config_.anchor_prior_sigma_m > 0) {
+        // The three-state update: K = Sigma H' / S, Sigma -= K H Sigma.
+        const Real h[3] = {1, -slope[j].x, -slope[j].y};
+        Real sh[3];  // Sigma H'
+        for (int r = 0; r < 3; ++r) sh[r] = s.cov[r][0] * h[0] + s.cov[r][1] * h[1] + s.cov[r][2] * h[2];
+        Real k[3];
+        for (int r = 0; r < 3; ++r) k[r] = sh[r] / variance[j];
+        s.bias_db += k[0] * e;
+        s.shift_m.x += k[1] * e;
+        s.shift_m.y += k[2] * e;
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) s.cov[r][c] -= k[r] * sh[c];
+        }
+        s.bias_var_db2 = s.cov[0][0];
+      } else {
+        const Real gain = s.bias_var_db2 / variance[j];
+        s.bias_db += gain * e;
+        s.bias_var_db2 *= Real(1) - gain;
+      }
       Real sigma2 = heard[j].model.shadowing_sigma_db * heard[j].model.shadowing_sigma_db;
       if (config_.shadowing_corr_m > 0) {
         // The shadowing this reading shares with the beacon's last one used (none for its first).
@@ -132,7 +179,18 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
         s.used_at_m = mean_m;
       }
       adjusted[j].rssi_dbm = heard[j].rssi_dbm - s.bias_db;
-      adjusted[j].model.shadowing_sigma_db = std::sqrt(sigma2 + s.bias_var_db2);
+      if (config_.anchor_prior_sigma_m > 0) {
+        // The corrected anchor, and the parameters' remaining spread at this reading.
+        adjusted[j].anchor_m = {heard[j].anchor_m.x + s.shift_m.x, heard[j].anchor_m.y + s.shift_m.y};
+        const Real h[3] = {1, -slope[j].x, -slope[j].y};
+        Real q = 0;
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) q += h[r] * s.cov[r][c] * h[c];
+        }
+        adjusted[j].model.shadowing_sigma_db = std::sqrt(sigma2 + (q > 0 ? q : Real(0)));
+      } else {
+        adjusted[j].model.shadowing_sigma_db = std::sqrt(sigma2 + s.bias_var_db2);
+      }
     }
   }
   *out = a;

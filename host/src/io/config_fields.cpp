@@ -408,6 +408,10 @@ std::vector<ConfigField> make_fields() {
                    [](C& c) -> Real& { return c.pf.monitor.shadowing_corr_m; }));
   f.push_back(real("radio", "shadowing_max_inflation", "The most that decorrelation scales a reading's variance by.",
                    [](C& c) -> Real& { return c.pf.monitor.shadowing_max_inflation; }));
+  f.push_back(real("radio", "anchor_prior_sigma_m",
+                   "Prior sd of each beacon's mapped position [m]; above 0 each beacon's position is corrected online "
+                   "with its offset (0: the map is exact).",
+                   [](C& c) -> Real& { return c.pf.monitor.anchor_prior_sigma_m; }));
   f.push_back(boolean("walkable", "walls", "kf: a step does not take the estimate through a site wall (it slides along it).",
                       [](C& c) -> bool& { return c.walkable.walls; }));
   f.push_back(real("walkable", "wall_margin_m", "... stopping this far short of the wall [m].",

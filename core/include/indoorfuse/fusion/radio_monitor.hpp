@@ -54,6 +54,12 @@ struct RadioMonitorConfig {
   /// size), at most shadowing_max_inflation.
   Real shadowing_corr_m = 0;
   Real shadowing_max_inflation = Real(16);
+  /// Prior sd (m, per axis) of each beacon's mapped position; 0: the map is taken as exact.
+  /// Above 0 each beacon's slot also learns a position correction with its offset (one
+  /// three-state Kalman filter: offset, east and north shift), from the same innovations
+  /// while the steps carry the position: a beacon mapped metres from where it hangs is moved
+  /// to where its readings put it as the walker passes it from different sides.
+  Real anchor_prior_sigma_m = 0;
 
   [[nodiscard]] Status validate() const;
 };
@@ -89,6 +95,9 @@ class RadioMonitor {
   /// A beacon's learned offset and its standard deviation; false if the monitor holds nothing
   /// for it.
   bool beacon_offset(std::size_t beacon_index, Real* bias_db, Real* bias_sigma_db) const;
+  /// A beacon's learned anchor correction (zero unless anchor_prior_sigma_m > 0); false if the
+  /// monitor holds nothing for it.
+  bool beacon_shift(std::size_t beacon_index, Vec2* shift_m) const;
 
   const RadioMonitorDiagnostics& diagnostics() const { return diag_; }
   void reset();
@@ -100,6 +109,8 @@ class RadioMonitor {
     Timestamp last_t;
     Real bias_db = 0;
     Real bias_var_db2 = 0;
+    Vec2 shift_m;           ///< Learned anchor correction (anchor_prior_sigma_m > 0).
+    Real cov[3][3] = {};    ///< Covariance of (offset, shift x, shift y) when the shift is learned.
     bool has_used_at = false;  ///< used_at holds where its last reading was used.
     Vec2 used_at_m;
   };
