@@ -9,6 +9,15 @@ constexpr Real kTenOverLn10 = Real(4.3429448190325182);  // 10 / ln 10
 
 Real clamp(Real v, Real lo, Real hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
+/// h' C h for a symmetric 3 x 3 C.
+Real quadratic(const Real (&c)[3][3], const Real (&h)[3]) {
+  Real q = 0;
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k) q += h[r] * c[r][k] * h[k];
+  }
+  return q;
+}
+
 }  // namespace
 
 Status RadioMonitorConfig::validate() const {
@@ -40,9 +49,8 @@ RadioMonitor::Slot& RadioMonitor::slot_for(std::size_t beacon_index, Timestamp t
   s.used = true;
   s.beacon_index = beacon_index;
   s.last_t = t;
-  s.bias_var_db2 = config_.bias_prior_sigma_db * config_.bias_prior_sigma_db;
   const Real a2 = config_.anchor_prior_sigma_m * config_.anchor_prior_sigma_m;
-  s.cov[0][0] = s.bias_var_db2;
+  s.cov[0][0] = config_.bias_prior_sigma_db * config_.bias_prior_sigma_db;
   s.cov[1][1] = a2;
   s.cov[2][2] = a2;
   return s;
@@ -61,7 +69,7 @@ bool RadioMonitor::beacon_offset(std::size_t beacon_index, Real* bias_db, Real* 
   for (const Slot& s : slots_) {
     if (!s.used || s.beacon_index != beacon_index) continue;
     if (bias_db) *bias_db = s.bias_db;
-    if (bias_sigma_db) *bias_sigma_db = std::sqrt(s.bias_var_db2);
+    if (bias_sigma_db) *bias_sigma_db = std::sqrt(s.cov[0][0]);
     return true;
   }
   return false;
@@ -90,7 +98,6 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
     Slot& s = slot_for(beacon_index[j], t);
     slot[j] = &s;
     const Real dt = static_cast<Real>((t - s.last_t).seconds());
-    s.bias_var_db2 += walk2 * (dt > 0 ? dt : Real(0));
     s.cov[0][0] += walk2 * (dt > 0 ? dt : Real(0));
     s.last_t = t;
     // The calibrated model at the predicted cloud: h(mu) and the linearised spread g' P g.
@@ -116,15 +123,10 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
     // The learned parameters' spread at this reading: H Sigma H' with H = (1, -gx, -gy) (the
     // model's slope in the anchor is minus its slope in the walker's position); the offset's
     // variance alone without shifts.
-    Real offset_var = learn_offsets ? s.bias_var_db2 : Real(0);
+    Real offset_var = learn_offsets ? s.cov[0][0] : Real(0);
     if (shifts) {
-      const Real h[3] = {1, -gx, -gy};
-      Real q = 0;
-      for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) q += h[r] * s.cov[r][c] * h[c];
-      }
-      offset_var = q;
       slope[j] = {gx, gy};
+      offset_var = quadratic(s.cov, {1, -gx, -gy});
     }
     const Real offset = learn_offsets ? s.bias_db : Real(0);
     innovation[j] = b.rssi_dbm - offset - predicted;
@@ -156,11 +158,10 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
         for (int r = 0; r < 3; ++r) {
           for (int c = 0; c < 3; ++c) s.cov[r][c] -= k[r] * sh[c];
         }
-        s.bias_var_db2 = s.cov[0][0];
       } else {
-        const Real gain = s.bias_var_db2 / variance[j];
+        const Real gain = s.cov[0][0] / variance[j];
         s.bias_db += gain * e;
-        s.bias_var_db2 *= Real(1) - gain;
+        s.cov[0][0] *= Real(1) - gain;
       }
       Real sigma2 = heard[j].model.shadowing_sigma_db * heard[j].model.shadowing_sigma_db;
       if (config_.shadowing_corr_m > 0) {
@@ -182,14 +183,10 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
       if (config_.anchor_prior_sigma_m > 0) {
         // The corrected anchor, and the parameters' remaining spread at this reading.
         adjusted[j].anchor_m = {heard[j].anchor_m.x + s.shift_m.x, heard[j].anchor_m.y + s.shift_m.y};
-        const Real h[3] = {1, -slope[j].x, -slope[j].y};
-        Real q = 0;
-        for (int r = 0; r < 3; ++r) {
-          for (int c = 0; c < 3; ++c) q += h[r] * s.cov[r][c] * h[c];
-        }
+        const Real q = quadratic(s.cov, {1, -slope[j].x, -slope[j].y});
         adjusted[j].model.shadowing_sigma_db = std::sqrt(sigma2 + (q > 0 ? q : Real(0)));
       } else {
-        adjusted[j].model.shadowing_sigma_db = std::sqrt(sigma2 + s.bias_var_db2);
+        adjusted[j].model.shadowing_sigma_db = std::sqrt(sigma2 + s.cov[0][0]);
       }
     }
   }

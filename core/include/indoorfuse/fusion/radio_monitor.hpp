@@ -15,6 +15,11 @@
 //    phone by a few dB, a body or a shelf adds its own loss: the offset absorbs what is constant.
 //    Offsets are learned only with inertial motion (learn_offsets): without steps the cloud comes
 //    from these same readings, and an offset would absorb the tag's movement instead.
+//  * Anchor shift (anchor_prior_sigma_m > 0, decision 0019): the offset and a correction of the
+//    beacon's mapped position form one three-state Kalman filter; since h depends on mu - a,
+//    the reading's row is H = (1, -g'), and the shift becomes observable as the walker passes
+//    the beacon from different sides. The model is then evaluated at the corrected anchor and
+//    S carries H Sigma H' in place of p_b.
 //  * Gate: the summed nis of the scan against the chi-square quantile for as many degrees of
 //    freedom as beacons heard (Wilson-Hilferty, gate_z standard deviations, 99.9 % by default):
 //    a scan beyond it is not used, and the engine reports its estimate as dead reckoning
@@ -108,9 +113,10 @@ class RadioMonitor {
     bool used = false;
     Timestamp last_t;
     Real bias_db = 0;
-    Real bias_var_db2 = 0;
-    Vec2 shift_m;           ///< Learned anchor correction (anchor_prior_sigma_m > 0).
-    Real cov[3][3] = {};    ///< Covariance of (offset, shift x, shift y) when the shift is learned.
+    Vec2 shift_m;         ///< Learned anchor correction (anchor_prior_sigma_m > 0).
+    /// Covariance of (offset dB, shift x m, shift y m); only cov[0][0], the offset's variance,
+    /// is used when the map is taken as exact.
+    Real cov[3][3] = {};
     bool has_used_at = false;  ///< used_at holds where its last reading was used.
     Vec2 used_at_m;
   };
