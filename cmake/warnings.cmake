@@ -19,6 +19,11 @@ function(indoorfuse_set_core_options target)
   # turn the particle loops' clamps (a ? b : c on floats) into branch-free min/max and
   # vectorise the loops. Results are IEEE as before (no fast-math reassociation).
   target_compile_options(${target} PRIVATE -fno-trapping-math)
+  # The particle filter's lane vectors (core/src/fusion/particle_lanes.hpp) are passed by value
+  # between inlined helpers inside the core only; the compilers' note that such a value's calling
+  # convention depends on -mavx concerns interfaces between objects built with different flags,
+  # which the core has none of.
+  target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wno-psabi>)
   if(NOT CMAKE_CROSSCOMPILING AND DEFINED INDOORFUSE_HOST_SIMD)
     if(INDOORFUSE_HOST_SIMD STREQUAL "avx2")
       target_compile_options(${target} PRIVATE -mavx2 -mfma)

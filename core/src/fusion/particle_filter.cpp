@@ -8,6 +8,7 @@
 #include "indoorfuse/base/fast_math.hpp"
 #include "indoorfuse/base/quaternion.hpp"
 #include "particle_filter_internal.hpp"
+#include "particle_lanes.hpp"
 
 namespace indoorfuse::fusion {
 
@@ -259,77 +260,108 @@ namespace {
 
 constexpr std::size_t K = kParticleLanes;
 
-/// Two approximately standard normal variates per lane from one draw per lane (the nibble sums
-/// of irwin_hall_pair, lane-wise).
-inline void irwin_hall_pair_lanes(RngLanes<K>& rng, Real* a, Real* b) {
-  std::uint32_t u[K];
-  rng.next_u32(u);
-  for (std::size_t l = 0; l < K; ++l) {
-    const std::uint32_t pairs = (u[l] & 0x0F0F0F0Fu) + ((u[l] >> 4) & 0x0F0F0F0Fu);
-    const std::uint32_t quads = (pairs & 0x00FF00FFu) + ((pairs >> 8) & 0x00FF00FFu);
-    a[l] = static_cast<Real>(static_cast<std::int32_t>(quads & 0xFFFFu) - 30) * kNibbleScale;
-    b[l] = static_cast<Real>(static_cast<std::int32_t>(quads >> 16) - 30) * kNibbleScale;
-  }
-}
-
 struct PredictArgs {
   Real length_m, c0, s0, bias_ref;
   Real sh, sl, sp, bias_walk, scale_walk;
 };
 
-#if !(defined(__ARM_ARCH_PROFILE) && __ARM_ARCH_PROFILE == 'M')
-/// One chunk of `count` (<= K) particles from i0: every stage a loop over the lanes, so the
-/// full chunks (count == K, a constant) vectorise. The rotation is the small-angle polynomial
-/// unless some lane's angle is beyond its range; then fast_sincos for the chunk (no libm).
+#if !INDOORFUSE_PF_SCALAR
+namespace v = detail::lanes;
+
+/// The prediction of one slice of `count` (<= v::kN) particles from i0, one vector
+/// (particle_lanes.hpp): particle i0 + l draws from the slice's stream l, also past `count` (as
+/// on the device). The rotation is the small-angle polynomial unless some lane's angle is beyond
+/// its range; then fast_sincos lane by lane (no libm). kFull: count == v::kN.
 template <bool kBias, bool kScale, bool kDiffuse, bool kFull>
-inline void predict_chunk(RngLanes<K>& rng, const ParticleBuffers& p, std::size_t i0, std::size_t count,
-                          const PredictArgs& a, Real* bias_sum) {
-  const std::size_t c = kFull ? K : count;
-  Real n_heading[K], n_length[K], walk_b[K], walk_s[K], ex[K], ey[K];
-  irwin_hall_pair_lanes(rng, n_heading, n_length);
-  if (kBias || kScale) irwin_hall_pair_lanes(rng, walk_b, walk_s);
-  if (kDiffuse) irwin_hall_pair_lanes(rng, ex, ey);
-  Real d[K], length[K];
-  std::int32_t wide = 0;  // an integer OR: a float max would keep the loop from vectorising
-  for (std::size_t l = 0; l < c; ++l) {
-    const std::size_t i = i0 + l;
-    d[l] = n_heading[l] * a.sh;
-    length[l] = a.length_m;
-    if (kBias) {
-      const Real b = p.heading_bias_rad[i] + walk_b[l] * a.bias_walk;
-      p.heading_bias_rad[i] = b;
-      d[l] += b - a.bias_ref;
-      bias_sum[l] += b;
-    }
-    if (kScale) {
-      const Real s = p.step_scale[i] + walk_s[l] * a.scale_walk;
-      p.step_scale[i] = s;
-      length[l] *= s;
-    }
-    length[l] += n_length[l] * a.sl;
-    wide |= static_cast<std::int32_t>(std::fabs(d[l]) >= Real(0.6));
+inline void predict_slice(v::RngV& r, const ParticleBuffers& p, std::size_t i0, std::size_t count,
+                          const PredictArgs& a, v::RealV* bias_sum) {
+  const std::size_t n = kFull ? v::kN : count;
+  v::RealV n_heading, n_length, walk_b, walk_s, ex, ey;
+  v::nibble_pair(r.next(), kNibbleScale, &n_heading, &n_length);
+  if (kBias || kScale) v::nibble_pair(r.next(), kNibbleScale, &walk_b, &walk_s);
+  if (kDiffuse) v::nibble_pair(r.next(), kNibbleScale, &ex, &ey);
+  if (!kFull && n == 0) return;
+  v::RealV d = n_heading * a.sh;
+  v::RealV length = v::splat(a.length_m);
+  if (kBias) {
+    const v::RealV bias = v::load_n(p.heading_bias_rad + i0, n) + walk_b * a.bias_walk;
+    v::store_n(p.heading_bias_rad + i0, bias, n);
+    d += bias - a.bias_ref;
+    // The lanes past a partial slice hold no particle.
+    *bias_sum += kFull ? bias : v::first_lanes(bias, n);
   }
-  Real cd[K], sd[K];
-  if (!wide) {
-    for (std::size_t l = 0; l < c; ++l) {
-      const Real d2 = d[l] * d[l];
-      cd[l] = Real(1) - d2 * (Real(0.5) - d2 * Real(1.0 / 24));
-      sd[l] = d[l] * (Real(1) - d2 * (Real(1.0 / 6) - d2 * Real(1.0 / 120)));
-    }
+  if (kScale) {
+    const v::RealV scale = v::load_n(p.step_scale + i0, n) + walk_s * a.scale_walk;
+    v::store_n(p.step_scale + i0, scale, n);
+    length *= scale;
+  }
+  length += n_length * a.sl;
+  v::RealV cd, sd;
+  if (!v::any((d >= Real(0.6)) | (d <= Real(-0.6)))) {
+    const v::RealV d2 = d * d;
+    cd = Real(1) - d2 * (Real(0.5) - d2 * Real(1.0 / 24));
+    sd = d * (Real(1) - d2 * (Real(1.0 / 6) - d2 * Real(1.0 / 120)));
   } else {
-    for (std::size_t l = 0; l < c; ++l) fast_sincos(d[l], &sd[l], &cd[l]);
-  }
-  for (std::size_t l = 0; l < c; ++l) {
-    const std::size_t i = i0 + l;
-    const Real cos_h = a.c0 * cd[l] - a.s0 * sd[l];
-    const Real sin_h = a.s0 * cd[l] + a.c0 * sd[l];
-    p.x_m[i] += length[l] * cos_h;
-    p.y_m[i] += length[l] * sin_h;
-    if (kDiffuse) {
-      p.x_m[i] += ex[l] * a.sp;
-      p.y_m[i] += ey[l] * a.sp;
+    for (std::size_t l = 0; l < v::kN; ++l) {
+      Real s = 0, c = 0;
+      fast_sincos(d[l], &s, &c);
+      sd[l] = s;
+      cd[l] = c;
     }
   }
+  const v::RealV cos_h = a.c0 * cd - a.s0 * sd;
+  const v::RealV sin_h = a.s0 * cd + a.c0 * sd;
+  v::RealV x = v::load_n(p.x_m + i0, n) + length * cos_h;
+  v::RealV y = v::load_n(p.y_m + i0, n) + length * sin_h;
+  if (kDiffuse) {
+    x += ex * a.sp;
+    y += ey * a.sp;
+  }
+  v::store_n(p.x_m + i0, x, n);
+  v::store_n(p.y_m + i0, y, n);
+}
+
+/// The prediction of particles [begin, end) (begin a multiple of K): chunks of K particles,
+/// each K / v::kN vector slices with their own streams, held in registers for the whole range.
+/// Returns the range's summed bias after the walk.
+template <bool kBias, bool kScale, bool kDiffuse>
+Real predict_lanes(RngLanes<K>* rng, const ParticleBuffers& p, std::size_t begin, std::size_t end,
+                   const PredictArgs& a) {
+  constexpr std::size_t kSlices = K / v::kN;
+  static_assert(kSlices * v::kN == K, "a chunk's streams fill whole vectors");
+  std::uint32_t words[4][K];
+  rng->get_state(words);
+  v::RngV r[kSlices];
+  for (std::size_t g = 0; g < kSlices; ++g) {
+    std::memcpy(&r[g].s0, words[0] + g * v::kN, sizeof r[g].s0);
+    std::memcpy(&r[g].s1, words[1] + g * v::kN, sizeof r[g].s1);
+    std::memcpy(&r[g].s2, words[2] + g * v::kN, sizeof r[g].s2);
+    std::memcpy(&r[g].s3, words[3] + g * v::kN, sizeof r[g].s3);
+  }
+  v::RealV bias_sum{};
+  std::size_t i0 = begin;
+  for (; i0 + K <= end; i0 += K) {
+    for (std::size_t g = 0; g < kSlices; ++g) {
+      predict_slice<kBias, kScale, kDiffuse, true>(r[g], p, i0 + g * v::kN, v::kN, a, &bias_sum);
+    }
+  }
+  if (i0 < end) {
+    for (std::size_t g = 0; g < kSlices; ++g) {
+      const std::size_t first = i0 + g * v::kN;
+      const std::size_t count = first >= end ? 0 : (end - first < v::kN ? end - first : v::kN);
+      predict_slice<kBias, kScale, kDiffuse, false>(r[g], p, first, count, a, &bias_sum);
+    }
+  }
+  for (std::size_t g = 0; g < kSlices; ++g) {
+    std::memcpy(words[0] + g * v::kN, &r[g].s0, sizeof r[g].s0);
+    std::memcpy(words[1] + g * v::kN, &r[g].s1, sizeof r[g].s1);
+    std::memcpy(words[2] + g * v::kN, &r[g].s2, sizeof r[g].s2);
+    std::memcpy(words[3] + g * v::kN, &r[g].s3, sizeof r[g].s3);
+  }
+  rng->set_state(words);
+  Real total = 0;
+  for (std::size_t l = 0; l < v::kN; ++l) total += bias_sum[l];
+  return kBias ? total : Real(0);
 }
 #endif
 
@@ -405,6 +437,9 @@ Real predict_loop(RngLanes<K>* rng, const ParticleBuffers& p, std::size_t begin,
                       cfg.position_sigma_m,
                       bias_walk,
                       cfg.step_scale_walk};
+#if !INDOORFUSE_PF_SCALAR
+  return predict_lanes<kBias, kScale, kDiffuse>(rng, p, begin, end, a);
+#else
   Real bias_sum[K] = {};
   std::size_t i0 = begin;
   for (; i0 + K <= end; i0 += K) predict_chunk<kBias, kScale, kDiffuse, true>(*rng, p, i0, K, a, bias_sum);
@@ -412,6 +447,7 @@ Real predict_loop(RngLanes<K>* rng, const ParticleBuffers& p, std::size_t begin,
   Real total = 0;
   for (std::size_t l = 0; l < K; ++l) total += bias_sum[l];
   return kBias ? total : Real(0);
+#endif
 }
 
 /// Without bias and scale states the per-step noise takes 61 x 61 discrete values (the nibble

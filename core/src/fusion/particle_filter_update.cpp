@@ -8,6 +8,7 @@
 #include "indoorfuse/base/fast_math.hpp"
 #include "indoorfuse/fusion/particle_filter.hpp"
 #include "particle_filter_internal.hpp"
+#include "particle_lanes.hpp"
 
 namespace indoorfuse::fusion {
 
@@ -190,7 +191,59 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
   const bool uniform = uniform_;
   const bool per_particle_floor = floors_ && floors_mixed_;
   const Real storey = floor_model_.storey_m, loss_first = floor_model_.loss_db, loss_extra = floor_model_.loss_extra_db;
-  for (std::size_t i0 = 0; i0 < n_; i0 += detail::kBlock) {
+#if !INDOORFUSE_PF_SCALAR
+  if (!per_particle_floor) {
+    // One vector of particles at a time, its positions held in registers across the beacons
+    // (particle_lanes.hpp); the maxima are kept per lane.
+    namespace v = detail::lanes;
+    v::RealV lane_max_ll = v::splat(kImpossible), lane_max_lw = v::splat(kImpossible);
+    // Each beacon's constants broadcast once, not once per vector of particles.
+    // (The arithmetic is the block loop's below, operation for operation: the same weights.)
+    struct BeaconLanes {
+      v::RealV x, y, h2, p0, slope, inv_sigma, rssi;
+    };
+    BeaconLanes bl[kMax];
+    for (std::size_t j = 0; j < m; ++j) {
+      bl[j] = {v::splat(ax[j]),    v::splat(ay[j]),        v::splat(dz[j] * dz[j]), v::splat(p0[j]),
+               v::splat(slope[j]), v::splat(inv_sigma[j]), v::splat(rssi[j])};
+    }
+    const v::RealV cap_v = v::splat(cap), floor_d2 = v::splat(Real(0.01));
+    for (std::size_t i0 = 0; i0 < n_; i0 += v::kN) {
+      const std::size_t nv = n_ - i0 < v::kN ? n_ - i0 : v::kN;
+      const v::RealV x = v::load_n(px + i0, nv), y = v::load_n(py + i0, nv);
+      v::RealV ll{};
+      for (std::size_t j = 0; j < m; ++j) {
+        const BeaconLanes& b = bl[j];
+        const v::RealV dx = x - b.x, dy = y - b.y;
+        v::RealV d2 = dx * dx + dy * dy + b.h2;
+        d2 = d2 > floor_d2 ? d2 : floor_d2;  // the model does not hold inside 10 cm
+        const v::RealV predicted = b.p0 - b.slope * v::log2_coarse(d2);
+        const v::RealV r = (b.rssi - predicted) * b.inv_sigma;  // residual / (sqrt(2) sigma)
+        const v::RealV r2 = r * r;
+        ll -= r2 < cap_v ? r2 : cap_v;
+      }
+      const v::RealV prior = uniform ? v::RealV{} : v::load_n(lw + i0, nv);
+      const v::RealV w = prior + ll;
+      v::store_n(lw + i0, w, nv);
+      // For the maximum: a particle ruled out before this update, and a lane past the end, count
+      // as impossible.
+      v::RealV ll_seen = prior > kImpossible * Real(0.5) ? ll : v::splat(kImpossible);
+      v::RealV w_seen = w;
+      if (nv < v::kN) {
+        ll_seen = v::first_lanes_or(ll_seen, nv, kImpossible);
+        w_seen = v::first_lanes_or(w_seen, nv, kImpossible);
+      }
+      lane_max_ll = ll_seen > lane_max_ll ? ll_seen : lane_max_ll;
+      lane_max_lw = w_seen > lane_max_lw ? w_seen : lane_max_lw;
+    }
+    Real lanes_out[v::kN];
+    v::store(lanes_out, lane_max_ll);
+    max_ll.add(lanes_out, v::kN);
+    v::store(lanes_out, lane_max_lw);
+    max_lw.add(lanes_out, v::kN);
+  }
+#endif
+  for (std::size_t i0 = 0; i0 < n_ && (INDOORFUSE_PF_SCALAR || per_particle_floor); i0 += detail::kBlock) {
     const std::size_t nb = n_ - i0 < detail::kBlock ? n_ - i0 : detail::kBlock;
     Real ll[detail::kBlock];
     for (std::size_t i = 0; i < nb; ++i) ll[i] = 0;

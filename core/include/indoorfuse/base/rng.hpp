@@ -121,6 +121,25 @@ class RngLanes {
     s3_[l] = s3;
   }
 
+  /// The state words, word k of lane l at `words[k][l]`, for code that keeps the streams in
+  /// its own registers (the particle filter's SIMD prediction) and writes them back after.
+  void get_state(std::uint32_t (&words)[4][K]) const {
+    for (std::size_t l = 0; l < K; ++l) {
+      words[0][l] = s0_[l];
+      words[1][l] = s1_[l];
+      words[2][l] = s2_[l];
+      words[3][l] = s3_[l];
+    }
+  }
+  void set_state(const std::uint32_t (&words)[4][K]) {
+    for (std::size_t l = 0; l < K; ++l) {
+      s0_[l] = words[0][l];
+      s1_[l] = words[1][l];
+      s2_[l] = words[2][l];
+      s3_[l] = words[3][l];
+    }
+  }
+
   /// One draw per lane into out[0..K).
   void next_u32(std::uint32_t* out) {
     for (std::size_t l = 0; l < K; ++l) {
