@@ -39,7 +39,8 @@ inline void rotate_small(Real cos_a, Real sin_a, Real d, Real* c, Real* s) {
 /// Approximately standard normal: the Irwin-Hall sum of the four bytes of one draw.
 inline Real irwin_hall(Rng& rng) {
   const std::uint32_t u = rng.next_u32();
-  const auto sum = static_cast<std::int32_t>((u & 0xFF) + ((u >> 8) & 0xFF) + ((u >> 16) & 0xFF) + (u >> 24));
+  const auto sum =
+      static_cast<std::int32_t>((u & 0xFF) + ((u >> 8) & 0xFF) + ((u >> 16) & 0xFF) + (u >> 24));
   return static_cast<Real>(sum - 510) * kIrwinHallScale;
 }
 
@@ -49,7 +50,7 @@ inline Real irwin_hall(Rng& rng) {
 constexpr Real kNibbleScale = Real(1.0 / 9.21954445729288731);  // 1 / sqrt(4 * 255 / 12)
 inline void irwin_hall_pair(Rng& rng, Real* a, Real* b) {
   const std::uint32_t u = rng.next_u32();
-  const std::uint32_t pairs = (u & 0x0F0F0F0Fu) + ((u >> 4) & 0x0F0F0F0Fu);       // 4 x (0..30)
+  const std::uint32_t pairs = (u & 0x0F0F0F0Fu) + ((u >> 4) & 0x0F0F0F0Fu);          // 4 x (0..30)
   const std::uint32_t quads = (pairs & 0x00FF00FFu) + ((pairs >> 8) & 0x00FF00FFu);  // 2 x (0..60)
   *a = static_cast<Real>(static_cast<std::int32_t>(quads & 0xFFFFu) - 30) * kNibbleScale;
   *b = static_cast<Real>(static_cast<std::int32_t>(quads >> 16) - 30) * kNibbleScale;
@@ -68,9 +69,17 @@ inline void diffuse(Rng& rng, Real* x, Real* y, Real sigma) {
 
 Status ParticleFilterConfig::validate(std::size_t capacity) const {
   if (particles < 1 || particles > capacity) return Status::kInvalidConfig;
-  const Real values[] = {init_radius_m, step_length_sigma_m, heading_sigma_rad, position_sigma_m,
-                         heading_bias_init_sigma_rad, heading_bias_walk_rad, step_scale_init_sigma,
-                         step_scale_walk, recovery_radius_m, rssi_outlier_cap_sigma, wall_penalty_nats,
+  const Real values[] = {init_radius_m,
+                         step_length_sigma_m,
+                         heading_sigma_rad,
+                         position_sigma_m,
+                         heading_bias_init_sigma_rad,
+                         heading_bias_walk_rad,
+                         step_scale_init_sigma,
+                         step_scale_walk,
+                         recovery_radius_m,
+                         rssi_outlier_cap_sigma,
+                         wall_penalty_nats,
                          heading_bias_turn_walk};
   for (Real v : values) {
     if (!is_finite(v) || v < 0) return Status::kInvalidConfig;
@@ -115,10 +124,12 @@ void ParticleFilter::spread(Vec2 centre, Real radius, bool keep_states) {
     p_.x_m[i] = centre.x + r * std::cos(a);
     p_.y_m[i] = centre.y + r * std::sin(a);
     if (!keep_states) {
-      p_.heading_bias_rad[i] =
-          config_.estimate_heading_bias ? gaussian() * config_.heading_bias_init_sigma_rad : Real(0);
-      p_.step_scale[i] =
-          config_.estimate_step_scale ? Real(1) + gaussian() * config_.step_scale_init_sigma : Real(1);
+      p_.heading_bias_rad[i] = config_.estimate_heading_bias
+                                   ? gaussian() * config_.heading_bias_init_sigma_rad
+                                   : Real(0);
+      p_.step_scale[i] = config_.estimate_step_scale
+                             ? Real(1) + gaussian() * config_.step_scale_init_sigma
+                             : Real(1);
     }
   }
 }
@@ -152,7 +163,9 @@ Status ParticleFilter::set_floors(const FloorModel& model, std::int32_t start_fl
   if (model.validate() != Status::kOk) return Status::kInvalidConfig;
   floors_ = true;
   floor_model_ = model;
-  start_floor_ = start_floor < model.min_floor ? model.min_floor : start_floor > model.max_floor ? model.max_floor : start_floor;
+  start_floor_ = start_floor < model.min_floor   ? model.min_floor
+                 : start_floor > model.max_floor ? model.max_floor
+                                                 : start_floor;
   for (std::size_t i = 0; i < n_; ++i) p_.floor[i] = static_cast<std::int8_t>(start_floor_);
   floors_mixed_ = false;
   floors_common_ = start_floor_;
@@ -190,7 +203,8 @@ void ParticleFilter::shift_floors(std::int32_t delta) {
   estimate_cached_ = false;
   if (any_out) {
     normalise();
-    if (diag_.last_ess < config_.ess_threshold * static_cast<Real>(n_)) resample_from_log_weights(0);
+    if (diag_.last_ess < config_.ess_threshold * static_cast<Real>(n_))
+      resample_from_log_weights(0);
   }
   check_floors_mixed();
 }
@@ -221,7 +235,8 @@ std::int32_t ParticleFilter::floor_estimate(Real* probability) const {
 
 Status ParticleFilter::reset(Vec2 start, Real radius) {
   if (!ok_) return Status::kInvalidConfig;
-  if (!is_finite(start.x) || !is_finite(start.y) || !is_finite(radius)) return Status::kNonFiniteInput;
+  if (!is_finite(start.x) || !is_finite(start.y) || !is_finite(radius))
+    return Status::kNonFiniteInput;
   if (radius < 0) return Status::kInvalidArgument;
   spread(start, radius, /*keep_states=*/false);
   if (floors_) {
@@ -236,7 +251,8 @@ Status ParticleFilter::reset(Vec2 start, Real radius) {
 
 Status ParticleFilter::reset_uniform(Vec2 lo, Vec2 hi) {
   if (!ok_) return Status::kInvalidConfig;
-  if (!is_finite(lo.x) || !is_finite(lo.y) || !is_finite(hi.x) || !is_finite(hi.y)) return Status::kNonFiniteInput;
+  if (!is_finite(lo.x) || !is_finite(lo.y) || !is_finite(hi.x) || !is_finite(hi.y))
+    return Status::kNonFiniteInput;
   if (!(lo.x <= hi.x) || !(lo.y <= hi.y)) return Status::kInvalidArgument;
   spread({lo.x, lo.y}, Real(0), /*keep_states=*/false);  // the states; positions below
   for (std::size_t i = 0; i < n_; ++i) {
@@ -247,7 +263,8 @@ Status ParticleFilter::reset_uniform(Vec2 lo, Vec2 hi) {
     // A start nobody knows is on any of the site's floors, in equal shares.
     const std::int32_t span = floor_model_.max_floor - floor_model_.min_floor + 1;
     for (std::size_t i = 0; i < n_; ++i) {
-      p_.floor[i] = static_cast<std::int8_t>(floor_model_.min_floor + static_cast<std::int32_t>(i % static_cast<std::size_t>(span)));
+      p_.floor[i] = static_cast<std::int8_t>(
+          floor_model_.min_floor + static_cast<std::int32_t>(i % static_cast<std::size_t>(span)));
     }
     check_floors_mixed();
   }
@@ -374,12 +391,16 @@ inline std::uint32_t pair_levels(std::uint32_t u) {
   const std::uint32_t pairs = (u & 0x0F0F0F0Fu) + ((u >> 4) & 0x0F0F0F0Fu);
   return (pairs & 0x00FF00FFu) + ((pairs >> 8) & 0x00FF00FFu);
 }
-inline Real level_lo(std::uint32_t q) { return static_cast<Real>(static_cast<std::int32_t>(q & 0xFFFFu) - 30) * kNibbleScale; }
-inline Real level_hi(std::uint32_t q) { return static_cast<Real>(static_cast<std::int32_t>(q >> 16) - 30) * kNibbleScale; }
+inline Real level_lo(std::uint32_t q) {
+  return static_cast<Real>(static_cast<std::int32_t>(q & 0xFFFFu) - 30) * kNibbleScale;
+}
+inline Real level_hi(std::uint32_t q) {
+  return static_cast<Real>(static_cast<std::int32_t>(q >> 16) - 30) * kNibbleScale;
+}
 
 template <bool kBias, bool kScale, bool kDiffuse, bool kFull>
-inline void predict_chunk(RngLanes<K>& rng, const ParticleBuffers& p, std::size_t i0, std::size_t count,
-                          const PredictArgs& a, Real* bias_sum) {
+inline void predict_chunk(RngLanes<K>& rng, const ParticleBuffers& p, std::size_t i0,
+                          std::size_t count, const PredictArgs& a, Real* bias_sum) {
   constexpr int kDraws = 1 + ((kBias || kScale) ? 1 : 0) + (kDiffuse ? 1 : 0);
   for (std::size_t l = 0; l < K; ++l) {
     std::uint32_t u[3];
@@ -426,8 +447,9 @@ inline void predict_chunk(RngLanes<K>& rng, const ParticleBuffers& p, std::size_
 /// the reference. Returns the range's summed bias after the walk (the next step's reference is
 /// the cloud's mean).
 template <bool kBias, bool kScale, bool kDiffuse>
-Real predict_loop(RngLanes<K>* rng, const ParticleBuffers& p, std::size_t begin, std::size_t end, Real length_m,
-                  Real c0, Real s0, Real bias_ref, Real bias_walk, const ParticleFilterConfig& cfg) {
+Real predict_loop(RngLanes<K>* rng, const ParticleBuffers& p, std::size_t begin, std::size_t end,
+                  Real length_m, Real c0, Real s0, Real bias_ref, Real bias_walk,
+                  const ParticleFilterConfig& cfg) {
   const PredictArgs a{length_m,
                       c0,
                       s0,
@@ -442,7 +464,8 @@ Real predict_loop(RngLanes<K>* rng, const ParticleBuffers& p, std::size_t begin,
 #else
   Real bias_sum[K] = {};
   std::size_t i0 = begin;
-  for (; i0 + K <= end; i0 += K) predict_chunk<kBias, kScale, kDiffuse, true>(*rng, p, i0, K, a, bias_sum);
+  for (; i0 + K <= end; i0 += K)
+    predict_chunk<kBias, kScale, kDiffuse, true>(*rng, p, i0, K, a, bias_sum);
   if (i0 < end) predict_chunk<kBias, kScale, kDiffuse, false>(*rng, p, i0, end - i0, a, bias_sum);
   Real total = 0;
   for (std::size_t l = 0; l < K; ++l) total += bias_sum[l];
@@ -471,8 +494,8 @@ struct StepTables {
 };
 
 template <bool kDiffuse>
-void predict_loop_tabulated(Rng* rng_state, const ParticleBuffers& p, std::size_t begin, std::size_t end,
-                            const StepTables& t, const ParticleFilterConfig& cfg) {
+void predict_loop_tabulated(Rng* rng_state, const ParticleBuffers& p, std::size_t begin,
+                            std::size_t end, const StepTables& t, const ParticleFilterConfig& cfg) {
   Rng rng = *rng_state;
   Real* const x = p.x_m;
   Real* const y = p.y_m;
@@ -482,7 +505,7 @@ void predict_loop_tabulated(Rng* rng_state, const ParticleBuffers& p, std::size_
     const std::uint32_t pairs = (u & 0x0F0F0F0Fu) + ((u >> 4) & 0x0F0F0F0Fu);
     const std::uint32_t quads = (pairs & 0x00FF00FFu) + ((pairs >> 8) & 0x00FF00FFu);
     const std::uint32_t heading_level = quads & 0xFFFFu;  // the first variate: heading
-    const Real length = t.length_at[quads >> 16];       // the second: length
+    const Real length = t.length_at[quads >> 16];         // the second: length
     x[i] += length * t.cos_at[heading_level];
     y[i] += length * t.sin_at[heading_level];
     if (kDiffuse) diffuse(rng, &x[i], &y[i], sp);
@@ -527,10 +550,17 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
       }
       return 0;
     }
-    if (bias && scale && diffuse) return predict_loop<true, true, true>(&lanes_, p_, begin, end, length_m, c0, s0, ref, bias_walk, config_);
-    if (bias && scale) return predict_loop<true, true, false>(&lanes_, p_, begin, end, length_m, c0, s0, ref, bias_walk, config_);
-    if (bias) return predict_loop<true, false, true>(&lanes_, p_, begin, end, length_m, c0, s0, ref, bias_walk, config_);
-    return predict_loop<false, true, true>(&lanes_, p_, begin, end, length_m, c0, s0, ref, bias_walk, config_);
+    if (bias && scale && diffuse)
+      return predict_loop<true, true, true>(&lanes_, p_, begin, end, length_m, c0, s0, ref,
+                                            bias_walk, config_);
+    if (bias && scale)
+      return predict_loop<true, true, false>(&lanes_, p_, begin, end, length_m, c0, s0, ref,
+                                             bias_walk, config_);
+    if (bias)
+      return predict_loop<true, false, true>(&lanes_, p_, begin, end, length_m, c0, s0, ref,
+                                             bias_walk, config_);
+    return predict_loop<false, true, true>(&lanes_, p_, begin, end, length_m, c0, s0, ref,
+                                           bias_walk, config_);
   };
   Real bias_total = 0;
   if (walls_ == nullptr) {
@@ -567,7 +597,8 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
         std::int32_t cell[kWallBlock];
         Real move2[kWallBlock];
         const Real inv = Real(1) / kClearanceCellM;
-        const Real col_hi = static_cast<Real>(cl.cols) - Real(0.5), row_hi = static_cast<Real>(cl.rows) - Real(0.5);
+        const Real col_hi = static_cast<Real>(cl.cols) - Real(0.5),
+                   row_hi = static_cast<Real>(cl.rows) - Real(0.5);
         const std::int32_t stride = static_cast<std::int32_t>(cl.cols);
         for (std::size_t k = 0; k < count; ++k) {
           const Real fx = (old_x[k] - cl.origin_m.x) * inv;
@@ -582,7 +613,8 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
           move2[k] = dx * dx + dy * dy + off * Real(1e6);
         }
         for (std::size_t k = 0; k < count; ++k) {
-          const Real clear_m = static_cast<Real>(cl.clearance_cm[static_cast<std::uint32_t>(cell[k])]) * Real(0.01);
+          const Real clear_m =
+              static_cast<Real>(cl.clearance_cm[static_cast<std::uint32_t>(cell[k])]) * Real(0.01);
           near[n_near] = static_cast<std::uint32_t>(k);
           n_near += move2[k] < clear_m * clear_m ? 0 : 1;
         }
@@ -590,10 +622,13 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
       for (std::size_t j = 0; j < n_near; ++j) {
         const std::size_t k = near[j], i = b + k;
         const Vec2 from{old_x[k], old_y[k]}, to{p_.x_m[i], p_.y_m[i]};
-        if (per_particle ? !walls_of(p_.floor[i])->crosses(from, to) : !step_map.crosses_indexed(from, to)) continue;
+        if (per_particle ? !walls_of(p_.floor[i])->crosses(from, to)
+                         : !step_map.crosses_indexed(from, to))
+          continue;
         if (was_uniform) {
           if (crossed == 0) {
-            for (std::size_t q = 0; q < n_; ++q) p_.log_weight[q] = 0;  // the scratch becomes weights
+            for (std::size_t q = 0; q < n_; ++q)
+              p_.log_weight[q] = 0;  // the scratch becomes weights
           }
           lost += uniform_share;
         } else {
@@ -612,7 +647,8 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
       wall_mass_lost_ += lost;
       if (wall_mass_lost_ >= Real(0.5)) {
         normalise();
-        if (diag_.last_ess < config_.ess_threshold * static_cast<Real>(n_)) resample_from_log_weights(0);
+        if (diag_.last_ess < config_.ess_threshold * static_cast<Real>(n_))
+          resample_from_log_weights(0);
       }
     }
   }

@@ -190,7 +190,8 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
   const Real* const py = p_.y_m;
   const bool uniform = uniform_;
   const bool per_particle_floor = floors_ && floors_mixed_;
-  const Real storey = floor_model_.storey_m, loss_first = floor_model_.loss_db, loss_extra = floor_model_.loss_extra_db;
+  const Real storey = floor_model_.storey_m, loss_first = floor_model_.loss_db,
+             loss_extra = floor_model_.loss_extra_db;
 #if !INDOORFUSE_PF_SCALAR
   if (!per_particle_floor) {
     // One vector of particles at a time, its positions held in registers across the beacons
@@ -243,7 +244,8 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
     max_lw.add(lanes_out, v::kN);
   }
 #endif
-  for (std::size_t i0 = 0; i0 < n_ && (INDOORFUSE_PF_SCALAR || per_particle_floor); i0 += detail::kBlock) {
+  for (std::size_t i0 = 0; i0 < n_ && (INDOORFUSE_PF_SCALAR || per_particle_floor);
+       i0 += detail::kBlock) {
     const std::size_t nb = n_ - i0 < detail::kBlock ? n_ - i0 : detail::kBlock;
     Real ll[detail::kBlock];
     for (std::size_t i = 0; i < nb; ++i) ll[i] = 0;
@@ -258,7 +260,8 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
         for (std::size_t i = 0; i < nb; ++i) {
           const std::int32_t df = bf - pfl[i];
           const std::int32_t adf = df < 0 ? -df : df;
-          const Real loss = adf > 0 ? loss_first + loss_extra * static_cast<Real>(adf - 1) : Real(0);
+          const Real loss =
+              adf > 0 ? loss_first + loss_extra * static_cast<Real>(adf - 1) : Real(0);
           const Real dx = px[i0 + i] - bx;
           const Real dy = py[i0 + i] - by;
           const Real h = bdz + static_cast<Real>(df) * storey;

@@ -5,8 +5,8 @@
 // scalar form, so a lane computes what the scalar code computes for its particle.
 //
 // Values of these types stay inside the core (the compilers' -Wpsabi note is off for it, see
-// cmake/warnings.cmake). Not used on a Cortex-M (INDOORFUSE_PF_SCALAR): its FPU is scalar and the plain loops are the
-// shortest code there.
+// cmake/warnings.cmake). Not used on a Cortex-M (INDOORFUSE_PF_SCALAR): its FPU is scalar and the
+// plain loops are the shortest code there.
 #pragma once
 
 #include <cstddef>
@@ -130,7 +130,8 @@ inline RealV log2_coarse(const RealV& x) {
     RealV m;
     std::memcpy(&m, &mb, sizeof m);
     m -= Real(1);
-    const RealV p = m * (Real(1.43863745f) + m * (Real(-0.67773913f) + m * (Real(0.32187144f) + m * Real(-0.0828558f))));
+    const RealV p = m * (Real(1.43863745f) + m * (Real(-0.67773913f) +
+                                                  m * (Real(0.32187144f) + m * Real(-0.0828558f))));
     return exponent + p;
   } else {
     RealV r;
@@ -149,7 +150,9 @@ inline RealV exp_nonpositive(const RealV& x) {
     const RealV rounded = (tc + kRound) - kRound;
     const RealV f = tc - rounded;
     const I32V e = __builtin_convertvector(rounded, I32V);
-    const RealV p = Real(0.99999919f) + f * (Real(0.69312197f) + f * (Real(0.24024981f) + f * (Real(0.05591704f) + f * Real(0.00956051f))));
+    const RealV p = Real(0.99999919f) +
+                    f * (Real(0.69312197f) +
+                         f * (Real(0.24024981f) + f * (Real(0.05591704f) + f * Real(0.00956051f))));
     U32V bits;
     std::memcpy(&bits, &p, sizeof bits);
     bits += __builtin_convertvector(e, U32V) << 23;
