@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #include "indoorfuse/base/capacity.hpp"
 #include "indoorfuse/base/fast_math.hpp"
@@ -209,9 +210,11 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
                v::splat(slope[j]), v::splat(inv_sigma[j]), v::splat(rssi[j])};
     }
     const v::RealV cap_v = v::splat(cap), floor_d2 = v::splat(Real(0.01));
-    for (std::size_t i0 = 0; i0 < n_; i0 += v::kN) {
-      const std::size_t nv = n_ - i0 < v::kN ? n_ - i0 : v::kN;
-      const v::RealV x = v::load_n(px + i0, nv), y = v::load_n(py + i0, nv);
+    // One vector of particles from i0 (nv of them; kFull: nv == kN, whole-vector loads).
+    const auto vector_update = [&](std::size_t i0, std::size_t nv, auto full) {
+      constexpr bool kFull = decltype(full)::value;
+      const v::RealV x = kFull ? v::load(px + i0) : v::load_partial(px + i0, nv);
+      const v::RealV y = kFull ? v::load(py + i0) : v::load_partial(py + i0, nv);
       v::RealV ll{};
       for (std::size_t j = 0; j < m; ++j) {
         const BeaconLanes& b = bl[j];
@@ -223,20 +226,26 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
         const v::RealV r2 = r * r;
         ll -= r2 < cap_v ? r2 : cap_v;
       }
-      const v::RealV prior = uniform ? v::RealV{} : v::load_n(lw + i0, nv);
+      v::RealV prior{};
+      if (!uniform) prior = kFull ? v::load(lw + i0) : v::load_partial(lw + i0, nv);
       const v::RealV w = prior + ll;
-      v::store_n(lw + i0, w, nv);
-      // For the maximum: a particle ruled out before this update, and a lane past the end, count
-      // as impossible.
+      // For the maximum: a particle ruled out before this update, and a lane past the end,
+      // count as impossible.
       v::RealV ll_seen = prior > kImpossible * Real(0.5) ? ll : v::splat(kImpossible);
       v::RealV w_seen = w;
-      if (nv < v::kN) {
+      if (kFull) {
+        v::store(lw + i0, w);
+      } else {
+        v::store_partial(lw + i0, w, nv);
         ll_seen = v::first_lanes_or(ll_seen, nv, kImpossible);
         w_seen = v::first_lanes_or(w_seen, nv, kImpossible);
       }
       lane_max_ll = ll_seen > lane_max_ll ? ll_seen : lane_max_ll;
       lane_max_lw = w_seen > lane_max_lw ? w_seen : lane_max_lw;
-    }
+    };
+    std::size_t i0 = 0;
+    for (; i0 + v::kN <= n_; i0 += v::kN) vector_update(i0, v::kN, std::true_type{});
+    if (i0 < n_) vector_update(i0, n_ - i0, std::false_type{});
     Real lanes_out[v::kN];
     v::store(lanes_out, lane_max_ll);
     max_ll.add(lanes_out, v::kN);

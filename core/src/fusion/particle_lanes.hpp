@@ -145,8 +145,9 @@ inline RealV exp_nonpositive(const RealV& x) {
   if constexpr (std::is_same_v<Real, float>) {
     const RealV t = x * Real(1.44269504088896341f);
     constexpr Real kRound = 12582912.0f;
-    // A lane below -87 is computed from a clamped argument and zeroed at the end.
-    const RealV tc = t < Real(-125) ? splat(Real(-125)) : t;
+    // A lane below -87 is zeroed at the end; its argument is clamped first so that the
+    // integer conversion stays in range (-130 is below every argument that is kept).
+    const RealV tc = t < Real(-130) ? splat(Real(-130)) : t;
     const RealV rounded = (tc + kRound) - kRound;
     const RealV f = tc - rounded;
     const I32V e = __builtin_convertvector(rounded, I32V);
