@@ -12,6 +12,7 @@ set(INDOORFUSE_CORE_TEST_SOURCES
     steps/steps_test.cpp
     fusion/kalman_filter_test.cpp
     fusion/particle_filter_test.cpp
+    fusion/particle_lanes_test.cpp
     fusion/localizer_test.cpp
     fusion/radio_monitor_test.cpp
     fusion/wall_map_test.cpp
@@ -21,6 +22,10 @@ set(INDOORFUSE_TEST_DEFINITIONS
     INDOORFUSE_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     INDOORFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# The lane vectors are passed by value between inlined helpers (cmake/warnings.cmake).
+set_source_files_properties(fusion/particle_lanes_test.cpp PROPERTIES
+                            COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-Wno-psabi>")
+
 # Every core test runs in float (the default) and in double.
 foreach(precision float double)
   set(core_lib indoorfuse_core)
@@ -28,7 +33,8 @@ foreach(precision float double)
     set(core_lib indoorfuse_core_double)
   endif()
   add_executable(core_tests_${precision} ${INDOORFUSE_CORE_TEST_SOURCES})
-  target_include_directories(core_tests_${precision} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # (core/src for the particle filter's internal lane helpers, tested against the scalar ones)
+  target_include_directories(core_tests_${precision} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/core/src)
   target_compile_definitions(core_tests_${precision} PRIVATE ${INDOORFUSE_TEST_DEFINITIONS})
   target_link_libraries(core_tests_${precision} PRIVATE ${core_lib} GTest::gtest_main)
   gtest_discover_tests(core_tests_${precision} TEST_PREFIX "${precision}." DISCOVERY_TIMEOUT 60)

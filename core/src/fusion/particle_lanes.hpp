@@ -167,6 +167,33 @@ inline RealV exp_nonpositive(const RealV& x) {
   }
 }
 
+/// fast_exp lane-wise: e^x for x in [-87, 88] (88 above), 0 below -87.
+inline RealV exp(const RealV& x) {
+  if constexpr (std::is_same_v<Real, float>) {
+    const RealV xc = x > Real(88) ? splat(Real(88)) : (x < Real(-88) ? splat(Real(-88)) : x);
+    const RealV t = xc * Real(1.44269504088896341f);
+    constexpr Real kRound = 12582912.0f;
+    const RealV rounded = (t + kRound) - kRound;
+    const RealV f = t - rounded;
+    const I32V e = __builtin_convertvector(rounded, I32V);
+    const RealV p =
+        Real(1.00000007f) +
+        f * (Real(0.69314695f) +
+             f * (Real(0.24022122f) +
+                  f * (Real(0.05550743f) + f * (Real(0.00967546f) + f * Real(0.0013267f)))));
+    U32V bits;
+    std::memcpy(&bits, &p, sizeof bits);
+    bits += __builtin_convertvector(e, U32V) << 23;
+    RealV r;
+    std::memcpy(&r, &bits, sizeof r);
+    return x < Real(-87) ? RealV{} : r;
+  } else {
+    RealV r;
+    for (std::size_t l = 0; l < kN; ++l) r[l] = fast_exp(x[l]);
+    return r;
+  }
+}
+
 }  // namespace indoorfuse::fusion::detail::lanes
 
 #endif  // !INDOORFUSE_PF_SCALAR
