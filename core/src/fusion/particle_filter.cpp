@@ -671,19 +671,26 @@ Status ParticleFilter::predict_random_walk(Real sigma_m) {
 
 void ParticleFilter::apply_bounds() {
   if (!config_.use_bounds) return;
-  // Particles that left the site are impossible.
-  bool any_out = false;
+  // Particles that left the site are impossible. A first pass only looks (an integer OR,
+  // branch-free: it vectorises); the weights are touched only when some particle is out, so a
+  // cloud inside the site keeps its uniform weights as they are.
+  const Real x_lo = config_.bounds_min_m.x, x_hi = config_.bounds_max_m.x;
+  const Real y_lo = config_.bounds_min_m.y, y_hi = config_.bounds_max_m.y;
+  const Real* const x = p_.x_m;
+  const Real* const y = p_.y_m;
+  const auto outside = [&](std::size_t i) {
+    return static_cast<std::int32_t>(x[i] < x_lo) | static_cast<std::int32_t>(x[i] > x_hi) |
+           static_cast<std::int32_t>(y[i] < y_lo) | static_cast<std::int32_t>(y[i] > y_hi);
+  };
+  std::int32_t any_out = 0;
+  for (std::size_t i = 0; i < n_; ++i) any_out |= outside(i);
+  if (!any_out) return;
   for (std::size_t i = 0; i < n_; ++i) {
-    const bool out = p_.x_m[i] < config_.bounds_min_m.x || p_.x_m[i] > config_.bounds_max_m.x ||
-                     p_.y_m[i] < config_.bounds_min_m.y || p_.y_m[i] > config_.bounds_max_m.y;
     if (uniform_) p_.log_weight[i] = 0;
-    if (out) {
-      p_.log_weight[i] = kImpossible;
-      any_out = true;
-    }
+    if (outside(i)) p_.log_weight[i] = kImpossible;
   }
   uniform_ = false;
-  if (any_out) normalise();
+  normalise();
 }
 
 }  // namespace indoorfuse::fusion
