@@ -1,20 +1,23 @@
 #include <gtest/gtest.h>
 
+#include <charconv>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <random>
 #include <set>
 #include <sstream>
 #include <string>
 
-#include "test_support.hpp"
+#include "indoorfuse/fusion/config_visit.hpp"
+#include "indoorfuse/host/import/floor_map.hpp"
 #include "indoorfuse/host/io/csv.hpp"
 #include "indoorfuse/host/io/event_log.hpp"
-#include "indoorfuse/host/io/localizer_config.hpp"
-#include "indoorfuse/fusion/config_visit.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
+#include "indoorfuse/host/io/localizer_config.hpp"
 #include "indoorfuse/host/io/readers.hpp"
-#include "indoorfuse/host/import/floor_map.hpp"
 #include "indoorfuse/host/io/site.hpp"
+#include "test_support.hpp"
 
 namespace indoorfuse::host {
 namespace {
@@ -61,7 +64,8 @@ TEST(Site, LoadsBeaconsAndBounds) {
 
 TEST(Site, APathLossCalibrationFilePlugsInByPath) {
   // The shape `indoorfuse calibrate pathloss --json` writes (extra keys are its own).
-  write_temp("b1_pathloss.json", R"({"gamma": 1.8, "rssi_at_1m_dbm": -61.5, "shadowing_sigma_db": 3.2,
+  write_temp("b1_pathloss.json",
+             R"({"gamma": 1.8, "rssi_at_1m_dbm": -61.5, "shadowing_sigma_db": 3.2,
     "method": "joint", "n": 120})");
   const std::string site = write_temp("site_with_cal.json", R"({"beacons": [
     {"id": "b1", "x_m": 0, "y_m": 0, "calibration": "indoorfuse_b1_pathloss.json"},
@@ -77,7 +81,8 @@ TEST(Site, APathLossCalibrationFilePlugsInByPath) {
   write_temp("not_pathloss.json", R"({"bias_rps": [0, 0, 0]})");
   const std::string wrong = write_temp("site_cal_wrong.json", R"({"beacons": [
     {"id": "b1", "x_m": 0, "y_m": 0, "calibration": "indoorfuse_not_pathloss.json"}]})");
-  expect_input_error([&] { load_site(wrong); }, {"not_pathloss.json", "calibrate pathloss --json", "beacon 'b1'"});
+  expect_input_error([&] { load_site(wrong); },
+                     {"not_pathloss.json", "calibrate pathloss --json", "beacon 'b1'"});
 }
 
 TEST(Site, RejectsMalformedFilesWithFileAndLine) {
@@ -95,13 +100,16 @@ TEST(Site, RejectsMalformedFilesWithFileAndLine) {
   expect_input_error([&] { load_site(text_num); }, {"\"x_m\" must be a number"});
   const std::string empty = write_temp("empty.json", "  \n");
   expect_input_error([&] { load_site(empty); }, {"empty file"});
-  const std::string twice = write_temp("twice_site.json", "{\"beacons\": [{\"id\": \"a\", \"x_m\": 0,\n \"x_m\": 5, \"y_m\": 0}]}");
+  const std::string twice = write_temp(
+      "twice_site.json", "{\"beacons\": [{\"id\": \"a\", \"x_m\": 0,\n \"x_m\": 5, \"y_m\": 0}]}");
   expect_input_error([&] { load_site(twice); }, {twice + ":2:", "\"x_m\" given twice"});
   // A misspelt calibration key would leave the beacon uncalibrated without a word: refused.
   const std::string typo = write_temp("typo_site.json", R"({"beacons": [
     {"id": "a", "x_m": 0, "y_m": 0, "rssi_at_1m_dbn": -60}]})");
-  expect_input_error([&] { load_site(typo); }, {typo + ":2:", "beacon 'a'", "unknown key \"rssi_at_1m_dbn\""});
-  const std::string top = write_temp("top_site.json", "{\"beacons\": [{\"id\": \"a\", \"x_m\": 0, \"y_m\": 0}],\n \"bound\": {}}");
+  expect_input_error([&] { load_site(typo); },
+                     {typo + ":2:", "beacon 'a'", "unknown key \"rssi_at_1m_dbn\""});
+  const std::string top = write_temp(
+      "top_site.json", "{\"beacons\": [{\"id\": \"a\", \"x_m\": 0, \"y_m\": 0}],\n \"bound\": {}}");
   expect_input_error([&] { load_site(top); }, {top + ":2:", "unknown key \"bound\""});
   expect_input_error([&] { load_site("/nonexistent/site.json"); }, {"cannot open file"});
 }
@@ -134,10 +142,12 @@ TEST(Csv, PicksColumnsByNameAndReportsLines) {
 TEST(EventLog, ATimeBeyondTheEnginesClockIsRefusedWithItsLine) {
   // Issue 14: t = 1e13 s overflowed the microsecond counter (undefined; a track row at
   // t = -9223372036854.8). The reader refuses it; the conversion saturates besides.
-  const std::string head = std::string(kEventLogMagic) + "\nt_s,type,v1,v2,v3,v4\n0,accel,0,0,9.8,\n";
+  const std::string head =
+      std::string(kEventLogMagic) + "\nt_s,type,v1,v2,v3,v4\n0,accel,0,0,9.8,\n";
   const std::string late = write_temp("late.log", head + "10000000000000,accel,0,0,9.8,\n");
   expect_input_error([&] { read_event_log(late); }, {late + ":4:", "t_s beyond +-1e12 s"});
-  const std::string booted = write_temp("late_boot.log", head + "999999999999,accel,0,0,9.8,\n# boot\n2,accel,0,0,9.8,\n");
+  const std::string booted =
+      write_temp("late_boot.log", head + "999999999999,accel,0,0,9.8,\n# boot\n2,accel,0,0,9.8,\n");
   expect_input_error([&] { read_event_log(booted); }, {booted + ":6:", "t_s beyond"});
   EXPECT_EQ(Timestamp::from_seconds(1e13).us(), Timestamp::from_seconds(9.2e12).us());
   EXPECT_EQ(Timestamp::from_seconds(-1e300).us(), Timestamp::from_seconds(-9.2e12).us());
@@ -155,8 +165,12 @@ TEST(Csv, TheViewSplitterAgreesWithTheStringSplitter) {
   // split_fields_into (views, one scratch buffer reused) and split_fields (strings) are one
   // splitter: the same fields for bare, spaced, quoted, doubled-quote, empty and overlong lines.
   const std::vector<std::string> lines = {
-      "a,b,c",     " a , b ,",         R"(x,"a,""b""",y)", R"("",",",""""")", "",  ",,,,,,,,,,",
-      "1.5,advert,\"id, with comma\",-70,,", R"(t,"open)", "  \"q\" tail ,z", "one"};
+      "a,b,c", " a , b ,", R"(x,"a,""b""",y)", R"("",",",""""")", "", ",,,,,,,,,,",
+      "1.5,advert,\"id, with comma\",-70,,", R"(t,"open)", "  \"q\" tail ,z", "one",
+      // quote-free lines (the word-at-a-time path): blanks and '\r' at either end of a field,
+      // fields longer than a word, more fields than asked for, a lone blank field
+      "  12.5 ,\taccel\t, -3.84901845 ,\r", "0.000000,accel,-3.84901845,-0.0814446229,9.23341142,",
+      "a,b,c,d,e,f,g,h,i", "abcdefghijklmnopqrstuvwxyz,ABCDEFGHIJ", " ", "\t,\r", "x,,\r"};
   std::string scratch;
   for (const std::string& line : lines) {
     std::string_view views[5];
@@ -164,8 +178,57 @@ TEST(Csv, TheViewSplitterAgreesWithTheStringSplitter) {
     const std::size_t n = split_fields_into(line, views, 4, &scratch, &open_view);
     const std::vector<std::string> strings = split_fields(line, ',', &open_string, 4);
     ASSERT_EQ(n, strings.size()) << line;
-    for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(std::string(views[i]), strings[i]) << line << " field " << i;
+    for (std::size_t i = 0; i < n; ++i)
+      EXPECT_EQ(std::string(views[i]), strings[i]) << line << " field " << i;
     EXPECT_EQ(open_view, open_string) << line;
+  }
+}
+
+TEST(Csv, ParseFiniteGivesTheDoubleTheGeneralParserGives) {
+  // parse_finite's plain-decimal shortcut against std::from_chars, bit for bit: random logs'
+  // numbers (times, accelerations, quaternions, RSSI) at every length the shortcut takes and
+  // past it, signs, leading and trailing zeros, and the forms it hands on (exponents, long
+  // mantissas); then the refusals.
+  std::mt19937_64 rng(11);
+  std::vector<std::string> texts = {"0",
+                                    "-0",
+                                    "+0",
+                                    "0.0",
+                                    "-0.000",
+                                    "5.",
+                                    ".5",
+                                    "-.25",
+                                    "007.50",
+                                    "123456789012345",
+                                    "1234567890123456",
+                                    "0.000000000000000000001",
+                                    "1e3",
+                                    "-2.5E-4",
+                                    "9007199254740993",
+                                    "1.00000000000000000000001",
+                                    "+12.5",
+                                    "-70",
+                                    "1697040000.123456"};
+  for (int k = 0; k < 200000; ++k) {
+    const int int_digits = static_cast<int>(rng() % 12), frac_digits = static_cast<int>(rng() % 12);
+    std::string t = rng() % 3 == 0 ? "-" : "";
+    for (int d = 0; d < int_digits; ++d) t += static_cast<char>('0' + rng() % 10);
+    if (int_digits == 0) t += '0';
+    if (frac_digits > 0) t += '.';
+    for (int d = 0; d < frac_digits; ++d) t += static_cast<char>('0' + rng() % 10);
+    texts.push_back(t);
+  }
+  for (const std::string& t : texts) {
+    double want = 0;
+    const char* b = t.data() + (t[0] == '+' ? 1 : 0);
+    const auto r = std::from_chars(b, t.data() + t.size(), want);
+    ASSERT_TRUE(r.ec == std::errc() && r.ptr == t.data() + t.size()) << t;
+    const double got = parse_finite(t, "f", 1, "v");
+    ASSERT_EQ(std::memcmp(&got, &want, sizeof got), 0) << t << ": " << got << " vs " << want;
+  }
+  for (const std::string bad :
+       {"", ".", "-", "+", "1.2.3", "1,5", "12a", "--1", "inf", "nan", "1e999"}) {
+    EXPECT_THROW((void)parse_finite(bad, "f", 3, "v"), InputError) << bad;
   }
 }
 
@@ -184,10 +247,13 @@ TEST(Csv, ALineOfSeparatorsIsSplitOnlyAsFarAsTheCallerNeeds) {
   EXPECT_EQ(split_fields(R"(x,"a,""b""",y)", ','), (std::vector<std::string>{"x", "a,\"b\"", "y"}));
   EXPECT_TRUE(split_fields("", ',').empty());
 
-  const std::string log = write_temp("commas.log", std::string(kEventLogMagic) + "\nt_s,type,v1,v2,v3,v4\n" + commas + "\n");
-  expect_input_error([&] { read_event_log(log); }, {log + ":3:", "expected 6 fields", "found more"});
+  const std::string log = write_temp(
+      "commas.log", std::string(kEventLogMagic) + "\nt_s,type,v1,v2,v3,v4\n" + commas + "\n");
+  expect_input_error([&] { read_event_log(log); },
+                     {log + ":3:", "expected 6 fields", "found more"});
   const std::string csv = write_temp("commas.csv", "distance_m,rssi_dbm\n" + commas + "\n");
-  expect_input_error([&] { read_pathloss_csv(csv); }, {csv + ":2:", "expected 2 fields, found more"});
+  expect_input_error([&] { read_pathloss_csv(csv); },
+                     {csv + ":2:", "expected 2 fields, found more"});
 }
 
 TEST(Ranges, GroupsByTimeAndRejectsBadRows) {
@@ -218,7 +284,8 @@ namespace indoorfuse::host {
 namespace {
 
 TEST(LocalizerConfigJson, RoundTripsAndOverrides) {
-  const std::string p = write_temp("cfg.json", R"({"mode": "seed-pf", "pf": {"particles": 800, "fix_sigma_m": 5},
+  const std::string p =
+      write_temp("cfg.json", R"({"mode": "seed-pf", "pf": {"particles": 800, "fix_sigma_m": 5},
     "trilateration": {"omega_m": null}, "steps": {"kappa": 0.48}})");
   const fusion::LocalizerConfig c = load_localizer_config(p, fusion::Mode::kBest);
   EXPECT_EQ(c.mode, fusion::Mode::kSeedPf);
@@ -235,39 +302,55 @@ TEST(LocalizerConfigJson, RoundTripsAndOverrides) {
 
 TEST(LocalizerConfigJson, RefusesUnknownKeysAndBadTypes) {
   const std::string typo = write_temp("typo.json", R"({"pf": {"particels": 10}})");
-  expect_input_error([&] { load_localizer_config(typo, fusion::Mode::kBest); }, {"pf.particels", "unknown key"});
+  expect_input_error([&] { load_localizer_config(typo, fusion::Mode::kBest); },
+                     {"pf.particels", "unknown key"});
   const std::string type = write_temp("type.json", R"({"kf": {"q_m2": "small"}})");
-  expect_input_error([&] { load_localizer_config(type, fusion::Mode::kBest); }, {"kf.q_m2", "finite number"});
+  expect_input_error([&] { load_localizer_config(type, fusion::Mode::kBest); },
+                     {"kf.q_m2", "finite number"});
   // A repeated key: nlohmann keeps the last one silently; refused with its name and line.
-  const std::string twice = write_temp("twice.json", "{\"pf\": {\"particles\": 10,\n \"particles\": 20}}");
-  expect_input_error([&] { load_localizer_config(twice, fusion::Mode::kBest); }, {twice + ":2:", "\"particles\" given twice"});
+  const std::string twice =
+      write_temp("twice.json", "{\"pf\": {\"particles\": 10,\n \"particles\": 20}}");
+  expect_input_error([&] { load_localizer_config(twice, fusion::Mode::kBest); },
+                     {twice + ":2:", "\"particles\" given twice"});
   const std::string mode = write_temp("mode.json", R"({"mode": "fastest"})");
   expect_input_error([&] { load_localizer_config(mode, fusion::Mode::kBest); }, {"unknown mode"});
 }
 
 TEST(LocalizerConfigJson, EveryKeyOfEveryPresetRoundTrips) {
   std::size_t leaves = 0;
-  for (const fusion::Mode mode : {fusion::Mode::kLsq, fusion::Mode::kPdr, fusion::Mode::kKf, fusion::Mode::kPf,
-                                  fusion::Mode::kSeedKf, fusion::Mode::kSeedPf, fusion::Mode::kBest}) {
+  for (const fusion::Mode mode :
+       {fusion::Mode::kLsq, fusion::Mode::kPdr, fusion::Mode::kKf, fusion::Mode::kPf,
+        fusion::Mode::kSeedKf, fusion::Mode::kSeedPf, fusion::Mode::kBest}) {
     const fusion::LocalizerConfig c = fusion::LocalizerConfig::preset(mode);
     const nlohmann::json j = config_to_json(c);
     leaves = 0;
-    for (auto it = j.begin(); it != j.end(); ++it) leaves += it.value().is_object() ? it.value().size() : 1;
+    for (auto it = j.begin(); it != j.end(); ++it)
+      leaves += it.value().is_object() ? it.value().size() : 1;
     const std::string path = write_temp("preset.json", j.dump());
-    EXPECT_EQ(config_to_json(load_localizer_config(path, fusion::Mode::kLsq)), j) << fusion::to_string(mode);
+    EXPECT_EQ(config_to_json(load_localizer_config(path, fusion::Mode::kLsq)), j)
+        << fusion::to_string(mode);
   }
   EXPECT_EQ(leaves, config_fields().size());  // the table writes every key it reads
   // Reals are written as the shortest decimal that reads back: 1.2, not 1.2000000476837158.
-  EXPECT_EQ(config_to_json(fusion::LocalizerConfig::preset(fusion::Mode::kBest))["heights"]["device_m"].dump(), "1.2");
+  EXPECT_EQ(
+      config_to_json(fusion::LocalizerConfig::preset(fusion::Mode::kBest))["heights"]["device_m"]
+          .dump(),
+      "1.2");
 }
 
 TEST(LocalizerConfigJson, TheEnginesRefusalNamesTheKey) {
-  const std::string eta = write_temp("eta.json", R"({"pf": {"particles": 100}, "rssi": {"eta": 2}})");
-  expect_input_error([&] { load_localizer_config(eta, fusion::Mode::kBest); }, {"rssi.eta", "2", "out of the engine's range"});
-  const std::string cutoff = write_temp("cutoff.json", R"({"steps": {"rate_hz": 50, "cutoff_hz": 30}})");
-  expect_input_error([&] { load_localizer_config(cutoff, fusion::Mode::kBest); }, {"steps.", "out of the engine's range"});
-  const std::string matrix = write_temp("matrix.json", R"({"imu": {"accel_matrix": [[1,0,0],[0,0,0],[0,0,1]]}})");
-  expect_input_error([&] { load_localizer_config(matrix, fusion::Mode::kBest); }, {"imu.accel_matrix"});
+  const std::string eta =
+      write_temp("eta.json", R"({"pf": {"particles": 100}, "rssi": {"eta": 2}})");
+  expect_input_error([&] { load_localizer_config(eta, fusion::Mode::kBest); },
+                     {"rssi.eta", "2", "out of the engine's range"});
+  const std::string cutoff =
+      write_temp("cutoff.json", R"({"steps": {"rate_hz": 50, "cutoff_hz": 30}})");
+  expect_input_error([&] { load_localizer_config(cutoff, fusion::Mode::kBest); },
+                     {"steps.", "out of the engine's range"});
+  const std::string matrix =
+      write_temp("matrix.json", R"({"imu": {"accel_matrix": [[1,0,0],[0,0,0],[0,0,1]]}})");
+  expect_input_error([&] { load_localizer_config(matrix, fusion::Mode::kBest); },
+                     {"imu.accel_matrix"});
 }
 
 TEST(LocalizerConfigJson, CalibrationFilesPlugInByPath) {
@@ -286,36 +369,50 @@ TEST(LocalizerConfigJson, CalibrationFilesPlugInByPath) {
   EXPECT_FLOAT_EQ(c.inertial.steps.detector.weinberg_kappa, 0.47f);
   EXPECT_EQ(config_to_json(c)["imu"]["gyro_bias_rps"][2].get<double>(), 0.003);
   // One walk leaves the step-scale prior as the preset has it; two or more set it.
-  EXPECT_EQ(c.pf.filter.step_scale_init_sigma, fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter.step_scale_init_sigma);
+  EXPECT_EQ(c.pf.filter.step_scale_init_sigma,
+            fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter.step_scale_init_sigma);
   write_temp("cal_kappa2.json", R"({"kappa": 0.41, "steps": 240, "step_scale_init_sigma": 0.08})");
-  const std::string cfg2 = write_temp("with_cal2.json", R"({"calibration": {"weinberg": "indoorfuse_cal_kappa2.json"}})");
+  const std::string cfg2 = write_temp(
+      "with_cal2.json", R"({"calibration": {"weinberg": "indoorfuse_cal_kappa2.json"}})");
   const fusion::LocalizerConfig c2 = load_localizer_config(cfg2, fusion::Mode::kBest);
   EXPECT_FLOAT_EQ(c2.inertial.steps.detector.weinberg_kappa, 0.41f);
   EXPECT_FLOAT_EQ(c2.pf.filter.step_scale_init_sigma, 0.08f);
   write_temp("cal_kappa_bad.json", R"({"kappa": 0.41, "step_scale_init_sigma": "wide"})");
-  const std::string bad = write_temp("with_cal_bad.json", R"({"calibration": {"weinberg": "indoorfuse_cal_kappa_bad.json"}})");
-  expect_input_error([&] { load_localizer_config(bad, fusion::Mode::kBest); }, {"step_scale_init_sigma"});
-  const std::string wrong = write_temp("wrong_cal.json", R"({"calibration": {"accel": "indoorfuse_cal_gyro.json"}})");
+  const std::string bad = write_temp(
+      "with_cal_bad.json", R"({"calibration": {"weinberg": "indoorfuse_cal_kappa_bad.json"}})");
+  expect_input_error([&] { load_localizer_config(bad, fusion::Mode::kBest); },
+                     {"step_scale_init_sigma"});
+  const std::string wrong =
+      write_temp("wrong_cal.json", R"({"calibration": {"accel": "indoorfuse_cal_gyro.json"}})");
   expect_input_error([&] { load_localizer_config(wrong, fusion::Mode::kBest); },
                      {"cal_gyro.json", "calibrate accel --json", "bias_mps2"});
-  const std::string missing = write_temp("missing_cal.json", R"({"calibration": {"gyro": "nope.json"}})");
-  expect_input_error([&] { load_localizer_config(missing, fusion::Mode::kBest); }, {"nope.json", "cannot open"});
-  const std::string unknown = write_temp("unknown_cal.json", R"({"calibration": {"magnetometer": "x.json"}})");
-  expect_input_error([&] { load_localizer_config(unknown, fusion::Mode::kBest); }, {"calibration.magnetometer"});
+  const std::string missing =
+      write_temp("missing_cal.json", R"({"calibration": {"gyro": "nope.json"}})");
+  expect_input_error([&] { load_localizer_config(missing, fusion::Mode::kBest); },
+                     {"nope.json", "cannot open"});
+  const std::string unknown =
+      write_temp("unknown_cal.json", R"({"calibration": {"magnetometer": "x.json"}})");
+  expect_input_error([&] { load_localizer_config(unknown, fusion::Mode::kBest); },
+                     {"calibration.magnetometer"});
 }
 
 TEST(LocalizerConfigJson, FlagsOverrideOnlyWhenGiven) {
-  const std::string p = write_temp("owner.json", R"({"mode": "pf", "pf": {"particles": 321, "seed": 9}})");
-  fusion::LocalizerConfig c = effective_config(p, std::nullopt, std::nullopt, std::nullopt, kMaxValidatedParticles);
+  const std::string p =
+      write_temp("owner.json", R"({"mode": "pf", "pf": {"particles": 321, "seed": 9}})");
+  fusion::LocalizerConfig c =
+      effective_config(p, std::nullopt, std::nullopt, std::nullopt, kMaxValidatedParticles);
   EXPECT_EQ(c.mode, fusion::Mode::kPf);
   EXPECT_EQ(c.pf.filter.particles, 321u);
   EXPECT_EQ(c.pf.filter.seed, 9u);
-  c = effective_config(p, std::string("best"), std::size_t{700}, std::uint64_t{4}, kMaxValidatedParticles);
+  c = effective_config(p, std::string("best"), std::size_t{700}, std::uint64_t{4},
+                       kMaxValidatedParticles);
   EXPECT_EQ(c.mode, fusion::Mode::kBest);
   EXPECT_TRUE(c.pf.tight);  // best's preset under the file's values
   EXPECT_EQ(c.pf.filter.particles, 700u);
   EXPECT_EQ(c.pf.filter.seed, 4u);
-  EXPECT_THROW(effective_config("", std::nullopt, std::size_t{kMaxValidatedParticles + 1}, std::nullopt, kMaxValidatedParticles), InputError);
+  EXPECT_THROW(effective_config("", std::nullopt, std::size_t{kMaxValidatedParticles + 1},
+                                std::nullopt, kMaxValidatedParticles),
+               InputError);
 }
 
 TEST(PresetFiles, EachIsItsPresetAndReadsBackToIt) {
@@ -337,7 +434,8 @@ TEST(ConfigReference, DocsConfigMdIsWhatTheTableGives) {
   std::stringstream text;
   text << in.rdbuf();
   EXPECT_EQ(text.str(), config_reference_markdown())
-      << "docs/config.md is stale: regenerate it with `build/bin/indoorfuse config --reference > docs/config.md`";
+      << "docs/config.md is stale: regenerate it with `build/bin/indoorfuse config --reference > "
+         "docs/config.md`";
 }
 
 }  // namespace
@@ -347,9 +445,10 @@ namespace {
 
 TEST(EventLog, ABootMarkerJoinsTheRestartedClockAndOtherCommentsAreNotMarkers) {
   const std::string path = indoorfuse::test::temp_dir() + "boot.log";
-  std::ofstream(path) << "# indoorfuse event log v1\nt_s,type,v1,v2,v3,v4\n# bootstrap: a comment, not a marker\n"
-                         "1.0,accel,0,0,9.8,\n2.5,accel,0,0,9.8,\n# dropped 7 events\n# boot\n0.25,accel,0,0,9.8,\n"
-                         "1.0,scan_end,,,,\n# boot\n0.5,accel,0,0,9.8,\n";
+  std::ofstream(path)
+      << "# indoorfuse event log v1\nt_s,type,v1,v2,v3,v4\n# bootstrap: a comment, not a marker\n"
+         "1.0,accel,0,0,9.8,\n2.5,accel,0,0,9.8,\n# dropped 7 events\n# boot\n0.25,accel,0,0,9.8,\n"
+         "1.0,scan_end,,,,\n# boot\n0.5,accel,0,0,9.8,\n";
   const indoorfuse::host::EventLog log = indoorfuse::host::read_event_log(path);
   ASSERT_EQ(log.events.size(), 5u);
   EXPECT_EQ(log.boots, 2u);
@@ -358,7 +457,8 @@ TEST(EventLog, ABootMarkerJoinsTheRestartedClockAndOtherCommentsAreNotMarkers) {
   EXPECT_DOUBLE_EQ(log.events[3].t_s, 3.5);
   EXPECT_DOUBLE_EQ(log.events[4].t_s, 4.0);
   // Without a marker, a clock that goes back is still refused.
-  std::ofstream(path) << "# indoorfuse event log v1\nt_s,type,v1,v2,v3,v4\n1.0,accel,0,0,9.8,\n0.5,accel,0,0,9.8,\n";
+  std::ofstream(path) << "# indoorfuse event log "
+                         "v1\nt_s,type,v1,v2,v3,v4\n1.0,accel,0,0,9.8,\n0.5,accel,0,0,9.8,\n";
   EXPECT_THROW((void)indoorfuse::host::read_event_log(path), indoorfuse::host::InputError);
 }
 
@@ -370,17 +470,29 @@ namespace {
 struct Names {
   std::set<std::string> names;
   template <class T>
-  void real(const char* n, int, T&) { names.insert(n); }
+  void real(const char* n, int, T&) {
+    names.insert(n);
+  }
   template <class T>
-  void real64(const char* n, int, T&) { names.insert(n); }
+  void real64(const char* n, int, T&) {
+    names.insert(n);
+  }
   template <class T>
-  void flag(const char* n, int, T&) { names.insert(n); }
+  void flag(const char* n, int, T&) {
+    names.insert(n);
+  }
   template <class T>
-  void integer(const char* n, int, T&) { names.insert(n); }
+  void integer(const char* n, int, T&) {
+    names.insert(n);
+  }
   template <class T>
-  void duration(const char* n, int, T&) { names.insert(n); }
+  void duration(const char* n, int, T&) {
+    names.insert(n);
+  }
   template <class T>
-  void enumeration(const char* n, int, T&) { names.insert(n); }
+  void enumeration(const char* n, int, T&) {
+    names.insert(n);
+  }
 };
 
 TEST(ConfigVisit, TheCoreVisitorWalksEveryKeyOfTheConfigFileSchema) {
@@ -402,7 +514,9 @@ namespace {
 
 TEST(JsonReader, ANumberTooLargeForTheParserIsARefusalWithItsLine) {
   // Found by fuzz_site: nlohmann's out_of_range escaped parse_json_text (not an InputError).
-  const std::string text = "{\n  \"beacons\": [\n    {\"id\": \"a\", \"x_m\": 0, \"y_m\": -57.30169e38720788856}\n  ]\n}\n";
+  const std::string text =
+      "{\n  \"beacons\": [\n    {\"id\": \"a\", \"x_m\": 0, \"y_m\": -57.30169e38720788856}\n  "
+      "]\n}\n";
   try {
     (void)indoorfuse::host::parse_site_text(text, "big.site.json");
     FAIL() << "accepted";
@@ -424,7 +538,8 @@ TEST(FloorMap, AnIlcPlanBecomesWallsInTheFloorsMetres) {
     {"type": "Feature", "properties": {"name": "shop"}, "geometry": {"type": "Polygon",
      "coordinates": [[[120.001, 30.0002], [120.0012, 30.0002], [120.0012, 30.0004], [120.001, 30.0004], [120.001, 30.0002]]]}},
     {"type": "Feature", "properties": {}, "geometry": {"type": "Point", "coordinates": [120.0, 30.0]}}]})");
-  const std::string info = write_temp("floor_info.json", R"({"map_info": {"height": 50, "width": 100}})");
+  const std::string info =
+      write_temp("floor_info.json", R"({"map_info": {"height": 50, "width": 100}})");
   const FloorMap m = load_ilc_floor_map(geo, info);
   EXPECT_EQ(m.polygons, 2u);
   ASSERT_EQ(m.walls.size(), 8u);
@@ -436,17 +551,24 @@ TEST(FloorMap, AnIlcPlanBecomesWallsInTheFloorsMetres) {
   EXPECT_NEAR(m.walls[4].x2_m, 60, 1e-6);
   EXPECT_NEAR(m.walls[4].y2_m, 10, 1e-6);
 
-  expect_input_error([&] { load_ilc_floor_map(geo, write_temp("bad_info.json", R"({"map_info": {"width": 5}})")); },
-                     {"bad_info.json", "map_info"});
-  expect_input_error([&] { load_ilc_floor_map(write_temp("empty.geojson", R"({"features": []})"), info); },
-                     {"empty.geojson", "no polygon"});
   expect_input_error(
       [&] {
-        load_ilc_floor_map(write_temp("odd.geojson", R"({"features": [{"geometry": {"type": "Polygon",
-          "coordinates": [[[1, "a"]]]}}]})"), info);
+        load_ilc_floor_map(geo, write_temp("bad_info.json", R"({"map_info": {"width": 5}})"));
+      },
+      {"bad_info.json", "map_info"});
+  expect_input_error(
+      [&] { load_ilc_floor_map(write_temp("empty.geojson", R"({"features": []})"), info); },
+      {"empty.geojson", "no polygon"});
+  expect_input_error(
+      [&] {
+        load_ilc_floor_map(
+            write_temp("odd.geojson", R"({"features": [{"geometry": {"type": "Polygon",
+          "coordinates": [[[1, "a"]]]}}]})"),
+            info);
       },
       {"odd.geojson", "longitude"});
-  expect_input_error([&] { load_ilc_floor_map(write_temp("nojson.geojson", "{"), info); }, {"nojson.geojson", "JSON"});
+  expect_input_error([&] { load_ilc_floor_map(write_temp("nojson.geojson", "{"), info); },
+                     {"nojson.geojson", "JSON"});
 }
 
 }  // namespace
@@ -469,19 +591,28 @@ TEST(Site, RoomsAreNamedPolygonsThatRoundTrip) {
   ASSERT_EQ(back.rooms.size(), 2u);
   EXPECT_EQ(back.rooms[0].polygon, s.rooms[0].polygon);
   const char* base = R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0}], "rooms": )";
-  expect_input_error([&] { parse_site_text(std::string(base) + R"([{"polygon": [[0,0],[1,0],[1,1]]}]})", "r1.json"); },
-                     {"r1.json", "name"});
-  expect_input_error([&] { parse_site_text(std::string(base) + R"([{"name": "x", "polygon": [[0,0],[1,0]]}]})", "r2.json"); },
-                     {"r2.json", "at least 3"});
   expect_input_error(
       [&] {
-        parse_site_text(std::string(base) +
-                            R"([{"name": "x", "polygon": [[0,0],[1,0],[1,1]]}, {"name": "x", "polygon": [[0,0],[1,0],[1,1]]}]})",
-                        "r3.json");
+        parse_site_text(std::string(base) + R"([{"polygon": [[0,0],[1,0],[1,1]]}]})", "r1.json");
+      },
+      {"r1.json", "name"});
+  expect_input_error(
+      [&] {
+        parse_site_text(std::string(base) + R"([{"name": "x", "polygon": [[0,0],[1,0]]}]})",
+                        "r2.json");
+      },
+      {"r2.json", "at least 3"});
+  expect_input_error(
+      [&] {
+        parse_site_text(
+            std::string(base) +
+                R"([{"name": "x", "polygon": [[0,0],[1,0],[1,1]]}, {"name": "x", "polygon": [[0,0],[1,0],[1,1]]}]})",
+            "r3.json");
       },
       {"r3.json", "duplicate room"});
-  expect_input_error([&] { parse_site_text(std::string(base) + R"([{"name": "x", "poly": []}]})", "r4.json"); },
-                     {"r4.json", "unknown room key"});
+  expect_input_error(
+      [&] { parse_site_text(std::string(base) + R"([{"name": "x", "poly": []}]})", "r4.json"); },
+      {"r4.json", "unknown room key"});
 }
 
 }  // namespace

@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -21,12 +22,16 @@ struct TypeInfo {
   int numbers;  // numeric fields used after the type (advert: id + 1 number)
 };
 
-constexpr TypeInfo kTypes[] = {{EventType::kAccel, "accel", 3},       {EventType::kGyro, "gyro", 3},
-                               {EventType::kQuat, "quat", 4},         {EventType::kAdvert, "advert", 1},
-                               {EventType::kScanEnd, "scan_end", 0},  {EventType::kTruthPos, "truth_pos", 2},
-                               {EventType::kTruthStep, "truth_step", 1},  {EventType::kPressure, "pressure", 1},
-                               {EventType::kTruthFloor, "truth_floor", 1}, {EventType::kMagnetometer, "magnetometer", 3}};
-
+constexpr TypeInfo kTypes[] = {{EventType::kAccel, "accel", 3},
+                               {EventType::kGyro, "gyro", 3},
+                               {EventType::kQuat, "quat", 4},
+                               {EventType::kAdvert, "advert", 1},
+                               {EventType::kScanEnd, "scan_end", 0},
+                               {EventType::kTruthPos, "truth_pos", 2},
+                               {EventType::kTruthStep, "truth_step", 1},
+                               {EventType::kPressure, "pressure", 1},
+                               {EventType::kTruthFloor, "truth_floor", 1},
+                               {EventType::kMagnetometer, "magnetometer", 3}};
 
 std::string format_number(double v) {
   char buf[40];
@@ -44,7 +49,8 @@ const char* to_string(EventType type) {
 }
 
 bool EventLog::has_truth_floor() const {
-  return std::any_of(events.begin(), events.end(), [](const LogEvent& e) { return e.type == EventType::kTruthFloor; });
+  return std::any_of(events.begin(), events.end(),
+                     [](const LogEvent& e) { return e.type == EventType::kTruthFloor; });
 }
 
 bool EventLog::has_truth() const {
@@ -52,23 +58,58 @@ bool EventLog::has_truth() const {
                      [](const LogEvent& e) { return e.type == EventType::kTruthPos; });
 }
 
-EventLogReader::EventLogReader(const std::string& path) : path_(path), in_(path) {
+EventLogReader::EventLogReader(const std::string& path)
+    : path_(path), in_(path, std::ios::binary), buf_(1 << 16) {
   if (!in_) throw InputError(path, 0, "cannot open file");
-  if (!std::getline(in_, line_)) throw InputError(path, 1, std::string("empty file: expected '") + kEventLogMagic + "'");
+  std::string_view line;
+  if (!next_line(&line))
+    throw InputError(path, 1, std::string("empty file: expected '") + kEventLogMagic + "'");
   ++line_no_;
-  if (!line_.empty() && line_.back() == '\r') line_.pop_back();
-  if (line_ != kEventLogMagic) {
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  if (line != kEventLogMagic) {
     throw InputError(path, 1, std::string("expected the first line '") + kEventLogMagic + "'");
   }
-  if (!std::getline(in_, line_)) throw InputError(path, 2, "expected the header 't_s,type,v1,v2,v3,v4'");
+  if (!next_line(&line)) throw InputError(path, 2, "expected the header 't_s,type,v1,v2,v3,v4'");
   ++line_no_;
-  if (split_fields(line_) != std::vector<std::string>{"t_s", "type", "v1", "v2", "v3", "v4"}) {
+  if (split_fields(line) != std::vector<std::string>{"t_s", "type", "v1", "v2", "v3", "v4"}) {
     throw InputError(path, line_no_, "expected the header 't_s,type,v1,v2,v3,v4'");
   }
 }
 
+bool EventLogReader::next_line(std::string_view* line) {
+  while (true) {
+    const char* const begin = buf_.data() + pos_;
+    const void* const nl = std::memchr(begin, '\n', len_ - pos_);
+    if (nl != nullptr) {
+      const char* const at = static_cast<const char*>(nl);
+      *line = std::string_view(begin, static_cast<std::size_t>(at - begin));
+      pos_ += line->size() + 1;
+      return true;
+    }
+    if (eof_) {
+      if (pos_ == len_) return false;
+      *line = std::string_view(begin, len_ - pos_);  // the last line, without a '\n'
+      pos_ = len_;
+      return true;
+    }
+    // The unfinished line to the front, the buffer doubled if it alone fills it, a block more.
+    std::memmove(buf_.data(), begin, len_ - pos_);
+    len_ -= pos_;
+    pos_ = 0;
+    if (len_ == buf_.size()) buf_.resize(buf_.size() * 2);
+    const std::streamsize got =
+        in_.rdbuf()->sgetn(buf_.data() + len_, static_cast<std::streamsize>(buf_.size() - len_));
+    if (got <= 0) {
+      eof_ = true;
+    } else {
+      len_ += static_cast<std::size_t>(got);
+    }
+  }
+}
+
 void EventLogReader::comment(std::string_view text) {
-  while (!text.empty() && (text.back() == '\r' || text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
+  while (!text.empty() && (text.back() == '\r' || text.back() == ' ' || text.back() == '\t'))
+    text.remove_suffix(1);
   if (text == "# boot" || text.substr(0, 7) == "# boot ") {
     // The receiver restarted and appended: its times start again from 0 and are joined after
     // the last event before the marker (the restart itself counts as no time).
@@ -89,36 +130,53 @@ void EventLogReader::values_only_for(std::initializer_list<EventType> types) {
 
 bool EventLogReader::next(LogEvent* e) {
   static const std::string kColumns[] = {"v1", "v2", "v3", "v4"};
-  while (std::getline(in_, line_)) {
+  std::string_view line;
+  while (next_line(&line)) {
     ++line_no_;
-    const auto first = line_.find_first_not_of(" \t\r");
-    if (first == std::string::npos) continue;
-    if (line_[first] == '#') {
-      comment(std::string_view(line_).substr(first));
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string_view::npos) continue;
+    if (line[first] == '#') {
+      comment(line.substr(first));
       continue;
     }
     bool unterminated = false;
     std::string_view f[7];
-    const std::size_t fields = split_fields_into(line_, f, 6, &scratch_, &unterminated);
+    // A pass that wants some types' values only splits the time and the type first (the rest
+    // stays one field) and the whole line only for those types.
+    bool whole = values_mask_ == ~0u;
+    std::size_t fields = split_fields_into(line, f, whole ? 6 : 2, &scratch_, &unterminated);
+    if (!whole && fields == 3) {
+      for (const TypeInfo& t : kTypes) {
+        if (f[1] == t.name && (values_mask_ & (1u << static_cast<unsigned>(t.type)))) {
+          fields = split_fields_into(line, f, 6, &scratch_, &unterminated);
+          whole = true;
+          break;
+        }
+      }
+    }
     if (unterminated) throw InputError(path_, line_no_, "a quoted field has no closing '\"'");
-    if (fields != 6) {
-      throw InputError(path_, line_no_, "expected 6 fields 't_s,type,v1,v2,v3,v4', found " +
-                                            (fields > 6 ? std::string("more") : std::to_string(fields)));
+    if (whole ? fields != 6 : fields < 3) {
+      throw InputError(path_, line_no_,
+                       "expected 6 fields 't_s,type,v1,v2,v3,v4', found " +
+                           (fields > 6 ? std::string("more") : std::to_string(fields)));
     }
     e->line = line_no_;
     e->t_s = offset_s_ + parse_finite(f[0], path_, line_no_, "t_s");
     // The engine's clock counts microseconds in 64 bits: 9.2e12 s. A time beyond 1e12 s
     // (31,700 years) is no recording's.
     if (!(std::fabs(e->t_s) <= kMaxLogTimeS)) {
-      throw InputError(path_, line_no_, "t_s beyond +-1e12 s (the engine's clock; no recording spans it)");
+      throw InputError(path_, line_no_,
+                       "t_s beyond +-1e12 s (the engine's clock; no recording spans it)");
     }
     const TypeInfo* info = nullptr;
     for (const TypeInfo& t : kTypes) {
       if (f[1] == t.name) info = &t;
     }
     if (!info) {
-      throw InputError(path_, line_no_, "unknown event type '" + std::string(f[1]) +
-                                            "' (expected accel, gyro, quat, advert, scan_end, truth_pos, truth_step)");
+      throw InputError(
+          path_, line_no_,
+          "unknown event type '" + std::string(f[1]) +
+              "' (expected accel, gyro, quat, advert, scan_end, truth_pos, truth_step)");
     }
     e->type = info->type;
     if (!(values_mask_ & (1u << static_cast<unsigned>(e->type)))) {
@@ -132,7 +190,8 @@ bool EventLogReader::next(LogEvent* e) {
     std::size_t next = 2;
     if (e->type == EventType::kAdvert) {
       e->beacon_id.assign(f[2].data(), f[2].size());
-      if (e->beacon_id.empty()) throw InputError(path_, line_no_, "advert without a beacon id in v1");
+      if (e->beacon_id.empty())
+        throw InputError(path_, line_no_, "advert without a beacon id in v1");
       next = 3;
     } else {
       e->beacon_id.clear();
@@ -144,7 +203,9 @@ bool EventLogReader::next(LogEvent* e) {
     }
     for (std::size_t k = next; k < 6; ++k) {
       if (!f[k].empty()) {
-        throw InputError(path_, line_no_, std::string("field v") + std::to_string(k - 1) + " must be empty for '" + info->name + "'");
+        throw InputError(path_, line_no_,
+                         std::string("field v") + std::to_string(k - 1) + " must be empty for '" +
+                             info->name + "'");
       }
     }
     if (e->t_s < last_t_) throw InputError(path_, line_no_, "time goes backwards");
@@ -219,13 +280,15 @@ LogEvent make_advert(double t_s, const std::string& beacon_id, double rssi_dbm) 
 }
 
 void throw_unknown_beacon(const std::string& path, const LogEvent& e) {
-  throw InputError(path, e.line, "advert from beacon '" + e.beacon_id + "', which the site does not list");
+  throw InputError(path, e.line,
+                   "advert from beacon '" + e.beacon_id + "', which the site does not list");
 }
 
 // A clock that jumps (a device that slept, a log glued from two) leaves intervals far longer
 // than the sampling period: the rate is taken over the segments between them, not over the
 // whole span (which an hour's jump would turn into a rate the step filter cannot have).
-void AccelRateEstimator::classify(double dt, double gap_s, std::size_t* intervals, double* covered) {
+void AccelRateEstimator::classify(double dt, double gap_s, std::size_t* intervals,
+                                  double* covered) {
   if (dt > gap_s) return;
   *covered += dt;
   ++*intervals;
@@ -239,7 +302,8 @@ void AccelRateEstimator::add(double t_s) {
     if (first_.size() == kMedianIntervals + 1) {  // full: the median interval is fixed from now on
       std::vector<double> dt;
       for (std::size_t i = 1; i < first_.size(); ++i) dt.push_back(first_[i] - first_[i - 1]);
-      std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
+      std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2),
+                       dt.end());
       gap_s_ = std::max(10 * dt[dt.size() / 2], 0.5);  // no sampling period is half a second
     }
   } else {
@@ -257,14 +321,16 @@ std::optional<double> AccelRateEstimator::rate_hz() const {
   double gap_s = gap_s_;
   if (first_.size() <= kMedianIntervals) {  // not full yet: the median of what there is
     std::vector<double> sorted = dt;
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    std::nth_element(sorted.begin(),
+                     sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
     gap_s = std::max(10 * sorted[sorted.size() / 2], 0.5);
   }
   std::size_t intervals = later_intervals_;
   double covered = 0;
   for (double d : dt) classify(d, gap_s, &intervals, &covered);
   covered += later_covered_;
-  if (intervals == dt.size() + later_all_) return static_cast<double>(count_ - 1) / (t_last_ - t_first_);
+  if (intervals == dt.size() + later_all_)
+    return static_cast<double>(count_ - 1) / (t_last_ - t_first_);
   if (intervals == 0 || !(covered > 0)) return std::nullopt;
   return static_cast<double>(intervals) / covered;
 }

@@ -28,7 +28,18 @@ namespace indoorfuse::host {
 
 constexpr const char* kEventLogMagic = "# indoorfuse event log v1";
 
-enum class EventType { kAccel, kGyro, kQuat, kAdvert, kScanEnd, kTruthPos, kTruthStep, kPressure, kTruthFloor, kMagnetometer };
+enum class EventType {
+  kAccel,
+  kGyro,
+  kQuat,
+  kAdvert,
+  kScanEnd,
+  kTruthPos,
+  kTruthStep,
+  kPressure,
+  kTruthFloor,
+  kMagnetometer
+};
 
 /// "accel", "gyro", "quat", "advert", "scan_end", "truth_pos", "truth_step", "pressure",
 /// "truth_floor", "magnetometer".
@@ -45,7 +56,8 @@ struct LogEvent {
 };
 
 /// An event made in memory (line 0): values in v1..v4 order.
-LogEvent make_event(double t_s, EventType type, double v1 = 0, double v2 = 0, double v3 = 0, double v4 = 0);
+LogEvent make_event(double t_s, EventType type, double v1 = 0, double v2 = 0, double v3 = 0,
+                    double v4 = 0);
 /// An advert from `beacon_id` at t_s.
 LogEvent make_advert(double t_s, const std::string& beacon_id, double rssi_dbm);
 
@@ -66,7 +78,8 @@ struct EventLog {
 /// false for a beacon the site does not list, and the InputError names the line). Ground truth
 /// (truth_pos, truth_step, truth_floor) is not an engine event: std::nullopt.
 template <typename BeaconIndex>
-std::optional<fusion::Event> to_engine_event(const LogEvent& e, const std::string& path, BeaconIndex&& beacon_index);
+std::optional<fusion::Event> to_engine_event(const LogEvent& e, const std::string& path,
+                                             BeaconIndex&& beacon_index);
 
 /// The mean accelerometer rate of `events`: (n - 1) / (last - first) over the accel events,
 /// or, when the clock jumps (intervals over 10x the median and over 0.5 s), intervals per second
@@ -95,17 +108,22 @@ class EventLogReader {
 
  private:
   void comment(std::string_view text);
+  /// The next line (without its '\n') into *line, a view valid until the next call; false at
+  /// the end. Lines are cut from a block buffer (constant memory, whatever the log's length).
+  bool next_line(std::string_view* line);
 
   std::string path_;
   std::ifstream in_;
-  std::string line_;
+  std::vector<char> buf_;  ///< Read blocks; [pos_, len_) not yet returned.
+  std::size_t pos_ = 0, len_ = 0;
+  bool eof_ = false;
   std::string scratch_;  ///< Unquoted fields.
   std::size_t line_no_ = 0;
   std::size_t boots_ = 0;
   std::size_t dropped_ = 0;
   double last_t_ = -1e300;  ///< Of the last event, for the time order and "# boot".
   bool any_ = false;
-  double offset_s_ = 0;  ///< After "# boot": the recorder's clock restarted at 0.
+  double offset_s_ = 0;         ///< After "# boot": the recorder's clock restarted at 0.
   unsigned values_mask_ = ~0u;  ///< Bit (1 << type): parse that type's values.
 };
 
@@ -141,24 +159,32 @@ void write_event_log_file(const std::string& path, const std::vector<LogEvent>& 
 [[noreturn]] void throw_unknown_beacon(const std::string& path, const LogEvent& e);
 
 template <typename BeaconIndex>
-std::optional<fusion::Event> to_engine_event(const LogEvent& e, const std::string& path, BeaconIndex&& beacon_index) {
+std::optional<fusion::Event> to_engine_event(const LogEvent& e, const std::string& path,
+                                             BeaconIndex&& beacon_index) {
   const Timestamp t = Timestamp::from_seconds(e.t_s);
   const auto r = [&](int i) { return static_cast<Real>(e.v[i]); };
   switch (e.type) {
-    case EventType::kAccel: return fusion::Event::accel(t, {r(0), r(1), r(2)});
-    case EventType::kGyro: return fusion::Event::gyro(t, {r(0), r(1), r(2)});
-    case EventType::kQuat: return fusion::Event::orientation(t, {r(0), r(1), r(2), r(3)});
+    case EventType::kAccel:
+      return fusion::Event::accel(t, {r(0), r(1), r(2)});
+    case EventType::kGyro:
+      return fusion::Event::gyro(t, {r(0), r(1), r(2)});
+    case EventType::kQuat:
+      return fusion::Event::orientation(t, {r(0), r(1), r(2), r(3)});
     case EventType::kAdvert: {
       std::uint32_t index = 0;
       if (!beacon_index(e.beacon_id, &index)) throw_unknown_beacon(path, e);
       return fusion::Event::advert(t, index, r(0));
     }
-    case EventType::kScanEnd: return fusion::Event::scan_end(t);
-    case EventType::kPressure: return fusion::Event::pressure(t, r(0));
-    case EventType::kMagnetometer: return fusion::Event::magnetometer(t, Vec3{r(0), r(1), r(2)});
+    case EventType::kScanEnd:
+      return fusion::Event::scan_end(t);
+    case EventType::kPressure:
+      return fusion::Event::pressure(t, r(0));
+    case EventType::kMagnetometer:
+      return fusion::Event::magnetometer(t, Vec3{r(0), r(1), r(2)});
     case EventType::kTruthPos:
     case EventType::kTruthStep:
-    case EventType::kTruthFloor: break;
+    case EventType::kTruthFloor:
+      break;
   }
   return std::nullopt;
 }
