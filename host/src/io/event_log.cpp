@@ -18,7 +18,7 @@ namespace {
 
 struct TypeInfo {
   EventType type;
-  const char* name;
+  std::string_view name;
   int numbers;  // numeric fields used after the type (advert: id + 1 number)
 };
 
@@ -33,6 +33,13 @@ constexpr TypeInfo kTypes[] = {{EventType::kAccel, "accel", 3},
                                {EventType::kTruthFloor, "truth_floor", 1},
                                {EventType::kMagnetometer, "magnetometer", 3}};
 
+const TypeInfo* find_type(std::string_view name) {
+  for (const TypeInfo& t : kTypes) {
+    if (name == t.name) return &t;
+  }
+  return nullptr;
+}
+
 std::string format_number(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.9g", v);
@@ -43,7 +50,7 @@ std::string format_number(double v) {
 
 const char* to_string(EventType type) {
   for (const TypeInfo& t : kTypes) {
-    if (t.type == type) return t.name;
+    if (t.type == type) return t.name.data();  // (the literals are NUL-terminated)
   }
   return "unknown";
 }
@@ -146,12 +153,10 @@ bool EventLogReader::next(LogEvent* e) {
     bool whole = values_mask_ == ~0u;
     std::size_t fields = split_fields_into(line, f, whole ? 6 : 2, &scratch_, &unterminated);
     if (!whole && fields == 3) {
-      for (const TypeInfo& t : kTypes) {
-        if (f[1] == t.name && (values_mask_ & (1u << static_cast<unsigned>(t.type)))) {
-          fields = split_fields_into(line, f, 6, &scratch_, &unterminated);
-          whole = true;
-          break;
-        }
+      const TypeInfo* t = find_type(f[1]);
+      if (t != nullptr && (values_mask_ & (1u << static_cast<unsigned>(t->type)))) {
+        fields = split_fields_into(line, f, 6, &scratch_, &unterminated);
+        whole = true;
       }
     }
     if (unterminated) throw InputError(path_, line_no_, "a quoted field has no closing '\"'");
@@ -168,10 +173,7 @@ bool EventLogReader::next(LogEvent* e) {
       throw InputError(path_, line_no_,
                        "t_s beyond +-1e12 s (the engine's clock; no recording spans it)");
     }
-    const TypeInfo* info = nullptr;
-    for (const TypeInfo& t : kTypes) {
-      if (f[1] == t.name) info = &t;
-    }
+    const TypeInfo* info = find_type(f[1]);
     if (!info) {
       throw InputError(
           path_, line_no_,
@@ -205,7 +207,7 @@ bool EventLogReader::next(LogEvent* e) {
       if (!f[k].empty()) {
         throw InputError(path_, line_no_,
                          std::string("field v") + std::to_string(k - 1) + " must be empty for '" +
-                             info->name + "'");
+                             std::string(info->name) + "'");
       }
     }
     if (e->t_s < last_t_) throw InputError(path_, line_no_, "time goes backwards");
