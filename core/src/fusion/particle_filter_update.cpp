@@ -511,19 +511,29 @@ void ParticleFilter::resample_from_cumulative() {
 #endif
   // In place: each surplus copy overwrites a particle without offspring. Bias and scale are
   // copied only when they are states (otherwise they are the same constant everywhere).
+  // The holes are taken in increasing order, so the search goes on after the last one filled
+  // (a filled hole keeps its count 0: the loop above it has passed, or, ahead of it, a count of
+  // 0 asks for no copies). The buffers and flags are locals: the counts' byte copies could
+  // otherwise alias them and make every copy reload them.
   const bool states = config_.estimate_heading_bias || config_.estimate_step_scale;
+  const bool floors = floors_mixed_;
+  Real* const x = p_.x_m;
+  Real* const y = p_.y_m;
+  Real* const bias = p_.heading_bias_rad;
+  Real* const step_scale = p_.step_scale;
+  std::int8_t* const floor = p_.floor;
   std::size_t hole = 0;
   for (std::size_t i = 0; i < n_; ++i) {
     for (Count c = get(&slot[i]); c > 1; --c) {
       while (get(&slot[hole]) != 0) ++hole;
-      p_.x_m[hole] = p_.x_m[i];
-      p_.y_m[hole] = p_.y_m[i];
+      x[hole] = x[i];
+      y[hole] = y[i];
       if (states) {
-        p_.heading_bias_rad[hole] = p_.heading_bias_rad[i];
-        p_.step_scale[hole] = p_.step_scale[i];
+        bias[hole] = bias[i];
+        step_scale[hole] = step_scale[i];
       }
-      if (floors_mixed_) p_.floor[hole] = p_.floor[i];
-      put(&slot[hole], 1);
+      if (floors) floor[hole] = floor[i];
+      ++hole;
     }
   }
   if (floors_mixed_) check_floors_mixed();
