@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include "indoorfuse/base/fast_math.hpp"
@@ -94,6 +95,21 @@ TEST(ParticleLanes, StreamsAndNibbleVariatesAreRngLanesOnes) {
       for (int nib = 4; nib < 8; ++nib) sum_hi += (want[l] >> (4 * nib)) & 0xFu;
       ASSERT_EQ(lo[l], static_cast<Real>(static_cast<std::int32_t>(sum_lo) - 30) * scale);
       ASSERT_EQ(hi[l], static_cast<Real>(static_cast<std::int32_t>(sum_hi) - 30) * scale);
+    }
+  }
+}
+
+TEST(ParticleLanes, MaxIsTheTernaryWithItsNaNsAndZeros) {
+  const Real nan = std::numeric_limits<Real>::quiet_NaN();
+  const std::vector<Real> values = {Real(-2), Real(-0.0), Real(0), Real(0.01), Real(0.0099), Real(3e38), nan};
+  for (Real a : values) {
+    for (Real b : values) {
+      const RealV m = max(splat(a), splat(b));
+      const Real want = a > b ? a : b;
+      for (std::size_t l = 0; l < kN; ++l) {
+        const Real got = m[l];
+        ASSERT_EQ(std::memcmp(&got, &want, sizeof got), 0) << a << " " << b;
+      }
     }
   }
 }

@@ -258,7 +258,7 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
         const BeaconLanes& b = bl[j];
         const v::RealV dx = x - b.x, dy = y - b.y;
         v::RealV d2 = dx * dx + dy * dy + b.h2;
-        d2 = d2 > floor_d2 ? d2 : floor_d2;  // the model does not hold inside 10 cm
+        d2 = v::max(d2, floor_d2);  // the model does not hold inside 10 cm
         const v::RealV predicted = b.p0 - b.slope * v::log2_coarse(d2);
         const v::RealV r = (b.rssi - predicted) * b.inv_sigma;  // residual / (sqrt(2) sigma)
         const v::RealV r2 = r * r;

@@ -66,7 +66,9 @@ inline void store_n(Real* p, const RealV& v, std::size_t n) {
   }
 }
 
-inline RealV splat(Real x) { return RealV{} + x; }
+/// x in every lane: ones times x (exact for every x, -0 and NaN included, where RealV{} + x
+/// would turn -0 into +0); the compiler makes it one broadcast.
+inline RealV splat(Real x) { return (RealV{} + Real(1)) * x; }
 
 /// v in its first `n` lanes, 0 in the others.
 inline RealV first_lanes(const RealV& v, std::size_t n) {
@@ -82,6 +84,21 @@ inline RealV first_lanes_or(const RealV& v, std::size_t n, Real fill) {
   RealV r = splat(fill);
   for (std::size_t l = 0; l < n; ++l) r[l] = v[l];
   return r;
+}
+
+/// a > b ? a : b lane-wise. On x86 it is one maxps, whose definition this is (the second
+/// operand where either is NaN or they are equal); GCC does not always find it for the
+/// ternary when the result is then read as integer bits (log2's exponent).
+inline RealV max(const RealV& a, const RealV& b) {
+#if defined(__SSE__) && !defined(__AVX__) && !(defined(INDOORFUSE_REAL_DOUBLE) && INDOORFUSE_REAL_DOUBLE)
+  static_assert(kN == 4, "one SSE register");
+  return __builtin_ia32_maxps(a, b);
+#elif defined(__AVX__) && !(defined(INDOORFUSE_REAL_DOUBLE) && INDOORFUSE_REAL_DOUBLE)
+  static_assert(kN == 8, "one AVX register");
+  return __builtin_ia32_maxps256(a, b);
+#else
+  return a > b ? a : b;
+#endif
 }
 
 /// Whether any lane of a mask is set: its bytes as 64-bit words ORed (no lane-by-lane
