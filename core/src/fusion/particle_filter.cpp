@@ -683,12 +683,24 @@ void ParticleFilter::apply_bounds() {
            static_cast<std::int32_t>(y[i] < y_lo) | static_cast<std::int32_t>(y[i] > y_hi);
   };
   std::int32_t any_out = 0;
+#if INDOORFUSE_PF_SCALAR
+  // A scalar core pays per pass: one pass that writes as it looks. The zeros it writes into
+  // uniform weights are what uniform weights mean, so with no particle out nothing changed.
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::int32_t out = outside(i);
+    if (uniform_) p_.log_weight[i] = 0;
+    if (out) p_.log_weight[i] = kImpossible;
+    any_out |= out;
+  }
+  if (!any_out) return;
+#else
   for (std::size_t i = 0; i < n_; ++i) any_out |= outside(i);
   if (!any_out) return;
   for (std::size_t i = 0; i < n_; ++i) {
     if (uniform_) p_.log_weight[i] = 0;
     if (outside(i)) p_.log_weight[i] = kImpossible;
   }
+#endif
   uniform_ = false;
   normalise();
 }
