@@ -161,7 +161,7 @@ inline RealV log2_coarse(const RealV& x) {
 inline RealV exp_nonpositive(const RealV& x) {
   if constexpr (std::is_same_v<Real, float>) {
     const RealV t = x * Real(1.44269504088896341f);
-    constexpr Real kRound = 12582912.0f;
+    constexpr Real kRound = Real(12582912.0);
     // A lane below -87 is zeroed at the end; its argument is clamped first so that the
     // integer conversion stays in range (-130 is below every argument that is kept).
     const RealV tc = t < Real(-130) ? splat(Real(-130)) : t;
@@ -189,7 +189,7 @@ inline RealV exp(const RealV& x) {
   if constexpr (std::is_same_v<Real, float>) {
     const RealV xc = x > Real(88) ? splat(Real(88)) : (x < Real(-88) ? splat(Real(-88)) : x);
     const RealV t = xc * Real(1.44269504088896341f);
-    constexpr Real kRound = 12582912.0f;
+    constexpr Real kRound = Real(12582912.0);
     const RealV rounded = (t + kRound) - kRound;
     const RealV f = t - rounded;
     const I32V e = __builtin_convertvector(rounded, I32V);
