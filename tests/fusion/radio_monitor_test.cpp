@@ -22,13 +22,16 @@ TEST(ChiSquareQuantile, WilsonHilfertyIsCloseToTheTable) {
   // 99.9 % quantiles (any statistics table): k = 1, 2, 4, 10, 30.
   const double table[][2] = {{1, 10.828}, {2, 13.816}, {4, 18.467}, {10, 29.588}, {30, 59.703}};
   for (const auto& row : table) {
-    const double q = static_cast<double>(chi_square_quantile(static_cast<std::size_t>(row[0]), Real(3.0902)));
+    const double q =
+        static_cast<double>(chi_square_quantile(static_cast<std::size_t>(row[0]), Real(3.0902)));
     EXPECT_NEAR(q / row[1], 1.0, 0.035) << "k = " << row[0];
   }
   EXPECT_EQ(chi_square_quantile(0, 3), 0);
 }
 
-BeaconRssi beacon_at(Vec2 anchor, Real rssi) { return {anchor, rssi, {Real(-59), Real(2), Real(4)}, 0}; }
+BeaconRssi beacon_at(Vec2 anchor, Real rssi) {
+  return {anchor, rssi, {Real(-59), Real(2), Real(4)}, 0};
+}
 
 TEST(RadioMonitor, ABeaconMappedMetresOffIsMovedToWhereItsReadingsPutIt) {
   // The beacon hangs at (3, -2) but the map says (0, 0). A walker circles the mapped spot at
@@ -49,7 +52,8 @@ TEST(RadioMonitor, ABeaconMappedMetresOffIsMovedToWhereItsReadingsPutIt) {
       const Real d = (at - truth).norm();
       const BeaconRssi heard[1] = {beacon_at(mapped, model.rssi_at_dbm(d) + rng.gaussian(0, 2))};
       RadioAssessment a;
-      EXPECT_EQ(m.assess(at_s(k), heard, index, at, Mat2::diagonal(Real(0.01), Real(0.01)), true, adjusted, &a),
+      EXPECT_EQ(m.assess(at_s(k), heard, index, at, Mat2::diagonal(Real(0.01), Real(0.01)), true,
+                         adjusted, &a),
                 Status::kOk);
       if (k >= 480) {  // the last lap: the adjusted reading against the adjusted model
         const Real predicted = model.rssi_at_dbm((at - adjusted[0].anchor_m).norm());
@@ -73,6 +77,69 @@ TEST(RadioMonitor, ABeaconMappedMetresOffIsMovedToWhereItsReadingsPutIt) {
   EXPECT_GT(exact, learned + 1.0);
 }
 
+TEST(RadioMonitor, ABeaconsOwnPositionPriorOverridesTheConfigs) {
+  // Two beacons mapped at (0, 0) and (12, 0); the first hangs at (3, -2), the second where the
+  // map says. With the config's prior 0 (maps exact) and the first declaring 5 m of its own, the
+  // first is moved and the second is not; with the config's prior 5 and the second declaring
+  // 0, the same. And a beacon declaring the config's own value changes nothing, to the bit.
+  const ranging::PathLossModel model{Real(-59), Real(2), Real(4)};
+  const Vec2 mapped[2] = {{0, 0}, {12, 0}}, truth[2] = {{3, -2}, {12, 0}};
+  const std::size_t index[2] = {5, 6};
+  auto circle = [&](Real config_prior, const Real* declared, Vec2 shift[2], Real* bias) {
+    RadioMonitorConfig cfg;
+    cfg.anchor_prior_sigma_m = config_prior;
+    RadioMonitor m(cfg);
+    BeaconInfo site[7];  // the site's table, indexed as the readings' beacon indices
+    if (declared) {
+      for (int b = 0; b < 2; ++b) site[index[b]].position_sigma_m = declared[b];
+      m.set_site(Span<const BeaconInfo>(site, 7));
+    }
+    Rng rng(9);
+    BeaconRssi adjusted[2];
+    for (int k = 0; k < 600; ++k) {
+      const double angle = 2 * M_PI * k / 120.0;
+      const Vec2 at{Real(6 + 6 * std::cos(angle)), Real(6 * std::sin(angle))};
+      BeaconRssi heard[2];
+      for (int b = 0; b < 2; ++b)
+        heard[b] =
+            beacon_at(mapped[b], model.rssi_at_dbm((at - truth[b]).norm()) + rng.gaussian(0, 2));
+      RadioAssessment a;
+      ASSERT_EQ(m.assess(at_s(k), Span<const BeaconRssi>(heard, 2), index, at,
+                         Mat2::diagonal(Real(0.01), Real(0.01)), true, adjusted, &a),
+                Status::kOk);
+    }
+    for (int b = 0; b < 2; ++b) {
+      ASSERT_TRUE(m.beacon_shift(index[b], &shift[b]));
+      ASSERT_TRUE(m.beacon_offset(index[b], &bias[b], nullptr));
+    }
+  };
+  Vec2 shift[2];
+  Real bias[2];
+  const Real first_declares[2] = {Real(5), Real(-1)};
+  circle(Real(0), first_declares, shift, bias);
+  EXPECT_NEAR(static_cast<double>(shift[0].x), 3.0, 1.0);
+  EXPECT_NEAR(static_cast<double>(shift[0].y), -2.0, 1.0);
+  EXPECT_EQ(shift[1].x, 0);
+  EXPECT_EQ(shift[1].y, 0);
+  const Real second_exact[2] = {Real(-1), Real(0)};
+  Vec2 shift_b[2];
+  Real bias_b[2];
+  circle(Real(5), second_exact, shift_b, bias_b);
+  EXPECT_NEAR(static_cast<double>(shift_b[0].x), 3.0, 1.0);
+  EXPECT_EQ(shift_b[1].x, 0);
+  EXPECT_EQ(shift_b[1].y, 0);
+  const Real both_config[2] = {Real(5), Real(5)};
+  Vec2 shift_c[2], shift_d[2];
+  Real bias_c[2], bias_d[2];
+  circle(Real(5), both_config, shift_c, bias_c);
+  circle(Real(5), nullptr, shift_d, bias_d);
+  for (int b = 0; b < 2; ++b) {
+    EXPECT_EQ(shift_c[b].x, shift_d[b].x);
+    EXPECT_EQ(shift_c[b].y, shift_d[b].y);
+    EXPECT_EQ(bias_c[b], bias_d[b]);
+  }
+}
+
 TEST(RadioMonitor, LearnsAConstantOffsetWhileTheStepsCarryThePosition) {
   RadioMonitorConfig cfg;
   RadioMonitor m(cfg);
@@ -85,7 +152,8 @@ TEST(RadioMonitor, LearnsAConstantOffsetWhileTheStepsCarryThePosition) {
     const Real rssi = model.rssi_at_dbm(5) - 8 + rng.gaussian(0, 4);
     const BeaconRssi heard[1] = {beacon_at(anchor, rssi)};
     RadioAssessment a;
-    ASSERT_EQ(m.assess(at_s(k), heard, index, at, Mat2::diagonal(Real(0.01), Real(0.01)), true, adjusted, &a),
+    ASSERT_EQ(m.assess(at_s(k), heard, index, at, Mat2::diagonal(Real(0.01), Real(0.01)), true,
+                       adjusted, &a),
               Status::kOk);
     if (a.consistent) {
       Real b = 0;
@@ -154,7 +222,8 @@ TEST(RadioMonitor, WithoutStepsTheModelIsTakenAsCalibrated) {
   for (int k = 0; k < 50; ++k) {
     const BeaconRssi heard[1] = {beacon_at({0, 0}, -80)};
     RadioAssessment a;
-    ASSERT_EQ(m.assess(at_s(k), heard, index, {5, 0}, Mat2::diagonal(1, 1), false, adjusted, &a), Status::kOk);
+    ASSERT_EQ(m.assess(at_s(k), heard, index, {5, 0}, Mat2::diagonal(1, 1), false, adjusted, &a),
+              Status::kOk);
     EXPECT_EQ(adjusted[0].rssi_dbm, -80);
     EXPECT_EQ(adjusted[0].model.shadowing_sigma_db, 4);
   }
@@ -167,28 +236,33 @@ TEST(RadioMonitor, GateRefusesARadioThatContradictsTheCloud) {
   RadioMonitor m;
   const std::size_t index[3] = {0, 1, 2};
   // The cloud is tight at (1, 1); the three beacons read as if the device were 30 m away.
-  const BeaconRssi far[3] = {beacon_at({0, 0}, -95), beacon_at({3, 0}, -95), beacon_at({0, 3}, -95)};
+  const BeaconRssi far[3] = {beacon_at({0, 0}, -95), beacon_at({3, 0}, -95),
+                             beacon_at({0, 3}, -95)};
   BeaconRssi adjusted[3];
   RadioAssessment a;
-  ASSERT_EQ(m.assess(at_s(0), far, index, {1, 1}, Mat2::diagonal(Real(0.04), Real(0.04)), true, adjusted, &a),
+  ASSERT_EQ(m.assess(at_s(0), far, index, {1, 1}, Mat2::diagonal(Real(0.04), Real(0.04)), true,
+                     adjusted, &a),
             Status::kOk);
   EXPECT_FALSE(a.consistent);
   EXPECT_GT(a.scan_nis, a.gate);
   EXPECT_EQ(a.beacons, 3u);
   EXPECT_EQ(m.diagnostics().gated_scans, 1u);
   // The same readings against a cloud that has lost its position (sd 30 m) pass.
-  ASSERT_EQ(m.assess(at_s(1), far, index, {1, 1}, Mat2::diagonal(900, 900), true, adjusted, &a), Status::kOk);
+  ASSERT_EQ(m.assess(at_s(1), far, index, {1, 1}, Mat2::diagonal(900, 900), true, adjusted, &a),
+            Status::kOk);
   EXPECT_TRUE(a.consistent);
   // Off: everything passes unchanged.
   RadioMonitorConfig off;
   off.enabled = false;
   RadioMonitor m_off(off);
-  ASSERT_EQ(m_off.assess(at_s(0), far, index, {1, 1}, Mat2::diagonal(Real(0.04), Real(0.04)), true, adjusted, &a),
+  ASSERT_EQ(m_off.assess(at_s(0), far, index, {1, 1}, Mat2::diagonal(Real(0.04), Real(0.04)), true,
+                         adjusted, &a),
             Status::kOk);
   EXPECT_TRUE(a.consistent);
   EXPECT_EQ(adjusted[1].rssi_dbm, -95);
   // Bad input and config.
-  EXPECT_EQ(m.assess(at_s(2), far, index, {static_cast<Real>(std::nan("")), 1}, Mat2::diagonal(1, 1), true, adjusted, &a),
+  EXPECT_EQ(m.assess(at_s(2), far, index, {static_cast<Real>(std::nan("")), 1},
+                     Mat2::diagonal(1, 1), true, adjusted, &a),
             Status::kNonFiniteInput);
   RadioMonitorConfig bad;
   bad.gate_z = 0;
@@ -202,7 +276,8 @@ TEST(RadioMonitor, WorkingSetReusesTheSlotHeardLongestAgo) {
   for (std::size_t b = 0; b <= kMaxHeardBeacons; ++b) {
     const std::size_t index[1] = {1000 + b};
     const BeaconRssi heard[1] = {beacon_at({0, 0}, -70)};
-    ASSERT_EQ(m.assess(at_s(static_cast<double>(b)), heard, index, {5, 0}, Mat2::diagonal(1, 1), true, adjusted, &a),
+    ASSERT_EQ(m.assess(at_s(static_cast<double>(b)), heard, index, {5, 0}, Mat2::diagonal(1, 1),
+                       true, adjusted, &a),
               Status::kOk);
   }
   EXPECT_FALSE(m.beacon_offset(1000, nullptr, nullptr));  // the oldest gave up its slot
@@ -226,7 +301,8 @@ TEST(Localizer, BestFallsBackToDeadReckoningWhileTheRadioLiesAndRecovers) {
   double worst_during = 0, sum_late = 0;
   const SiteInfo site = test::fc132_site();
   test::replay(engine->engine(), events, [&](Vec2 truth, const Estimate& est) {
-    ASSERT_TRUE(std::isfinite(static_cast<double>(est.x_m)) && std::isfinite(static_cast<double>(est.y_m)));
+    ASSERT_TRUE(std::isfinite(static_cast<double>(est.x_m)) &&
+                std::isfinite(static_cast<double>(est.y_m)));
     const double t = est.t.seconds();
     const double err = static_cast<double>((Vec2{est.x_m, est.y_m} - truth).norm());
     if (est.status == Status::kOk) {
@@ -267,7 +343,8 @@ TEST(Localizer, AParticleFilterThatLosesTheWalkerSaysSo) {
   for (test::WalkEvent& e : events) {
     const double t = e.t.seconds();
     if (e.kind == test::WalkEvent::kAdvert && t > 15 && t < 18) {
-      e.rssi = site.beacons[e.beacon].model.rssi_at_dbm((far - site.beacons[e.beacon].position_m).norm());
+      e.rssi = site.beacons[e.beacon].model.rssi_at_dbm(
+          (far - site.beacons[e.beacon].position_m).norm());
     }
   }
   int degenerate = 0;

@@ -17,6 +17,7 @@
 #include "indoorfuse/host/io/localizer_config.hpp"
 #include "indoorfuse/host/io/readers.hpp"
 #include "indoorfuse/host/io/site.hpp"
+#include "indoorfuse/host/runtime/replay.hpp"
 #include "test_support.hpp"
 
 namespace indoorfuse::host {
@@ -83,6 +84,35 @@ TEST(Site, APathLossCalibrationFilePlugsInByPath) {
     {"id": "b1", "x_m": 0, "y_m": 0, "calibration": "indoorfuse_not_pathloss.json"}]})");
   expect_input_error([&] { load_site(wrong); },
                      {"not_pathloss.json", "calibrate pathloss --json", "beacon 'b1'"});
+}
+
+TEST(Site, ABeaconsSurveyUncertaintyIsReadKeptAndHandedToTheEngine) {
+  // "position_sigma_m" per beacon (docs/site-format.md): read, written back by save_site,
+  // given to the engine's beacon table (-1 where a beacon declares none: the config's prior),
+  // and refused when negative, with the beacon's line.
+  const std::string path = write_temp("site_sigma.json", R"({"beacons": [
+    {"id": "a", "x_m": 0, "y_m": 0, "position_sigma_m": 4.5},
+    {"id": "b", "x_m": 3, "y_m": 0},
+    {"id": "c", "x_m": 0, "y_m": 3, "position_sigma_m": 0}]})");
+  const Site site = load_site(path);
+  ASSERT_TRUE(site.beacons[0].position_sigma_m.has_value());
+  EXPECT_EQ(*site.beacons[0].position_sigma_m, 4.5);
+  EXPECT_FALSE(site.beacons[1].position_sigma_m.has_value());
+  EXPECT_EQ(*site.beacons[2].position_sigma_m, 0);
+  const std::string again = write_temp("site_sigma_again.json", "");
+  save_site(again, site);
+  const Site reread = load_site(again);
+  EXPECT_EQ(*reread.beacons[0].position_sigma_m, 4.5);
+  EXPECT_FALSE(reread.beacons[1].position_sigma_m.has_value());
+  EXPECT_EQ(*reread.beacons[2].position_sigma_m, 0);
+  const EngineSite engine(site);
+  EXPECT_EQ(engine.info().beacons[0].position_sigma_m, Real(4.5));
+  EXPECT_EQ(engine.info().beacons[1].position_sigma_m, Real(-1));
+  EXPECT_EQ(engine.info().beacons[2].position_sigma_m, Real(0));
+  const std::string negative = write_temp("site_sigma_negative.json", R"({"beacons": [
+    {"id": "a", "x_m": 0, "y_m": 0},
+    {"id": "b", "x_m": 3, "y_m": 0, "position_sigma_m": -2}]})");
+  expect_input_error([&] { load_site(negative); }, {negative + ":3:", "beacon 'b'", "position_sigma_m must be >= 0"});
 }
 
 TEST(Site, RejectsMalformedFilesWithFileAndLine) {

@@ -518,7 +518,8 @@ TEST(Simulator, ADuplicateFilteringScannerReportsEachBeaconOncePerScan) {
 TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
   const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios";
   for (const char* name : {"fc132", "fc132-nimble", "fc112", "hall-12x12", "multi-room", "office-drift", "two-floor",
-                           "tp-b08-sweep", "museum-hall", "museum-hall-misplaced", "museum-hall-misplaced-declared", "museum-hall-phone", "fc132-phone"}) {
+                           "tp-b08-sweep", "museum-hall", "museum-hall-misplaced", "museum-hall-misplaced-declared", "museum-hall-phone", "fc132-phone",
+                           "museum-hall-one-moved", "museum-hall-one-moved-declared"}) {
     EXPECT_NO_THROW((void)sim::load_scenario(name, dir)) << name;
   }
   const std::string walk =
@@ -542,7 +543,10 @@ TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
                {R"("imu": {"quat_mag_time_constant_s": 0.001})", "imu.quat_mag_time_constant_s"},
                {R"("engine_config": [1])", "engine_config must be a config object"},
                {R"("engine_config": {"orientation": {"alignment": "north"}})", "alignment"},
-               {R"("engine_config": {"pf": {"heading_bias_walks": 1}})", "heading_bias_walks"}};
+               {R"("engine_config": {"pf": {"heading_bias_walks": 1}})", "heading_bias_walks"},
+               {R"("engine_position_error_by_beacon_m": {"b": 3})", "no beacon 'b'"},
+               {R"("engine_position_error_by_beacon_m": {"a": -1})", "'a' needs a number in [0, 100] m"},
+               {R"("engine_position_error_by_beacon_m": [1])", "must be an object"}};
   const std::string good = indoorfuse::test::temp_dir() + "good_scenario.json";
   std::ofstream(good) << "{" << walk << "}";
   EXPECT_NO_THROW((void)sim::load_scenario(good, dir));  // so each case below fails by its extra
@@ -556,6 +560,37 @@ TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
       EXPECT_NE(std::string(e.what()).find(c.named), std::string::npos) << c.extra << ": " << e.what();
     }
   }
+}
+
+TEST(Scenario, OneMovedBeaconIsMisplacedAloneAndItsDeclarationReachesTheEngine) {
+  // museum-hall-one-moved: m2's mapped position off by its own 8 m sd, the others by the tape's
+  // 0.1 m (the same draws as museum-hall's, so the others are exactly museum-hall's); the
+  // declared variant carries m2's "position_sigma_m" into the engine's site and nothing else.
+  const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios";
+  const sim::Scenario moved = sim::load_scenario("museum-hall-one-moved", dir);
+  const sim::Scenario declared = sim::load_scenario("museum-hall-one-moved-declared", dir);
+  const sim::Scenario plain = sim::load_scenario("museum-hall", dir);
+  double moved_m2 = 0;
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    const Site e_moved = sim::simulate(moved, seed).engine_site;
+    const Site e_plain = sim::simulate(plain, seed).engine_site;
+    const Site e_declared = sim::simulate(declared, seed).engine_site;
+    for (std::size_t i = 0; i < e_moved.beacons.size(); ++i) {
+      const SiteBeacon& b = e_moved.beacons[i];
+      const SiteBeacon& truth = moved.site.beacons[i];
+      const double off = std::hypot(b.x_m - truth.x_m, b.y_m - truth.y_m);
+      if (b.id == "m2") {
+        moved_m2 += off / 4;
+        EXPECT_EQ(*e_declared.beacons[i].position_sigma_m, 8.0);
+      } else {
+        EXPECT_EQ(b.x_m, e_plain.beacons[i].x_m) << b.id;
+        EXPECT_EQ(b.y_m, e_plain.beacons[i].y_m) << b.id;
+        EXPECT_FALSE(e_declared.beacons[i].position_sigma_m.has_value()) << b.id;
+      }
+      EXPECT_FALSE(b.position_sigma_m.has_value()) << b.id;
+    }
+  }
+  EXPECT_GT(moved_m2, 3.0);  // an 8 m sd per axis: about 10 m on average
 }
 
 TEST(Scenario, TheDemoRunsEveryEngineWithTheScenariosEngineConfig) {

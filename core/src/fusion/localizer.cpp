@@ -227,6 +227,7 @@ Localizer::Localizer(const LocalizerConfig& config, const SiteInfo& site, Partic
       room_tracker_(config.rooms),
       floor_tracker_(config.floors) {
   pf_.set_walls(site.walls, site.wall_maps);
+  pf_.set_site_beacons(site.beacons);
   init_status_ = config.validate(particles.capacity);
   if (back_end_ == BackEnd::kPf && particles.capacity == 0) init_status_ = Status::kInvalidConfig;
   if (site.beacons.size() > 0 && site.beacons.data() == nullptr) init_status_ = Status::kInvalidConfig;

@@ -22,11 +22,14 @@ Real quadratic(const Real (&c)[3][3], const Real (&h)[3]) {
 
 Status RadioMonitorConfig::validate() const {
   if (!is_finite(bias_prior_sigma_db) || !(bias_prior_sigma_db >= 0)) return Status::kInvalidConfig;
-  if (!is_finite(bias_walk_db_per_sqrt_s) || !(bias_walk_db_per_sqrt_s >= 0)) return Status::kInvalidConfig;
+  if (!is_finite(bias_walk_db_per_sqrt_s) || !(bias_walk_db_per_sqrt_s >= 0))
+    return Status::kInvalidConfig;
   if (!is_finite(gate_z) || !(gate_z > 0)) return Status::kInvalidConfig;
   if (!is_finite(shadowing_corr_m) || !(shadowing_corr_m >= 0)) return Status::kInvalidConfig;
-  if (!is_finite(shadowing_max_inflation) || !(shadowing_max_inflation >= 1)) return Status::kInvalidConfig;
-  if (!is_finite(anchor_prior_sigma_m) || !(anchor_prior_sigma_m >= 0)) return Status::kInvalidConfig;
+  if (!is_finite(shadowing_max_inflation) || !(shadowing_max_inflation >= 1))
+    return Status::kInvalidConfig;
+  if (!is_finite(anchor_prior_sigma_m) || !(anchor_prior_sigma_m >= 0))
+    return Status::kInvalidConfig;
   return Status::kOk;
 }
 
@@ -49,10 +52,14 @@ RadioMonitor::Slot& RadioMonitor::slot_for(std::size_t beacon_index, Timestamp t
   s.used = true;
   s.beacon_index = beacon_index;
   s.last_t = t;
-  const Real a2 = config_.anchor_prior_sigma_m * config_.anchor_prior_sigma_m;
+  // The beacon's own position prior when the site declares one (a finite value >= 0), else the
+  // config's.
+  const Real own = beacon_index < site_.size() ? site_[beacon_index].position_sigma_m : Real(-1);
+  const Real sigma = is_finite(own) && own >= 0 ? own : config_.anchor_prior_sigma_m;
+  s.shifts = sigma > 0;
   s.cov[0][0] = config_.bias_prior_sigma_db * config_.bias_prior_sigma_db;
-  s.cov[1][1] = a2;
-  s.cov[2][2] = a2;
+  s.cov[1][1] = sigma * sigma;
+  s.cov[2][2] = sigma * sigma;
   return s;
 }
 
@@ -65,7 +72,8 @@ bool RadioMonitor::beacon_shift(std::size_t beacon_index, Vec2* shift_m) const {
   return false;
 }
 
-bool RadioMonitor::beacon_offset(std::size_t beacon_index, Real* bias_db, Real* bias_sigma_db) const {
+bool RadioMonitor::beacon_offset(std::size_t beacon_index, Real* bias_db,
+                                 Real* bias_sigma_db) const {
   for (const Slot& s : slots_) {
     if (!s.used || s.beacon_index != beacon_index) continue;
     if (bias_db) *bias_db = s.bias_db;
@@ -75,9 +83,10 @@ bool RadioMonitor::beacon_offset(std::size_t beacon_index, Real* bias_db, Real* 
   return false;
 }
 
-Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std::size_t* beacon_index,
-                            Vec2 mean_m, const Mat2& cov, bool learn_offsets, BeaconRssi* adjusted,
-                            RadioAssessment* out, const FloorModel* floors, std::int32_t from_floor,
+Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard,
+                            const std::size_t* beacon_index, Vec2 mean_m, const Mat2& cov,
+                            bool learn_offsets, BeaconRssi* adjusted, RadioAssessment* out,
+                            const FloorModel* floors, std::int32_t from_floor,
                             const std::int8_t* beacon_floors) {
   if (!config_ok_) return Status::kInvalidConfig;
   if (heard.size() > kMaxHeardBeacons) return Status::kCapacityExceeded;
@@ -89,7 +98,8 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
   const Real walk2 = config_.bias_walk_db_per_sqrt_s * config_.bias_walk_db_per_sqrt_s;
   Slot* slot[kMaxHeardBeacons];
   Real innovation[kMaxHeardBeacons], variance[kMaxHeardBeacons];
-  Vec2 slope[kMaxHeardBeacons];  // each reading's dh/dx at the cloud (anchor shifts: H = (1, -slope))
+  Vec2 slope[kMaxHeardBeacons];  // each reading's dh/dx at the cloud (anchor shifts: H = (1,
+                                 // -slope))
   const std::size_t m = heard.size();
   for (std::size_t j = 0; j < m; ++j) {
     const BeaconRssi& b = heard[j];
@@ -101,8 +111,9 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
     s.cov[0][0] += walk2 * (dt > 0 ? dt : Real(0));
     s.last_t = t;
     // The calibrated model at the predicted cloud: h(mu) and the linearised spread g' P g.
-    const bool shifts = learn_offsets && config_.anchor_prior_sigma_m > 0;
-    const Vec2 anchor = shifts ? Vec2{b.anchor_m.x + s.shift_m.x, b.anchor_m.y + s.shift_m.y} : b.anchor_m;
+    const bool shifts = learn_offsets && s.shifts;
+    const Vec2 anchor =
+        shifts ? Vec2{b.anchor_m.x + s.shift_m.x, b.anchor_m.y + s.shift_m.y} : b.anchor_m;
     const Real dx = mean_m.x - anchor.x, dy = mean_m.y - anchor.y;
     Real dz = b.height_difference_m;
     Real p0 = b.model.rssi_at_1m_dbm;
@@ -145,11 +156,12 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
       Slot& s = *slot[j];
       const Real limit = Real(3) * std::sqrt(variance[j]);
       const Real e = clamp(innovation[j], -limit, limit);
-      if (config_.anchor_prior_sigma_m > 0) {
+      if (s.shifts) {
         // The three-state update: K = Sigma H' / S, Sigma -= K H Sigma.
         const Real h[3] = {1, -slope[j].x, -slope[j].y};
         Real sh[3];  // Sigma H'
-        for (int r = 0; r < 3; ++r) sh[r] = s.cov[r][0] * h[0] + s.cov[r][1] * h[1] + s.cov[r][2] * h[2];
+        for (int r = 0; r < 3; ++r)
+          sh[r] = s.cov[r][0] * h[0] + s.cov[r][1] * h[1] + s.cov[r][2] * h[2];
         Real k[3];
         for (int r = 0; r < 3; ++r) k[r] = sh[r] / variance[j];
         s.bias_db += k[0] * e;
@@ -180,9 +192,10 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard, const std
         s.used_at_m = mean_m;
       }
       adjusted[j].rssi_dbm = heard[j].rssi_dbm - s.bias_db;
-      if (config_.anchor_prior_sigma_m > 0) {
+      if (s.shifts) {
         // The corrected anchor, and the parameters' remaining spread at this reading.
-        adjusted[j].anchor_m = {heard[j].anchor_m.x + s.shift_m.x, heard[j].anchor_m.y + s.shift_m.y};
+        adjusted[j].anchor_m = {heard[j].anchor_m.x + s.shift_m.x,
+                                heard[j].anchor_m.y + s.shift_m.y};
         const Real q = quadratic(s.cov, {1, -slope[j].x, -slope[j].y});
         adjusted[j].model.shadowing_sigma_db = std::sqrt(sigma2 + (q > 0 ? q : Real(0)));
       } else {

@@ -1,4 +1,3 @@
-#include "indoorfuse/host/io/finite_output.hpp"
 #include "indoorfuse/host/io/site.hpp"
 
 #include <cmath>
@@ -8,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "indoorfuse/host/io/finite_output.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/host/io/json_reader.hpp"
 #include "indoorfuse/host/io/output_file.hpp"
@@ -16,7 +16,6 @@ namespace indoorfuse::host {
 namespace {
 
 using nlohmann::json;
-
 
 /// nlohmann/json keeps no positions after parsing, so semantic errors point at the line where
 /// the offending beacon's id appears (found by searching the text), or at line 1.
@@ -30,8 +29,10 @@ class SiteParser {
     if (!doc.contains("beacons") || !doc["beacons"].is_array()) {
       fail(1, "expected a \"beacons\" array");
     }
-    const std::string unknown = first_unknown_key(doc, {"beacons", "bounds", "walls", "rooms", "floors", "name", "description"});
-    if (!unknown.empty()) fail(line_near("\"" + unknown + "\"", 0), "unknown key \"" + unknown + "\"");
+    const std::string unknown = first_unknown_key(
+        doc, {"beacons", "bounds", "walls", "rooms", "floors", "name", "description"});
+    if (!unknown.empty())
+      fail(line_near("\"" + unknown + "\"", 0), "unknown key \"" + unknown + "\"");
     Site site;
     site.path = path_;
     std::set<std::string> seen;
@@ -42,16 +43,24 @@ class SiteParser {
       const std::size_t line = line_near("\"id\"", search_from_);
       beacon.id = id_of(b, line);
       const std::string unknown_key = first_unknown_key(
-          b, {"id", "x_m", "y_m", "z_m", "floor", "rssi_at_1m_dbm", "path_loss_exponent", "shadowing_sigma_db", "calibration"});
-      if (!unknown_key.empty()) fail(line, "beacon '" + beacon.id + "': unknown key \"" + unknown_key + "\"");
+          b, {"id", "x_m", "y_m", "z_m", "floor", "rssi_at_1m_dbm", "path_loss_exponent",
+              "shadowing_sigma_db", "calibration", "position_sigma_m"});
+      if (!unknown_key.empty())
+        fail(line, "beacon '" + beacon.id + "': unknown key \"" + unknown_key + "\"");
       beacon.x_m = number(b, "x_m", line);
       beacon.y_m = number(b, "y_m", line);
       beacon.z_m = optional_number(b, "z_m", line);
       beacon.rssi_at_1m_dbm = optional_number(b, "rssi_at_1m_dbm", line);
       beacon.path_loss_exponent = optional_number(b, "path_loss_exponent", line);
       beacon.shadowing_sigma_db = optional_number(b, "shadowing_sigma_db", line);
+      beacon.position_sigma_m = optional_number(b, "position_sigma_m", line);
+      if (beacon.position_sigma_m && !(*beacon.position_sigma_m >= 0)) {
+        fail(line, "beacon '" + beacon.id +
+                       "': position_sigma_m must be >= 0 (metres, the survey's sd per axis)");
+      }
       if (b.contains("floor")) {
-        if (!b["floor"].is_number_integer() || b["floor"].get<long long>() < -128 || b["floor"].get<long long>() > 127) {
+        if (!b["floor"].is_number_integer() || b["floor"].get<long long>() < -128 ||
+            b["floor"].get<long long>() > 127) {
           fail(line, "beacon '" + beacon.id + "': \"floor\" must be an integer in [-128, 127]");
         }
         beacon.floor = b["floor"].get<int>();
@@ -80,11 +89,13 @@ class SiteParser {
       if (!walls.is_array()) fail(line, "\"walls\" must be an array");
       for (const json& w : walls) {
         if (!w.is_object()) fail(line, "each wall must be an object");
-        SiteWall wall{number(w, "x1_m", line), number(w, "y1_m", line), number(w, "x2_m", line),
-                      number(w, "y2_m", line), number(w, "attenuation_db", line), std::nullopt};
+        SiteWall wall{number(w, "x1_m", line),           number(w, "y1_m", line),
+                      number(w, "x2_m", line),           number(w, "y2_m", line),
+                      number(w, "attenuation_db", line), std::nullopt};
         if (wall.attenuation_db < 0) fail(line, "wall attenuation_db must be >= 0");
         if (w.contains("floor")) {
-          if (!w["floor"].is_number_integer() || w["floor"].get<long long>() < -128 || w["floor"].get<long long>() > 127) {
+          if (!w["floor"].is_number_integer() || w["floor"].get<long long>() < -128 ||
+              w["floor"].get<long long>() > 127) {
             fail(line, "a wall's \"floor\" must be an integer in [-128, 127]");
           }
           wall.floor = w["floor"].get<int>();
@@ -100,7 +111,8 @@ class SiteParser {
       for (const json& r : rooms) {
         if (!r.is_object()) fail(line, "each room must be an object");
         const std::string bad = first_unknown_key(r, {"name", "polygon", "floor"});
-        if (!bad.empty()) fail(line_near("\"" + bad + "\"", line), "unknown room key \"" + bad + "\"");
+        if (!bad.empty())
+          fail(line_near("\"" + bad + "\"", line), "unknown room key \"" + bad + "\"");
         SiteRoom room;
         if (!r.contains("name") || !r["name"].is_string() || r["name"].get<std::string>().empty()) {
           fail(line, "each room needs a non-empty \"name\"");
@@ -108,11 +120,13 @@ class SiteParser {
         room.name = r["name"].get<std::string>();
         if (!names.insert(room.name).second) fail(line, "duplicate room name '" + room.name + "'");
         if (r.contains("floor")) {
-          if (!r["floor"].is_number_integer()) fail(line, "room '" + room.name + "': \"floor\" must be an integer");
+          if (!r["floor"].is_number_integer())
+            fail(line, "room '" + room.name + "': \"floor\" must be an integer");
           room.floor = r["floor"].get<int>();
         }
         if (!r.contains("polygon") || !r["polygon"].is_array() || r["polygon"].size() < 3) {
-          fail(line, "room '" + room.name + "': \"polygon\" must be an array of at least 3 [x_m, y_m] points");
+          fail(line, "room '" + room.name +
+                         "': \"polygon\" must be an array of at least 3 [x_m, y_m] points");
         }
         for (const json& p : r["polygon"]) {
           if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number() ||
@@ -141,17 +155,21 @@ class SiteParser {
         SiteFloor floor;
         floor.id = f["id"].get<int>();
         if (f.contains("name")) {
-          if (!f["name"].is_string()) fail(line, "floor " + std::to_string(floor.id) + ": \"name\" must be a string");
+          if (!f["name"].is_string())
+            fail(line, "floor " + std::to_string(floor.id) + ": \"name\" must be a string");
           floor.name = f["name"].get<std::string>();
         }
-        if (!ids.insert(floor.id).second) fail(line, "duplicate floor id " + std::to_string(floor.id));
+        if (!ids.insert(floor.id).second)
+          fail(line, "duplicate floor id " + std::to_string(floor.id));
         site.floors.push_back(floor);
       }
     }
     {
       int lo = 0, hi = 0;
       site.floor_range(&lo, &hi);
-      if (hi - lo >= 32) fail(1, "the floors span more than 32 storeys (" + std::to_string(lo) + " to " + std::to_string(hi) + ")");
+      if (hi - lo >= 32)
+        fail(1, "the floors span more than 32 storeys (" + std::to_string(lo) + " to " +
+                    std::to_string(hi) + ")");
     }
     // A floor plan alone (walls, no beacons) is a site for dead reckoning with map matching.
     if (site.beacons.empty() && site.walls.empty()) fail(1, "the \"beacons\" array is empty");
@@ -183,22 +201,30 @@ class SiteParser {
   /// (relative to the site file); its model is the beacon's. Values written beside it in the
   /// site too are refused as ambiguous.
   void apply_calibration_file(const json& v, std::size_t line, SiteBeacon* beacon) {
-    if (!v.is_string() || v.get<std::string>().empty()) fail(line, "beacon '" + beacon->id + "': \"calibration\" must be a file path");
+    if (!v.is_string() || v.get<std::string>().empty())
+      fail(line, "beacon '" + beacon->id + "': \"calibration\" must be a file path");
     if (beacon->rssi_at_1m_dbm || beacon->path_loss_exponent || beacon->shadowing_sigma_db) {
-      fail(line, "beacon '" + beacon->id + "': \"calibration\" and rssi_at_1m_dbm / path_loss_exponent / shadowing_sigma_db: give one");
+      fail(line, "beacon '" + beacon->id +
+                     "': \"calibration\" and rssi_at_1m_dbm / path_loss_exponent / "
+                     "shadowing_sigma_db: give one");
     }
     std::filesystem::path file = v.get<std::string>();
     if (file.is_relative()) file = std::filesystem::path(path_).parent_path() / file;
     const json cal = read_json_file(file.string());
     double p0 = 0, gamma = 0, sigma = 0;
     if (!cal.is_object() || !cal.contains("rssi_at_1m_dbm") || !cal.contains("gamma") ||
-        !finite_number(cal["rssi_at_1m_dbm"], &p0) || !finite_number(cal["gamma"], &gamma) || !(gamma > 0)) {
-      throw InputError(file.string(), 0, "not the output of `indoorfuse calibrate pathloss --json` (needs gamma > 0 and "
-                                         "rssi_at_1m_dbm), named by beacon '" + beacon->id + "' of " + path_);
+        !finite_number(cal["rssi_at_1m_dbm"], &p0) || !finite_number(cal["gamma"], &gamma) ||
+        !(gamma > 0)) {
+      throw InputError(
+          file.string(), 0,
+          "not the output of `indoorfuse calibrate pathloss --json` (needs gamma > 0 and "
+          "rssi_at_1m_dbm), named by beacon '" +
+              beacon->id + "' of " + path_);
     }
     beacon->rssi_at_1m_dbm = p0;
     beacon->path_loss_exponent = gamma;
-    if (cal.contains("shadowing_sigma_db") && finite_number(cal["shadowing_sigma_db"], &sigma) && sigma > 0) {
+    if (cal.contains("shadowing_sigma_db") && finite_number(cal["shadowing_sigma_db"], &sigma) &&
+        sigma > 0) {
       beacon->shadowing_sigma_db = sigma;
     }
   }
@@ -254,16 +280,22 @@ std::string site_to_json(const Site& site) {
     if (b.path_loss_exponent) o["path_loss_exponent"] = *b.path_loss_exponent;
     if (b.shadowing_sigma_db) o["shadowing_sigma_db"] = *b.shadowing_sigma_db;
     if (b.floor != 0) o["floor"] = b.floor;
+    if (b.position_sigma_m) o["position_sigma_m"] = *b.position_sigma_m;
     j["beacons"].push_back(o);
   }
   if (site.bounds) {
-    j["bounds"] = {{"min_x_m", site.bounds->min_x_m}, {"min_y_m", site.bounds->min_y_m},
-                   {"max_x_m", site.bounds->max_x_m}, {"max_y_m", site.bounds->max_y_m}};
+    j["bounds"] = {{"min_x_m", site.bounds->min_x_m},
+                   {"min_y_m", site.bounds->min_y_m},
+                   {"max_x_m", site.bounds->max_x_m},
+                   {"max_y_m", site.bounds->max_y_m}};
   }
   if (!site.walls.empty()) {
     j["walls"] = json::array();
     for (const SiteWall& w : site.walls) {
-      j["walls"].push_back({{"x1_m", w.x1_m}, {"y1_m", w.y1_m}, {"x2_m", w.x2_m}, {"y2_m", w.y2_m},
+      j["walls"].push_back({{"x1_m", w.x1_m},
+                            {"y1_m", w.y1_m},
+                            {"x2_m", w.x2_m},
+                            {"y2_m", w.y2_m},
                             {"attenuation_db", w.attenuation_db}});
       if (w.floor) j["walls"].back()["floor"] = *w.floor;
     }

@@ -66,6 +66,7 @@ EngineSite::EngineSite(const Site& site) : beacons_(site.beacons.size()) {
                          static_cast<Real>(b.shadowing_sigma_db.value_or(0))};
     beacons_[i].height_m = static_cast<Real>(b.z_m.value_or(0));
     beacons_[i].floor = b.floor;
+    beacons_[i].position_sigma_m = b.position_sigma_m ? static_cast<Real>(*b.position_sigma_m) : Real(-1);
   }
   if (site.multi_floor()) {
     info_.has_floors = true;

@@ -26,7 +26,14 @@
 
 namespace indoorfuse::fusion {
 
-enum class EstimateSource : unsigned char { kNone, kStart, kFix, kStep, kFilterPredict, kFilterUpdate };
+enum class EstimateSource : unsigned char {
+  kNone,
+  kStart,
+  kFix,
+  kStep,
+  kFilterPredict,
+  kFilterUpdate
+};
 const char* to_string(EstimateSource source);
 
 enum class BackEnd : unsigned char { kLsq, kPdr, kKf, kPf };
@@ -105,10 +112,10 @@ class KfBackEnd {
 
 struct PfBackEndConfig {
   ParticleFilterConfig filter;
-  bool site_bounds = false;       ///< Take the filter's bounds from the site when it has them.
-  bool site_walls = false;        ///< Keep the particles' steps from crossing the site's walls.
-  Real fix_sigma_m = Real(20);    ///< Loose coupling: sigma of a fix (seed: 20 m).
-  bool tight = false;             ///< Likelihood on per-beacon RSSI instead of fixes.
+  bool site_bounds = false;     ///< Take the filter's bounds from the site when it has them.
+  bool site_walls = false;      ///< Keep the particles' steps from crossing the site's walls.
+  Real fix_sigma_m = Real(20);  ///< Loose coupling: sigma of a fix (seed: 20 m).
+  bool tight = false;           ///< Likelihood on per-beacon RSSI instead of fixes.
   /// Motion model for a tag without an accelerometer (RSSI-only tracking, e.g. a server
   /// following BLE tags): until the first accelerometer event, each scan first spreads the
   /// particles by a random walk of this many metres per sqrt(s). Without it a filter with no
@@ -127,15 +134,19 @@ struct PfBackEndConfig {
 class PfBackEnd {
  public:
   /// `bounds`: the site's, used when config.site_bounds is set and has_bounds.
-  PfBackEnd(const PfBackEndConfig& config, ParticleBuffers particles, bool has_bounds, Vec2 bounds_min_m,
-            Vec2 bounds_max_m);
+  PfBackEnd(const PfBackEndConfig& config, ParticleBuffers particles, bool has_bounds,
+            Vec2 bounds_min_m, Vec2 bounds_max_m);
   void reset(Vec2 start_m);
   /// The cloud in a disc of `radius_m` around `at_m` (the start at a first fix).
   void reset_at(Vec2 at_m, Real radius_m);
   /// The cloud over [lo, hi] (a start nobody knows); returns its estimate.
   const ParticleEstimate& reset_uniform(Vec2 lo_m, Vec2 hi_m);
   /// The site's walls (when config.site_walls; the map must outlive the back end).
-  void set_walls(const WallMap* walls, std::size_t n = 1) { pf_.set_walls(config_.site_walls ? walls : nullptr, n); }
+  void set_walls(const WallMap* walls, std::size_t n = 1) {
+    pf_.set_walls(config_.site_walls ? walls : nullptr, n);
+  }
+  /// The site's beacon table, for the beacons' own position priors (RadioMonitor::set_site).
+  void set_site_beacons(Span<const BeaconInfo> beacons) { monitor_.set_site(beacons); }
   /// A floor per particle (the site's floors; the particle buffers' floor array).
   [[nodiscard]] Status set_floors(const FloorModel& model, std::int32_t start_floor) {
     return pf_.set_floors(model, start_floor);

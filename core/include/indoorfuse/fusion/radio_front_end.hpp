@@ -26,8 +26,12 @@ namespace indoorfuse::fusion {
 struct BeaconInfo {
   Vec2 position_m;
   ranging::PathLossModel model;
-  Real height_m = 0;  ///< Above the floor; used when RadioFrontEndConfig::use_heights is set.
+  Real height_m = 0;       ///< Above the floor; used when RadioFrontEndConfig::use_heights is set.
   std::int32_t floor = 0;  ///< The storey it is on (a multi-floor site; 0 otherwise).
+  /// How far position_m may be from where the beacon hangs (sd per axis, m): the radio
+  /// monitor learns this beacon's position correction with that prior (decision 0019). Below
+  /// 0: the config's radio.anchor_prior_sigma_m; 0: the position is exact.
+  Real position_sigma_m = -1;
 };
 
 struct RadioFrontEndConfig {

@@ -45,6 +45,7 @@
 #include "indoorfuse/base/status.hpp"
 #include "indoorfuse/base/time.hpp"
 #include "indoorfuse/fusion/particle_filter.hpp"
+#include "indoorfuse/fusion/radio_front_end.hpp"
 
 namespace indoorfuse::fusion {
 
@@ -52,7 +53,7 @@ struct RadioMonitorConfig {
   bool enabled = true;
   Real bias_prior_sigma_db = Real(6);         ///< Offset prior of a newly heard beacon.
   Real bias_walk_db_per_sqrt_s = Real(0.05);  ///< Random walk of each offset.
-  Real gate_z = Real(3.09);                   ///< Scan gate: chi-square quantile at this z (99.9 %).
+  Real gate_z = Real(3.09);  ///< Scan gate: chi-square quantile at this z (99.9 %).
   /// Shadowing decorrelation distance (m) for readings taken while walking; 0: off. A reading
   /// whose beacon was last used d metres back repeats its shadowing with rho = exp(-d / this),
   /// so its sigma^2 is scaled by (1 + rho) / (1 - rho) (an AR(1) sequence's effective sample
@@ -60,6 +61,8 @@ struct RadioMonitorConfig {
   Real shadowing_corr_m = 0;
   Real shadowing_max_inflation = Real(16);
   /// Prior sd (m, per axis) of each beacon's mapped position; 0: the map is taken as exact.
+  /// A beacon that declares its own (BeaconInfo::position_sigma_m >= 0, the site file's
+  /// "position_sigma_m") has that one instead.
   /// Above 0 each beacon's slot also learns a position correction with its offset (one
   /// three-state Kalman filter: offset, east and north shift), from the same innovations
   /// while the steps carry the position: a beacon mapped metres from where it hangs is moved
@@ -71,8 +74,8 @@ struct RadioMonitorConfig {
 
 /// What the monitor concluded about one scan.
 struct RadioAssessment {
-  Real scan_nis = 0;       ///< Summed normalised innovation squared of the scan.
-  Real gate = 0;           ///< The chi-square bound it was held against.
+  Real scan_nis = 0;  ///< Summed normalised innovation squared of the scan.
+  Real gate = 0;      ///< The chi-square bound it was held against.
   std::size_t beacons = 0;
   bool consistent = true;  ///< scan_nis <= gate: the scan may update the filter.
 };
@@ -92,15 +95,22 @@ class RadioMonitor {
   /// offsets nothing. kInvalidConfig, kNonFiniteInput, kCapacityExceeded (> kMaxHeardBeacons).
   /// With `floors`, each beacon (on its `beacon_floors` entry) is modelled as `from_floor` sees
   /// it: the storeys between in the distance, the slabs' loss in the model.
-  [[nodiscard]] Status assess(Timestamp t, Span<const BeaconRssi> heard, const std::size_t* beacon_index,
-                              Vec2 mean_m, const Mat2& covariance_m2, bool learn_offsets,
-                              BeaconRssi* adjusted, RadioAssessment* out, const FloorModel* floors = nullptr,
-                              std::int32_t from_floor = 0, const std::int8_t* beacon_floors = nullptr);
+  [[nodiscard]] Status assess(Timestamp t, Span<const BeaconRssi> heard,
+                              const std::size_t* beacon_index, Vec2 mean_m,
+                              const Mat2& covariance_m2, bool learn_offsets, BeaconRssi* adjusted,
+                              RadioAssessment* out, const FloorModel* floors = nullptr,
+                              std::int32_t from_floor = 0,
+                              const std::int8_t* beacon_floors = nullptr);
+
+  /// The site's beacon table (the caller's, outliving the monitor; indexed as beacon_index):
+  /// a beacon whose position_sigma_m is >= 0 has that position prior instead of the config's.
+  /// Empty (the default): every beacon the config's.
+  void set_site(Span<const BeaconInfo> beacons) { site_ = beacons; }
 
   /// A beacon's learned offset and its standard deviation; false if the monitor holds nothing
   /// for it.
   bool beacon_offset(std::size_t beacon_index, Real* bias_db, Real* bias_sigma_db) const;
-  /// A beacon's learned anchor correction (zero unless anchor_prior_sigma_m > 0); false if the
+  /// A beacon's learned anchor correction (zero unless its position prior is above 0); false if the
   /// monitor holds nothing for it.
   bool beacon_shift(std::size_t beacon_index, Vec2* shift_m) const;
 
@@ -113,7 +123,8 @@ class RadioMonitor {
     bool used = false;
     Timestamp last_t;
     Real bias_db = 0;
-    Vec2 shift_m;         ///< Learned anchor correction (anchor_prior_sigma_m > 0).
+    Vec2 shift_m;         ///< Learned anchor correction (a position prior above 0).
+    bool shifts = false;  ///< Its beacon's position prior is above 0: the shift is learned.
     /// Covariance of (offset dB, shift x m, shift y m); only cov[0][0], the offset's variance,
     /// is used when the map is taken as exact.
     Real cov[3][3] = {};
@@ -124,9 +135,9 @@ class RadioMonitor {
 
   RadioMonitorConfig config_;
   bool config_ok_;
+  Span<const BeaconInfo> site_;
   Slot slots_[kMaxHeardBeacons];
   RadioMonitorDiagnostics diag_;
 };
-
 
 }  // namespace indoorfuse::fusion

@@ -5,7 +5,7 @@
 // "path_loss_exponent" and "shadowing_sigma_db". Optional "bounds": {"min_x_m", "min_y_m",
 // "max_x_m", "max_y_m"}; optional "walls": [{"x1_m", "y1_m", "x2_m", "y2_m", "attenuation_db"}];
 // optional "rooms": [{"name", "polygon": [[x_m, y_m], ...], "floor"}]; beacons' optional
-// integer "floor"; optional "floors": [{"id", "name"}].
+// integer "floor" and "position_sigma_m" (the survey's sd, m); optional "floors": [{"id", "name"}].
 // Specified in docs/site-format.md.
 #pragma once
 
@@ -26,6 +26,9 @@ struct SiteBeacon {
   std::optional<double> path_loss_exponent;
   std::optional<double> shadowing_sigma_db;
   int floor = 0;  ///< The storey it is on (a multi-floor site).
+  /// How far (x_m, y_m) may be from where it hangs (sd per axis, m; decision 0019): the engine
+  /// learns its position with that prior. None: the config's radio.anchor_prior_sigma_m.
+  std::optional<double> position_sigma_m;
 };
 
 /// A floor of a multi-floor site.

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -138,6 +139,9 @@ struct Scenario {
   double engine_p0_error_db = 0.0;
   /// sd per axis of the error in the beacon positions the engine is told (a tape survey).
   double engine_position_error_m = 0.1;
+  /// Beacons whose mapped position is off by another sd than engine_position_error_m (beacon
+  /// id to sd per axis, m): one beacon moved since the survey, the others where the tape says.
+  std::map<std::string, double> engine_position_error_by_beacon_m;
   CalibrationParams calibration;
   /// A config object (docs/config.md) laid over every engine the demo runs on this scenario:
   /// what the simulated device needs the engine to know (e.g. an ENU-referenced quaternion).
