@@ -35,55 +35,6 @@ namespace {
 
 using Moments = ParticleFilter::Moments;
 
-template <bool kUniform>
-Moments moments(const ParticleBuffers& p, std::size_t n, Real x0, Real y0) {
-  const Real uniform_w = Real(1) / static_cast<Real>(n);
-  Moments m;
-  std::size_t i = 0;
-#if !INDOORFUSE_PF_SCALAR
-  // Whole vectors of particles with the sums kept per lane (particle_lanes.hpp), the rest as
-  // on the device.
-  namespace v = detail::lanes;
-  {
-    v::RealV sw{}, mx{}, my{}, mb{}, ms{}, sxx{}, sxy{}, syy{};
-    const v::RealV vx0 = v::splat(x0), vy0 = v::splat(y0);
-    for (; i + v::kN <= n; i += v::kN) {
-      v::RealV w;
-      if (kUniform) {
-        w = v::splat(uniform_w);
-      } else {
-        w = v::exp(v::load(p.log_weight + i));
-      }
-      const v::RealV dx = v::load(p.x_m + i) - vx0, dy = v::load(p.y_m + i) - vy0;
-      const v::RealV wdx = w * dx, wdy = w * dy;
-      sw += w;
-      mx += wdx;
-      my += wdy;
-      mb += w * v::load(p.heading_bias_rad + i);
-      ms += w * v::load(p.step_scale + i);
-      sxx += wdx * dx;
-      sxy += wdx * dy;
-      syy += wdy * dy;
-    }
-    for (std::size_t l = 0; l < v::kN; ++l) {
-      m.sw += sw[l];
-      m.mx += mx[l];
-      m.my += my[l];
-      m.mb += mb[l];
-      m.ms += ms[l];
-      m.sxx += sxx[l];
-      m.sxy += sxy[l];
-      m.syy += syy[l];
-    }
-  }
-#endif
-  for (; i < n; ++i) {
-    const Real w = kUniform ? uniform_w : fast_exp(p.log_weight[i]);
-    m.add(w, p.x_m[i] - x0, p.y_m[i] - y0, p.heading_bias_rad[i], p.step_scale[i]);
-  }
-  return m;
-}
-
 /// Moments kept per lane, for the normaliser's vectorised loop.
 struct LaneMoments {
   Real sw[detail::kLanes] = {}, mx[detail::kLanes] = {}, my[detail::kLanes] = {},
@@ -114,6 +65,58 @@ struct LaneMoments {
     return m;
   }
 };
+
+template <bool kUniform>
+Moments moments(const ParticleBuffers& p, std::size_t n, Real x0, Real y0) {
+  const Real uniform_w = Real(1) / static_cast<Real>(n);
+  Moments m;
+  std::size_t i = 0;
+#if !INDOORFUSE_PF_SCALAR
+  // Whole vectors of particles with the sums kept per lane (particle_lanes.hpp), the rest as
+  // on the device.
+  namespace v = detail::lanes;
+  {
+    v::RealV sw{}, mx{}, my{}, mb{}, ms{}, sxx{}, sxy{}, syy{};
+    const v::RealV vx0 = v::splat(x0), vy0 = v::splat(y0);
+    for (; i + v::kN <= n; i += v::kN) {
+      v::RealV w;
+      if (kUniform) {
+        w = v::splat(uniform_w);
+      } else {
+        w = v::exp(v::load(p.log_weight + i));
+      }
+      const v::RealV dx = v::load(p.x_m + i) - vx0, dy = v::load(p.y_m + i) - vy0;
+      const v::RealV wdx = w * dx, wdy = w * dy;
+      sw += w;
+      mx += wdx;
+      my += wdy;
+      mb += w * v::load(p.heading_bias_rad + i);
+      ms += w * v::load(p.step_scale + i);
+      sxx += wdx * dx;
+      sxy += wdx * dy;
+      syy += wdy * dy;
+    }
+    static_assert(v::kN <= detail::kLanes, "the vectors' lanes fit the per-lane sums");
+    LaneMoments lanes;
+    for (std::size_t l = 0; l < v::kN; ++l) {
+      lanes.sw[l] = sw[l];
+      lanes.mx[l] = mx[l];
+      lanes.my[l] = my[l];
+      lanes.mb[l] = mb[l];
+      lanes.ms[l] = ms[l];
+      lanes.sxx[l] = sxx[l];
+      lanes.sxy[l] = sxy[l];
+      lanes.syy[l] = syy[l];
+    }
+    m = lanes.total();
+  }
+#endif
+  for (; i < n; ++i) {
+    const Real w = kUniform ? uniform_w : fast_exp(p.log_weight[i]);
+    m.add(w, p.x_m[i] - x0, p.y_m[i] - y0, p.heading_bias_rad[i], p.step_scale[i]);
+  }
+  return m;
+}
 
 }  // namespace
 

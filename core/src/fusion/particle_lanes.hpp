@@ -16,6 +16,7 @@
 
 #include "indoorfuse/base/fast_math.hpp"
 #include "indoorfuse/base/real.hpp"
+#include "indoorfuse/base/rng.hpp"
 #include "particle_filter_internal.hpp"
 
 #if !INDOORFUSE_PF_SCALAR
@@ -90,7 +91,8 @@ inline RealV first_lanes_or(const RealV& v, std::size_t n, Real fill) {
 /// operand where either is NaN or they are equal); GCC does not always find it for the
 /// ternary when the result is then read as integer bits (log2's exponent).
 inline RealV max(const RealV& a, const RealV& b) {
-#if defined(__SSE__) && !defined(__AVX__) && !(defined(INDOORFUSE_REAL_DOUBLE) && INDOORFUSE_REAL_DOUBLE)
+#if defined(__SSE__) && !defined(__AVX__) && \
+    !(defined(INDOORFUSE_REAL_DOUBLE) && INDOORFUSE_REAL_DOUBLE)
   static_assert(kN == 4, "one SSE register");
   return __builtin_ia32_maxps(a, b);
 #elif defined(__AVX__) && !(defined(INDOORFUSE_REAL_DOUBLE) && INDOORFUSE_REAL_DOUBLE)
@@ -124,17 +126,7 @@ inline void nibble_pair(const U32V& u, Real scale, RealV* lo, RealV* hi) {
 /// kN xoshiro128+ streams as four vectors of state words (a slice of RngLanes' layout).
 struct RngV {
   U32V s0, s1, s2, s3;
-  U32V next() {
-    const U32V result = s0 + s3;
-    const U32V t = s1 << 9;
-    s2 ^= s0;
-    s3 ^= s1;
-    s1 ^= s2;
-    s0 ^= s3;
-    s2 ^= t;
-    s3 = (s3 << 11) | (s3 >> 21);
-    return result;
-  }
+  U32V next() { return xoshiro128plus_step(s0, s1, s2, s3); }
 };
 
 /// fast_log2_coarse lane-wise (for a double build, std::log2 per lane, as the scalar form).
@@ -157,6 +149,17 @@ inline RealV log2_coarse(const RealV& x) {
   }
 }
 
+/// p * 2^k for the whole numbers k in `rounded` (float lanes): k added to p's exponent bits, as
+/// the scalar exp functions do (p near 1, k in the normal range).
+inline RealV times_pow2(const RealV& p, const RealV& rounded) {
+  U32V bits;
+  std::memcpy(&bits, &p, sizeof bits);
+  bits += __builtin_convertvector(__builtin_convertvector(rounded, I32V), U32V) << 23;
+  RealV r;
+  std::memcpy(&r, &bits, sizeof r);
+  return r;
+}
+
 /// fast_exp_nonpositive lane-wise: e^x for x <= 0, 0 below -87.
 inline RealV exp_nonpositive(const RealV& x) {
   if constexpr (std::is_same_v<Real, float>) {
@@ -167,16 +170,10 @@ inline RealV exp_nonpositive(const RealV& x) {
     const RealV tc = t < Real(-130) ? splat(Real(-130)) : t;
     const RealV rounded = (tc + kRound) - kRound;
     const RealV f = tc - rounded;
-    const I32V e = __builtin_convertvector(rounded, I32V);
     const RealV p = Real(0.99999919f) +
                     f * (Real(0.69312197f) +
                          f * (Real(0.24024981f) + f * (Real(0.05591704f) + f * Real(0.00956051f))));
-    U32V bits;
-    std::memcpy(&bits, &p, sizeof bits);
-    bits += __builtin_convertvector(e, U32V) << 23;
-    RealV r;
-    std::memcpy(&r, &bits, sizeof r);
-    return x < Real(-87) ? RealV{} : r;
+    return x < Real(-87) ? RealV{} : times_pow2(p, rounded);
   } else {
     RealV r;
     for (std::size_t l = 0; l < kN; ++l) r[l] = fast_exp_nonpositive(x[l]);
@@ -192,18 +189,12 @@ inline RealV exp(const RealV& x) {
     constexpr Real kRound = Real(12582912.0);
     const RealV rounded = (t + kRound) - kRound;
     const RealV f = t - rounded;
-    const I32V e = __builtin_convertvector(rounded, I32V);
     const RealV p =
         Real(1.00000007f) +
         f * (Real(0.69314695f) +
              f * (Real(0.24022122f) +
                   f * (Real(0.05550743f) + f * (Real(0.00967546f) + f * Real(0.0013267f)))));
-    U32V bits;
-    std::memcpy(&bits, &p, sizeof bits);
-    bits += __builtin_convertvector(e, U32V) << 23;
-    RealV r;
-    std::memcpy(&r, &bits, sizeof r);
-    return x < Real(-87) ? RealV{} : r;
+    return x < Real(-87) ? RealV{} : times_pow2(p, rounded);
   } else {
     RealV r;
     for (std::size_t l = 0; l < kN; ++l) r[l] = fast_exp(x[l]);

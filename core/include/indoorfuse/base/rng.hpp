@@ -14,6 +14,23 @@
 
 namespace indoorfuse {
 
+/// One xoshiro128+ step on four state words: returns the output and advances the state. A
+/// template so that one definition serves a scalar stream (std::uint32_t) and streams side by
+/// side in SIMD vectors of 32-bit words (the particle filter's host lanes): every operation is
+/// lane-wise.
+template <class Word>
+inline Word xoshiro128plus_step(Word& s0, Word& s1, Word& s2, Word& s3) {
+  const Word result = s0 + s3;
+  const Word t = s1 << 9;
+  s2 ^= s0;
+  s3 ^= s1;
+  s1 ^= s2;
+  s0 ^= s3;
+  s2 ^= t;
+  s3 = (s3 << 11) | (s3 >> 21);
+  return result;
+}
+
 class Rng {
  public:
   explicit Rng(std::uint64_t seed = 0x1d00f05eULL) { reseed(seed); }
@@ -36,17 +53,7 @@ class Rng {
     if ((state[0] | state[1] | state[2] | state[3]) == 0) state[0] = 1;
   }
 
-  std::uint32_t next_u32() {
-    const std::uint32_t result = s_[0] + s_[3];
-    const std::uint32_t t = s_[1] << 9;
-    s_[2] ^= s_[0];
-    s_[3] ^= s_[1];
-    s_[1] ^= s_[2];
-    s_[0] ^= s_[3];
-    s_[2] ^= t;
-    s_[3] = (s_[3] << 11) | (s_[3] >> 21);
-    return result;
-  }
+  std::uint32_t next_u32() { return xoshiro128plus_step(s_[0], s_[1], s_[2], s_[3]); }
 
   /// Uniform in [0, 1): the top 24 bits (exact in float) scaled by 2^-24.
   Real uniform() { return static_cast<Real>(next_u32() >> 8) * Real(5.9604644775390625e-8); }
@@ -105,16 +112,7 @@ class RngLanes {
   /// give that lane over as many calls (for a scalar loop that finishes one lane at a time).
   void next_u32_lane(std::size_t l, std::uint32_t* out, int draws) {
     std::uint32_t s0 = s0_[l], s1 = s1_[l], s2 = s2_[l], s3 = s3_[l];
-    for (int k = 0; k < draws; ++k) {
-      out[k] = s0 + s3;
-      const std::uint32_t t = s1 << 9;
-      s2 ^= s0;
-      s3 ^= s1;
-      s1 ^= s2;
-      s0 ^= s3;
-      s2 ^= t;
-      s3 = (s3 << 11) | (s3 >> 21);
-    }
+    for (int k = 0; k < draws; ++k) out[k] = xoshiro128plus_step(s0, s1, s2, s3);
     s0_[l] = s0;
     s1_[l] = s1;
     s2_[l] = s2;
@@ -142,16 +140,8 @@ class RngLanes {
 
   /// One draw per lane into out[0..K).
   void next_u32(std::uint32_t* out) {
-    for (std::size_t l = 0; l < K; ++l) {
-      out[l] = s0_[l] + s3_[l];
-      const std::uint32_t t = s1_[l] << 9;
-      s2_[l] ^= s0_[l];
-      s3_[l] ^= s1_[l];
-      s1_[l] ^= s2_[l];
-      s0_[l] ^= s3_[l];
-      s2_[l] ^= t;
-      s3_[l] = (s3_[l] << 11) | (s3_[l] >> 21);
-    }
+    for (std::size_t l = 0; l < K; ++l)
+      out[l] = xoshiro128plus_step(s0_[l], s1_[l], s2_[l], s3_[l]);
   }
 
  private:
