@@ -112,7 +112,8 @@ TEST(Site, ABeaconsSurveyUncertaintyIsReadKeptAndHandedToTheEngine) {
   const std::string negative = write_temp("site_sigma_negative.json", R"({"beacons": [
     {"id": "a", "x_m": 0, "y_m": 0},
     {"id": "b", "x_m": 3, "y_m": 0, "position_sigma_m": -2}]})");
-  expect_input_error([&] { load_site(negative); }, {negative + ":3:", "beacon 'b'", "position_sigma_m must be >= 0"});
+  expect_input_error([&] { load_site(negative); },
+                     {negative + ":3:", "beacon 'b'", "position_sigma_m must be >= 0"});
 }
 
 TEST(Site, RejectsMalformedFilesWithFileAndLine) {
@@ -183,6 +184,39 @@ TEST(EventLog, ATimeBeyondTheEnginesClockIsRefusedWithItsLine) {
   EXPECT_EQ(Timestamp::from_seconds(-1e300).us(), Timestamp::from_seconds(-9.2e12).us());
   EXPECT_EQ(Timestamp::from_seconds(std::nan("")).us(), Timestamp::from_seconds(9.2e12).us());
   EXPECT_EQ(Timestamp::from_seconds(1.5).us(), 1500000);
+}
+
+TEST(EventLog, TheBlockReaderTakesLinesLongerThanItsBlockCrlfAndNoLastNewline) {
+  // The reader cuts lines from 64 KiB blocks: a line of 200,000 characters (a beacon id) spans
+  // several, Windows line ends are trimmed, and a last line without '\n' is read; the second
+  // pass's view (values of some types only) sees the same times and types.
+  const std::string long_id(200000, 'x');
+  std::string text = std::string(kEventLogMagic) + "\r\nt_s,type,v1,v2,v3,v4\r\n";
+  for (int k = 0; k < 3000; ++k) text += std::to_string(k) + ".5,accel,0.1,0.2,9.8,\r\n";
+  text += "3000.5,advert," + long_id + ",-70,,\r\n";
+  text += "3001.25,truth_pos,1.5,2.5,,";  // no line end
+  const std::string path = write_temp("long_line.log", text);
+  EventLogReader all(path);
+  LogEvent e;
+  std::size_t n = 0;
+  while (all.next(&e)) {
+    ++n;
+    if (n == 3001) {
+      EXPECT_EQ(e.type, EventType::kAdvert);
+      EXPECT_EQ(e.beacon_id, long_id);
+      EXPECT_EQ(e.v[0], -70);
+    }
+  }
+  EXPECT_EQ(n, 3002u);
+  EXPECT_EQ(e.type, EventType::kTruthPos);
+  EXPECT_EQ(e.t_s, 3001.25);
+  EXPECT_EQ(e.v[1], 2.5);
+  EventLogReader times(path);
+  times.values_only_for({EventType::kTruthPos});
+  std::size_t m = 0;
+  while (times.next(&e)) ++m;
+  EXPECT_EQ(m, 3002u);
+  EXPECT_EQ(e.v[0], 1.5);
 }
 
 TEST(InputError, ControlCharactersInTheReasonAreShownAsEscapes) {
