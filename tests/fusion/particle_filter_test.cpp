@@ -320,6 +320,49 @@ TEST(ParticleFilter, SystematicResamplingCountsAreFloorOrCeilOfNw) {
   EXPECT_EQ(total, static_cast<int>(kN));
 }
 
+TEST(ParticleFilter, TheResamplerWithScratchPutsEveryCopyWhereTheSearchingOnePuts) {
+  // Two filters on the same seed, one given the resampler's index scratch and one not, through
+  // updates of every sharpness (a fix sd from 5 m down to 2 cm: counts from all ones to a few
+  // particles taking hundreds of copies) with heading-bias and step-scale states: every
+  // particle's state is the same bit for bit after each resampling, and the scratch is all
+  // zeros again after each one (the invariant the pairing relies on).
+  Fixture with, without;
+  ParticleFilterConfig cfg;
+  cfg.particles = kN;
+  cfg.resample = ResamplePolicy::kEveryUpdate;
+  cfg.estimate_heading_bias = true;
+  cfg.estimate_step_scale = true;
+  ParticleBuffers plain = without.storage->buffers();
+  plain.resample_scratch = nullptr;
+  ParticleBuffers scratch = with.storage->buffers();
+  ASSERT_NE(scratch.resample_scratch, nullptr) << "a host's storage carries the scratch";
+  for (std::size_t i = 0; i < kN; ++i) scratch.resample_scratch[i] = 0xdeadbeefu;  // the filter clears it
+  ParticleFilter a(cfg, scratch);
+  ParticleFilter b(cfg, plain);
+  ASSERT_EQ(a.reset({0, 0}, 3), Status::kOk);
+  ASSERT_EQ(b.reset({0, 0}, 3), Status::kOk);
+  Rng noise(5);
+  const Real sigmas[] = {Real(5), Real(1), Real(0.3), Real(0.05), Real(0.02)};
+  for (int k = 0; k < 50; ++k) {
+    const Real heading = Real(0.2) * static_cast<Real>(k);
+    ASSERT_EQ(a.predict_step(Real(0.7), heading), Status::kOk);
+    ASSERT_EQ(b.predict_step(Real(0.7), heading), Status::kOk);
+    const Vec2 fix = a.estimate().mean_m + Vec2{noise.gaussian(0, 1), noise.gaussian(0, 1)};
+    const Real sigma = sigmas[k % 5];
+    ASSERT_EQ(a.update_fix(fix, sigma), Status::kOk);
+    ASSERT_EQ(b.update_fix(fix, sigma), Status::kOk);
+    for (std::size_t i = 0; i < kN; ++i) {
+      ASSERT_EQ(scratch.x_m[i], plain.x_m[i]) << "step " << k << ", particle " << i;
+      ASSERT_EQ(scratch.y_m[i], plain.y_m[i]) << "step " << k << ", particle " << i;
+      ASSERT_EQ(scratch.heading_bias_rad[i], plain.heading_bias_rad[i]) << "step " << k << ", particle " << i;
+      ASSERT_EQ(scratch.step_scale[i], plain.step_scale[i]) << "step " << k << ", particle " << i;
+      ASSERT_EQ(scratch.resample_scratch[i], 0u) << "step " << k << ", index " << i;
+    }
+  }
+  EXPECT_EQ(a.diagnostics().resamples, b.diagnostics().resamples);
+  EXPECT_GE(a.diagnostics().resamples, 40u);
+}
+
 TEST(ParticleFilter, ResamplingPreservesTheWeightedMeanInExpectation) {
   // Statistical test, seeds 1000..1399: for each weighted cloud, the mean after one systematic
   // resampling minus the weighted mean before has expectation zero; the average over 400 clouds

@@ -107,6 +107,9 @@ ParticleFilter::ParticleFilter(const ParticleFilterConfig& config, ParticleBuffe
     : config_(config), p_(buffers), n_(config.particles), rng_(config.seed), lanes_(config.seed) {
   ok_ = p_.x_m && p_.y_m && p_.log_weight && p_.heading_bias_rad && p_.step_scale &&
         config.validate(p_.capacity) == Status::kOk;
+  if (ok_ && p_.resample_scratch) {  // the resampler keeps it all zeros between calls
+    for (std::size_t i = 0; i < n_; ++i) p_.resample_scratch[i] = 0;
+  }
   if (ok_) (void)reset({0, 0}, config_.init_radius_m);
 }
 

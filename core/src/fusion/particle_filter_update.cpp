@@ -525,18 +525,48 @@ void ParticleFilter::resample_from_cumulative() {
   Real* const bias = p_.heading_bias_rad;
   Real* const step_scale = p_.step_scale;
   std::int8_t* const floor = p_.floor;
-  std::size_t hole = 0;
-  for (std::size_t i = 0; i < n_; ++i) {
-    for (Count c = get(&slot[i]); c > 1; --c) {
-      while (get(&slot[hole]) != 0) ++hole;
-      x[hole] = x[i];
-      y[hole] = y[i];
-      if (states) {
-        bias[hole] = bias[i];
-        step_scale[hole] = step_scale[i];
+  const auto copy = [&](std::size_t to, std::size_t from) {
+    x[to] = x[from];
+    y[to] = y[from];
+    if (states) {
+      bias[to] = bias[from];
+      step_scale[to] = step_scale[from];
+    }
+    if (floors) floor[to] = floor[from];
+  };
+  if (std::uint32_t* const source = p_.resample_scratch) {
+    // The same pairing without searching: the k-th hole (k-th particle without offspring, in
+    // increasing order) takes the k-th surplus copy (particles in increasing order, each
+    // count - 1 times). One pass lists the holes in place over the counts (the k-th hole is at
+    // or after slot k, so no count is overwritten before it is read) and marks where each
+    // particle's surplus starts in `source` (a particle without surplus marks the start of the
+    // next one's, which overwrites it); a running maximum then fills each particle's run. No
+    // branch depends on the weights. `source` is all zeros between calls (the constructor
+    // clears it, the copy loop clears what it reads), so the maximum meets no stale index.
+    Count holes = 0;
+    Count surplus = 0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      const Count c = get(&slot[i]);
+      put(&slot[holes], static_cast<Count>(i));
+      holes += static_cast<Count>(c == 0);
+      source[surplus] = static_cast<std::uint32_t>(i);  // surplus <= its total (the holes) < n_
+      surplus += c > 1 ? c - 1 : 0;
+    }
+    std::uint32_t from = 0;
+    for (Count k = 0; k < holes; ++k) {  // holes == surplus: the counts sum to N
+      from = source[k] > from ? source[k] : from;
+      source[k] = 0;
+      copy(static_cast<std::size_t>(get(&slot[k])), from);
+    }
+    source[holes] = 0;  // the last mark, past every run (holes < n_: some particle has offspring)
+  } else {
+    std::size_t hole = 0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      for (Count c = get(&slot[i]); c > 1; --c) {
+        while (get(&slot[hole]) != 0) ++hole;
+        copy(hole, i);
+        ++hole;
       }
-      if (floors) floor[hole] = floor[i];
-      ++hole;
     }
   }
   if (floors_mixed_) check_floors_mixed();

@@ -76,7 +76,7 @@ SpeedReport run_speed_bench(std::size_t particles, std::size_t steps, int repeti
   SpeedReport r;
   r.particles = std::min(particles, kMaxBenchParticles);
   r.steps = steps;
-  r.pf_bytes_per_particle = fusion::kParticleBytes;
+  r.pf_bytes_per_particle = fusion::kParticleStorageBytes;
   r.localizer_bytes = sizeof(fusion::LocalizerWithStorage<5000>);
   auto storage = std::make_unique<fusion::ParticleStorage<kMaxBenchParticles>>();
   std::vector<double> runs;

@@ -179,8 +179,9 @@ ReplayResult replay_events(Next&& next, std::size_t total, const std::string& pa
   const std::size_t n = std::max<std::size_t>(1, config.pf.filter.particles);
   std::vector<Real> x(n), y(n), log_weight(n), heading_bias(n), step_scale(n);
   std::vector<std::int8_t> floor(n);
+  std::vector<std::uint32_t> resample_scratch(n);
   const fusion::ParticleBuffers buffers{x.data(), y.data(), log_weight.data(), heading_bias.data(), step_scale.data(), n,
-                                        floor.data()};
+                                        floor.data(), resample_scratch.data()};
   const EngineSite engine_site(site);
   auto engine = std::make_unique<fusion::Localizer>(config, engine_site.info(), buffers);
   if (engine->init_status() != Status::kOk) {

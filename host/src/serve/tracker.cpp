@@ -73,6 +73,7 @@ struct Tracker::Device {
   std::string name;
   std::string object_id;
   std::vector<Real> px, py, plw, pbias, pscale;  ///< Particle storage (particle-filter modes).
+  std::vector<std::uint32_t> pscratch;           ///< The resampler's index scratch.
   std::unique_ptr<fusion::Localizer> engine;
   bool has_start = false;  ///< Restored: the engine starts at start_x, start_y.
   double start_x = 0, start_y = 0, start_var = 1;
@@ -266,7 +267,9 @@ void Tracker::on_message(const std::string& topic, const std::string& payload, d
     if (fusion::back_end_of(cfg.mode) == fusion::BackEnd::kPf) {
       const std::size_t n = cfg.pf.filter.particles;
       for (auto* v : {&d->px, &d->py, &d->plw, &d->pbias, &d->pscale}) v->assign(n, Real(0));
-      buffers = {d->px.data(), d->py.data(), d->plw.data(), d->pbias.data(), d->pscale.data(), n};
+      d->pscratch.assign(n, 0);
+      buffers = {d->px.data(), d->py.data(), d->plw.data(), d->pbias.data(), d->pscale.data(), n, nullptr,
+                 d->pscratch.data()};
     }
     d->engine = std::make_unique<fusion::Localizer>(cfg, engine_site_->info(), buffers);
     d->t0 = t;

@@ -23,7 +23,10 @@
 // final value, so float round-off in the sum can neither skip the last particle nor run past
 // the end; offspring counts are exact integers summing to N and resampling is unbiased:
 // E[count_i] = N w_i. It runs in place (no second particle buffer): offspring counts are kept in
-// the weight array, and each surplus copy overwrites a particle with no offspring.
+// the weight array, and each surplus copy overwrites a particle with no offspring. With the
+// optional index scratch (ParticleBuffers::resample_scratch, a host's storage has it) the
+// surplus copies are paired with the holes in straight-line passes instead of a data-dependent
+// search: the same particles land in the same slots.
 // The seed resamples after every update; indoorfuse's default resamples when the effective
 // sample size 1 / sum w_i^2 falls below a fraction of N.
 //
@@ -62,7 +65,19 @@ struct ParticleBuffers {
   std::size_t capacity = 0;
   /// Optional: each particle's floor (set_floors). Null: a one-floor filter.
   std::int8_t* floor = nullptr;
+  /// Optional: `capacity` indices of scratch for the resampler (see the header comment). Null:
+  /// the resampler searches for holes as it copies (fewer bytes, more branches: a Cortex-M's
+  /// short pipeline does not mind them).
+  std::uint32_t* resample_scratch = nullptr;
 };
+
+/// Whether ParticleStorage<N> carries the resampler's index scratch: on a host, where a
+/// mispredicted branch costs tens of cycles, yes; on a Cortex-M, where RAM is the budget, no.
+#if defined(__ARM_ARCH_PROFILE) && __ARM_ARCH_PROFILE == 'M'
+constexpr bool kStorageHasResampleScratch = false;
+#else
+constexpr bool kStorageHasResampleScratch = true;
+#endif
 
 /// In-object storage for up to N particles.
 template <std::size_t N>
@@ -74,11 +89,18 @@ struct ParticleStorage {
   Real heading_bias_rad[N];
   Real step_scale[N];
   std::int8_t floor[N];
-  ParticleBuffers buffers() { return {x_m, y_m, log_weight, heading_bias_rad, step_scale, N, floor}; }
+  std::uint32_t resample_scratch[kStorageHasResampleScratch ? N : 1];
+  ParticleBuffers buffers() {
+    std::uint32_t* const scratch = kStorageHasResampleScratch ? resample_scratch : nullptr;
+    return {x_m, y_m, log_weight, heading_bias_rad, step_scale, N, floor, scratch};
+  }
 };
 
 /// Bytes of state per particle (the floor byte included).
 constexpr std::size_t kParticleBytes = 5 * sizeof(Real) + sizeof(std::int8_t);
+/// Bytes per particle of ParticleStorage<N>: the state and, on a host, the resampler's scratch.
+constexpr std::size_t kParticleStorageBytes =
+    kParticleBytes + (kStorageHasResampleScratch ? sizeof(std::uint32_t) : 0);
 
 /// The floors a multi-storey site's particles may be on, and what a floor between a particle
 /// and a beacon does to the beacon's signal: the storeys' height adds to the distance, and each
