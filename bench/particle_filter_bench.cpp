@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "indoorfuse/fusion/particle_filter.hpp"
+#include "wall_fixture.hpp"
 
 namespace {
 
@@ -23,7 +24,8 @@ void per_particle_counter(benchmark::State& state, std::size_t particles) {
 
 /// The tight loop: steps of 0.3 m east, then west, eight at a time (the cloud stays where the
 /// beacons are), an RSSI update after each.
-void walk_back_and_forth(benchmark::State& state, ParticleFilter* pf, const BeaconRssi (&beacons)[3]) {
+void walk_back_and_forth(benchmark::State& state, ParticleFilter* pf,
+                         const BeaconRssi (&beacons)[3]) {
   for (auto _ : state) {
     (void)pf->predict_step(Real(0.3), (pf->diagnostics().updates / 8) % 2 ? kPi : 0);
     (void)pf->update_rssi(Span<const BeaconRssi>(beacons, 3));
@@ -71,28 +73,6 @@ void BM_ParticleFilterStepTight(benchmark::State& state) {
   state.counters["recoveries"] = pf.diagnostics().degeneracy_recoveries;
 }
 
-/// A 40 x 30 m floor of 4 x 3 m rooms in ten rows, each room's east and west walls with a 1 m
-/// door in the middle, a corridor wall across and the outline: 200 segments.
-std::vector<WallSegment> two_hundred_walls() {
-  std::vector<WallSegment> w;
-  for (int col = 1; col <= 9; ++col) {
-    const Real x = static_cast<Real>(4 * col);
-    for (int row = 0; row < 10; ++row) {
-      const Real y0 = static_cast<Real>(3 * row);
-      w.push_back({{x, y0}, {x, y0 + 1}});
-      w.push_back({{x, y0 + 2}, {x, y0 + 3}});
-    }
-  }
-  for (int k = 0; k < 16; ++k) {
-    w.push_back({{Real(2.5) * static_cast<Real>(k), 15}, {Real(2.5) * static_cast<Real>(k) + 2, 15}});
-  }
-  w.push_back({{0, 0}, {40, 0}});
-  w.push_back({{40, 0}, {40, 30}});
-  w.push_back({{40, 30}, {0, 30}});
-  w.push_back({{0, 30}, {0, 0}});
-  return w;
-}
-
 /// The tight step of BM_ParticleFilterStepTight walking through doors: with range(1) = 0 no
 /// map, with 200 the map of two_hundred_walls() (2 m cells, as the host builds it). The walk goes
 /// east and west through a room's doors (y = 1.5), so particles at the cloud's edge meet walls.
@@ -102,40 +82,18 @@ void BM_ParticleFilterStepWalls(benchmark::State& state) {
   cfg.particles = static_cast<std::size_t>(state.range(0));
   cfg.estimate_heading_bias = true;
   cfg.estimate_step_scale = true;
-  const std::vector<WallSegment> walls = two_hundred_walls();
-  WallGrid grid;
-  std::size_t items = 0;
-  std::vector<std::uint32_t> first, cells;
-  std::vector<std::uint8_t> clear;
-  WallMap map;
-  if (state.range(1) > 0) {
-    const Span<const WallSegment> view(walls.data(), walls.size());
-    (void)wall_index_size(view, 2, 1u << 20, &grid, &items);
-    first.assign(grid.cells() + 1, 0);
-    cells.assign(items, 0);
-    (void)build_wall_index(view, grid, Span<std::uint32_t>(first.data(), first.size()),
-                           Span<std::uint32_t>(cells.data(), cells.size()));
-    map = WallMap(view, grid, Span<const std::uint32_t>(first.data(), first.size()),
-                  Span<const std::uint32_t>(cells.data(), cells.size()));
-    WallClearance c;
-    c.origin_m = grid.origin_m;
-    wall_clearance_size(grid, &c.cols, &c.rows);
-    clear.assign(static_cast<std::size_t>(c.cols) * c.rows, 0);
-    (void)map.build_clearance(Span<std::uint8_t>(clear.data(), clear.size()));
-    c.clearance_cm = Span<const std::uint8_t>(clear.data(), clear.size());
-    map.set_clearance(c);
-  }
+  const BenchWalls walls(state.range(1) > 0);
   ParticleFilter pf(cfg, storage->buffers());
-  pf.set_walls(&map);
+  pf.set_walls(&walls.map);
   (void)pf.reset({6, Real(1.5)});
   const BeaconRssi beacons[3] = {{{4, 0}, -66, {-59, Real(1.8), 4}},
                                  {{8, 0}, -68, {-60, Real(1.6), 4}},
                                  {{6, 3}, -67, {-58, Real(1.7), 4}}};
   walk_back_and_forth(state, &pf, beacons);
   per_particle_counter(state, cfg.particles);
-  state.counters["walls"] = static_cast<double>(map.size());
-  state.counters["crossings_per_step"] =
-      static_cast<double>(pf.diagnostics().wall_crossings) / static_cast<double>(state.iterations());
+  state.counters["walls"] = static_cast<double>(walls.map.size());
+  state.counters["crossings_per_step"] = static_cast<double>(pf.diagnostics().wall_crossings) /
+                                         static_cast<double>(state.iterations());
 }
 
 BENCHMARK(BM_ParticleFilterStepLoose)->Arg(500)->Arg(1000)->Arg(2000)->Arg(5000)->Arg(20000);

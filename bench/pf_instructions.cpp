@@ -1,12 +1,15 @@
 // The particle filter's steps for counting instructions (scripts/pf-instructions.sh runs it
 // under callgrind with two step counts and takes the difference, so set-up cancels):
 //
-//   indoorfuse_pf_steps loose|best STEPS [BEACONS]
+//   indoorfuse_pf_steps loose|best|tight|walls STEPS [BEACONS]
 //
 // loose: the seed preset (predict, fix weight, systematic resampling every update); best:
 // best's filter (predict with heading-bias and step-scale states and diffusion, the tight
 // likelihood on BEACONS beacons, ESS resampling, the estimate after each update), 5000
-// particles walking a gentle curve, as the device report's harness does.
+// particles walking a gentle curve, as the device report's harness does. tight and walls:
+// BM_ParticleFilterStepWalls' filter and walk (bias and scale states, three beacons, 0.3 m
+// steps east then west through a room's doors), without a map and with the 200 walls of
+// bench/wall_fixture.hpp.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -17,12 +20,49 @@
 #include "indoorfuse/base/rng.hpp"
 #include "indoorfuse/fusion/localizer.hpp"
 #include "indoorfuse/fusion/particle_filter.hpp"
+#include "wall_fixture.hpp"
+
+namespace {
+
+/// BM_ParticleFilterStepWalls' loop, `steps` times.
+double walk_through_doors(int steps, bool with_walls) {
+  using namespace indoorfuse;
+  using namespace indoorfuse::fusion;
+  auto storage = std::make_unique<ParticleStorage<5000>>();
+  ParticleFilterConfig cfg;
+  cfg.particles = 5000;
+  cfg.estimate_heading_bias = true;
+  cfg.estimate_step_scale = true;
+  const BenchWalls walls(with_walls);
+  ParticleFilter pf(cfg, storage->buffers());
+  pf.set_walls(&walls.map);
+  (void)pf.reset({6, Real(1.5)});
+  const BeaconRssi beacons[3] = {{{4, 0}, -66, {-59, Real(1.8), 4}},
+                                 {{8, 0}, -68, {-60, Real(1.6), 4}},
+                                 {{6, 3}, -67, {-58, Real(1.7), 4}}};
+  double checksum = 0;
+  for (int k = 0; k < steps; ++k) {
+    (void)pf.predict_step(Real(0.3), (pf.diagnostics().updates / 8) % 2 ? kPi : 0);
+    (void)pf.update_rssi(Span<const BeaconRssi>(beacons, 3));
+    checksum += static_cast<double>(pf.estimate().mean_m.x);
+  }
+  return checksum;
+}
+
+bool is_mode(const char* arg) {
+  for (const char* m : {"loose", "best", "tight", "walls"}) {
+    if (std::strcmp(arg, m) == 0) return true;
+  }
+  return false;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace indoorfuse;
   using namespace indoorfuse::fusion;
-  if (argc < 3 || (std::strcmp(argv[1], "loose") != 0 && std::strcmp(argv[1], "best") != 0)) {
-    std::fprintf(stderr, "usage: indoorfuse_pf_steps loose|best STEPS [BEACONS]\n");
+  if (argc < 3 || !is_mode(argv[1])) {
+    std::fprintf(stderr, "usage: indoorfuse_pf_steps loose|best|tight|walls STEPS [BEACONS]\n");
     return 2;
   }
   const bool loose = std::strcmp(argv[1], "loose") == 0;
@@ -32,6 +72,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "indoorfuse_pf_steps: STEPS >= 0, 3 <= BEACONS <= %zu\n",
                  kMaxHeardBeacons);
     return 2;
+  }
+  if (std::strcmp(argv[1], "tight") == 0 || std::strcmp(argv[1], "walls") == 0) {
+    std::printf("%.6f\n", walk_through_doors(steps, std::strcmp(argv[1], "walls") == 0));
+    return 0;
   }
   auto storage = std::make_unique<ParticleStorage<5000>>();
   ParticleFilterConfig cfg =

@@ -158,7 +158,8 @@ std::vector<WallSegment> grid_of_rooms() {
 
 TEST(WallMap, TheClearanceShortcutsNeverChangeWhichParticlesCrossed) {
   // The same cloud walked through the same steps twice, once with the clearance grid (the
-  // start's clearance, then the start's and the end's discs) and once with the index alone:
+  // start's clearance, then the start's and the end's discs, now a disc about each move's
+  // midpoint, ParticleFilter's near_moves) and once with the index alone:
   // every particle's weight and the crossing count must come out the same. The cloud covers
   // the floor and a margin off the grids; the steps go every way, short and long.
   const BuiltMap fast(grid_of_rooms());

@@ -520,6 +520,74 @@ void predict_loop_tabulated(Rng* rng_state, const ParticleBuffers& p, std::size_
 constexpr std::size_t kWallBlock = 128;
 static_assert(kWallBlock % K == 0, "blocks keep each particle on its lane");
 
+/// The moves (from -> to, `count` of them) that may meet a wall, by their clearance: listed in
+/// `near`, their number returned. No wall comes nearer a point than its cell's clearance, so a
+/// disc of that radius about a move's midpoint holds no wall; when the radius exceeds half the
+/// move, the disc covers the move and it crosses nothing. A midpoint off the grid or not a
+/// number is near (clamping it into the grid moved it). Cells are a row times the columns plus
+/// a column, computed in Real: exact while the grid has fewer than 2^24 cells
+/// (WallMap::build_clearance's limit).
+inline std::size_t near_moves(const WallClearance& cl, const Real* from_x, const Real* from_y,
+                              const Real* to_x, const Real* to_y, std::size_t count,
+                              std::uint32_t* near) {  // count <= kWallBlock
+  const Real inv = Real(1) / kClearanceCellM;
+  const Real cells_per_cm = Real(0.01) * inv;
+  const Real col_hi = static_cast<Real>(cl.cols) - Real(0.5),
+             row_hi = static_cast<Real>(cl.rows) - Real(0.5);
+  const Real cols = static_cast<Real>(cl.cols);
+  const Real ox = cl.origin_m.x, oy = cl.origin_m.y;
+  const std::uint8_t* const clearance_cm = cl.clearance_cm.data();
+  std::size_t n_near = 0;
+  std::size_t k = 0;
+#if !INDOORFUSE_PF_SCALAR
+  std::int32_t cells[kWallBlock];
+  Real quarter_move2[kWallBlock];
+  {
+    namespace v = detail::lanes;
+    const v::RealV vox = v::splat(ox), voy = v::splat(oy), vinv = v::splat(inv),
+                   half = v::splat(Real(0.5));
+    const v::RealV vcol_hi = v::splat(col_hi), vrow_hi = v::splat(row_hi), vcols = v::splat(cols);
+    const v::RealV zero{}, off_grid = v::splat(Real(1e30));
+    for (; k + v::kN <= count; k += v::kN) {
+      const v::RealV fx = v::load(from_x + k), fy = v::load(from_y + k);
+      const v::RealV tx = v::load(to_x + k), ty = v::load(to_y + k);
+      const v::RealV mx = ((fx + tx) * half - vox) * vinv, my = ((fy + ty) * half - voy) * vinv;
+      // max(m, 0) is 0 for a NaN (maxps' second operand), then min(., hi) clamps the top.
+      const v::RealV cx = v::min(v::max(mx, zero), vcol_hi), cy = v::min(v::max(my, zero), vrow_hi);
+      const v::RealV row = v::to_real(__builtin_convertvector(cy, v::I32V));
+      const v::RealV col = v::to_real(__builtin_convertvector(cx, v::I32V));
+      const v::I32V cell = __builtin_convertvector(row * vcols + col, v::I32V);
+      std::memcpy(cells + k, &cell, sizeof cell);
+      const v::RealV dx = (tx - fx) * vinv, dy = (ty - fy) * vinv;
+      // A clamped midpoint (also a NaN) gets a move no clearance clears.
+      v::store(quarter_move2 + k,
+               (mx != cx) | (my != cy) ? off_grid : (dx * dx + dy * dy) * Real(0.25));
+    }
+  }
+  for (std::size_t j = 0; j < k; ++j) {  // the byte loads, one at a time
+    const Real clear =
+        static_cast<Real>(clearance_cm[static_cast<std::uint32_t>(cells[j])]) * cells_per_cm;
+    near[n_near] = static_cast<std::uint32_t>(j);
+    n_near += quarter_move2[j] < clear * clear ? 0 : 1;
+  }
+#endif
+  for (; k < count; ++k) {
+    const Real mx = ((from_x[k] + to_x[k]) * Real(0.5) - ox) * inv;
+    const Real my = ((from_y[k] + to_y[k]) * Real(0.5) - oy) * inv;
+    const Real lx = mx > 0 ? mx : Real(0), ly = my > 0 ? my : Real(0);  // a NaN: 0
+    const Real cx = lx < col_hi ? lx : col_hi, cy = ly < row_hi ? ly : row_hi;
+    const Real row = static_cast<Real>(static_cast<std::int32_t>(cy));
+    const Real col = static_cast<Real>(static_cast<std::int32_t>(cx));
+    const auto cell = static_cast<std::uint32_t>(static_cast<std::int32_t>(row * cols + col));
+    const Real clear = static_cast<Real>(clearance_cm[cell]) * cells_per_cm;
+    const Real dx = (to_x[k] - from_x[k]) * inv, dy = (to_y[k] - from_y[k]) * inv;
+    const bool cleared = (dx * dx + dy * dy) * Real(0.25) < clear * clear && mx == cx && my == cy;
+    near[n_near] = static_cast<std::uint32_t>(k);
+    n_near += cleared ? 0 : 1;
+  }
+  return n_near;
+}
+
 }  // namespace
 
 Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
@@ -588,8 +656,7 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
       }
       bias_total += predict_range(b, e);
       const std::size_t count = e - b;
-      // Which moves may meet a wall: those not shorter than their start cell's clearance (every
-      // move, without a clearance grid). The cell arithmetic vectorises; the byte loads do not.
+      // Which moves may meet a wall: every move without a clearance grid, else near_moves().
       std::uint32_t near[kWallBlock];
       std::size_t n_near = 0;
       const WallClearance& cl = step_map.clearance();
@@ -597,30 +664,7 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
         for (std::size_t k = 0; k < count; ++k) near[k] = static_cast<std::uint32_t>(k);
         n_near = count;
       } else {
-        std::int32_t cell[kWallBlock];
-        Real move2[kWallBlock];
-        const Real inv = Real(1) / kClearanceCellM;
-        const Real col_hi = static_cast<Real>(cl.cols) - Real(0.5),
-                   row_hi = static_cast<Real>(cl.rows) - Real(0.5);
-        const std::int32_t stride = static_cast<std::int32_t>(cl.cols);
-        for (std::size_t k = 0; k < count; ++k) {
-          const Real fx = (old_x[k] - cl.origin_m.x) * inv;
-          const Real fy = (old_y[k] - cl.origin_m.y) * inv;
-          // Clamped into the grid (branch-free, so the loop vectorises); a start off the grid
-          // gets a move no clearance clears.
-          const Real cx = !(fx > 0) ? Real(0) : (fx > col_hi ? col_hi : fx);  // (a NaN: 0)
-          const Real cy = !(fy > 0) ? Real(0) : (fy > row_hi ? row_hi : fy);
-          cell[k] = static_cast<std::int32_t>(cy) * stride + static_cast<std::int32_t>(cx);
-          const Real dx = p_.x_m[b + k] - old_x[k], dy = p_.y_m[b + k] - old_y[k];
-          const Real off = (fx - cx) * (fx - cx) + (fy - cy) * (fy - cy);  // 0 on the grid
-          move2[k] = dx * dx + dy * dy + off * Real(1e6);
-        }
-        for (std::size_t k = 0; k < count; ++k) {
-          const Real clear_m =
-              static_cast<Real>(cl.clearance_cm[static_cast<std::uint32_t>(cell[k])]) * Real(0.01);
-          near[n_near] = static_cast<std::uint32_t>(k);
-          n_near += move2[k] < clear_m * clear_m ? 0 : 1;
-        }
+        n_near = near_moves(cl, old_x, old_y, p_.x_m + b, p_.y_m + b, count, near);
       }
       for (std::size_t j = 0; j < n_near; ++j) {
         const std::size_t k = near[j], i = b + k;

@@ -103,6 +103,21 @@ inline RealV max(const RealV& a, const RealV& b) {
 #endif
 }
 
+/// a < b ? a : b lane-wise: one minps on x86 (the second operand where either is NaN or they
+/// are equal), as max above.
+inline RealV min(const RealV& a, const RealV& b) {
+#if defined(__SSE__) && !defined(__AVX__) && \
+    !(defined(INDOORFUSE_REAL_DOUBLE) && INDOORFUSE_REAL_DOUBLE)
+  static_assert(kN == 4, "one SSE register");
+  return __builtin_ia32_minps(a, b);
+#elif defined(__AVX__) && !(defined(INDOORFUSE_REAL_DOUBLE) && INDOORFUSE_REAL_DOUBLE)
+  static_assert(kN == 8, "one AVX register");
+  return __builtin_ia32_minps256(a, b);
+#else
+  return a < b ? a : b;
+#endif
+}
+
 /// Whether any lane of a mask is set: its bytes as 64-bit words ORed (no lane-by-lane
 /// extraction or comparison).
 inline bool any(const MaskV& m) {

@@ -40,8 +40,8 @@ bool segments_cross(Vec2 p, Vec2 q, Vec2 a, Vec2 b) {
   return (d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0);
 }
 
-Status wall_index_size(Span<const WallSegment> walls, Real cell_m, std::size_t max_cells, WallGrid* grid,
-                       std::size_t* items) {
+Status wall_index_size(Span<const WallSegment> walls, Real cell_m, std::size_t max_cells,
+                       WallGrid* grid, std::size_t* items) {
   if (!(cell_m > 0) || !is_finite(cell_m)) return Status::kInvalidArgument;
   WallGrid g;
   g.cell_m = cell_m;
@@ -75,8 +75,8 @@ Status wall_index_size(Span<const WallSegment> walls, Real cell_m, std::size_t m
   return Status::kOk;
 }
 
-Status build_wall_index(Span<const WallSegment> walls, const WallGrid& grid, Span<std::uint32_t> cell_first,
-                        Span<std::uint32_t> cell_items) {
+Status build_wall_index(Span<const WallSegment> walls, const WallGrid& grid,
+                        Span<std::uint32_t> cell_first, Span<std::uint32_t> cell_items) {
   if (!(grid.cell_m > 0)) return Status::kInvalidArgument;
   const std::size_t cells = grid.cells();
   if (cell_first.size() != cells + 1) return Status::kCapacityExceeded;
@@ -111,8 +111,8 @@ Status build_wall_index(Span<const WallSegment> walls, const WallGrid& grid, Spa
   return Status::kOk;
 }
 
-WallMap::WallMap(Span<const WallSegment> walls, const WallGrid& grid, Span<const std::uint32_t> cell_first,
-                 Span<const std::uint32_t> cell_items)
+WallMap::WallMap(Span<const WallSegment> walls, const WallGrid& grid,
+                 Span<const std::uint32_t> cell_first, Span<const std::uint32_t> cell_items)
     : walls_(walls), grid_(grid), cell_first_(cell_first), cell_items_(cell_items) {
   // An index that does not match its grid is no index: the map then holds nothing.
   if (!(grid.cell_m > 0) || cell_first.size() != grid.cells() + 1 || walls.size() == 0) {
@@ -150,6 +150,9 @@ Status WallMap::build_clearance(Span<std::uint8_t> out) const {
   std::uint32_t cols = 0, rows = 0;
   wall_clearance_size(grid_, &cols, &rows);
   if (out.size() != static_cast<std::size_t>(cols) * rows) return Status::kCapacityExceeded;
+  // The particle filter computes cell numbers in Real (exact below 2^24).
+  if (static_cast<std::uint64_t>(cols) * rows >= (std::uint64_t{1} << 24))
+    return Status::kCapacityExceeded;
   constexpr Real kSaturation = Real(2.55);
   const Real half_diagonal = kClearanceCellM * Real(0.70710678);
   const Real reach = kSaturation + half_diagonal;
@@ -175,7 +178,8 @@ Status WallMap::build_clearance(Span<std::uint8_t> out) const {
       }
       Real clear_cm = (nearest - half_diagonal) * Real(100);
       clear_cm = clear_cm < 0 ? Real(0) : (clear_cm > Real(255) ? Real(255) : clear_cm);
-      out[static_cast<std::size_t>(r) * cols + c] = static_cast<std::uint8_t>(clear_cm);  // floor: a safe side
+      out[static_cast<std::size_t>(r) * cols + c] =
+          static_cast<std::uint8_t>(clear_cm);  // floor: a safe side
     }
   }
   return Status::kOk;
@@ -187,8 +191,8 @@ void WallMap::visit_near(Vec2 p, Vec2 q, Visit&& visit) const {
   // A move whose box lies wholly beside the grid meets no wall.
   const Real x_hi = grid_.origin_m.x + static_cast<Real>(grid_.cols) * grid_.cell_m;
   const Real y_hi = grid_.origin_m.y + static_cast<Real>(grid_.rows) * grid_.cell_m;
-  if (max2(p.x, q.x) < grid_.origin_m.x || min2(p.x, q.x) > x_hi || max2(p.y, q.y) < grid_.origin_m.y ||
-      min2(p.y, q.y) > y_hi) {
+  if (max2(p.x, q.x) < grid_.origin_m.x || min2(p.x, q.x) > x_hi ||
+      max2(p.y, q.y) < grid_.origin_m.y || min2(p.y, q.y) > y_hi) {
     return;
   }
   const std::uint32_t c0 = cell_of(min2(p.x, q.x), grid_.origin_m.x, grid_.cols);

@@ -44,13 +44,19 @@ fusion::WallMap build_wall_map(const std::string& path, Index* index) {
                                  Span<std::uint32_t>(index->cell_items.data(), index->cell_items.size()));
   fusion::WallMap map(walls, grid, Span<const std::uint32_t>(index->cell_first.data(), index->cell_first.size()),
                       Span<const std::uint32_t>(index->cell_items.data(), index->cell_items.size()));
+  // The clearance shortcut (one byte per 25 cm cell) for a site of up to 2^24 such cells (about
+  // 1 km square); a larger one runs without it: every move is searched in the index, exactly.
   fusion::WallClearance clearance;
   clearance.origin_m = grid.origin_m;
   fusion::wall_clearance_size(grid, &clearance.cols, &clearance.rows);
-  index->clearance.assign(static_cast<std::size_t>(clearance.cols) * clearance.rows, 0);
-  (void)map.build_clearance(Span<std::uint8_t>(index->clearance.data(), index->clearance.size()));
-  clearance.clearance_cm = Span<const std::uint8_t>(index->clearance.data(), index->clearance.size());
-  map.set_clearance(clearance);
+  const std::size_t clearance_cells = static_cast<std::size_t>(clearance.cols) * clearance.rows;
+  if (clearance_cells < kMaxCells) {
+    index->clearance.assign(clearance_cells, 0);
+    if (map.build_clearance(Span<std::uint8_t>(index->clearance.data(), index->clearance.size())) == Status::kOk) {
+      clearance.clearance_cm = Span<const std::uint8_t>(index->clearance.data(), index->clearance.size());
+      map.set_clearance(clearance);
+    }
+  }
   return map;
 }
 
