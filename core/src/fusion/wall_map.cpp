@@ -32,12 +32,15 @@ CellRange range_of(Vec2 p, Vec2 q, const WallGrid& g, Real inv_cell) {
 }  // namespace
 
 bool segments_cross(Vec2 p, Vec2 q, Vec2 a, Vec2 b) {
+  // All four sides, then one decision: the operands are bools combined bitwise, so no branch
+  // depends on the geometry (a particle filter asks this of thousands of moves per step).
   const Real d1 = cross(a, b, p);
   const Real d2 = cross(a, b, q);
-  if (!((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0))) return false;
   const Real d3 = cross(p, q, a);
   const Real d4 = cross(p, q, b);
-  return (d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0);
+  const bool pq_split = ((d1 > 0) & (d2 < 0)) | ((d1 < 0) & (d2 > 0));
+  const bool ab_split = ((d3 > 0) & (d4 < 0)) | ((d3 < 0) & (d4 > 0));
+  return pq_split & ab_split;
 }
 
 Status wall_index_size(Span<const WallSegment> walls, Real cell_m, std::size_t max_cells,
