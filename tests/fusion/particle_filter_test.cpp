@@ -483,6 +483,53 @@ TEST(ParticleFilter, DegeneracyRecoveryAndBounds) {
   EXPECT_LE(pf.estimate().mean_m.x, 10);
 }
 
+TEST(ParticleFilter, LeaversLoseTheirShareAndTheRestKeepTheirProportions) {
+  // A uniform cloud stepping across the site's east edge: the leavers weigh 0, the others
+  // 1 / (particles left) each, normalised exactly. Then a weighted cloud: a second step loses
+  // the new leavers' share only (the rest keep their weights, so the sum falls below 1 but
+  // stays at or above 1/2), and the next update normalises again.
+  Fixture f;
+  ParticleFilterConfig cfg = noiseless_config();
+  cfg.use_bounds = true;
+  cfg.bounds_min_m = {0, 0};
+  cfg.bounds_max_m = {10, 10};
+  cfg.ess_threshold = Real(1e-4);  // no resampling: the weights stay comparable
+  ParticleFilter pf(cfg, f.storage->buffers());
+  ASSERT_EQ(pf.reset({Real(9.5), 5}, 1), Status::kOk);
+  ASSERT_EQ(pf.predict_step(Real(0.2), 0), Status::kOk);
+  const ParticleBuffers& b = pf.buffers();
+  std::size_t inside = 0;
+  for (std::size_t i = 0; i < pf.size(); ++i) inside += b.x_m[i] <= 10 ? 1 : 0;
+  ASSERT_GT(inside, kN / 2);
+  ASSERT_LT(inside, kN);
+  for (std::size_t i = 0; i < pf.size(); ++i) {
+    const double want = b.x_m[i] <= 10 ? 1.0 / static_cast<double>(inside) : 0.0;
+    ASSERT_NEAR(static_cast<double>(pf.weight(i)), want, 1e-6 * want + 1e-12) << i;
+  }
+  EXPECT_NEAR(weight_sum(pf), 1, 1e-4);
+  // Weights that differ, then a step that takes a few more out.
+  ASSERT_EQ(pf.update_fix({9, 5}, Real(1)), Status::kOk);
+  EXPECT_NEAR(weight_sum(pf), 1, 1e-4);
+  std::vector<double> before(pf.size());
+  for (std::size_t i = 0; i < pf.size(); ++i) before[i] = static_cast<double>(pf.weight(i));
+  ASSERT_EQ(pf.predict_step(Real(0.1), 0), Status::kOk);
+  double kept = 0;
+  for (std::size_t i = 0; i < pf.size(); ++i) {
+    if (b.x_m[i] > 10) {
+      ASSERT_EQ(pf.weight(i), 0) << i;
+    } else {
+      ASSERT_NEAR(static_cast<double>(pf.weight(i)), before[i], 1e-6 * before[i] + 1e-12) << i;
+      kept += before[i];
+    }
+  }
+  ASSERT_LT(kept, 0.999);
+  EXPECT_GE(weight_sum(pf), 0.5);
+  EXPECT_NEAR(weight_sum(pf), kept, 1e-4);
+  EXPECT_LE(pf.estimate().mean_m.x, 10);
+  ASSERT_EQ(pf.update_fix({9, 5}, Real(1)), Status::kOk);
+  EXPECT_NEAR(weight_sum(pf), 1, 1e-4);
+}
+
 TEST(ParticleFilter, RefusesBadInputAndLeavesTheCloud) {
   Fixture f;
   ParticleFilterConfig cfg;

@@ -117,7 +117,7 @@ Real ParticleFilter::gaussian() { return irwin_hall(rng_); }
 
 void ParticleFilter::spread(Vec2 centre, Real radius, bool keep_states) {
   uniform_ = true;
-  wall_mass_lost_ = 0;
+  mass_lost_ = 0;
   estimate_cached_ = false;
   if (!keep_states) bias_ref_ = 0;  // fresh biases are centred on zero
   has_last_step_heading_ = false;
@@ -691,8 +691,8 @@ Status ParticleFilter::predict_step(Real length_m, Real heading_rad) {
       // The weights stay as they are (the next update normalises them) until half the
       // posterior since the last normalisation has gone into walls; then normalise, and
       // resample if too few particles are left.
-      wall_mass_lost_ += lost;
-      if (wall_mass_lost_ >= Real(0.5)) {
+      mass_lost_ += lost;
+      if (mass_lost_ >= Real(0.5)) {
         normalise();
         if (diag_.last_ess < config_.ess_threshold * static_cast<Real>(n_))
           resample_from_log_weights(0);
@@ -718,38 +718,71 @@ Status ParticleFilter::predict_random_walk(Real sigma_m) {
 
 void ParticleFilter::apply_bounds() {
   if (!config_.use_bounds) return;
-  // Particles that left the site are impossible. A first pass only looks (an integer OR,
-  // branch-free: it vectorises); the weights are touched only when some particle is out, so a
-  // cloud inside the site keeps its uniform weights as they are.
+  // Particles that left the site are impossible. Their share of the posterior is gone from the
+  // weights, which are normalised again only when half of it has gone since the last
+  // normalisation (as for walls); the next update normalises them anyway. Uniform weights are
+  // normalised here exactly: -log of the particles left.
   const Real x_lo = config_.bounds_min_m.x, x_hi = config_.bounds_max_m.x;
   const Real y_lo = config_.bounds_min_m.y, y_hi = config_.bounds_max_m.y;
   const Real* const x = p_.x_m;
   const Real* const y = p_.y_m;
+  Real* const lw = p_.log_weight;
   const auto outside = [&](std::size_t i) {
     return static_cast<std::int32_t>(x[i] < x_lo) | static_cast<std::int32_t>(x[i] > x_hi) |
            static_cast<std::int32_t>(y[i] < y_lo) | static_cast<std::int32_t>(y[i] > y_hi);
   };
-  std::int32_t any_out = 0;
-#if INDOORFUSE_PF_SCALAR
-  // A scalar core pays per pass: one pass that writes as it looks. The zeros it writes into
-  // uniform weights are what uniform weights mean, so with no particle out nothing changed.
-  for (std::size_t i = 0; i < n_; ++i) {
-    const std::int32_t out = outside(i);
-    if (uniform_) p_.log_weight[i] = 0;
-    if (out) p_.log_weight[i] = kImpossible;
-    any_out |= out;
+  std::size_t n_out = 0;
+  if (uniform_) {
+    // Uniform weights are not stored: every slot is written, 0 inside and impossible outside,
+    // while counting (branch-free); then -log(n_in) is added, unless nobody left.
+    for (std::size_t i = 0; i < n_; ++i) {
+      const std::int32_t out = outside(i);
+      lw[i] = out ? kImpossible : Real(0);
+      n_out += static_cast<std::size_t>(out);
+    }
+    if (n_out == 0 || n_out == n_) return;  // all inside, or the whole cloud out: still uniform
+    const Real c = -std::log(static_cast<Real>(n_ - n_out));
+    for (std::size_t i = 0; i < n_; ++i) lw[i] += c;  // (impossible stays impossible)
+    uniform_ = false;
+    mass_lost_ = 0;
+    return;
   }
-  if (!any_out) return;
-#else
-  for (std::size_t i = 0; i < n_; ++i) any_out |= outside(i);
-  if (!any_out) return;
-  for (std::size_t i = 0; i < n_; ++i) {
-    if (uniform_) p_.log_weight[i] = 0;
-    if (outside(i)) p_.log_weight[i] = kImpossible;
+  Real lost = 0;
+  std::size_t i = 0;
+#if !INDOORFUSE_PF_SCALAR
+  {
+    // Vector code: a particle that left (and was not already impossible) gives its weight to
+    // `lost` and becomes impossible; the others are written back as they were.
+    namespace v = detail::lanes;
+    const v::RealV vx_lo = v::splat(x_lo), vx_hi = v::splat(x_hi), vy_lo = v::splat(y_lo),
+                   vy_hi = v::splat(y_hi), impossible = v::splat(kImpossible),
+                   possible = v::splat(kImpossible * Real(0.5));
+    v::RealV lane_lost{}, lane_out{};
+    for (; i + v::kN <= n_; i += v::kN) {
+      const v::RealV px = v::load(x + i), py = v::load(y + i), w = v::load(lw + i);
+      const auto left =
+          ((px < vx_lo) | (px > vx_hi) | (py < vy_lo) | (py > vy_hi)) & (w > possible);
+      if (!v::any(left)) continue;  // the rule: few particles leave in a step
+      lane_lost += left ? v::exp(w) : v::RealV{};
+      lane_out += left ? v::splat(Real(1)) : v::RealV{};
+      v::store(lw + i, left ? impossible : w);
+    }
+    for (std::size_t l = 0; l < v::kN; ++l) {
+      lost += lane_lost[l];
+      n_out += static_cast<std::size_t>(lane_out[l]);
+    }
   }
 #endif
-  uniform_ = false;
-  normalise();
+  for (; i < n_; ++i) {
+    if (outside(i) && lw[i] > kImpossible * Real(0.5)) {  // the few that left this step
+      lost += fast_exp(lw[i]);
+      lw[i] = kImpossible;
+      ++n_out;
+    }
+  }
+  if (n_out == 0) return;
+  mass_lost_ += lost;
+  if (mass_lost_ >= Real(0.5)) normalise();
 }
 
 }  // namespace indoorfuse::fusion

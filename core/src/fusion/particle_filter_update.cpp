@@ -394,7 +394,7 @@ void ParticleFilter::normalise() {
 }
 
 void ParticleFilter::normalise(Real max_lw) {
-  wall_mass_lost_ = 0;
+  mass_lost_ = 0;
   if (uniform_) return;
 #if INDOORFUSE_PF_SCALAR
   Real sum = 0;
@@ -571,7 +571,7 @@ void ParticleFilter::resample_from_cumulative() {
   }
   if (floors_mixed_) check_floors_mixed();
   uniform_ = true;
-  wall_mass_lost_ = 0;
+  mass_lost_ = 0;
   ++diag_.resamples;
   if (config_.resample == ResamplePolicy::kEssBelow) diag_.last_ess = n_real;
 }

@@ -275,8 +275,9 @@ class ParticleFilter {
   /// right after reset() or a prediction or update, before estimate(): estimate() may return
   /// what the last normalisation computed.
   const ParticleBuffers& buffers() const { return p_; }
-  /// Normalised weight of particle i (after a prediction that met walls and before the next
-  /// update, the weights may sum to between 1/2 and 1: the crossing particles' share is gone).
+  /// Normalised weight of particle i (after a prediction that met walls or the site's bounds
+  /// and before the next update, the weights may sum to between 1/2 and 1: the share of the
+  /// particles that crossed or left is gone).
   Real weight(std::size_t i) const;
 
  private:
@@ -326,9 +327,10 @@ class ParticleFilter {
   const WallMap* walls_of(std::int32_t floor) const;
   const WallMap* walls_ = nullptr;  ///< The first map (null: no walls) ...
   std::size_t wall_maps_ = 0;       ///< ... of this many.
-  /// The share of the posterior (as last normalised) that has crossed walls since: the weights
-  /// are normalised again when it reaches one half, or by the next update.
-  Real wall_mass_lost_ = 0;
+  /// The share of the posterior (as last normalised) that has crossed walls or left the site's
+  /// bounds since: the weights are normalised again when it reaches one half, or by the next
+  /// update.
+  Real mass_lost_ = 0;
   bool floors_ = false;
   FloorModel floor_model_;
   std::int32_t start_floor_ = 0;
