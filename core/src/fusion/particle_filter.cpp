@@ -733,6 +733,13 @@ void ParticleFilter::apply_bounds() {
   };
   std::size_t n_out = 0;
   if (uniform_) {
+#if !INDOORFUSE_PF_SCALAR
+    // A look first (an integer OR, branch-free: it vectorises): when nobody left, the uniform
+    // weights stay unwritten. (A scalar core pays per pass: it writes as it looks.)
+    std::int32_t any_out = 0;
+    for (std::size_t i = 0; i < n_; ++i) any_out |= outside(i);
+    if (!any_out) return;
+#endif
     // Uniform weights are not stored: every slot is written, 0 inside and impossible outside,
     // while counting (branch-free); then -log(n_in) is added, unless nobody left.
     for (std::size_t i = 0; i < n_; ++i) {
