@@ -561,7 +561,7 @@ inline std::size_t near_moves(const WallClearance& cl, const Real* from_x, const
       const v::RealV dx = (tx - fx) * vinv, dy = (ty - fy) * vinv;
       // A clamped midpoint (also a NaN) gets a move no clearance clears.
       v::store(quarter_move2 + k,
-               (mx != cx) | (my != cy) ? off_grid : (dx * dx + dy * dy) * Real(0.25));
+               ((mx != cx) | (my != cy)) ? off_grid : (dx * dx + dy * dy) * Real(0.25));
     }
   }
   for (std::size_t j = 0; j < k; ++j) {  // the byte loads, one at a time
