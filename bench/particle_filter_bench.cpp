@@ -1,6 +1,7 @@
 // Particle filter step (predict + weight + resample) per particle, one core.
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -27,7 +28,7 @@ void per_particle_counter(benchmark::State& state, std::size_t particles) {
 void walk_back_and_forth(benchmark::State& state, ParticleFilter* pf,
                          const BeaconRssi (&beacons)[3]) {
   for (auto _ : state) {
-    (void)pf->predict_step(Real(0.3), (pf->diagnostics().updates / 8) % 2 ? kPi : 0);
+    (void)pf->predict_step(kDoorWalkStepM, door_walk_heading(*pf));
     (void)pf->update_rssi(Span<const BeaconRssi>(beacons, 3));
   }
 }
@@ -78,17 +79,13 @@ void BM_ParticleFilterStepTight(benchmark::State& state) {
 /// east and west through a room's doors (y = 1.5), so particles at the cloud's edge meet walls.
 void BM_ParticleFilterStepWalls(benchmark::State& state) {
   auto storage = std::make_unique<ParticleStorage<kCapacity>>();
-  ParticleFilterConfig cfg;
-  cfg.particles = static_cast<std::size_t>(state.range(0));
-  cfg.estimate_heading_bias = true;
-  cfg.estimate_step_scale = true;
+  const ParticleFilterConfig cfg = door_walk_config(static_cast<std::size_t>(state.range(0)));
   const BenchWalls walls(state.range(1) > 0);
   ParticleFilter pf(cfg, storage->buffers());
   pf.set_walls(&walls.map);
-  (void)pf.reset({6, Real(1.5)});
-  const BeaconRssi beacons[3] = {{{4, 0}, -66, {-59, Real(1.8), 4}},
-                                 {{8, 0}, -68, {-60, Real(1.6), 4}},
-                                 {{6, 3}, -67, {-58, Real(1.7), 4}}};
+  (void)pf.reset(kDoorWalkStart);
+  const std::array<BeaconRssi, 3> b = door_walk_beacons();
+  const BeaconRssi beacons[3] = {b[0], b[1], b[2]};
   walk_back_and_forth(state, &pf, beacons);
   per_particle_counter(state, cfg.particles);
   state.counters["walls"] = static_cast<double>(walls.map.size());

@@ -10,6 +10,7 @@
 // BM_ParticleFilterStepWalls' filter and walk (bias and scale states, three beacons, 0.3 m
 // steps east then west through a room's doors), without a map and with the 200 walls of
 // bench/wall_fixture.hpp.
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -29,21 +30,15 @@ double walk_through_doors(int steps, bool with_walls) {
   using namespace indoorfuse;
   using namespace indoorfuse::fusion;
   auto storage = std::make_unique<ParticleStorage<5000>>();
-  ParticleFilterConfig cfg;
-  cfg.particles = 5000;
-  cfg.estimate_heading_bias = true;
-  cfg.estimate_step_scale = true;
   const BenchWalls walls(with_walls);
-  ParticleFilter pf(cfg, storage->buffers());
+  ParticleFilter pf(door_walk_config(5000), storage->buffers());
   pf.set_walls(&walls.map);
-  (void)pf.reset({6, Real(1.5)});
-  const BeaconRssi beacons[3] = {{{4, 0}, -66, {-59, Real(1.8), 4}},
-                                 {{8, 0}, -68, {-60, Real(1.6), 4}},
-                                 {{6, 3}, -67, {-58, Real(1.7), 4}}};
+  (void)pf.reset(kDoorWalkStart);
+  const std::array<BeaconRssi, 3> beacons = door_walk_beacons();
   double checksum = 0;
   for (int k = 0; k < steps; ++k) {
-    (void)pf.predict_step(Real(0.3), (pf.diagnostics().updates / 8) % 2 ? kPi : 0);
-    (void)pf.update_rssi(Span<const BeaconRssi>(beacons, 3));
+    (void)pf.predict_step(kDoorWalkStepM, door_walk_heading(pf));
+    (void)pf.update_rssi(Span<const BeaconRssi>(beacons.data(), beacons.size()));
     checksum += static_cast<double>(pf.estimate().mean_m.x);
   }
   return checksum;

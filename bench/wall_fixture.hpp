@@ -2,10 +2,12 @@
 // indoorfuse_pf_steps' `walls` mode, so the time and the instruction count see one map).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
 #include "indoorfuse/base/span.hpp"
+#include "indoorfuse/fusion/particle_filter.hpp"
 #include "indoorfuse/fusion/wall_map.hpp"
 
 namespace indoorfuse::fusion {
@@ -64,5 +66,26 @@ struct BenchWalls {
   BenchWalls(const BenchWalls&) = delete;
   BenchWalls& operator=(const BenchWalls&) = delete;
 };
+
+/// The walk through the doors: the filter (heading-bias and step-scale states), its start in
+/// the middle of the room between x = 4 and 8 m, three beacons about that room, and the heading
+/// of each 0.3 m step (east for eight updates, then west for eight).
+inline ParticleFilterConfig door_walk_config(std::size_t particles) {
+  ParticleFilterConfig cfg;
+  cfg.particles = particles;
+  cfg.estimate_heading_bias = true;
+  cfg.estimate_step_scale = true;
+  return cfg;
+}
+constexpr Vec2 kDoorWalkStart{6, Real(1.5)};
+constexpr Real kDoorWalkStepM = Real(0.3);
+inline std::array<BeaconRssi, 3> door_walk_beacons() {
+  return {{{{4, 0}, -66, {-59, Real(1.8), 4}},
+           {{8, 0}, -68, {-60, Real(1.6), 4}},
+           {{6, 3}, -67, {-58, Real(1.7), 4}}}};
+}
+inline Real door_walk_heading(const ParticleFilter& pf) {
+  return (pf.diagnostics().updates / 8) % 2 ? kPi : 0;
+}
 
 }  // namespace indoorfuse::fusion
