@@ -228,7 +228,7 @@ TEST(InputError, ControlCharactersInTheReasonAreShownAsEscapes) {
 TEST(Csv, TheViewSplitterAgreesWithTheStringSplitter) {
   // split_fields_into (views, one scratch buffer reused) and split_fields (strings) are one
   // splitter: the same fields for bare, spaced, quoted, doubled-quote, empty and overlong lines.
-  const std::vector<std::string> lines = {
+  std::vector<std::string> lines = {
       "a,b,c", " a , b ,", R"(x,"a,""b""",y)", R"("",",",""""")", "", ",,,,,,,,,,",
       "1.5,advert,\"id, with comma\",-70,,", R"(t,"open)", "  \"q\" tail ,z", "one",
       // quote-free lines (the word-at-a-time path): blanks and '\r' at either end of a field,
@@ -238,25 +238,15 @@ TEST(Csv, TheViewSplitterAgreesWithTheStringSplitter) {
       // a separator followed by '-' (the byte after ',' in ASCII: a borrowing byte test flags
       // it), separators at the last byte of a word and at the first, a quote in the last word
       "0.5,-1,-2,-3,-4,", "1234567,abcdefg,", ",2345678,abcdefgh", "12345678,abc,de\"f\",g"};
-  // And random lines over the bytes that matter, compared with the string splitter.
-  std::vector<std::string> random_lines;
+  // And random lines over the bytes that matter.
   std::mt19937 rng(3);
   const char alphabet[] = {',', ',', '-', '.', '0', '9', 'a', ' ', '\t', '\r', '"', '+'};
   for (int k = 0; k < 3000; ++k) {
     std::string line(static_cast<std::size_t>(rng() % 40), ' ');
     for (char& c : line) c = alphabet[rng() % (k % 3 == 0 ? sizeof alphabet : sizeof alphabet - 2)];
-    random_lines.push_back(line);
+    lines.push_back(line);
   }
   std::string scratch;
-  for (const std::string& line : random_lines) {
-    std::string_view views[5];
-    bool open_view = false, open_string = false;
-    const std::size_t n = split_fields_into(line, views, 4, &scratch, &open_view);
-    const std::vector<std::string> strings = split_fields(line, ',', &open_string, 4);
-    ASSERT_EQ(n, strings.size()) << line;
-    for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(std::string(views[i]), strings[i]) << line << " field " << i;
-    ASSERT_EQ(open_view, open_string) << line;
-  }
   for (const std::string& line : lines) {
     std::string_view views[5];
     bool open_view = false, open_string = false;
