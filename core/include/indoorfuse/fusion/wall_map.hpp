@@ -92,12 +92,14 @@ class WallMap {
 
   /// Does the straight move from p to q cross a wall?
   bool crosses(Vec2 p, Vec2 q) const { return !clear_of(p, q) && crosses_indexed(p, q); }
-  /// The clearance shortcut alone: true when the move from p to q is shorter than p's cell's
-  /// clearance (it crosses nothing); false says nothing. Inline: one byte load per particle.
+  /// The clearance shortcut alone: true when a disc about the move's midpoint, of the
+  /// midpoint cell's clearance, covers the move (the clearance exceeds half the move's length):
+  /// it crosses nothing. False says nothing. The particle filter's vector test (near_moves in
+  /// particle_filter.cpp) is the same rule. Inline: one byte load per move.
   bool clear_of(Vec2 p, Vec2 q) const {
     if (clearance_.cols == 0) return false;
-    const Real fx = (p.x - clearance_.origin_m.x) * (Real(1) / kClearanceCellM);
-    const Real fy = (p.y - clearance_.origin_m.y) * (Real(1) / kClearanceCellM);
+    const Real fx = ((p.x + q.x) * Real(0.5) - clearance_.origin_m.x) * (Real(1) / kClearanceCellM);
+    const Real fy = ((p.y + q.y) * Real(0.5) - clearance_.origin_m.y) * (Real(1) / kClearanceCellM);
     if (!(fx >= 0 && fy >= 0 && fx < static_cast<Real>(clearance_.cols) && fy < static_cast<Real>(clearance_.rows))) {
       return false;
     }
@@ -105,7 +107,7 @@ class WallMap {
         static_cast<std::size_t>(static_cast<std::uint32_t>(fy)) * clearance_.cols + static_cast<std::uint32_t>(fx);
     const Real clear_m = static_cast<Real>(clearance_.clearance_cm[cell]) * Real(0.01);
     const Real dx = q.x - p.x, dy = q.y - p.y;
-    return dx * dx + dy * dy < clear_m * clear_m;
+    return (dx * dx + dy * dy) * Real(0.25) < clear_m * clear_m;
   }
   /// The index's answer, without the clearance shortcut.
   bool crosses_indexed(Vec2 p, Vec2 q) const;
