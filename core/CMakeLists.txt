@@ -28,6 +28,7 @@ set(INDOORFUSE_CORE_SOURCES
     src/fusion/localizer.cpp
     src/fusion/site_image.cpp
     src/fusion/wall_map.cpp
+    src/fusion/radio_map.cpp
     src/fusion/room_map.cpp
     src/fusion/floor_tracker.cpp)
 

@@ -16,6 +16,7 @@ set(INDOORFUSE_CORE_TEST_SOURCES
     fusion/localizer_test.cpp
     fusion/radio_monitor_test.cpp
     fusion/wall_map_test.cpp
+    fusion/radio_map_test.cpp
     fusion/site_image_test.cpp)
 
 set(INDOORFUSE_TEST_DEFINITIONS

@@ -229,11 +229,17 @@ Localizer::Localizer(const LocalizerConfig& config, const SiteInfo& site, Partic
   pf_.set_walls(site.walls, site.wall_maps);
   pf_.set_site_beacons(site.beacons);
   init_status_ = config.validate(particles.capacity);
+  if (pf_.set_radio_map(site.radio_map) != Status::kOk) init_status_ = Status::kInvalidConfig;
   if (back_end_ == BackEnd::kPf && particles.capacity == 0) init_status_ = Status::kInvalidConfig;
   if (site.beacons.size() > 0 && site.beacons.data() == nullptr) init_status_ = Status::kInvalidConfig;
   for (std::size_t i = 0; init_status_ == Status::kOk && i < site.beacons.size(); ++i) {
     if (!is_finite(site.beacons[i].position_m.x) || !is_finite(site.beacons[i].position_m.y) ||
         site.beacons[i].model.validate() != Status::kOk) {
+      init_status_ = Status::kInvalidConfig;
+    }
+    // A beacon's map field must be one of the map's (or -1).
+    const std::int32_t f = site.beacons[i].map_field;
+    if (f >= 0 && (site.radio_map == nullptr || static_cast<std::size_t>(f) >= site.radio_map->fields)) {
       init_status_ = Status::kInvalidConfig;
     }
   }

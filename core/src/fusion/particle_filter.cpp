@@ -144,6 +144,16 @@ void ParticleFilter::set_walls(const WallMap* walls, std::size_t n) {
   wall_maps_ = any ? n : 0;
 }
 
+Status ParticleFilter::set_radio_map(const RadioMap* map) {
+  if (map == nullptr || map->empty()) {
+    radio_map_ = nullptr;
+    return Status::kOk;
+  }
+  if (map->validate() != Status::kOk) return Status::kInvalidArgument;
+  radio_map_ = map;
+  return Status::kOk;
+}
+
 const WallMap* ParticleFilter::walls_of(std::int32_t floor) const {
   if (wall_maps_ <= 1 || !floors_) return walls_;
   const std::int32_t k = floor - floor_model_.min_floor;

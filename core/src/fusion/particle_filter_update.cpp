@@ -192,8 +192,16 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
   constexpr std::size_t kMax = kMaxHeardBeacons;
   if (beacons.size() > kMax) return Status::kCapacityExceeded;
   Real ax[kMax], ay[kMax], dz[kMax], p0[kMax], slope[kMax], inv_sigma[kMax], rssi[kMax];
+  std::int32_t field[kMax];  // the beacon's radio-map field, or -1: the path-loss model
+  bool any_mapped = false;
   for (std::size_t j = 0; j < beacons.size(); ++j) {
     const BeaconRssi& b = beacons[j];
+    field[j] = radio_map_ != nullptr ? b.map_field : -1;
+    if (field[j] >= 0 && static_cast<std::size_t>(field[j]) >= radio_map_->fields) {
+      return Status::kInvalidArgument;
+    }
+    field[j] = field[j] < 0 ? -1 : field[j];
+    any_mapped = any_mapped || field[j] >= 0;
     if (!is_finite(b.rssi_dbm) || !is_finite(b.anchor_m.x) || !is_finite(b.anchor_m.y) ||
         !is_finite(b.height_difference_m)) {
       return Status::kNonFiniteInput;
@@ -232,10 +240,13 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
   const Real* const py = p_.y_m;
   const bool uniform = uniform_;
   const bool per_particle_floor = floors_ && floors_mixed_;
+  // Beacons read from the radio map take the block loop below (a map lookup is a gather, which
+  // the portable vector code does not have); the path-loss beacons of the same scan with them.
+  const bool block_loop = per_particle_floor || any_mapped;
   const Real storey = floor_model_.storey_m, loss_first = floor_model_.loss_db,
              loss_extra = floor_model_.loss_extra_db;
 #if !INDOORFUSE_PF_SCALAR
-  if (!per_particle_floor) {
+  if (!block_loop) {
     // One vector of particles at a time, its positions held in registers across the beacons
     // (particle_lanes.hpp); the maxima are kept per lane.
     namespace v = detail::lanes;
@@ -294,16 +305,32 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
     max_lw.add(lanes_out, v::kN);
   }
 #endif
-  for (std::size_t i0 = 0; i0 < n_ && (INDOORFUSE_PF_SCALAR || per_particle_floor);
-       i0 += detail::kBlock) {
+  const RadioMap* const map = radio_map_;
+  const Real map_inv_cell = map != nullptr ? Real(1) / map->cell_m : Real(0);
+  for (std::size_t i0 = 0; i0 < n_ && (INDOORFUSE_PF_SCALAR || block_loop); i0 += detail::kBlock) {
     const std::size_t nb = n_ - i0 < detail::kBlock ? n_ - i0 : detail::kBlock;
     Real ll[detail::kBlock];
     for (std::size_t i = 0; i < nb; ++i) ll[i] = 0;
+    for (std::size_t j = 0; j < m && any_mapped; ++j) {
+      if (field[j] < 0) continue;
+      // The survey's expectation at each particle. A radio map is what the walker's receiver
+      // heard where it was surveyed: no floors or heights are applied to it.
+      const Real* const f =
+          map->mean_dbm.data() + static_cast<std::size_t>(field[j]) * map->cols * map->rows;
+      const Real binv = inv_sigma[j], brssi = rssi[j];
+      for (std::size_t i = 0; i < nb; ++i) {
+        const RadioMapCell c = radio_map_cell(*map, map_inv_cell, px[i0 + i], py[i0 + i]);
+        const Real r = (brssi - radio_map_value(f, map->cols, c)) * binv;
+        const Real r2 = r * r;
+        ll[i] -= r2 < cap ? r2 : cap;
+      }
+    }
     if (per_particle_floor) {
       // Particles on different floors: each sees each beacon through its own floors
       // (FloorModel::loss, branch-free).
       const std::int8_t* const pfl = p_.floor + i0;
       for (std::size_t j = 0; j < m; ++j) {
+        if (field[j] >= 0) continue;  // weighed from the radio map above
         const Real bx = ax[j], by = ay[j], bdz = dz[j], bp0 = p0[j], bslope = slope[j];
         const Real binv = inv_sigma[j], brssi = rssi[j];
         const std::int32_t bf = beacon_floors ? beacon_floors[j] : 0;
@@ -325,6 +352,7 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
       }
     }
     for (std::size_t j = 0; j < m && !per_particle_floor; ++j) {
+      if (field[j] >= 0) continue;  // weighed from the radio map above
       const Real bx = ax[j], by = ay[j], bh2 = dz[j] * dz[j], bp0 = p0[j], bslope = slope[j];
       const Real binv = inv_sigma[j], brssi = rssi[j];
       for (std::size_t i = 0; i < nb; ++i) {

@@ -100,6 +100,7 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard,
   Real innovation[kMaxHeardBeacons], variance[kMaxHeardBeacons];
   Vec2 slope[kMaxHeardBeacons];  // each reading's dh/dx at the cloud (anchor shifts: H = (1,
                                  // -slope))
+  bool shifting[kMaxHeardBeacons];  // its slot learns the anchor's shift at this reading
   const std::size_t m = heard.size();
   for (std::size_t j = 0; j < m; ++j) {
     const BeaconRssi& b = heard[j];
@@ -110,8 +111,11 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard,
     const Real dt = static_cast<Real>((t - s.last_t).seconds());
     s.cov[0][0] += walk2 * (dt > 0 ? dt : Real(0));
     s.last_t = t;
-    // The calibrated model at the predicted cloud: h(mu) and the linearised spread g' P g.
-    const bool shifts = learn_offsets && s.shifts;
+    // The calibrated model (or the radio map) at the predicted cloud: h(mu) and the
+    // linearised spread g' P g.
+    const bool mapped = map_ != nullptr && b.map_field >= 0 && static_cast<std::size_t>(b.map_field) < map_->fields;
+    const bool shifts = learn_offsets && s.shifts && !mapped;
+    shifting[j] = shifts;
     const Vec2 anchor =
         shifts ? Vec2{b.anchor_m.x + s.shift_m.x, b.anchor_m.y + s.shift_m.y} : b.anchor_m;
     const Real dx = mean_m.x - anchor.x, dy = mean_m.y - anchor.y;
@@ -124,9 +128,18 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard,
     }
     Real d2 = dx * dx + dy * dy + dz * dz;
     if (d2 < Real(0.01)) d2 = Real(0.01);
-    const Real predicted = p0 - b.model.exponent * kTenOverLn10 * Real(0.5) * std::log(d2);
-    const Real k = -b.model.exponent * kTenOverLn10 / d2;
-    const Real gx = k * dx, gy = k * dy;
+    Real predicted, gx, gy;
+    if (mapped) {
+      Vec2 g;
+      predicted = map_->expected_dbm(static_cast<std::size_t>(b.map_field), mean_m, &g);
+      gx = g.x;
+      gy = g.y;
+    } else {
+      predicted = p0 - b.model.exponent * kTenOverLn10 * Real(0.5) * std::log(d2);
+      const Real k = -b.model.exponent * kTenOverLn10 / d2;
+      gx = k * dx;
+      gy = k * dy;
+    }
     const Real position_var = gx * gx * cov.a + gx * gy * (cov.b + cov.c) + gy * gy * cov.d;
     const Real sigma2 = b.model.shadowing_sigma_db * b.model.shadowing_sigma_db;
     // Without inertial motion the cloud comes from these same readings: an offset would absorb
@@ -156,7 +169,7 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard,
       Slot& s = *slot[j];
       const Real limit = Real(3) * std::sqrt(variance[j]);
       const Real e = clamp(innovation[j], -limit, limit);
-      if (s.shifts) {
+      if (shifting[j]) {
         // The three-state update: K = Sigma H' / S, Sigma -= K H Sigma.
         const Real h[3] = {1, -slope[j].x, -slope[j].y};
         Real sh[3];  // Sigma H'
@@ -192,7 +205,7 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard,
         s.used_at_m = mean_m;
       }
       adjusted[j].rssi_dbm = heard[j].rssi_dbm - s.bias_db;
-      if (s.shifts) {
+      if (shifting[j]) {
         // The corrected anchor, and the parameters' remaining spread at this reading.
         adjusted[j].anchor_m = {heard[j].anchor_m.x + s.shift_m.x,
                                 heard[j].anchor_m.y + s.shift_m.y};

@@ -147,6 +147,13 @@ class PfBackEnd {
   }
   /// The site's beacon table, for the beacons' own position priors (RadioMonitor::set_site).
   void set_site_beacons(Span<const BeaconInfo> beacons) { monitor_.set_site(beacons); }
+  /// The site's radio map for the tight update and the radio monitor (null: none);
+  /// kInvalidArgument for a map that fails RadioMap::validate().
+  [[nodiscard]] Status set_radio_map(const RadioMap* map) {
+    const Status s = pf_.set_radio_map(map);
+    monitor_.set_radio_map(pf_.radio_map());
+    return s;
+  }
   /// A floor per particle (the site's floors; the particle buffers' floor array).
   [[nodiscard]] Status set_floors(const FloorModel& model, std::int32_t start_floor) {
     return pf_.set_floors(model, start_floor);

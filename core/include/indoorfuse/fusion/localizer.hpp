@@ -79,6 +79,10 @@ struct SiteInfo {
   /// How many rasters `rooms` points to: 1 (one plan for every floor), or one per floor of a
   /// multi-floor site (each with its floor; room_grid_of picks the walker's).
   std::size_t room_grids = 1;
+  /// A radio map (radio_map.hpp; the caller's, null: none): the tight particle filter weighs
+  /// each beacon with a map_field against the map's expectation instead of its path-loss
+  /// model (ranges, fixes and the other back ends keep the model).
+  const RadioMap* radio_map = nullptr;
   /// A multi-floor site: the floors a walker may be on (beacons carry their own floor). The
   /// particle filter modes then keep a floor per particle (the buffers' floor array), moved by
   /// the barometer, and weigh each beacon through the floors between.

@@ -45,6 +45,7 @@
 #include "indoorfuse/base/rng.hpp"
 #include "indoorfuse/base/span.hpp"
 #include "indoorfuse/base/status.hpp"
+#include "indoorfuse/fusion/radio_map.hpp"
 #include "indoorfuse/fusion/room_map.hpp"
 #include "indoorfuse/fusion/wall_map.hpp"
 #include "indoorfuse/ranging/path_loss.hpp"
@@ -181,6 +182,9 @@ struct BeaconRssi {
   /// Height of the anchor above the mobile radio: the model's distance is the slant one,
   /// sqrt(horizontal^2 + height^2). 0 for a planar site.
   Real height_difference_m = 0;
+  /// The beacon's field in the filter's radio map (set_radio_map), or -1: the path-loss model.
+  /// A mapped beacon's expectation comes from the map, its sigma from model.shadowing_sigma_db.
+  std::int32_t map_field = -1;
 };
 
 struct ParticleEstimate {
@@ -242,6 +246,12 @@ class ParticleFilter {
   /// One map per floor of the filter's floors (set_floors; `n` of them, the first for its
   /// min_floor): each particle keeps to its own floor's walls. n = 1: one map for every floor.
   void set_walls(const WallMap* walls, std::size_t n);
+
+  /// The radio map that beacons with a map_field are weighed against (the caller's, which must
+  /// outlive the filter; null or empty: every beacon takes its path-loss model). A map that
+  /// fails RadioMap::validate() is not taken (kInvalidArgument).
+  [[nodiscard]] Status set_radio_map(const RadioMap* map);
+  const RadioMap* radio_map() const { return radio_map_; }
 
   /// A floor state per particle (needs the buffers' floor array): every particle starts on
   /// start_floor (clamped to the model's range) and reset_uniform spreads them over the range.
@@ -325,6 +335,7 @@ class ParticleFilter {
   bool estimate_cached_ = false;
   /// The map for a particle on `floor` (the one map, without floors or with one map).
   const WallMap* walls_of(std::int32_t floor) const;
+  const RadioMap* radio_map_ = nullptr;  ///< Validated, non-empty, or null.
   const WallMap* walls_ = nullptr;  ///< The first map (null: no walls) ...
   std::size_t wall_maps_ = 0;       ///< ... of this many.
   /// The share of the posterior (as last normalised) that has crossed walls or left the site's

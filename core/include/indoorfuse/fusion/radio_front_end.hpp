@@ -32,6 +32,9 @@ struct BeaconInfo {
   /// monitor learns this beacon's position correction with that prior (decision 0019). Below
   /// 0: the config's radio.anchor_prior_sigma_m; 0: the position is exact.
   Real position_sigma_m = -1;
+  /// Its field in the site's radio map (SiteInfo::radio_map), or -1: the particle filter weighs
+  /// its readings against the path-loss model (ranges always come from the model).
+  std::int32_t map_field = -1;
 };
 
 struct RadioFrontEndConfig {

@@ -106,6 +106,10 @@ class RadioMonitor {
   /// a beacon whose position_sigma_m is >= 0 has that position prior instead of the config's.
   /// Empty (the default): every beacon the config's.
   void set_site(Span<const BeaconInfo> beacons) { site_ = beacons; }
+  /// The radio map (the particle filter's, already validated; null: none): a reading with a
+  /// map_field is predicted from the map at the cloud (its slope the map's gradient), and its
+  /// beacon's position is not learned (the map does not depend on it).
+  void set_radio_map(const RadioMap* map) { map_ = map; }
 
   /// A beacon's learned offset and its standard deviation; false if the monitor holds nothing
   /// for it.
@@ -136,6 +140,7 @@ class RadioMonitor {
   RadioMonitorConfig config_;
   bool config_ok_;
   Span<const BeaconInfo> site_;
+  const RadioMap* map_ = nullptr;
   Slot slots_[kMaxHeardBeacons];
   RadioMonitorDiagnostics diag_;
 };
