@@ -11,7 +11,7 @@ add_library(indoorfuse_host STATIC
     src/import/kolakowski.cpp src/import/position_annotated.cpp src/import/uji_ble.cpp
     src/import/import_rss_table.cpp
     src/sim/simulator.cpp src/sim/walker.cpp src/sim/imu_model.cpp src/sim/radio_model.cpp src/sim/scenario.cpp
-    src/eval/truth.cpp src/eval/scoring.cpp src/eval/beacon_fits.cpp src/eval/crlb.cpp src/eval/report.cpp src/eval/step_counting.cpp
+    src/eval/truth.cpp src/eval/scoring.cpp src/eval/beacon_fits.cpp src/eval/radio_map.cpp src/eval/crlb.cpp src/eval/report.cpp src/eval/step_counting.cpp
     src/eval/imu_calibration.cpp src/eval/demo.cpp src/eval/html_report.cpp
     src/runtime/replay.cpp src/runtime/threaded_runtime.cpp)
 target_include_directories(indoorfuse_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

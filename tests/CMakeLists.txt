@@ -53,7 +53,7 @@ endif()
 
 add_executable(host_tests host/host_io_test.cpp host/imu_data_test.cpp host/sim_replay_test.cpp
     host/accuracy_regression_test.cpp host/importers_test.cpp host/importers_rss_test.cpp host/fault_suite_test.cpp
-    ranging/ng_dataset_test.cpp)
+    host/radio_map_test.cpp ranging/ng_dataset_test.cpp)
 target_include_directories(host_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(host_tests PRIVATE ${INDOORFUSE_TEST_DEFINITIONS})
 target_link_libraries(host_tests PRIVATE indoorfuse_host indoorfuse_accuracy GTest::gtest_main)

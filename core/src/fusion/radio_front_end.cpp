@@ -44,7 +44,8 @@ void RadioFrontEnd::end_scan(Timestamp t, RadioScan* scan, std::int32_t walker_f
     scan->ranges[scan->range_count++] = {b.position_m, h.range_m, h.range_var_m2};
     if (have_scan_ && !(s.last_heard > last_scan_t_)) continue;  // weighed at an earlier scan
     ranging::PathLossModel likelihood_model = model;
-    likelihood_model.shadowing_sigma_db = model.shadowing_sigma_db * config_.likelihood_sigma_scale;
+    const Real sigma = b.map_field >= 0 && b.map_sigma_db > 0 ? b.map_sigma_db : model.shadowing_sigma_db;
+    likelihood_model.shadowing_sigma_db = sigma * config_.likelihood_sigma_scale;
     scan->rssi_beacon[scan->rssi_count] = working_set[k].beacon_index;
     scan->rssi_floor[scan->rssi_count] = static_cast<std::int8_t>(b.floor);
     scan->rssi[scan->rssi_count++] = {b.position_m, s.rssi_dbm, likelihood_model, dz, b.map_field};

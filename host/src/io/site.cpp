@@ -30,7 +30,7 @@ class SiteParser {
       fail(1, "expected a \"beacons\" array");
     }
     const std::string unknown = first_unknown_key(
-        doc, {"beacons", "bounds", "walls", "rooms", "floors", "name", "description"});
+        doc, {"beacons", "bounds", "walls", "rooms", "floors", "radio_map", "name", "description"});
     if (!unknown.empty())
       fail(line_near("\"" + unknown + "\"", 0), "unknown key \"" + unknown + "\"");
     Site site;
@@ -171,6 +171,7 @@ class SiteParser {
         fail(1, "the floors span more than 32 storeys (" + std::to_string(lo) + " to " +
                     std::to_string(hi) + ")");
     }
+    if (doc.contains("radio_map")) parse_radio_map(doc["radio_map"], &site);
     // A floor plan alone (walls, no beacons) is a site for dead reckoning with map matching.
     if (site.beacons.empty() && site.walls.empty()) fail(1, "the \"beacons\" array is empty");
     return site;
@@ -227,6 +228,51 @@ class SiteParser {
         sigma > 0) {
       beacon->shadowing_sigma_db = sigma;
     }
+  }
+
+  /// "radio_map": {"points": [{"x_m", "y_m", "rssi": {"<beacon id>": dBm, ...}}, ...],
+  /// "use", "cell_m", "bandwidth_m", "prior_weight"}.
+  void parse_radio_map(const json& m, Site* site) {
+    const std::size_t line = line_near("\"radio_map\"", 0);
+    if (!m.is_object()) fail(line, "\"radio_map\" must be an object");
+    const std::string bad = first_unknown_key(m, {"points", "use", "cell_m", "bandwidth_m", "prior_weight"});
+    if (!bad.empty()) fail(line, "unknown radio_map key \"" + bad + "\"");
+    if (!site->bounds) fail(line, "a \"radio_map\" needs the site's \"bounds\" (the map covers them)");
+    if (site->multi_floor()) fail(line, "a \"radio_map\" is one floor's survey: not on a multi-floor site");
+    SiteRadioMap map;
+    if (m.contains("use")) {
+      if (!m["use"].is_boolean()) fail(line, "radio_map \"use\" must be true or false");
+      map.use = m["use"].get<bool>();
+    }
+    if (m.contains("cell_m")) map.cell_m = number(m, "cell_m", line);
+    if (!(map.cell_m > 0)) fail(line, "radio_map \"cell_m\" must be > 0");
+    map.bandwidth_m = optional_number(m, "bandwidth_m", line);
+    if (map.bandwidth_m && !(*map.bandwidth_m > 0)) fail(line, "radio_map \"bandwidth_m\" must be > 0");
+    map.prior_weight = optional_number(m, "prior_weight", line);
+    if (map.prior_weight && !(*map.prior_weight >= 0)) fail(line, "radio_map \"prior_weight\" must be >= 0");
+    if (!m.contains("points") || !m["points"].is_array() || m["points"].empty()) {
+      fail(line, "radio_map needs a non-empty \"points\" array");
+    }
+    std::size_t k = 0;
+    for (const json& p : m["points"]) {
+      const std::string where = "radio_map point " + std::to_string(k++);
+      if (!p.is_object()) fail(line, where + " must be an object");
+      const std::string pbad = first_unknown_key(p, {"x_m", "y_m", "rssi"});
+      if (!pbad.empty()) fail(line, where + ": unknown key \"" + pbad + "\"");
+      SiteSurveyPoint point;
+      point.x_m = number(p, "x_m", line);
+      point.y_m = number(p, "y_m", line);
+      if (!p.contains("rssi") || !p["rssi"].is_object()) {
+        fail(line, where + " needs an \"rssi\" object of beacon id: dBm");
+      }
+      for (const auto& [id, v] : p["rssi"].items()) {
+        const std::size_t b = site->find(id);
+        if (b == Site::npos) fail(line, where + ": no beacon '" + id + "' in the site");
+        point.rssi.emplace_back(b, checked(v, "rssi", line));
+      }
+      map.points.push_back(std::move(point));
+    }
+    site->radio_map = std::move(map);
   }
 
   std::string id_of(const json& b, std::size_t line) {
@@ -311,6 +357,18 @@ std::string site_to_json(const Site& site) {
   if (!site.floors.empty()) {
     j["floors"] = json::array();
     for (const SiteFloor& f : site.floors) j["floors"].push_back({{"id", f.id}, {"name", f.name}});
+  }
+  if (site.radio_map) {
+    const SiteRadioMap& m = *site.radio_map;
+    json o = {{"use", m.use}, {"cell_m", m.cell_m}, {"points", json::array()}};
+    if (m.bandwidth_m) o["bandwidth_m"] = *m.bandwidth_m;
+    if (m.prior_weight) o["prior_weight"] = *m.prior_weight;
+    for (const SiteSurveyPoint& p : m.points) {
+      json rssi = json::object();
+      for (const auto& [b, v] : p.rssi) rssi[site.beacons.at(b).id] = v;
+      o["points"].push_back({{"x_m", p.x_m}, {"y_m", p.y_m}, {"rssi", rssi}});
+    }
+    j["radio_map"] = o;
   }
   return json_text(j) + "\n";
 }

@@ -140,6 +140,40 @@ EngineSite::EngineSite(const Site& site) : beacons_(site.beacons.size()) {
     info_.rooms = room_grids_.data();
     info_.room_grids = n;
   }
+  if (site.radio_map && site.radio_map->use) {
+    // The survey's readings against the site's calibration (where a beacon has one).
+    std::vector<Vec2> positions;
+    std::vector<std::optional<ranging::PathLossModel>> models;
+    for (std::size_t i = 0; i < site.beacons.size(); ++i) {
+      const SiteBeacon& b = site.beacons[i];
+      positions.push_back(beacons_[i].position_m);
+      if (b.rssi_at_1m_dbm && b.path_loss_exponent) {
+        models.emplace_back(beacons_[i].model);
+      } else {
+        models.emplace_back(std::nullopt);
+      }
+    }
+    std::vector<TrainingReading> readings;
+    for (const SiteSurveyPoint& p : site.radio_map->points) {
+      for (const auto& [b, rssi] : p.rssi) readings.push_back({p.x_m, p.y_m, b, rssi});
+    }
+    RadioMapOptions options;
+    options.cell_m = site.radio_map->cell_m;
+    options.bandwidth_m = site.radio_map->bandwidth_m;
+    options.prior_weight = site.radio_map->prior_weight;
+    try {
+      radio_map_ = std::make_unique<BuiltRadioMap>(build_radio_map(
+          positions, models, readings, info_.bounds_min_m, info_.bounds_max_m, options));
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(site.path + ": " + e.what());
+    }
+    for (std::size_t i = 0; i < beacons_.size(); ++i) {
+      const std::int32_t f = radio_map_->field_of_beacon[i];
+      beacons_[i].map_field = f;
+      if (f >= 0) beacons_[i].map_sigma_db = static_cast<Real>(radio_map_->sigma_db[static_cast<std::size_t>(f)]);
+    }
+    info_.radio_map = &radio_map_->map;
+  }
 }
 
 namespace {

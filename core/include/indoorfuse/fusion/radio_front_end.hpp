@@ -35,6 +35,9 @@ struct BeaconInfo {
   /// Its field in the site's radio map (SiteInfo::radio_map), or -1: the particle filter weighs
   /// its readings against the path-loss model (ranges always come from the model).
   std::int32_t map_field = -1;
+  /// A mapped beacon's reading spread about the map [dB] (the map's held-out error; > 0), in
+  /// place of the model's shadowing sigma in the particle filter's likelihood.
+  Real map_sigma_db = 0;
 };
 
 struct RadioFrontEndConfig {

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace indoorfuse::host {
@@ -50,6 +51,21 @@ struct SiteRoom {
   std::vector<std::array<double, 2>> polygon;
 };
 
+/// One surveyed spot of a radio map: where, and the RSSI of each beacon heard there.
+struct SiteSurveyPoint {
+  double x_m = 0, y_m = 0;
+  std::vector<std::pair<std::size_t, double>> rssi;  ///< (beacon index in Site::beacons, dBm)
+};
+
+/// A radio map's survey and how to build it (host/eval/radio_map.hpp; docs/site-format.md).
+struct SiteRadioMap {
+  std::vector<SiteSurveyPoint> points;
+  bool use = true;  ///< false: kept in the file, the path-loss model weighs every beacon.
+  double cell_m = 0.5;
+  std::optional<double> bandwidth_m;   ///< None: cross-validated on the points.
+  std::optional<double> prior_weight;  ///< None: cross-validated on the points.
+};
+
 struct SiteBounds {
   double min_x_m = 0;
   double min_y_m = 0;
@@ -64,6 +80,7 @@ struct Site {
   std::vector<SiteWall> walls;
   std::vector<SiteRoom> rooms;
   std::vector<SiteFloor> floors;
+  std::optional<SiteRadioMap> radio_map;
 
   /// Whether the site has more than one floor (listed, or among its beacons and rooms).
   bool multi_floor() const;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "indoorfuse/fusion/localizer.hpp"
+#include "indoorfuse/host/eval/radio_map.hpp"
 #include "indoorfuse/host/io/event_log.hpp"
 #include "indoorfuse/host/io/localizer_config.hpp"
 #include "indoorfuse/host/io/site.hpp"
@@ -26,6 +27,8 @@ class EngineSite {
   EngineSite& operator=(const EngineSite&) = delete;
   const fusion::SiteInfo& info() const { return info_; }
   bool uncalibrated() const { return uncalibrated_; }
+  /// The radio map built from the site's survey (null: none, or "use": false).
+  const BuiltRadioMap* radio_map() const { return radio_map_.get(); }
   /// Replaces beacon i's path loss (the engines using info() see it at their next reading).
   void set_model(std::size_t i, const ranging::PathLossModel& model) { beacons_.at(i).model = model; }
 
@@ -44,6 +47,8 @@ class EngineSite {
   /// One raster per floor of a multi-floor site (one for every floor otherwise), same box.
   std::vector<std::vector<std::uint8_t>> room_cells_;
   std::vector<fusion::RoomGrid> room_grids_;
+  /// The site's radio map when it has one in use (built from its survey at construction).
+  std::unique_ptr<BuiltRadioMap> radio_map_;
   fusion::SiteInfo info_;
   bool uncalibrated_ = false;
 };

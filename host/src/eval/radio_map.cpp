@@ -1,0 +1,206 @@
+#include "indoorfuse/host/eval/radio_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+
+#include "indoorfuse/host/eval/beacon_fits.hpp"
+
+namespace indoorfuse::host {
+namespace {
+
+/// One beacon's readings gathered per map cell: where they were (mean position), how many,
+/// their mean residual and the sum of squares about it.
+struct Bin {
+  double x = 0, y = 0;
+  double n = 0;
+  double mean = 0;
+  double ss = 0;
+};
+
+double path_loss_at(const ranging::PathLossModel& m, double dx, double dy) {
+  const double d = std::max(0.1, std::hypot(dx, dy));  // the filter's floor (10 cm)
+  return static_cast<double>(m.rssi_at_dbm(static_cast<Real>(d)));
+}
+
+// The candidates cross-validation chooses from: bandwidths from a cell to a room, prior weights
+// from a fraction of a reading to dozens.
+constexpr double kBandwidths[] = {0.5, 1, 1.5, 2, 3, 4, 6};
+constexpr double kPriorWeights[] = {0.3, 1, 3, 10, 30};
+
+}  // namespace
+
+BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
+                              const std::vector<std::optional<ranging::PathLossModel>>& models,
+                              const std::vector<TrainingReading>& readings, Vec2 lo, Vec2 hi,
+                              const RadioMapOptions& options) {
+  if (models.size() != beacons.size()) throw std::invalid_argument("radio map: one model slot per beacon");
+  if (!(options.cell_m > 0) || !std::isfinite(options.cell_m)) {
+    throw std::invalid_argument("radio map: cell_m must be a positive number");
+  }
+  if ((options.bandwidth_m && !(*options.bandwidth_m > 0 && std::isfinite(*options.bandwidth_m))) ||
+      (options.prior_weight && !(*options.prior_weight >= 0 && std::isfinite(*options.prior_weight)))) {
+    throw std::invalid_argument("radio map: bandwidth_m must be > 0 and prior_weight >= 0");
+  }
+  if (!(hi.x > lo.x) || !(hi.y > lo.y) || !is_finite(lo.x) || !is_finite(lo.y) || !is_finite(hi.x) ||
+      !is_finite(hi.y)) {
+    throw std::invalid_argument("radio map: the map's box is empty (it takes the site's bounds)");
+  }
+  const double cell = options.cell_m;
+  const double cols_d = std::ceil(static_cast<double>(hi.x - lo.x) / cell) + 1;
+  const double rows_d = std::ceil(static_cast<double>(hi.y - lo.y) / cell) + 1;
+  if (!(cols_d * rows_d <= static_cast<double>(options.max_nodes))) {
+    throw std::invalid_argument("radio map: " + std::to_string(static_cast<long long>(cols_d)) + " x " +
+                                std::to_string(static_cast<long long>(rows_d)) +
+                                " nodes is more than the map takes (a larger cell_m?)");
+  }
+  const auto cols = static_cast<std::uint32_t>(cols_d), rows = static_cast<std::uint32_t>(rows_d);
+
+  // The models the map corrects: the site's calibration, else a fit on the readings.
+  std::vector<BeaconSample> samples;
+  std::vector<std::size_t> count(beacons.size(), 0);
+  for (const TrainingReading& r : readings) {
+    if (!std::isfinite(r.x_m) || !std::isfinite(r.y_m) || !std::isfinite(r.rssi_dbm)) {
+      throw std::invalid_argument("radio map: a training reading is not finite");
+    }
+    if (r.beacon >= beacons.size()) throw std::invalid_argument("radio map: a reading names no site beacon");
+    ++count[r.beacon];
+    const double d = std::hypot(r.x_m - beacons[r.beacon].x, r.y_m - beacons[r.beacon].y);
+    samples.push_back({r.beacon, {static_cast<Real>(std::max(0.5, d)), static_cast<Real>(r.rssi_dbm)}});
+  }
+  const BeaconFits fits = fit_beacons(samples, beacons.size(), BeaconFitRule{});
+
+  BuiltRadioMap out;
+  out.field_of_beacon.assign(beacons.size(), -1);
+  for (std::size_t b = 0; b < beacons.size(); ++b) {
+    if (count[b] < options.min_readings) continue;
+    out.field_of_beacon[b] = static_cast<std::int32_t>(out.beacon_of_field.size());
+    out.beacon_of_field.push_back(b);
+    out.prior.push_back(models[b] ? *models[b] : fits.models[b]);
+  }
+  const std::size_t fields = out.beacon_of_field.size();
+  if (fields == 0) {
+    throw std::invalid_argument("radio map: no beacon has " + std::to_string(options.min_readings) +
+                                " training readings");
+  }
+
+  // Residuals binned per field on the map's cells.
+  std::vector<std::vector<Bin>> bins(fields);
+  {
+    std::vector<std::unordered_map<std::uint64_t, std::size_t>> where(fields);
+    for (const TrainingReading& r : readings) {
+      const std::int32_t f = out.field_of_beacon[r.beacon];
+      if (f < 0) continue;
+      const auto fi = static_cast<std::size_t>(f);
+      const Vec2 a = beacons[r.beacon];
+      const double res = r.rssi_dbm - path_loss_at(out.prior[fi], r.x_m - a.x, r.y_m - a.y);
+      const auto cx = static_cast<std::int64_t>(std::floor((r.x_m - lo.x) / cell));
+      const auto cy = static_cast<std::int64_t>(std::floor((r.y_m - lo.y) / cell));
+      const std::uint64_t key = (static_cast<std::uint64_t>(cx) << 32) ^ static_cast<std::uint32_t>(cy);
+      auto [it, fresh] = where[fi].emplace(key, bins[fi].size());
+      if (fresh) bins[fi].push_back({});
+      Bin& bin = bins[fi][it->second];
+      // Welford's running mean and sum of squares.
+      bin.n += 1;
+      bin.x += (r.x_m - bin.x) / bin.n;
+      bin.y += (r.y_m - bin.y) / bin.n;
+      const double delta = res - bin.mean;
+      bin.mean += delta / bin.n;
+      bin.ss += delta * (res - bin.mean);
+    }
+  }
+  out.readings = 0;
+  for (const auto& fb : bins) {
+    for (const Bin& b : fb) out.readings += static_cast<std::size_t>(b.n);
+  }
+
+  // Leave-one-cell-out: each bin predicted from the others, for every candidate pair.
+  std::vector<double> hs, lambdas;
+  if (options.bandwidth_m) hs.push_back(*options.bandwidth_m); else hs.assign(std::begin(kBandwidths), std::end(kBandwidths));
+  if (options.prior_weight) lambdas.push_back(*options.prior_weight); else lambdas.assign(std::begin(kPriorWeights), std::end(kPriorWeights));
+  const std::size_t nh = hs.size(), nl = lambdas.size();
+  // sse[f][h][l]: the field's held-out squared error over its readings.
+  std::vector<double> sse(fields * nh * nl, 0);
+  std::vector<double> sw(nh), swr(nh);
+  for (std::size_t f = 0; f < fields; ++f) {
+    const std::vector<Bin>& fb = bins[f];
+    for (std::size_t i = 0; i < fb.size(); ++i) {
+      std::fill(sw.begin(), sw.end(), 0);
+      std::fill(swr.begin(), swr.end(), 0);
+      for (std::size_t j = 0; j < fb.size(); ++j) {
+        if (j == i) continue;
+        const double d2 = (fb[i].x - fb[j].x) * (fb[i].x - fb[j].x) + (fb[i].y - fb[j].y) * (fb[i].y - fb[j].y);
+        for (std::size_t k = 0; k < nh; ++k) {
+          const double w = fb[j].n * std::exp(-0.5 * d2 / (hs[k] * hs[k]));
+          sw[k] += w;
+          swr[k] += w * fb[j].mean;
+        }
+      }
+      for (std::size_t k = 0; k < nh; ++k) {
+        for (std::size_t l = 0; l < nl; ++l) {
+          const double pred = swr[k] / (lambdas[l] + sw[k]);
+          const double e = fb[i].mean - pred;
+          sse[(f * nh + k) * nl + l] += fb[i].n * e * e + fb[i].ss;
+        }
+      }
+    }
+  }
+  std::size_t best_k = 0, best_l = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < nh; ++k) {
+    for (std::size_t l = 0; l < nl; ++l) {
+      double total = 0;
+      for (std::size_t f = 0; f < fields; ++f) total += sse[(f * nh + k) * nl + l];
+      if (total < best) {
+        best = total;
+        best_k = k;
+        best_l = l;
+      }
+    }
+  }
+  out.bandwidth_m = hs[best_k];
+  out.prior_weight = lambdas[best_l];
+  out.cv_rmse_db = out.readings > 0 ? std::sqrt(best / static_cast<double>(out.readings)) : 0;
+  for (std::size_t f = 0; f < fields; ++f) {
+    double n = 0;
+    for (const Bin& b : bins[f]) n += b.n;
+    const double mse = sse[(f * nh + best_k) * nl + best_l] / std::max(1.0, n);
+    out.sigma_db.push_back(std::max(1.0, std::sqrt(mse)));
+  }
+
+  // The nodes: the model plus the kernel-weighted residual, kernels cut at 4 h.
+  const double h = out.bandwidth_m, lambda = out.prior_weight, cut2 = 16 * h * h;
+  out.nodes.resize(fields * cols * rows);
+  for (std::size_t f = 0; f < fields; ++f) {
+    const Vec2 a = beacons[out.beacon_of_field[f]];
+    for (std::uint32_t r = 0; r < rows; ++r) {
+      const double y = lo.y + cell * r;
+      for (std::uint32_t c = 0; c < cols; ++c) {
+        const double x = lo.x + cell * c;
+        double s = 0, sr = 0;
+        for (const Bin& b : bins[f]) {
+          const double d2 = (x - b.x) * (x - b.x) + (y - b.y) * (y - b.y);
+          if (d2 > cut2) continue;
+          const double w = b.n * std::exp(-0.5 * d2 / (h * h));
+          s += w;
+          sr += w * b.mean;
+        }
+        const double correction = lambda + s > 0 ? sr / (lambda + s) : 0;
+        out.nodes[(f * rows + r) * cols + c] =
+            static_cast<Real>(path_loss_at(out.prior[f], x - a.x, y - a.y) + correction);
+      }
+    }
+  }
+  out.map.origin_m = lo;
+  out.map.cell_m = static_cast<Real>(cell);
+  out.map.cols = cols;
+  out.map.rows = rows;
+  out.map.fields = fields;
+  out.map.mean_dbm = Span<const Real>(out.nodes.data(), out.nodes.size());
+  return out;
+}
+
+}  // namespace indoorfuse::host
