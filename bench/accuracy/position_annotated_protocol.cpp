@@ -85,6 +85,20 @@ void position_annotated_protocol(const std::string& dir, std::vector<AccuracyRow
     }
     score(frames_of(trk[i], kWindowS), anchors, tag_z, site, &s);
     engine_tracks(trk[i], anchors, site, tag_z, i + 1, &s);
+    // The fingerprint likelihood: a radio map surveyed by the static part and the other
+    // tracks (their readings at their truth), the held-out track scored.
+    std::vector<const std::vector<Reading>*> survey;
+    for (const auto& st : stat) survey.push_back(&st);
+    for (std::size_t j = 0; j < trk.size(); ++j) {
+      if (j != i) survey.push_back(&trk[j]);
+    }
+    if (site.bounds) {
+      engine_errors(trk[i], anchors, site, tag_z, i + 1, fusion::LocalizerConfig::preset(fusion::Mode::kBest),
+                    &s.engine_map, nullptr, &survey);
+    }
+  }
+  if (!s.engine_map.empty()) {
+    proto += "; radio map from the static part and the other tracks (leave-one-track-out)";
   }
   add_rows("position-annotated-ble-rssi", proto, "tracks", s, true, rows);
 }

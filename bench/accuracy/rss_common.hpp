@@ -163,6 +163,7 @@ inline ranging::PathLossFit calibrate(const std::vector<const std::vector<Readin
 
 struct Scores {
   std::vector<Real> lsq, gn, kf, pf, engine, crlb;
+  std::vector<Real> engine_map;  ///< The engine with a radio map from a survey (when there is one).
   std::vector<double> engine_mahalanobis2;  ///< The engine's errors under its own covariance.
 };
 
@@ -266,7 +267,8 @@ inline void score(const std::vector<Frame>& frames, const std::vector<Anchor>& a
 /// the pf back end tightly coupled without the radio monitor (RSSI-only PF).
 inline void engine_errors(const std::vector<Reading>& readings, const std::vector<Anchor>& anchors,
                    const Site& site, double tag_z, std::uint64_t seed, fusion::LocalizerConfig cfg,
-                   std::vector<Real>* errors, std::vector<double>* mahalanobis2) {
+                   std::vector<Real>* errors, std::vector<double>* mahalanobis2,
+                   const std::vector<const std::vector<Reading>*>* survey = nullptr) {
   if (readings.empty()) return;
   EventLog log;
   std::vector<double> ends;
@@ -287,6 +289,17 @@ inline void engine_errors(const std::vector<Reading>& readings, const std::vecto
     calibrated.beacons[i].path_loss_exponent = static_cast<double>(anchors[i].model.exponent);
     calibrated.beacons[i].shadowing_sigma_db =
         static_cast<double>(anchors[i].model.shadowing_sigma_db);
+  }
+  if (survey != nullptr) {
+    // A radio map from the survey's readings, each its own spot (site radio_map; the bandwidth
+    // and prior weight cross-validated on the survey alone).
+    SiteRadioMap map;
+    for (const std::vector<Reading>* set : *survey) {
+      for (const Reading& r : *set) {
+        map.points.push_back({static_cast<double>(r.truth.x), static_cast<double>(r.truth.y), {{r.anchor, r.rssi}}});
+      }
+    }
+    calibrated.radio_map = std::move(map);
   }
   cfg.radio.use_heights = true;
   cfg.radio.device_height_m = static_cast<Real>(tag_z);
@@ -329,6 +342,7 @@ inline void add_rows(const std::string& dataset, const std::string& proto, const
     add("RSSI-only KF", s.kf);
     add("RSSI-only PF", s.pf);
     add("engine (best, no IMU)", s.engine);
+    add("engine (best, no IMU) with the radio map", s.engine_map);
     if (!s.engine_mahalanobis2.empty()) {
       // A calibrated 2-D Gaussian puts 39.35 % of the errors inside 1 sigma, 86.47 % inside 2.
       const Coverage c = coverage(s.engine_mahalanobis2);

@@ -2,6 +2,7 @@
 #include "accuracy_protocols.hpp"
 #include "indoorfuse/fusion/inertial_front_end.hpp"
 #include "indoorfuse/host/eval/beacon_fits.hpp"
+#include "indoorfuse/host/eval/radio_map.hpp"
 
 #include <algorithm>
 #include <array>
@@ -10,9 +11,11 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "indoorfuse/fusion/localizer.hpp"
+#include "indoorfuse/fusion/particle_filter.hpp"
 #include "indoorfuse/host/io/csv.hpp"
 #include "indoorfuse/host/import/importers.hpp"
 #include "indoorfuse/host/eval/imu_calibration.hpp"
@@ -132,6 +135,79 @@ void uji_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
         y += crd[d[k].second][1] / kNeighbours;
       }
       knn.push_back(static_cast<Real>(std::hypot(x - crd[i][0], y - crd[i][1])));
+    }
+    // The particle filter's own likelihoods on the same split: each campaign-3 scan weighs a
+    // cloud spread uniformly over the box of the training spots and the beacons (1 m margin),
+    // once against the path-loss models above and once against the radio map built from
+    // campaign 2 (host/eval/radio_map.hpp: its bandwidth and prior weight cross-validated on
+    // campaign 2 alone). The estimate is the cloud's mean.
+    {
+      Vec2 lo = beacons[0], hi = beacons[0];
+      std::vector<TrainingReading> readings;
+      for (std::size_t i : map) {
+        const Vec2 p{static_cast<Real>(crd[i][0]), static_cast<Real>(crd[i][1])};
+        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
+        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+        for (std::size_t b = 0; b < beacons.size() && b < rss[i].size(); ++b) {
+          if (rss[i][b] < 100) readings.push_back({crd[i][0], crd[i][1], b, rss[i][b]});
+        }
+      }
+      for (const Vec2& b : beacons) {
+        lo = {std::min(lo.x, b.x), std::min(lo.y, b.y)};
+        hi = {std::max(hi.x, b.x), std::max(hi.y, b.y)};
+      }
+      lo = lo - Vec2{1, 1};
+      hi = hi + Vec2{1, 1};
+      std::vector<std::optional<ranging::PathLossModel>> priors(models.begin(), models.end());
+      const BuiltRadioMap radio_map = build_radio_map(beacons, priors, readings, lo, hi, RadioMapOptions{});
+      constexpr std::size_t kParticles = 5000;
+      auto storage = std::make_unique<fusion::ParticleStorage<kParticles>>();
+      fusion::ParticleFilterConfig pc = fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter;
+      pc.particles = kParticles;
+      pc.seed = 2023;
+      std::vector<Real> by_model, by_map;
+      for (int use_map = 0; use_map < 2; ++use_map) {
+        fusion::ParticleFilter pf(pc, storage->buffers());
+        if (use_map && pf.set_radio_map(&radio_map.map) != Status::kOk) {
+          throw std::runtime_error("uji: the radio map does not validate");
+        }
+        for (std::size_t i = 0; i < rss.size(); ++i) {
+          if (phone_of(ids[i][0]) != phone || campaign_of(ids[i][0]) != 3) continue;
+          std::vector<fusion::BeaconRssi> heard;
+          for (std::size_t b = 0; b < beacons.size() && b < rss[i].size(); ++b) {
+            if (rss[i][b] >= 100) continue;
+            fusion::BeaconRssi r{beacons[b], static_cast<Real>(rss[i][b]), models[b], 0, -1};
+            const std::int32_t f = radio_map.field_of_beacon[b];
+            if (use_map && f >= 0) {
+              r.map_field = f;
+              r.model.shadowing_sigma_db = static_cast<Real>(radio_map.sigma_db[static_cast<std::size_t>(f)]);
+            }
+            heard.push_back(r);
+          }
+          if (heard.empty() || heard.size() > kMaxHeardBeacons) continue;  // as above
+          (void)pf.reset_uniform(lo, hi);
+          if (pf.update_rssi(Span<const fusion::BeaconRssi>(heard.data(), heard.size())) != Status::kOk) {
+            throw std::runtime_error("uji: the particle filter refused a scan");
+          }
+          const Vec2 e = pf.estimate().mean_m;
+          (use_map ? by_map : by_model)
+              .push_back(static_cast<Real>(std::hypot(e.x - crd[i][0], e.y - crd[i][1])));
+        }
+      }
+      char how[200];
+      std::snprintf(how, sizeof how,
+                    "phone %s: one scan of campaign 3 weighs a uniform 5,000-particle cloud; radio map from "
+                    "campaign 2 (bandwidth %.1f m, prior weight %.1f, cross-validated on campaign 2)",
+                    phones[phone], radio_map.bandwidth_m, radio_map.prior_weight);
+      const ErrorStats pm = summarize(by_model), fm = summarize(by_map);
+      rows->push_back({"uji-ble-rss", how, std::string("PF path-loss likelihood mean error, ") + phones[phone], "m",
+                       static_cast<double>(pm.mean), std::nullopt, "lower", static_cast<int>(pm.n)});
+      rows->push_back({"uji-ble-rss", how, std::string("PF path-loss likelihood p75 error, ") + phones[phone], "m",
+                       static_cast<double>(pm.p75), peer_p75[phone], "lower", static_cast<int>(pm.n)});
+      rows->push_back({"uji-ble-rss", how, std::string("PF fingerprint likelihood mean error, ") + phones[phone], "m",
+                       static_cast<double>(fm.mean), std::nullopt, "lower", static_cast<int>(fm.n)});
+      rows->push_back({"uji-ble-rss", how, std::string("PF fingerprint likelihood p75 error, ") + phones[phone], "m",
+                       static_cast<double>(fm.p75), peer_p75[phone], "lower", static_cast<int>(fm.n)});
     }
     if (!knn.empty()) {
       const ErrorStats ks = summarize(knn);
