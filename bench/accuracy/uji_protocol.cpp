@@ -174,19 +174,19 @@ void uji_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
         for (std::size_t i = 0; i < rss.size(); ++i) {
           if (phone_of(ids[i][0]) != phone || campaign_of(ids[i][0]) != 3) continue;
           std::vector<fusion::BeaconRssi> heard;
+          std::vector<std::int16_t> fields;
           for (std::size_t b = 0; b < beacons.size() && b < rss[i].size(); ++b) {
             if (rss[i][b] >= 100) continue;
-            fusion::BeaconRssi r{beacons[b], static_cast<Real>(rss[i][b]), models[b], 0, -1};
-            const std::int32_t f = radio_map.field_of_beacon[b];
-            if (use_map && f >= 0) {
-              r.map_field = f;
-              r.model.shadowing_sigma_db = static_cast<Real>(radio_map.sigma_db[static_cast<std::size_t>(f)]);
-            }
+            fusion::BeaconRssi r{beacons[b], static_cast<Real>(rss[i][b]), models[b], 0};
+            const std::int32_t f = use_map ? radio_map.field_of_beacon[b] : -1;
+            if (f >= 0) r.model.shadowing_sigma_db = static_cast<Real>(radio_map.sigma_db[static_cast<std::size_t>(f)]);
             heard.push_back(r);
+            fields.push_back(static_cast<std::int16_t>(f));
           }
           if (heard.empty() || heard.size() > kMaxHeardBeacons) continue;  // as above
           (void)pf.reset_uniform(lo, hi);
-          if (pf.update_rssi(Span<const fusion::BeaconRssi>(heard.data(), heard.size())) != Status::kOk) {
+          if (pf.update_rssi(Span<const fusion::BeaconRssi>(heard.data(), heard.size()), nullptr, nullptr,
+                             fields.data()) != Status::kOk) {
             throw std::runtime_error("uji: the particle filter refused a scan");
           }
           const Vec2 e = pf.estimate().mean_m;

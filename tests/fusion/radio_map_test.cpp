@@ -111,14 +111,15 @@ TEST(RadioMap, AMappedBeaconIsWeighedAgainstTheMapAndTheOthersAgainstTheirModel)
   const ranging::PathLossModel model{-59, 2, 4};
   // Beacon 0 on the map (field 1), beacon 1 on its model, beacon 2 names a field but the
   // second filter has no map: there it is a path-loss beacon like any other.
-  BeaconRssi heard[3] = {{{0, 0}, Real(-75), {-50, 2, 3}, 0, 1},
-                         {{6, 1}, Real(-68), model, 0, -1},
-                         {{2, 6}, Real(-63), model, 0, -1}};
+  const BeaconRssi heard[3] = {{{0, 0}, Real(-75), {-50, 2, 3}, 0},
+                               {{6, 1}, Real(-68), model, 0},
+                               {{2, 6}, Real(-63), model, 0}};
+  const std::int16_t fields[3] = {1, -1, -1};
   Lattice with_map(&pm.map);
-  ASSERT_EQ(with_map.pf.update_rssi(Span<const BeaconRssi>(heard, 3)), Status::kOk);
+  ASSERT_EQ(with_map.pf.update_rssi(Span<const BeaconRssi>(heard, 3), nullptr, nullptr, fields), Status::kOk);
   Lattice without(nullptr);
-  heard[0].map_field = 0;  // ignored without a map
-  ASSERT_EQ(without.pf.update_rssi(Span<const BeaconRssi>(heard, 3)), Status::kOk);
+  const std::int16_t ignored[3] = {0, -1, -1};  // without a map
+  ASSERT_EQ(without.pf.update_rssi(Span<const BeaconRssi>(heard, 3), nullptr, nullptr, ignored), Status::kOk);
   const ParticleBuffers a = with_map.pf.buffers(), b = without.pf.buffers();
   // Log-weights before normalisation differ by the map's term minus the model's term for beacon
   // 0; after normalisation by a constant as well. Compare differences between particles.
@@ -141,9 +142,8 @@ TEST(RadioMap, AMappedBeaconIsWeighedAgainstTheMapAndTheOthersAgainstTheirModel)
   EXPECT_LT(worst, 2e-3);  // fast_log2's error on the model beacons' terms
   // The best particle explains beacon 0 as the map does: on the line -60 - 2x - 3y = -75.
   std::size_t best = 0;
-  heard[0].map_field = 1;
   Lattice alone(&pm.map);
-  ASSERT_EQ(alone.pf.update_rssi(Span<const BeaconRssi>(heard, 1)), Status::kOk);
+  ASSERT_EQ(alone.pf.update_rssi(Span<const BeaconRssi>(heard, 1), nullptr, nullptr, fields), Status::kOk);
   const ParticleBuffers c = alone.pf.buffers();
   for (std::size_t i = 1; i < kN; ++i) {
     if (c.log_weight[i] > c.log_weight[best]) best = i;
@@ -154,14 +154,15 @@ TEST(RadioMap, AMappedBeaconIsWeighedAgainstTheMapAndTheOthersAgainstTheirModel)
 TEST(RadioMap, AFieldBeyondTheMapIsRefusedAndABadMapIsNotTaken) {
   const PlaneMap pm(2, 13, 13, plane);
   Lattice l(&pm.map);
-  BeaconRssi heard[1] = {{{0, 0}, Real(-75), {-50, 2, 3}, 0, 2}};
-  EXPECT_EQ(l.pf.update_rssi(Span<const BeaconRssi>(heard, 1)), Status::kInvalidArgument);
+  const BeaconRssi heard[1] = {{{0, 0}, Real(-75), {-50, 2, 3}, 0}};
+  const std::int16_t beyond[1] = {2};
+  EXPECT_EQ(l.pf.update_rssi(Span<const BeaconRssi>(heard, 1), nullptr, nullptr, beyond), Status::kInvalidArgument);
   RadioMap bad = pm.map;
   bad.fields = 5;
   EXPECT_EQ(l.pf.set_radio_map(&bad), Status::kInvalidArgument);
   EXPECT_EQ(l.pf.radio_map(), &pm.map);  // the one it had
   ASSERT_EQ(l.pf.set_radio_map(nullptr), Status::kOk);
-  EXPECT_EQ(l.pf.update_rssi(Span<const BeaconRssi>(heard, 1)), Status::kOk);  // the model now
+  EXPECT_EQ(l.pf.update_rssi(Span<const BeaconRssi>(heard, 1), nullptr, nullptr, beyond), Status::kOk);  // the model now
 }
 
 TEST(RadioMap, TheMonitorPredictsAMappedReadingFromTheMapAtTheCloud) {
@@ -170,18 +171,19 @@ TEST(RadioMap, TheMonitorPredictsAMappedReadingFromTheMapAtTheCloud) {
   // taken as calibrated).
   const PlaneMap pm(1, 13, 13, plane);
   const Vec2 at{2.5f, 3};
-  const BeaconRssi heard[1] = {{{0, 0}, plane(0, at.x, at.y), {-30, 2, 3}, 0, 0}};
+  const BeaconRssi heard[1] = {{{0, 0}, plane(0, at.x, at.y), {-30, 2, 3}, 0}};
+  const std::int16_t fields[1] = {0};
   const std::size_t index[1] = {0};
   BeaconRssi adjusted[1];
   RadioAssessment with_map, without;
   RadioMonitor m;
   m.set_radio_map(&pm.map);
   ASSERT_EQ(m.assess(Timestamp::from_seconds(1), heard, index, at, Mat2::diagonal(Real(0.01), Real(0.01)), false,
-                     adjusted, &with_map),
+                     adjusted, &with_map, nullptr, 0, nullptr, fields),
             Status::kOk);
   RadioMonitor plain;
   ASSERT_EQ(plain.assess(Timestamp::from_seconds(1), heard, index, at, Mat2::diagonal(Real(0.01), Real(0.01)), false,
-                         adjusted, &without),
+                         adjusted, &without, nullptr, 0, nullptr, fields),
             Status::kOk);
   EXPECT_LT(with_map.scan_nis, 0.01);
   EXPECT_TRUE(with_map.consistent);

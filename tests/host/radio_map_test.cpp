@@ -9,7 +9,10 @@
 
 #include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/host/io/site.hpp"
+#include "indoorfuse/host/eval/scoring.hpp"
 #include "indoorfuse/host/runtime/replay.hpp"
+#include "indoorfuse/host/sim/simulator.hpp"
+#include "test_support.hpp"
 
 namespace indoorfuse::host {
 namespace {
@@ -140,6 +143,53 @@ TEST(RadioMapSite, ABadSurveyIsRefusedWithItsReason) {
   refused(head + box + R"("radio_map": {"cell": 1, "points": [{"x_m": 1, "y_m": 1, "rssi": {}}]}})", "unknown radio_map key");
   refused(head + box + R"("radio_map": {"points": [{"x_m": 1, "rssi": {"a": -60}}]}})", "y_m");
   refused(head + box + R"("radio_map": {"points": [{"x_m": 1, "y_m": 1, "rssi": {"a": "loud"}}]}})", "must be a number");
+}
+
+/// A survey from simulated walks: every advert at the truth position interpolated to its time.
+void survey_from(const std::vector<LogEvent>& events, const Site& site, SiteRadioMap* map) {
+  std::vector<const LogEvent*> truth;
+  for (const LogEvent& e : events) {
+    if (e.type == EventType::kTruthPos) truth.push_back(&e);
+  }
+  std::size_t k = 0;
+  for (const LogEvent& e : events) {
+    if (e.type != EventType::kAdvert) continue;
+    while (k + 1 < truth.size() && truth[k + 1]->t_s < e.t_s) ++k;
+    if (k + 1 >= truth.size() || truth[k]->t_s > e.t_s) continue;
+    const LogEvent& a = *truth[k];
+    const LogEvent& b = *truth[k + 1];
+    const double f = b.t_s > a.t_s ? (e.t_s - a.t_s) / (b.t_s - a.t_s) : 0;
+    map->points.push_back({a.v[0] + f * (b.v[0] - a.v[0]), a.v[1] + f * (b.v[1] - a.v[1]),
+                           {{site.find(e.beacon_id), e.v[0]}}});
+  }
+}
+
+TEST(RadioMapSite, ASurveyOfTheRoomsMakesTheEngineBetterWhereWallsShadowTheBeacons) {
+  // multi-room: two rooms, a 6 dB wall between them and an 8 dB corridor wall, which the
+  // simulator's radio (not the engine's model) attenuates through. Four survey walks (their
+  // adverts at their truth) make the map; five other walks are scored with and without it.
+  const sim::Scenario sc = sim::load_scenario("multi-room", std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios");
+  const Site site = sim::simulate(sc, 11).engine_site;
+  SiteRadioMap map;
+  for (std::uint64_t seed : {11, 15, 16, 17}) survey_from(sim::simulate(sc, seed).events, site, &map);
+  Site mapped = site;
+  mapped.radio_map = map;
+  double plain_sum = 0, mapped_sum = 0;
+  for (std::uint64_t seed : {12, 13, 14, 18, 19}) {
+    EventLog log;
+    log.path = "multi-room";
+    log.events = sim::simulate(sc, seed).events;
+    // As `indoorfuse run --mode best` replays a log by default: from the first accepted fix.
+    ReplayOptions ro;
+    ro.seed = seed;
+    ro.start_from_truth = false;
+    fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+    cfg.start = fusion::StartPolicy::kFirstFix;
+    plain_sum += score_track(replay(log, site, cfg, ro).track, log).stats.mean;
+    mapped_sum += score_track(replay(log, mapped, cfg, ro).track, log).stats.mean;
+  }
+  EXPECT_LT(mapped_sum, 0.95 * plain_sum) << "mean error over five walks: " << plain_sum / 5 << " m without, "
+                                          << mapped_sum / 5 << " m with the map";
 }
 
 }  // namespace

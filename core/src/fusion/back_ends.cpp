@@ -163,7 +163,7 @@ Output PfBackEnd::on_scan(Timestamp t, const RadioScan& scan, const Fix& fix, bo
     const bool floors = pf_.has_floors();
     if (monitor_.assess(t, scan.rssi_span(), scan.rssi_beacon, prior.mean_m, prior.covariance_m2, moving, adjusted,
                         &ra, floors ? &pf_.floor_model() : nullptr, floors ? pf_.floor_estimate() : 0,
-                        scan.rssi_floor) != Status::kOk) {
+                        scan.rssi_floor, scan.rssi_field) != Status::kOk) {
       ra.consistent = true;  // cannot happen for a finite cloud; the readings as they are
       for (std::size_t k = 0; k < scan.rssi_count; ++k) adjusted[k] = scan.rssi[k];
     }
@@ -173,7 +173,7 @@ Output PfBackEnd::on_scan(Timestamp t, const RadioScan& scan, const Fix& fix, bo
       return {true, prior.mean_m, prior.covariance_m2, Status::kDeadReckoning, EstimateSource::kFilterPredict};
     }
     u = pf_.update_rssi(Span<const BeaconRssi>(adjusted, scan.rssi_count), fix.ok() ? &fix.result.position_m : nullptr,
-                        scan.rssi_floor);
+                        scan.rssi_floor, scan.rssi_field);
   } else if (fix.ok()) {
     u = pf_.update_fix(fix.result.position_m, config_.fix_sigma_m);
   }

@@ -239,7 +239,8 @@ Localizer::Localizer(const LocalizerConfig& config, const SiteInfo& site, Partic
     }
     // A beacon's map field must be one of the map's (or -1).
     const std::int32_t f = site.beacons[i].map_field;
-    if (f >= 0 && (site.radio_map == nullptr || static_cast<std::size_t>(f) >= site.radio_map->fields)) {
+    if (f >= 0 && (site.radio_map == nullptr || f > kMaxRadioMapField ||
+                   static_cast<std::size_t>(f) >= site.radio_map->fields)) {
       init_status_ = Status::kInvalidConfig;
     }
   }

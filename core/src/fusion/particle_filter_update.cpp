@@ -118,6 +118,24 @@ Moments moments(const ParticleBuffers& p, std::size_t n, Real x0, Real y0) {
   return m;
 }
 
+/// A mapped beacon's terms for nb particles: the survey's expectation at each. A radio map is
+/// what the walker's receiver heard where it was surveyed: no floors or heights are applied to
+/// it. Kept out of line, so that the path-loss loops beside it compile as they did without maps.
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+void add_map_terms(const RadioMap& map, Real inv_cell, std::size_t field, Real rssi, Real inv_sigma, Real cap,
+                   const Real* px, const Real* py, std::size_t nb, Real* ll) {
+  const Real* const f =
+      map.mean_dbm.data() + field * static_cast<std::size_t>(map.cols) * static_cast<std::size_t>(map.rows);
+  for (std::size_t i = 0; i < nb; ++i) {
+    const RadioMapCell c = radio_map_cell(map, inv_cell, px[i], py[i]);
+    const Real r = (rssi - radio_map_value(f, map.cols, c)) * inv_sigma;
+    const Real r2 = r * r;
+    ll[i] -= r2 < cap ? r2 : cap;
+  }
+}
+
 }  // namespace
 
 Status ParticleFilter::update_fix(Vec2 fix, Real sigma_m) {
@@ -186,22 +204,26 @@ Status ParticleFilter::update_fix(Vec2 fix, Real sigma_m) {
 }
 
 Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* fallback_m,
-                                   const std::int8_t* beacon_floors) {
+                                   const std::int8_t* beacon_floors, const std::int16_t* beacon_fields) {
   if (!ok_) return Status::kInvalidConfig;
   if (beacons.empty()) return Status::kTooFewBeacons;
   constexpr std::size_t kMax = kMaxHeardBeacons;
   if (beacons.size() > kMax) return Status::kCapacityExceeded;
   Real ax[kMax], ay[kMax], dz[kMax], p0[kMax], slope[kMax], inv_sigma[kMax], rssi[kMax];
-  std::int32_t field[kMax];  // the beacon's radio-map field, or -1: the path-loss model
-  bool any_mapped = false;
-  for (std::size_t j = 0; j < beacons.size(); ++j) {
-    const BeaconRssi& b = beacons[j];
-    field[j] = radio_map_ != nullptr ? b.map_field : -1;
-    if (field[j] >= 0 && static_cast<std::size_t>(field[j]) >= radio_map_->fields) {
-      return Status::kInvalidArgument;
-    }
-    field[j] = field[j] < 0 ? -1 : field[j];
-    any_mapped = any_mapped || field[j] >= 0;
+  // Each reading's radio-map field, or -1: its path-loss model (no map: every reading's model).
+  // The path-loss readings go to [0, m_model) of the arrays above, the mapped ones to
+  // [m_model, m) (their field in map_field), so the path-loss loops below run as without a map.
+  const std::int16_t* const field = radio_map_ != nullptr ? beacon_fields : nullptr;
+  std::int16_t map_field[kMax];
+  std::int8_t floor_of[kMax];  // each reading's beacon's floor, in the arrays' order
+  std::size_t m_model = 0, m_end = beacons.size();
+  for (std::size_t i = 0; i < beacons.size(); ++i) {
+    const BeaconRssi& b = beacons[i];
+    const bool mapped = field != nullptr && field[i] >= 0;
+    if (mapped && static_cast<std::size_t>(field[i]) >= radio_map_->fields) return Status::kInvalidArgument;
+    const std::size_t j = mapped ? --m_end : m_model++;
+    if (mapped) map_field[j] = field[i];
+    floor_of[j] = beacon_floors ? beacon_floors[i] : std::int8_t{0};
     if (!is_finite(b.rssi_dbm) || !is_finite(b.anchor_m.x) || !is_finite(b.anchor_m.y) ||
         !is_finite(b.height_difference_m)) {
       return Status::kNonFiniteInput;
@@ -215,7 +237,7 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
     p0[j] = b.model.rssi_at_1m_dbm;
     if (floors_ && !floors_mixed_) {
       // Every particle on one floor: the floors between it and the beacon, once per beacon.
-      const std::int32_t df = (beacon_floors ? beacon_floors[j] : 0) - floors_common_;
+      const std::int32_t df = floor_of[j] - floors_common_;
       dz[j] += static_cast<Real>(df) * floor_model_.storey_m;
       p0[j] -= floor_model_.loss(df < 0 ? -df : df);
     }
@@ -224,6 +246,7 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
     rssi[j] = b.rssi_dbm;
   }
   const std::size_t m = beacons.size();
+  const bool any_mapped = m_model < m;
   estimate_cached_ = false;
   // In residual / (sqrt(2) sigma) units the cap at c sigma is c^2 / 2; "off" is a cap no
   // residual reaches.
@@ -311,29 +334,18 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
     const std::size_t nb = n_ - i0 < detail::kBlock ? n_ - i0 : detail::kBlock;
     Real ll[detail::kBlock];
     for (std::size_t i = 0; i < nb; ++i) ll[i] = 0;
-    for (std::size_t j = 0; j < m && any_mapped; ++j) {
-      if (field[j] < 0) continue;
-      // The survey's expectation at each particle. A radio map is what the walker's receiver
-      // heard where it was surveyed: no floors or heights are applied to it.
-      const Real* const f =
-          map->mean_dbm.data() + static_cast<std::size_t>(field[j]) * map->cols * map->rows;
-      const Real binv = inv_sigma[j], brssi = rssi[j];
-      for (std::size_t i = 0; i < nb; ++i) {
-        const RadioMapCell c = radio_map_cell(*map, map_inv_cell, px[i0 + i], py[i0 + i]);
-        const Real r = (brssi - radio_map_value(f, map->cols, c)) * binv;
-        const Real r2 = r * r;
-        ll[i] -= r2 < cap ? r2 : cap;
-      }
+    for (std::size_t j = m_model; j < m; ++j) {
+      add_map_terms(*map, map_inv_cell, static_cast<std::size_t>(map_field[j]), rssi[j], inv_sigma[j], cap,
+                    px + i0, py + i0, nb, ll);
     }
     if (per_particle_floor) {
       // Particles on different floors: each sees each beacon through its own floors
       // (FloorModel::loss, branch-free).
       const std::int8_t* const pfl = p_.floor + i0;
-      for (std::size_t j = 0; j < m; ++j) {
-        if (field[j] >= 0) continue;  // weighed from the radio map above
+      for (std::size_t j = 0; j < m_model; ++j) {
         const Real bx = ax[j], by = ay[j], bdz = dz[j], bp0 = p0[j], bslope = slope[j];
         const Real binv = inv_sigma[j], brssi = rssi[j];
-        const std::int32_t bf = beacon_floors ? beacon_floors[j] : 0;
+        const std::int32_t bf = floor_of[j];
         for (std::size_t i = 0; i < nb; ++i) {
           const std::int32_t df = bf - pfl[i];
           const std::int32_t adf = df < 0 ? -df : df;
@@ -351,8 +363,7 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
         }
       }
     }
-    for (std::size_t j = 0; j < m && !per_particle_floor; ++j) {
-      if (field[j] >= 0) continue;  // weighed from the radio map above
+    for (std::size_t j = 0; j < m_model && !per_particle_floor; ++j) {
       const Real bx = ax[j], by = ay[j], bh2 = dz[j] * dz[j], bp0 = p0[j], bslope = slope[j];
       const Real binv = inv_sigma[j], brssi = rssi[j];
       for (std::size_t i = 0; i < nb; ++i) {

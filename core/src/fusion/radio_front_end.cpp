@@ -48,7 +48,8 @@ void RadioFrontEnd::end_scan(Timestamp t, RadioScan* scan, std::int32_t walker_f
     likelihood_model.shadowing_sigma_db = sigma * config_.likelihood_sigma_scale;
     scan->rssi_beacon[scan->rssi_count] = working_set[k].beacon_index;
     scan->rssi_floor[scan->rssi_count] = static_cast<std::int8_t>(b.floor);
-    scan->rssi[scan->rssi_count++] = {b.position_m, s.rssi_dbm, likelihood_model, dz, b.map_field};
+    scan->rssi_field[scan->rssi_count] = static_cast<std::int16_t>(b.map_field >= 0 ? b.map_field : -1);
+    scan->rssi[scan->rssi_count++] = {b.position_m, s.rssi_dbm, likelihood_model, dz};
   }
   last_scan_t_ = t;
   have_scan_ = true;

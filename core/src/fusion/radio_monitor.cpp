@@ -87,7 +87,7 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard,
                             const std::size_t* beacon_index, Vec2 mean_m, const Mat2& cov,
                             bool learn_offsets, BeaconRssi* adjusted, RadioAssessment* out,
                             const FloorModel* floors, std::int32_t from_floor,
-                            const std::int8_t* beacon_floors) {
+                            const std::int8_t* beacon_floors, const std::int16_t* beacon_fields) {
   if (!config_ok_) return Status::kInvalidConfig;
   if (heard.size() > kMaxHeardBeacons) return Status::kCapacityExceeded;
   if (!is_finite(mean_m.x) || !is_finite(mean_m.y) || !is_finite(cov.a) || !is_finite(cov.b) ||
@@ -113,7 +113,8 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard,
     s.last_t = t;
     // The calibrated model (or the radio map) at the predicted cloud: h(mu) and the
     // linearised spread g' P g.
-    const bool mapped = map_ != nullptr && b.map_field >= 0 && static_cast<std::size_t>(b.map_field) < map_->fields;
+    const std::int32_t field = map_ != nullptr && beacon_fields != nullptr ? beacon_fields[j] : -1;
+    const bool mapped = field >= 0 && static_cast<std::size_t>(field) < map_->fields;
     const bool shifts = learn_offsets && s.shifts && !mapped;
     shifting[j] = shifts;
     const Vec2 anchor =
@@ -131,7 +132,7 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard,
     Real predicted, gx, gy;
     if (mapped) {
       Vec2 g;
-      predicted = map_->expected_dbm(static_cast<std::size_t>(b.map_field), mean_m, &g);
+      predicted = map_->expected_dbm(static_cast<std::size_t>(field), mean_m, &g);
       gx = g.x;
       gy = g.y;
     } else {

@@ -7,6 +7,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "indoorfuse/fusion/particle_filter.hpp"
 #include "indoorfuse/host/eval/beacon_fits.hpp"
 
 namespace indoorfuse::host {
@@ -82,6 +83,10 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
     out.prior.push_back(models[b] ? *models[b] : fits.models[b]);
   }
   const std::size_t fields = out.beacon_of_field.size();
+  if (fields > static_cast<std::size_t>(fusion::kMaxRadioMapField) + 1) {
+    throw std::invalid_argument("radio map: more than " + std::to_string(fusion::kMaxRadioMapField + 1) +
+                                " beacons mapped");
+  }
   if (fields == 0) {
     throw std::invalid_argument("radio map: no beacon has " + std::to_string(options.min_readings) +
                                 " training readings");

@@ -182,10 +182,11 @@ struct BeaconRssi {
   /// Height of the anchor above the mobile radio: the model's distance is the slant one,
   /// sqrt(horizontal^2 + height^2). 0 for a planar site.
   Real height_difference_m = 0;
-  /// The beacon's field in the filter's radio map (set_radio_map), or -1: the path-loss model.
-  /// A mapped beacon's expectation comes from the map, its sigma from model.shadowing_sigma_db.
-  std::int32_t map_field = -1;
 };
+
+/// The largest radio-map field a reading can name (the fields travel as int16 beside the
+/// readings, as the floors travel as int8).
+constexpr std::int32_t kMaxRadioMapField = 32767;
 
 struct ParticleEstimate {
   Vec2 mean_m;
@@ -236,8 +237,13 @@ class ParticleFilter {
   /// is used. kTooFewBeacons for an empty span, kCapacityExceeded above kMaxHeardBeacons.
   /// `beacon_floors` (one per beacon, or null: all on floor 0): with the filter's floors
   /// (set_floors) a particle on another floor sees a beacon through the floors between them.
+  /// `beacon_fields` (optional, one per reading): the reading's field in the radio map
+  /// (set_radio_map), or -1 for its path-loss model; a mapped reading's expectation comes from
+  /// the map, its sigma from model.shadowing_sigma_db. A field beyond the map:
+  /// kInvalidArgument. Without a map the fields are ignored.
   [[nodiscard]] Status update_rssi(Span<const BeaconRssi> beacons, const Vec2* fallback_m = nullptr,
-                                   const std::int8_t* beacon_floors = nullptr);
+                                   const std::int8_t* beacon_floors = nullptr,
+                                   const std::int16_t* beacon_fields = nullptr);
 
   /// Walls the particles' steps may not cross (the caller's map, which must outlive the
   /// filter; null or empty: none). A crossing particle's weight falls by wall_penalty_nats,
@@ -247,8 +253,8 @@ class ParticleFilter {
   /// min_floor): each particle keeps to its own floor's walls. n = 1: one map for every floor.
   void set_walls(const WallMap* walls, std::size_t n);
 
-  /// The radio map that beacons with a map_field are weighed against (the caller's, which must
-  /// outlive the filter; null or empty: every beacon takes its path-loss model). A map that
+  /// The radio map that readings with a field (update_rssi) are weighed against (the caller's,
+  /// which must outlive the filter; null or empty: every beacon takes its path-loss model). A map that
   /// fails RadioMap::validate() is not taken (kInvalidArgument).
   [[nodiscard]] Status set_radio_map(const RadioMap* map);
   const RadioMap* radio_map() const { return radio_map_; }

@@ -32,8 +32,9 @@ struct BeaconInfo {
   /// monitor learns this beacon's position correction with that prior (decision 0019). Below
   /// 0: the config's radio.anchor_prior_sigma_m; 0: the position is exact.
   Real position_sigma_m = -1;
-  /// Its field in the site's radio map (SiteInfo::radio_map), or -1: the particle filter weighs
-  /// its readings against the path-loss model (ranges always come from the model).
+  /// Its field in the site's radio map (SiteInfo::radio_map; at most kMaxRadioMapField), or -1:
+  /// the particle filter weighs its readings against the path-loss model (ranges always come
+  /// from the model).
   std::int32_t map_field = -1;
   /// A mapped beacon's reading spread about the map [dB] (the map's held-out error; > 0), in
   /// place of the model's shadowing sigma in the particle filter's likelihood.
@@ -67,6 +68,8 @@ struct RadioScan {
   BeaconRssi rssi[kMaxHeardBeacons];
   std::size_t rssi_beacon[kMaxHeardBeacons];
   std::int8_t rssi_floor[kMaxHeardBeacons];  ///< Each RSSI observation's beacon's floor.
+  /// Each RSSI observation's beacon's radio-map field (BeaconInfo::map_field), or -1.
+  std::int16_t rssi_field[kMaxHeardBeacons];
 
   Span<const trilateration::RangeObservation> range_span() const { return {ranges, range_count}; }
   Span<const BeaconRssi> rssi_span() const { return {rssi, rssi_count}; }

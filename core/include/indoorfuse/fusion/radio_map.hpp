@@ -4,12 +4,13 @@
 // The particle filter's tight update asks, for every particle and heard beacon, what RSSI the
 // beacon should give there. The path-loss model answers from the distance alone
 // (ranging/path_loss.hpp); a radio map answers from a survey: where walls, shelves and bodies
-// shadow a beacon the survey saw it, the model cannot. A beacon whose BeaconRssi::map_field is a
-// field of the filter's map takes its expectation from the map (and its sigma from the reading:
-// the map's residual spread, set by whoever built the map); every other beacon keeps the model.
+// shadow a beacon the survey saw it, the model cannot. A reading whose field (update_rssi's
+// beacon_fields) is one of the filter's map takes its expectation from the map (and its sigma
+// from the reading: the map's residual spread, set by whoever built the map); every other
+// reading keeps the model.
 //
 // The map is a view of the caller's array (constant data on a microcontroller, a vector built
-// from training points on a host: host/io/radio_map.hpp): fields x rows x cols values, field
+// from training points on a host: host/eval/radio_map.hpp): fields x rows x cols values, field
 // major, then row major. A lookup is a clamp, four loads and three multiply-adds; outside the
 // grid the edge nodes' values hold (the map says nothing beyond its survey).
 #pragma once

@@ -100,14 +100,15 @@ class RadioMonitor {
                               const Mat2& covariance_m2, bool learn_offsets, BeaconRssi* adjusted,
                               RadioAssessment* out, const FloorModel* floors = nullptr,
                               std::int32_t from_floor = 0,
-                              const std::int8_t* beacon_floors = nullptr);
+                              const std::int8_t* beacon_floors = nullptr,
+                              const std::int16_t* beacon_fields = nullptr);
 
   /// The site's beacon table (the caller's, outliving the monitor; indexed as beacon_index):
   /// a beacon whose position_sigma_m is >= 0 has that position prior instead of the config's.
   /// Empty (the default): every beacon the config's.
   void set_site(Span<const BeaconInfo> beacons) { site_ = beacons; }
   /// The radio map (the particle filter's, already validated; null: none): a reading with a
-  /// map_field is predicted from the map at the cloud (its slope the map's gradient), and its
+  /// field (assess's beacon_fields, as ParticleFilter::update_rssi's) is predicted from the map at the cloud (its slope the map's gradient), and its
   /// beacon's position is not learned (the map does not depend on it).
   void set_radio_map(const RadioMap* map) { map_ = map; }
 
