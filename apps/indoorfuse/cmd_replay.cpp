@@ -259,6 +259,13 @@ int run_run(const RunOptions& opt) {
                          {"strongest_beacon_accuracy_pct", fs.baseline_accuracy_pct}};
         }
       }
+      if (r.radio_map) {
+        j["radio_map"] = {{"fields", r.radio_map->fields},
+                          {"readings", r.radio_map->readings},
+                          {"bandwidth_m", r.radio_map->bandwidth_m},
+                          {"prior_weight", r.radio_map->prior_weight},
+                          {"cv_rmse_db", r.radio_map->cv_rmse_db}};
+      }
       j["config"] = host::config_to_json(r.config);
       std::cout << host::json_text(j) << "\n";
       return 0;

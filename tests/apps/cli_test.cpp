@@ -1028,3 +1028,47 @@ TEST(Cli, AnEspresenseConfigBecomesASiteWithItsRooms) {
   EXPECT_NE(run_cli("site --espresense " + out + " --out " + out).exit_code, 0);
   EXPECT_NE(run_cli("site --espresense " + std::string(INDOORFUSE_SOURCE_DIR) + "/examples/serve/config.yaml").exit_code, 0);
 }
+
+namespace {
+
+TEST(Cli, RunWeighsASitesRadioMapAndSaysHowItWasBuilt) {
+  // The golden site with a small survey: `run --json` names the map it built (fields, readings,
+  // the cross-validated bandwidth and prior weight), "use": false runs on the path-loss models
+  // alone, and a survey naming a beacon the site lacks is refused with its reason.
+  const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  nlohmann::json site = nlohmann::json::parse(std::ifstream(data + "golden.site.json"));
+  nlohmann::json points = nlohmann::json::array();
+  for (double x = -0.5; x <= 4.0; x += 1.5) {
+    for (double y = -0.5; y <= 5.0; y += 1.1) {
+      nlohmann::json rssi = nlohmann::json::object();
+      for (const auto& b : site["beacons"]) {
+        const double d = std::max(0.5, std::hypot(x - b["x_m"].get<double>(), y - b["y_m"].get<double>()));
+        rssi[b["id"].get<std::string>()] = b["rssi_at_1m_dbm"].get<double>() - 16 * std::log10(d) - (x > 2 ? 6 : 0);
+      }
+      points.push_back({{"x_m", x}, {"y_m", y}, {"rssi", rssi}});
+    }
+  }
+  site["radio_map"] = {{"points", points}};
+  const std::string args = " --log " + data + "golden.log --mode best --start truth --json";
+  const Result with = run_cli_stdout("run --site " + write_temp("map.site.json", site.dump()) + args);
+  ASSERT_EQ(with.exit_code, 0) << with.out;
+  const nlohmann::json j = nlohmann::json::parse(with.out);
+  ASSERT_TRUE(j.contains("radio_map")) << with.out;
+  EXPECT_EQ(j["radio_map"]["fields"].get<int>(), 3);
+  EXPECT_EQ(j["radio_map"]["readings"].get<int>(), 3 * static_cast<int>(points.size()));
+  EXPECT_GT(j["radio_map"]["bandwidth_m"].get<double>(), 0);
+  site["radio_map"]["use"] = false;
+  const Result off = run_cli_stdout("run --site " + write_temp("map_off.site.json", site.dump()) + args);
+  ASSERT_EQ(off.exit_code, 0) << off.out;
+  const nlohmann::json k = nlohmann::json::parse(off.out);
+  EXPECT_FALSE(k.contains("radio_map"));
+  const Result plain = run_cli_stdout("run --site " + data + "golden.site.json" + args);
+  EXPECT_EQ(k["mean_m"], nlohmann::json::parse(plain.out)["mean_m"]);  // the models alone, exactly
+  EXPECT_NE(j["mean_m"], k["mean_m"]);                                  // the map was weighed
+  site["radio_map"]["points"][0]["rssi"]["node9"] = -70;
+  const Result bad = run_cli("run --site " + write_temp("map_bad.site.json", site.dump()) + args);
+  EXPECT_EQ(bad.exit_code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("no beacon 'node9'"), std::string::npos) << bad.out;
+}
+
+}  // namespace

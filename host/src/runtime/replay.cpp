@@ -223,6 +223,10 @@ ReplayResult replay_events(Next&& next, std::size_t total, const std::string& pa
   const fusion::ParticleBuffers buffers{x.data(), y.data(), log_weight.data(), heading_bias.data(), step_scale.data(), n,
                                         floor.data(), resample_scratch.data()};
   const EngineSite engine_site(site);
+  if (const BuiltRadioMap* m = engine_site.radio_map()) {
+    result.radio_map = ReplayResult::RadioMapSummary{m->map.fields, m->readings, m->bandwidth_m, m->prior_weight,
+                                                     m->cv_rmse_db};
+  }
   auto engine = std::make_unique<fusion::Localizer>(config, engine_site.info(), buffers);
   if (engine->init_status() != Status::kOk) {
     throw InputError(path, 0, std::string("the engine refuses this configuration: ") +

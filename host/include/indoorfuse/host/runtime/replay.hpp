@@ -82,6 +82,12 @@ struct ReplayResult {
   std::size_t updates = 0;
   std::size_t refused_events = 0;
   fusion::LocalizerConfig config;  ///< As run (start, rates filled in).
+  /// The site's radio map as built for this run (none: no map in use).
+  struct RadioMapSummary {
+    std::size_t fields = 0, readings = 0;
+    double bandwidth_m = 0, prior_weight = 0, cv_rmse_db = 0;
+  };
+  std::optional<RadioMapSummary> radio_map;
 };
 
 /// Throws InputError for adverts naming beacons that the site does not have, more particles
