@@ -87,6 +87,12 @@ int run_site(const SiteOptions& opt) {
       std::size_t written = 0;
       const Status st = fusion::encode_site_image(h, beacons.data(), bytes.data(), bytes.size(), &written, walls.data());
       if (st != Status::kOk) throw host::InputError(opt.compile, 0, std::string("cannot encode the site: ") + to_string(st));
+      if (engine_site.radio_map() != nullptr) {
+        std::fprintf(stderr,
+                     "indoorfuse site: note: %s has a radio map, which the image does not carry: the receiver "
+                     "weighs every beacon against its path-loss model (docs/embedded.md)\n",
+                     opt.compile.c_str());
+      }
       host::OutputFile out(opt.out);
       out.stream().write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(written));
       out.commit();

@@ -126,6 +126,7 @@ void unit_checks() {
 /// down, 24 bits, one tick = 40 instructions under -icount shift=0).
 /// `bias_shift_rad` moves the whole heading-bias cloud after the reset (and the PDR heading the
 /// other way, so the walk is the same): the cost of a filter whose bias has drifted.
+static std::uint32_t g_predict_ticks = 0;
 template <class Update>
 double instructions_per_particle(fusion::ParticleFilterConfig pc, int steps, Update update,
                                  Real bias_shift_rad = 0) {
@@ -141,15 +142,22 @@ double instructions_per_particle(fusion::ParticleFilterConfig pc, int steps, Upd
     truth += Vec2{std::cos(heading), std::sin(heading)} * Real(0.7);
     const std::uint32_t t0 = systick_now();
     (void)pf.predict_step(Real(0.7), heading - bias_shift_rad);
+    const std::uint32_t tm = systick_now();
     update(pf, truth);
     const std::uint32_t t1 = systick_now();
     if (k >= 2) ticks += (t0 - t1) & 0x00FFFFFF;
+    if (k >= 2) g_predict_ticks += (t0 - tm) & 0x00FFFFFF;
   }
   return static_cast<double>(ticks) * 40.0 / (steps - 2) / 5000.0;
 }
 
 /// The seed preset: predict, fix weight and systematic resampling after every update.
 double pf_instructions_per_particle() {
+  g_predict_ticks = 0;
+  const double r = instructions_per_particle(
+      fusion::ParticleFilterConfig::seed_preset(), 6,
+      [](fusion::ParticleFilter& pf, Vec2 truth) { (void)pf.update_fix(truth, Real(2)); });
+  std::printf("SPLIT predict %.1f of %.1f\n", g_predict_ticks * 40.0 / 4 / 5000.0, r);
   return instructions_per_particle(
       fusion::ParticleFilterConfig::seed_preset(), 6,
       [](fusion::ParticleFilter& pf, Vec2 truth) { (void)pf.update_fix(truth, Real(2)); });
