@@ -1,6 +1,7 @@
 // Particle filter step (predict + weight + resample) per particle, one core.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -93,8 +94,50 @@ void BM_ParticleFilterStepWalls(benchmark::State& state) {
                                          static_cast<double>(state.iterations());
 }
 
+/// The tight step of BM_ParticleFilterStepTight with range(1) of its three beacons weighed
+/// against a radio map (each mapped beacon's model tabulated every 0.5 m over [-2, 6] m, 17 x 17
+/// nodes) instead of their path-loss models: what a fingerprint likelihood costs per particle.
+void BM_ParticleFilterStepTightRadioMap(benchmark::State& state) {
+  auto storage = std::make_unique<ParticleStorage<kCapacity>>();
+  ParticleFilterConfig cfg;
+  cfg.particles = static_cast<std::size_t>(state.range(0));
+  cfg.estimate_heading_bias = true;
+  cfg.estimate_step_scale = true;
+  ParticleFilter pf(cfg, storage->buffers());
+  const BeaconRssi beacons[3] = {{{0, 0}, -66, {-59, Real(1.8), 4}},
+                                 {{Real(3.5), 0}, -68, {-60, Real(1.6), 4}},
+                                 {{Real(1.75), Real(4.6)}, -67, {-58, Real(1.7), 4}}};
+  constexpr std::uint32_t kSide = 17;
+  std::vector<Real> nodes;
+  for (const BeaconRssi& b : beacons) {
+    for (std::uint32_t r = 0; r < kSide; ++r) {
+      for (std::uint32_t c = 0; c < kSide; ++c) {
+        const Vec2 at{Real(-2) + Real(0.5) * static_cast<Real>(c), Real(-2) + Real(0.5) * static_cast<Real>(r)};
+        nodes.push_back(b.model.rssi_at_dbm(std::max(Real(0.1), (at - b.anchor_m).norm())));
+      }
+    }
+  }
+  RadioMap map;
+  map.origin_m = {-2, -2};
+  map.cell_m = Real(0.5);
+  map.cols = map.rows = kSide;
+  map.fields = 3;
+  map.mean_dbm = Span<const Real>(nodes.data(), nodes.size());
+  if (pf.set_radio_map(&map) != Status::kOk) state.SkipWithError("the map does not validate");
+  (void)pf.reset({1, 1});
+  std::int16_t fields[3];
+  for (std::int16_t k = 0; k < 3; ++k) fields[k] = k < state.range(1) ? k : std::int16_t{-1};
+  for (auto _ : state) {
+    (void)pf.predict_step(kDoorWalkStepM, door_walk_heading(pf));
+    (void)pf.update_rssi(Span<const BeaconRssi>(beacons, 3), nullptr, nullptr, fields);
+  }
+  per_particle_counter(state, cfg.particles);
+  state.counters["mapped_beacons"] = static_cast<double>(state.range(1));
+}
+
 BENCHMARK(BM_ParticleFilterStepLoose)->Arg(500)->Arg(1000)->Arg(2000)->Arg(5000)->Arg(20000);
 BENCHMARK(BM_ParticleFilterStepTight)->Arg(500)->Arg(1000)->Arg(2000)->Arg(5000)->Arg(20000);
 BENCHMARK(BM_ParticleFilterStepWalls)->Args({5000, 0})->Args({5000, 200});
+BENCHMARK(BM_ParticleFilterStepTightRadioMap)->Args({5000, 0})->Args({5000, 1})->Args({5000, 3});
 
 }  // namespace
