@@ -126,7 +126,6 @@ void unit_checks() {
 /// down, 24 bits, one tick = 40 instructions under -icount shift=0).
 /// `bias_shift_rad` moves the whole heading-bias cloud after the reset (and the PDR heading the
 /// other way, so the walk is the same): the cost of a filter whose bias has drifted.
-static std::uint32_t g_predict_ticks = 0;
 template <class Update>
 double instructions_per_particle(fusion::ParticleFilterConfig pc, int steps, Update update,
                                  Real bias_shift_rad = 0) {
@@ -142,22 +141,15 @@ double instructions_per_particle(fusion::ParticleFilterConfig pc, int steps, Upd
     truth += Vec2{std::cos(heading), std::sin(heading)} * Real(0.7);
     const std::uint32_t t0 = systick_now();
     (void)pf.predict_step(Real(0.7), heading - bias_shift_rad);
-    const std::uint32_t tm = systick_now();
     update(pf, truth);
     const std::uint32_t t1 = systick_now();
     if (k >= 2) ticks += (t0 - t1) & 0x00FFFFFF;
-    if (k >= 2) g_predict_ticks += (t0 - tm) & 0x00FFFFFF;
   }
   return static_cast<double>(ticks) * 40.0 / (steps - 2) / 5000.0;
 }
 
 /// The seed preset: predict, fix weight and systematic resampling after every update.
 double pf_instructions_per_particle() {
-  g_predict_ticks = 0;
-  const double r = instructions_per_particle(
-      fusion::ParticleFilterConfig::seed_preset(), 6,
-      [](fusion::ParticleFilter& pf, Vec2 truth) { (void)pf.update_fix(truth, Real(2)); });
-  std::printf("SPLIT predict %.1f of %.1f\n", g_predict_ticks * 40.0 / 4 / 5000.0, r);
   return instructions_per_particle(
       fusion::ParticleFilterConfig::seed_preset(), 6,
       [](fusion::ParticleFilter& pf, Vec2 truth) { (void)pf.update_fix(truth, Real(2)); });
@@ -262,6 +254,43 @@ void walls_check() {
   CHECK(east > 400 && pf.diagnostics().wall_crossings > 20);
 }
 
+/// A radio map from constant data on the device: a reading with a field is weighed against the
+/// map's bilinear value (the scalar core's block loop), the others against their model.
+void radio_map_check() {
+  // One field, a plane -60 - 2x - 3y on 5 x 5 nodes 1 m apart from (0, 0).
+  static Real nodes[25];
+  for (int r = 0; r < 5; ++r) {
+    for (int c = 0; c < 5; ++c) nodes[r * 5 + c] = Real(-60) - Real(2 * c) - Real(3 * r);
+  }
+  fusion::RadioMap map;
+  map.cell_m = 1;
+  map.cols = map.rows = 5;
+  map.fields = 1;
+  map.mean_dbm = Span<const Real>(nodes, 25);
+  static fusion::ParticleStorage<16> storage;
+  fusion::ParticleFilterConfig pc;
+  pc.particles = 16;
+  pc.resample = fusion::ResamplePolicy::kEssBelow;
+  pc.ess_threshold = Real(1e-6);
+  pc.rssi_outlier_cap_sigma = 0;
+  fusion::ParticleFilter pf(pc, storage.buffers());
+  CHECK(pf.set_radio_map(&map) == Status::kOk);
+  CHECK(pf.reset({0, 0}, 0) == Status::kOk);
+  for (std::size_t i = 0; i < 16; ++i) {
+    storage.x_m[i] = Real(0.25) * static_cast<Real>(i % 4) + Real(1);
+    storage.y_m[i] = Real(0.5) * static_cast<Real>(i / 4) + Real(1);
+  }
+  const fusion::BeaconRssi heard[1] = {{{0, 0}, Real(-70), {-50, 2, 2}, 0}};
+  const std::int16_t fields[1] = {0};
+  CHECK(pf.update_rssi(Span<const fusion::BeaconRssi>(heard, 1), nullptr, nullptr, fields) == Status::kOk);
+  for (std::size_t i = 1; i < 16; ++i) {
+    const Real r0 = Real(-70) - (Real(-60) - 2 * storage.x_m[0] - 3 * storage.y_m[0]);
+    const Real ri = Real(-70) - (Real(-60) - 2 * storage.x_m[i] - 3 * storage.y_m[i]);
+    const Real expected = (r0 * r0 - ri * ri) / Real(8);  // -1/2 (r / 2 dB)^2, differenced
+    CHECK(std::fabs(storage.log_weight[i] - storage.log_weight[0] - expected) < Real(1e-3) * (1 + std::fabs(expected)));
+  }
+}
+
 /// The embedded site's table (its size is only known at link time: a fixed capacity here).
 constexpr std::size_t kSiteCapacity = 16;
 fusion::BeaconInfo g_site_beacons[kSiteCapacity];
@@ -359,6 +388,7 @@ int main() {
   unit_checks();
   site_image_check();
   walls_check();
+  radio_map_check();
   const double insn = pf_instructions_per_particle();
   const double best_insn = pf_best_instructions_per_particle();
   const double best_drifted_insn = pf_best_instructions_per_particle(Real(0.8));

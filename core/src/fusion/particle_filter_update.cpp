@@ -263,9 +263,10 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
   const Real* const py = p_.y_m;
   const bool uniform = uniform_;
   const bool per_particle_floor = floors_ && floors_mixed_;
-  // Beacons read from the radio map take the block loop below (a map lookup is a gather, which
-  // the portable vector code does not have); the path-loss beacons of the same scan with them.
-  const bool block_loop = per_particle_floor || any_mapped;
+  // Particles on different floors take the block loop below (each its own floors).
+  const bool block_loop = per_particle_floor;
+  const RadioMap* const map = radio_map_;
+  const Real map_inv_cell = map != nullptr ? Real(1) / map->cell_m : Real(0);
   const Real storey = floor_model_.storey_m, loss_first = floor_model_.loss_db,
              loss_extra = floor_model_.loss_extra_db;
 #if !INDOORFUSE_PF_SCALAR
@@ -280,18 +281,32 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
       v::RealV x, y, h2, p0, slope, inv_sigma, rssi;
     };
     BeaconLanes bl[kMax];
-    for (std::size_t j = 0; j < m; ++j) {
+    for (std::size_t j = 0; j < m_model; ++j) {
       bl[j] = {v::splat(ax[j]),    v::splat(ay[j]),        v::splat(dz[j] * dz[j]), v::splat(p0[j]),
                v::splat(slope[j]), v::splat(inv_sigma[j]), v::splat(rssi[j])};
     }
     const v::RealV cap_v = v::splat(cap), floor_d2 = v::splat(Real(0.01));
+    // The radio map's grid in lanes (radio_map_cell's arithmetic, operation for operation).
+    const v::RealV map_ox = v::splat(any_mapped ? map->origin_m.x : Real(0));
+    const v::RealV map_oy = v::splat(any_mapped ? map->origin_m.y : Real(0));
+    const v::RealV map_inv = v::splat(map_inv_cell), zero = v::splat(Real(0));
+    const Real map_cols = any_mapped ? static_cast<Real>(map->cols) : Real(0);
+    const v::RealV map_max_x = v::splat(any_mapped ? static_cast<Real>(map->cols - 1) : Real(0));
+    const v::RealV map_max_y = v::splat(any_mapped ? static_cast<Real>(map->rows - 1) : Real(0));
+    const v::RealV map_last_x = v::splat(any_mapped ? static_cast<Real>(map->cols - 2) : Real(0));
+    const v::RealV map_last_y = v::splat(any_mapped ? static_cast<Real>(map->rows - 2) : Real(0));
+    const v::RealV map_cols_v = v::splat(map_cols);
+    const std::size_t map_nodes = any_mapped ? static_cast<std::size_t>(map->cols) * map->rows : 0;
     // One vector of particles from i0 (nv of them; kFull: nv == kN, whole-vector loads).
-    const auto vector_update = [&](std::size_t i0, std::size_t nv, auto full) {
+    // (kMapped: the scan has mapped readings; a separate instantiation, so that a scan without
+    // them compiles as it did before maps.)
+    const auto vector_update = [&](std::size_t i0, std::size_t nv, auto full, auto mapped) {
       constexpr bool kFull = decltype(full)::value;
+      constexpr bool kMapped = decltype(mapped)::value;
       const v::RealV x = kFull ? v::load(px + i0) : v::load_partial(px + i0, nv);
       const v::RealV y = kFull ? v::load(py + i0) : v::load_partial(py + i0, nv);
       v::RealV ll{};
-      for (std::size_t j = 0; j < m; ++j) {
+      for (std::size_t j = 0; j < m_model; ++j) {
         const BeaconLanes& b = bl[j];
         const v::RealV dx = x - b.x, dy = y - b.y;
         v::RealV d2 = dx * dx + dy * dy + b.h2;
@@ -300,6 +315,32 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
         const v::RealV r = (b.rssi - predicted) * b.inv_sigma;  // residual / (sqrt(2) sigma)
         const v::RealV r2 = r * r;
         ll -= r2 < cap_v ? r2 : cap_v;
+      }
+      if (kMapped) {
+        // The mapped readings: each lane's cell in vector code, its four nodes loaded lane by
+        // lane (no gather in the portable lanes), the bilinear blend in vector code.
+        v::RealV fx = v::min(v::max((x - map_ox) * map_inv, zero), map_max_x);
+        v::RealV fy = v::min(v::max((y - map_oy) * map_inv, zero), map_max_y);
+        const v::RealV ix = v::min(v::to_real(__builtin_convertvector(fx, v::I32V)), map_last_x);
+        const v::RealV iy = v::min(v::to_real(__builtin_convertvector(fy, v::I32V)), map_last_y);
+        const v::RealV tx = fx - ix, ty = fy - iy;
+        const v::I32V cell = __builtin_convertvector(iy * map_cols_v + ix, v::I32V);
+        const std::size_t cols = map->cols;
+        for (std::size_t j = m_model; j < m; ++j) {
+          const Real* const f = map->mean_dbm.data() + static_cast<std::size_t>(map_field[j]) * map_nodes;
+          v::RealV a, b, d, e;
+          for (std::size_t l = 0; l < v::kN; ++l) {
+            const Real* const q = f + static_cast<std::size_t>(cell[l]);
+            a[l] = q[0];
+            b[l] = q[1];
+            d[l] = q[cols];
+            e[l] = q[cols + 1];
+          }
+          const v::RealV lower = a + tx * (b - a), upper = d + tx * (e - d);
+          const v::RealV r = (v::splat(rssi[j]) - (lower + ty * (upper - lower))) * v::splat(inv_sigma[j]);
+          const v::RealV r2 = r * r;
+          ll -= r2 < cap_v ? r2 : cap_v;
+        }
       }
       v::RealV prior{};
       if (!uniform) prior = kFull ? v::load(lw + i0) : v::load_partial(lw + i0, nv);
@@ -319,8 +360,13 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
       lane_max_lw = w_seen > lane_max_lw ? w_seen : lane_max_lw;
     };
     std::size_t i0 = 0;
-    for (; i0 + v::kN <= n_; i0 += v::kN) vector_update(i0, v::kN, std::true_type{});
-    if (i0 < n_) vector_update(i0, n_ - i0, std::false_type{});
+    if (any_mapped) {
+      for (; i0 + v::kN <= n_; i0 += v::kN) vector_update(i0, v::kN, std::true_type{}, std::true_type{});
+      if (i0 < n_) vector_update(i0, n_ - i0, std::false_type{}, std::true_type{});
+    } else {
+      for (; i0 + v::kN <= n_; i0 += v::kN) vector_update(i0, v::kN, std::true_type{}, std::false_type{});
+      if (i0 < n_) vector_update(i0, n_ - i0, std::false_type{}, std::false_type{});
+    }
     Real lanes_out[v::kN];
     v::store(lanes_out, lane_max_ll);
     max_ll.add(lanes_out, v::kN);
@@ -328,13 +374,11 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
     max_lw.add(lanes_out, v::kN);
   }
 #endif
-  const RadioMap* const map = radio_map_;
-  const Real map_inv_cell = map != nullptr ? Real(1) / map->cell_m : Real(0);
   for (std::size_t i0 = 0; i0 < n_ && (INDOORFUSE_PF_SCALAR || block_loop); i0 += detail::kBlock) {
     const std::size_t nb = n_ - i0 < detail::kBlock ? n_ - i0 : detail::kBlock;
     Real ll[detail::kBlock];
     for (std::size_t i = 0; i < nb; ++i) ll[i] = 0;
-    for (std::size_t j = m_model; j < m; ++j) {
+    for (std::size_t j = m_model; any_mapped && j < m; ++j) {
       add_map_terms(*map, map_inv_cell, static_cast<std::size_t>(map_field[j]), rssi[j], inv_sigma[j], cap,
                     px + i0, py + i0, nb, ll);
     }
