@@ -51,11 +51,22 @@ void position_annotated_protocol(const std::string& dir, std::vector<AccuracyRow
       if (sets.empty()) continue;
       const double tag_z = mean_of(stat_z, i);
       pooled = calibrate(sets, tag_z, &anchors);
-      score(frames_of(stat[i], kWindowS), anchors, tag_z, site, &s);
+      const std::vector<Frame> frames = frames_of(stat[i], kWindowS);
+      score(frames, anchors, tag_z, site, &s);
+      // The two likelihoods of the particle filter on the same windows; the radio map surveyed
+      // by the static sets at other positions and every track (never this position's readings).
+      std::vector<const std::vector<Reading>*> survey = sets;
+      for (const auto& t : trk) survey.push_back(&t);
+      if (site.bounds) {
+        const BuiltRadioMap map = survey_map(survey, anchors, site);
+        pf_window_errors(frames, anchors, tag_z, site, nullptr, &s.pf_model);
+        pf_window_errors(frames, anchors, tag_z, site, &map, &s.pf_map);
+      }
     }
     add_rows(
         "position-annotated-ble-rssi",
-        "static points, path loss fitted leave-one-position-out on the static part, 1 s windows",
+        "static points, path loss fitted leave-one-position-out on the static part, 1 s windows; "
+        "radio map from the static sets at the other positions and the tracks",
         "static points", s, false, rows);
   }
   if (trk.empty()) return;

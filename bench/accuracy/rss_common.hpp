@@ -26,6 +26,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "indoorfuse/fusion/kalman_filter.hpp"
@@ -33,6 +34,7 @@
 #include "indoorfuse/host/import/importers.hpp"
 #include "indoorfuse/host/eval/beacon_fits.hpp"
 #include "indoorfuse/host/eval/crlb.hpp"
+#include "indoorfuse/host/eval/radio_map.hpp"
 #include "indoorfuse/host/eval/scoring.hpp"
 #include "indoorfuse/host/eval/truth.hpp"
 #include "indoorfuse/host/runtime/replay.hpp"
@@ -164,6 +166,8 @@ inline ranging::PathLossFit calibrate(const std::vector<const std::vector<Readin
 struct Scores {
   std::vector<Real> lsq, gn, kf, pf, engine, crlb;
   std::vector<Real> engine_map;  ///< The engine with a radio map from a survey (when there is one).
+  /// Static windows weighed once by the particle filter: path-loss and radio-map likelihoods.
+  std::vector<Real> pf_model, pf_map;
   std::vector<double> engine_mahalanobis2;  ///< The engine's errors under its own covariance.
 };
 
@@ -257,6 +261,63 @@ inline void score(const std::vector<Frame>& frames, const std::vector<Anchor>& a
     const double bound = crlb(f, anchors, tag_z);
     if (bound > 0) s->crlb.push_back(static_cast<Real>(bound));
   }
+}
+
+/// Each window weighs a uniform 5,000-particle cloud over the site's bounds once, against each
+/// receiver's model (with its height above the tag) or, for a receiver the map has, against the
+/// radio map; the error of the cloud's mean. `map` null: the models alone.
+inline void pf_window_errors(const std::vector<Frame>& frames, const std::vector<Anchor>& anchors, double tag_z,
+                             const Site& site, const BuiltRadioMap* map, std::vector<Real>* errors) {
+  const Extent extent = extent_of(site);
+  if (!extent.known) return;
+  constexpr std::size_t kParticles = 5000;
+  auto storage = std::make_unique<fusion::ParticleStorage<kParticles>>();
+  fusion::ParticleFilterConfig pc = fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter;
+  pc.particles = kParticles;
+  pc.seed = 2021;
+  fusion::ParticleFilter pf(pc, storage->buffers());
+  if (map != nullptr && pf.set_radio_map(&map->map) != Status::kOk) throw std::runtime_error("the radio map does not validate");
+  for (const Frame& f : frames) {
+    std::vector<fusion::BeaconRssi> heard;
+    std::vector<std::int16_t> fields;
+    for (const FrameObs& o : f.obs) {
+      const Anchor& a = anchors[o.anchor];
+      fusion::BeaconRssi r{a.p, static_cast<Real>(o.rssi), a.model, static_cast<Real>(a.z - tag_z)};
+      const std::int32_t field = map != nullptr ? map->field_of_beacon[o.anchor] : -1;
+      if (field >= 0) r.model.shadowing_sigma_db = static_cast<Real>(map->sigma_db[static_cast<std::size_t>(field)]);
+      if (!(r.model.shadowing_sigma_db > 0)) r.model.shadowing_sigma_db = 4;
+      heard.push_back(r);
+      fields.push_back(static_cast<std::int16_t>(field));
+    }
+    if (heard.empty() || heard.size() > kMaxHeardBeacons) continue;
+    (void)pf.reset_uniform(extent.lo, extent.hi);
+    if (pf.update_rssi(Span<const fusion::BeaconRssi>(heard.data(), heard.size()), nullptr, nullptr, fields.data()) !=
+        Status::kOk) {
+      throw std::runtime_error("the particle filter refused a window");
+    }
+    errors->push_back((pf.estimate().mean_m - f.truth).norm());
+  }
+}
+
+/// A radio map of the site's receivers surveyed by `survey` (every reading at its truth; the
+/// bandwidth and prior weight cross-validated on the survey alone), over the site's bounds,
+/// correcting each receiver's fitted model.
+inline BuiltRadioMap survey_map(const std::vector<const std::vector<Reading>*>& survey,
+                                const std::vector<Anchor>& anchors, const Site& site) {
+  const Extent extent = extent_of(site);
+  std::vector<Vec2> positions;
+  std::vector<std::optional<ranging::PathLossModel>> models;
+  for (const Anchor& a : anchors) {
+    positions.push_back(a.p);
+    models.emplace_back(a.model);
+  }
+  std::vector<TrainingReading> readings;
+  for (const std::vector<Reading>* set : survey) {
+    for (const Reading& r : *set) {
+      readings.push_back({static_cast<double>(r.truth.x), static_cast<double>(r.truth.y), r.anchor, r.rssi});
+    }
+  }
+  return build_radio_map(positions, models, readings, extent.lo, extent.hi, RadioMapOptions{});
 }
 
 /// The engine on the same readings, in a mode's preset with no IMU (its back end's random-walk
@@ -353,6 +414,8 @@ inline void add_rows(const std::string& dataset, const std::string& proto, const
                        c.two_sigma_pct, 86.47, "higher", n});
     }
   }
+  add("PF path-loss likelihood (one window, uniform cloud)", s.pf_model);
+  add("PF fingerprint likelihood (one window, uniform cloud)", s.pf_map);
   if (!s.crlb.empty()) {
     const ErrorStats st = summarize(s.crlb);
     rows->push_back({dataset, proto, what + ", CRLB (fitted sigma and exponent) mean", "m",
