@@ -69,7 +69,7 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
     }
     if (r.beacon >= beacons.size()) throw std::invalid_argument("radio map: a reading names no site beacon");
     ++count[r.beacon];
-    const double d = std::hypot(r.x_m - beacons[r.beacon].x, r.y_m - beacons[r.beacon].y);
+    const double d = std::hypot(r.x_m - static_cast<double>(beacons[r.beacon].x), r.y_m - static_cast<double>(beacons[r.beacon].y));
     samples.push_back({r.beacon, {static_cast<Real>(std::max(0.5, d)), static_cast<Real>(r.rssi_dbm)}});
   }
   const BeaconFits fits = fit_beacons(samples, beacons.size(), BeaconFitRule{});
@@ -101,9 +101,9 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
       if (f < 0) continue;
       const auto fi = static_cast<std::size_t>(f);
       const Vec2 a = beacons[r.beacon];
-      const double res = r.rssi_dbm - path_loss_at(out.prior[fi], r.x_m - a.x, r.y_m - a.y);
-      const auto cx = static_cast<std::int64_t>(std::floor((r.x_m - lo.x) / cell));
-      const auto cy = static_cast<std::int64_t>(std::floor((r.y_m - lo.y) / cell));
+      const double res = r.rssi_dbm - path_loss_at(out.prior[fi], r.x_m - static_cast<double>(a.x), r.y_m - static_cast<double>(a.y));
+      const auto cx = static_cast<std::int64_t>(std::floor((r.x_m - static_cast<double>(lo.x)) / cell));
+      const auto cy = static_cast<std::int64_t>(std::floor((r.y_m - static_cast<double>(lo.y)) / cell));
       const std::uint64_t key = (static_cast<std::uint64_t>(cx) << 32) ^ static_cast<std::uint32_t>(cy);
       auto [it, fresh] = where[fi].emplace(key, bins[fi].size());
       if (fresh) bins[fi].push_back({});
@@ -182,9 +182,9 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
   for (std::size_t f = 0; f < fields; ++f) {
     const Vec2 a = beacons[out.beacon_of_field[f]];
     for (std::uint32_t r = 0; r < rows; ++r) {
-      const double y = lo.y + cell * r;
+      const double y = static_cast<double>(lo.y) + cell * r;
       for (std::uint32_t c = 0; c < cols; ++c) {
-        const double x = lo.x + cell * c;
+        const double x = static_cast<double>(lo.x) + cell * c;
         double s = 0, sr = 0;
         for (const Bin& b : bins[f]) {
           const double d2 = (x - b.x) * (x - b.x) + (y - b.y) * (y - b.y);
@@ -195,7 +195,7 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
         }
         const double correction = lambda + s > 0 ? sr / (lambda + s) : 0;
         out.nodes[(f * rows + r) * cols + c] =
-            static_cast<Real>(path_loss_at(out.prior[f], x - a.x, y - a.y) + correction);
+            static_cast<Real>(path_loss_at(out.prior[f], x - static_cast<double>(a.x), y - static_cast<double>(a.y)) + correction);
       }
     }
   }
