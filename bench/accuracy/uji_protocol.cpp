@@ -191,7 +191,7 @@ void uji_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
           }
           const Vec2 e = pf.estimate().mean_m;
           (use_map ? by_map : by_model)
-              .push_back(static_cast<Real>(std::hypot(e.x - crd[i][0], e.y - crd[i][1])));
+              .push_back(static_cast<Real>(std::hypot(static_cast<double>(e.x) - crd[i][0], static_cast<double>(e.y) - crd[i][1])));
         }
       }
       char how[200];
