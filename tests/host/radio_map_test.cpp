@@ -90,6 +90,9 @@ TEST(RadioMapBuild, RefusesWhatItCannotBuild) {
   EXPECT_THROW(build_radio_map({{2, 4}}, {kModel}, stray, {0, 0}, {10, 8}, {}), std::invalid_argument);
   const std::vector<TrainingReading> two(readings.begin(), readings.begin() + 2);
   EXPECT_THROW(build_radio_map({{2, 4}}, {kModel}, two, {0, 0}, {10, 8}, {}), std::invalid_argument);
+  std::vector<TrainingReading> far = readings;
+  far[0].x_m = 1e300;  // finite, but no bin holds it
+  EXPECT_THROW(build_radio_map({{2, 4}}, {kModel}, far, {0, 0}, {10, 8}, {}), std::invalid_argument);
   RadioMapOptions tiny;
   tiny.cell_m = 1e-4;
   EXPECT_THROW(build_radio_map({{2, 4}}, {kModel}, readings, {0, 0}, {10, 8}, tiny), std::invalid_argument);

@@ -102,8 +102,13 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
       const auto fi = static_cast<std::size_t>(f);
       const Vec2 a = beacons[r.beacon];
       const double res = r.rssi_dbm - path_loss_at(out.prior[fi], r.x_m - static_cast<double>(a.x), r.y_m - static_cast<double>(a.y));
-      const auto cx = static_cast<std::int64_t>(std::floor((r.x_m - static_cast<double>(lo.x)) / cell));
-      const auto cy = static_cast<std::int64_t>(std::floor((r.y_m - static_cast<double>(lo.y)) / cell));
+      const double bx = std::floor((r.x_m - static_cast<double>(lo.x)) / cell);
+      const double by = std::floor((r.y_m - static_cast<double>(lo.y)) / cell);
+      if (!(std::fabs(bx) < 1e9 && std::fabs(by) < 1e9)) {
+        throw std::invalid_argument("radio map: a training reading lies more than a billion cells from the map");
+      }
+      const auto cx = static_cast<std::int64_t>(bx);
+      const auto cy = static_cast<std::int64_t>(by);
       const std::uint64_t key = (static_cast<std::uint64_t>(cx) << 32) ^ static_cast<std::uint32_t>(cy);
       auto [it, fresh] = where[fi].emplace(key, bins[fi].size());
       if (fresh) bins[fi].push_back({});
