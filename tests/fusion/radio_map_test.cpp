@@ -31,7 +31,8 @@ struct PlaneMap {
     for (std::size_t f = 0; f < fields; ++f) {
       for (std::uint32_t r = 0; r < rows; ++r) {
         for (std::uint32_t c = 0; c < cols; ++c) {
-          nodes.push_back(value(f, Real(1) + Real(0.5) * static_cast<Real>(c), Real(2) + Real(0.5) * static_cast<Real>(r)));
+          nodes.push_back(value(f, Real(1) + Real(0.5) * static_cast<Real>(c),
+                                Real(2) + Real(0.5) * static_cast<Real>(r)));
         }
       }
     }
@@ -62,7 +63,8 @@ TEST(RadioMap, ABilinearMapReproducesAPlaneAndItsSlopeAndHoldsItsEdgesOutside) {
   EXPECT_EQ(g.x, 0);
   EXPECT_NEAR(g.y, 1.5, 1e-3);
   EXPECT_NEAR(pm.map.expected_dbm(1, {3, 40}), plane(1, 3, 5), 1e-4);
-  EXPECT_NEAR(pm.map.expected_dbm(1, {std::numeric_limits<Real>::quiet_NaN(), 40}), plane(1, 1, 5), 1e-4);
+  EXPECT_NEAR(pm.map.expected_dbm(1, {std::numeric_limits<Real>::quiet_NaN(), 40}), plane(1, 1, 5),
+              1e-4);
 }
 
 TEST(RadioMap, ValidateRefusesAGridItsArrayDoesNotFill) {
@@ -86,8 +88,7 @@ constexpr std::size_t kN = 400;
 struct Lattice {
   std::unique_ptr<ParticleStorage<kN>> storage = std::make_unique<ParticleStorage<kN>>();
   ParticleFilter pf;
-  explicit Lattice(const RadioMap* map)
-      : pf(config(), storage->buffers()) {
+  explicit Lattice(const RadioMap* map) : pf(config(), storage->buffers()) {
     EXPECT_EQ(pf.set_radio_map(map), Status::kOk);
     EXPECT_EQ(pf.reset({0, 0}, 0), Status::kOk);
     ParticleBuffers b = pf.buffers();
@@ -116,10 +117,12 @@ TEST(RadioMap, AMappedBeaconIsWeighedAgainstTheMapAndTheOthersAgainstTheirModel)
                                {{2, 6}, Real(-63), model, 0}};
   const std::int16_t fields[3] = {1, -1, -1};
   Lattice with_map(&pm.map);
-  ASSERT_EQ(with_map.pf.update_rssi(Span<const BeaconRssi>(heard, 3), nullptr, nullptr, fields), Status::kOk);
+  ASSERT_EQ(with_map.pf.update_rssi(Span<const BeaconRssi>(heard, 3), nullptr, nullptr, fields),
+            Status::kOk);
   Lattice without(nullptr);
   const std::int16_t ignored[3] = {0, -1, -1};  // without a map
-  ASSERT_EQ(without.pf.update_rssi(Span<const BeaconRssi>(heard, 3), nullptr, nullptr, ignored), Status::kOk);
+  ASSERT_EQ(without.pf.update_rssi(Span<const BeaconRssi>(heard, 3), nullptr, nullptr, ignored),
+            Status::kOk);
   const ParticleBuffers a = with_map.pf.buffers(), b = without.pf.buffers();
   // Log-weights before normalisation differ by the map's term minus the model's term for beacon
   // 0; after normalisation by a constant as well. Compare differences between particles.
@@ -143,7 +146,8 @@ TEST(RadioMap, AMappedBeaconIsWeighedAgainstTheMapAndTheOthersAgainstTheirModel)
   // The best particle explains beacon 0 as the map does: on the line -60 - 2x - 3y = -75.
   std::size_t best = 0;
   Lattice alone(&pm.map);
-  ASSERT_EQ(alone.pf.update_rssi(Span<const BeaconRssi>(heard, 1), nullptr, nullptr, fields), Status::kOk);
+  ASSERT_EQ(alone.pf.update_rssi(Span<const BeaconRssi>(heard, 1), nullptr, nullptr, fields),
+            Status::kOk);
   const ParticleBuffers c = alone.pf.buffers();
   for (std::size_t i = 1; i < kN; ++i) {
     if (c.log_weight[i] > c.log_weight[best]) best = i;
@@ -156,13 +160,15 @@ TEST(RadioMap, AFieldBeyondTheMapIsRefusedAndABadMapIsNotTaken) {
   Lattice l(&pm.map);
   const BeaconRssi heard[1] = {{{0, 0}, Real(-75), {-50, 2, 3}, 0}};
   const std::int16_t beyond[1] = {2};
-  EXPECT_EQ(l.pf.update_rssi(Span<const BeaconRssi>(heard, 1), nullptr, nullptr, beyond), Status::kInvalidArgument);
+  EXPECT_EQ(l.pf.update_rssi(Span<const BeaconRssi>(heard, 1), nullptr, nullptr, beyond),
+            Status::kInvalidArgument);
   RadioMap bad = pm.map;
   bad.fields = 5;
   EXPECT_EQ(l.pf.set_radio_map(&bad), Status::kInvalidArgument);
   EXPECT_EQ(l.pf.radio_map(), &pm.map);  // the one it had
   ASSERT_EQ(l.pf.set_radio_map(nullptr), Status::kOk);
-  EXPECT_EQ(l.pf.update_rssi(Span<const BeaconRssi>(heard, 1), nullptr, nullptr, beyond), Status::kOk);  // the model now
+  EXPECT_EQ(l.pf.update_rssi(Span<const BeaconRssi>(heard, 1), nullptr, nullptr, beyond),
+            Status::kOk);  // the model now
 }
 
 TEST(RadioMap, TheMonitorPredictsAMappedReadingFromTheMapAtTheCloud) {
@@ -178,12 +184,14 @@ TEST(RadioMap, TheMonitorPredictsAMappedReadingFromTheMapAtTheCloud) {
   RadioAssessment with_map, without;
   RadioMonitor m;
   m.set_radio_map(&pm.map);
-  ASSERT_EQ(m.assess(Timestamp::from_seconds(1), heard, index, at, Mat2::diagonal(Real(0.01), Real(0.01)), false,
-                     adjusted, &with_map, nullptr, 0, nullptr, fields),
-            Status::kOk);
+  ASSERT_EQ(
+      m.assess(Timestamp::from_seconds(1), heard, index, at, Mat2::diagonal(Real(0.01), Real(0.01)),
+               false, adjusted, &with_map, nullptr, 0, nullptr, fields),
+      Status::kOk);
   RadioMonitor plain;
-  ASSERT_EQ(plain.assess(Timestamp::from_seconds(1), heard, index, at, Mat2::diagonal(Real(0.01), Real(0.01)), false,
-                         adjusted, &without, nullptr, 0, nullptr, fields),
+  ASSERT_EQ(plain.assess(Timestamp::from_seconds(1), heard, index, at,
+                         Mat2::diagonal(Real(0.01), Real(0.01)), false, adjusted, &without, nullptr,
+                         0, nullptr, fields),
             Status::kOk);
   EXPECT_LT(with_map.scan_nis, 0.01);
   EXPECT_TRUE(with_map.consistent);

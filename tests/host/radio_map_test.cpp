@@ -7,9 +7,9 @@
 #include <random>
 #include <string>
 
+#include "indoorfuse/host/eval/scoring.hpp"
 #include "indoorfuse/host/io/input_error.hpp"
 #include "indoorfuse/host/io/site.hpp"
-#include "indoorfuse/host/eval/scoring.hpp"
 #include "indoorfuse/host/runtime/replay.hpp"
 #include "indoorfuse/host/sim/simulator.hpp"
 #include "test_support.hpp"
@@ -21,15 +21,18 @@ const ranging::PathLossModel kModel{-60, 2, 3};
 
 /// A survey every `step` m over [0, 10] x [0, 8] of one beacon at (2, 4), each spot heard
 /// `repeats` times: the model, 15 dB less behind the shelf x > 5, and Gaussian noise.
-std::vector<TrainingReading> shadowed_survey(double step, int repeats, double noise_db, unsigned seed) {
+std::vector<TrainingReading> shadowed_survey(double step, int repeats, double noise_db,
+                                             unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> n(0, noise_db);
   std::vector<TrainingReading> out;
   for (double x = 0; x <= 10 + 1e-9; x += step) {
     for (double y = 0; y <= 8 + 1e-9; y += step) {
       const double d = std::max(0.1, std::hypot(x - 2, y - 4));
-      const double mean = static_cast<double>(kModel.rssi_at_dbm(static_cast<Real>(d))) - (x > 5 ? 15 : 0);
-      for (int k = 0; k < repeats; ++k) out.push_back({x, y, 0, mean + (noise_db > 0 ? n(rng) : 0)});
+      const double mean =
+          static_cast<double>(kModel.rssi_at_dbm(static_cast<Real>(d))) - (x > 5 ? 15 : 0);
+      for (int k = 0; k < repeats; ++k)
+        out.push_back({x, y, 0, mean + (noise_db > 0 ? n(rng) : 0)});
     }
   }
   return out;
@@ -50,7 +53,8 @@ TEST(RadioMapBuild, AMapFromTheModelsOwnReadingsIsTheModel) {
   EXPECT_DOUBLE_EQ(m.sigma_db[0], 1.0);  // no error left: the floor
   for (const Vec2 p : {Vec2{7, 1}, Vec2{0.5f, 7.5f}, Vec2{9, 4}}) {
     const double d = std::hypot(p.x - 2, p.y - 4);
-    EXPECT_NEAR(m.map.expected_dbm(0, p), kModel.rssi_at_dbm(static_cast<Real>(d)), 0.35) << p.x << ", " << p.y;
+    EXPECT_NEAR(m.map.expected_dbm(0, p), kModel.rssi_at_dbm(static_cast<Real>(d)), 0.35)
+        << p.x << ", " << p.y;
   }
 }
 
@@ -60,7 +64,8 @@ TEST(RadioMapBuild, TheSurveySeesTheShadowTheModelCannotAndCrossValidationFindsI
   // Behind the shelf the map is the model less 15 dB; in front, the model (the fitted one is
   // pulled by the shadow: judge each side against the truth).
   auto truth = [](double x, double y) {
-    return static_cast<double>(kModel.rssi_at_dbm(static_cast<Real>(std::max(0.1, std::hypot(x - 2, y - 4))))) -
+    return static_cast<double>(
+               kModel.rssi_at_dbm(static_cast<Real>(std::max(0.1, std::hypot(x - 2, y - 4))))) -
            (x > 5 ? 15 : 0);
   };
   double worst = 0;
@@ -69,12 +74,13 @@ TEST(RadioMapBuild, TheSurveySeesTheShadowTheModelCannotAndCrossValidationFindsI
     for (double y = 0.25; y < 8; y += 0.5) {
       // Within a metre of the beacon the log curve bends faster than the nodes can follow.
       if (std::hypot(x - 2, y - 4) < 1) continue;
-      const double e = std::fabs(m.map.expected_dbm(0, {static_cast<Real>(x), static_cast<Real>(y)}) - truth(x, y));
+      const double e = std::fabs(
+          m.map.expected_dbm(0, {static_cast<Real>(x), static_cast<Real>(y)}) - truth(x, y));
       worst = std::max(worst, e);
     }
   }
   EXPECT_LT(worst, 3.0);
-  EXPECT_LE(m.bandwidth_m, 1.0);         // a sharp shadow: a short bandwidth
+  EXPECT_LE(m.bandwidth_m, 1.0);  // a sharp shadow: a short bandwidth
   // The readings' own noise (2 dB), and what held-out cells at the shelf's edge and at the
   // beacon miss.
   EXPECT_GT(m.sigma_db[0], 1.9);
@@ -84,21 +90,27 @@ TEST(RadioMapBuild, TheSurveySeesTheShadowTheModelCannotAndCrossValidationFindsI
 
 TEST(RadioMapBuild, RefusesWhatItCannotBuild) {
   const std::vector<TrainingReading> readings = shadowed_survey(1, 1, 0, 1);
-  EXPECT_THROW(build_radio_map({{2, 4}}, {kModel}, readings, {0, 0}, {0, 8}, {}), std::invalid_argument);
+  EXPECT_THROW(build_radio_map({{2, 4}}, {kModel}, readings, {0, 0}, {0, 8}, {}),
+               std::invalid_argument);
   std::vector<TrainingReading> stray = readings;
   stray[3].beacon = 4;
-  EXPECT_THROW(build_radio_map({{2, 4}}, {kModel}, stray, {0, 0}, {10, 8}, {}), std::invalid_argument);
+  EXPECT_THROW(build_radio_map({{2, 4}}, {kModel}, stray, {0, 0}, {10, 8}, {}),
+               std::invalid_argument);
   const std::vector<TrainingReading> two(readings.begin(), readings.begin() + 2);
-  EXPECT_THROW(build_radio_map({{2, 4}}, {kModel}, two, {0, 0}, {10, 8}, {}), std::invalid_argument);
+  EXPECT_THROW(build_radio_map({{2, 4}}, {kModel}, two, {0, 0}, {10, 8}, {}),
+               std::invalid_argument);
   std::vector<TrainingReading> far = readings;
   far[0].x_m = 1e300;  // finite, but no bin holds it
-  EXPECT_THROW(build_radio_map({{2, 4}}, {kModel}, far, {0, 0}, {10, 8}, {}), std::invalid_argument);
+  EXPECT_THROW(build_radio_map({{2, 4}}, {kModel}, far, {0, 0}, {10, 8}, {}),
+               std::invalid_argument);
   RadioMapOptions tiny;
   tiny.cell_m = 1e-4;
-  EXPECT_THROW(build_radio_map({{2, 4}}, {kModel}, readings, {0, 0}, {10, 8}, tiny), std::invalid_argument);
+  EXPECT_THROW(build_radio_map({{2, 4}}, {kModel}, readings, {0, 0}, {10, 8}, tiny),
+               std::invalid_argument);
 }
 
-constexpr const char* kSite = R"({"beacons": [{"id": "a", "x_m": 2, "y_m": 4}, {"id": 7, "x_m": 9, "y_m": 1}],
+constexpr const char* kSite =
+    R"({"beacons": [{"id": "a", "x_m": 2, "y_m": 4}, {"id": 7, "x_m": 9, "y_m": 1}],
   "bounds": {"min_x_m": 0, "min_y_m": 0, "max_x_m": 10, "max_y_m": 8},
   "radio_map": {"cell_m": 0.5, "bandwidth_m": 1.5, "points": [
     {"x_m": 1, "y_m": 1, "rssi": {"a": -68, "7": -80}},
@@ -139,13 +151,18 @@ TEST(RadioMapSite, ABadSurveyIsRefusedWithItsReason) {
     }
   };
   const std::string head = R"({"beacons": [{"id": "a", "x_m": 2, "y_m": 4}], )";
-  const std::string box = R"("bounds": {"min_x_m": 0, "min_y_m": 0, "max_x_m": 10, "max_y_m": 8}, )";
-  refused(head + R"("radio_map": {"points": [{"x_m": 1, "y_m": 1, "rssi": {"a": -60}}]}})", "needs the site's");
-  refused(head + box + R"("radio_map": {"points": [{"x_m": 1, "y_m": 1, "rssi": {"b": -60}}]}})", "no beacon 'b'");
+  const std::string box =
+      R"("bounds": {"min_x_m": 0, "min_y_m": 0, "max_x_m": 10, "max_y_m": 8}, )";
+  refused(head + R"("radio_map": {"points": [{"x_m": 1, "y_m": 1, "rssi": {"a": -60}}]}})",
+          "needs the site's");
+  refused(head + box + R"("radio_map": {"points": [{"x_m": 1, "y_m": 1, "rssi": {"b": -60}}]}})",
+          "no beacon 'b'");
   refused(head + box + R"("radio_map": {"points": []}})", "non-empty");
-  refused(head + box + R"("radio_map": {"cell": 1, "points": [{"x_m": 1, "y_m": 1, "rssi": {}}]}})", "unknown radio_map key");
+  refused(head + box + R"("radio_map": {"cell": 1, "points": [{"x_m": 1, "y_m": 1, "rssi": {}}]}})",
+          "unknown radio_map key");
   refused(head + box + R"("radio_map": {"points": [{"x_m": 1, "rssi": {"a": -60}}]}})", "y_m");
-  refused(head + box + R"("radio_map": {"points": [{"x_m": 1, "y_m": 1, "rssi": {"a": "loud"}}]}})", "must be a number");
+  refused(head + box + R"("radio_map": {"points": [{"x_m": 1, "y_m": 1, "rssi": {"a": "loud"}}]}})",
+          "must be a number");
 }
 
 /// A survey from simulated walks: every advert at the truth position interpolated to its time.
@@ -162,7 +179,8 @@ void survey_from(const std::vector<LogEvent>& events, const Site& site, SiteRadi
     const LogEvent& a = *truth[k];
     const LogEvent& b = *truth[k + 1];
     const double f = b.t_s > a.t_s ? (e.t_s - a.t_s) / (b.t_s - a.t_s) : 0;
-    map->points.push_back({a.v[0] + f * (b.v[0] - a.v[0]), a.v[1] + f * (b.v[1] - a.v[1]),
+    map->points.push_back({a.v[0] + f * (b.v[0] - a.v[0]),
+                           a.v[1] + f * (b.v[1] - a.v[1]),
                            {{site.find(e.beacon_id), e.v[0]}}});
   }
 }
@@ -171,10 +189,12 @@ TEST(RadioMapSite, ASurveyOfTheRoomsMakesTheEngineBetterWhereWallsShadowTheBeaco
   // multi-room: two rooms, a 6 dB wall between them and an 8 dB corridor wall, which the
   // simulator's radio (not the engine's model) attenuates through. Four survey walks (their
   // adverts at their truth) make the map; five other walks are scored with and without it.
-  const sim::Scenario sc = sim::load_scenario("multi-room", std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios");
+  const sim::Scenario sc =
+      sim::load_scenario("multi-room", std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios");
   const Site site = sim::simulate(sc, 11).engine_site;
   SiteRadioMap map;
-  for (std::uint64_t seed : {11, 15, 16, 17}) survey_from(sim::simulate(sc, seed).events, site, &map);
+  for (std::uint64_t seed : {11, 15, 16, 17})
+    survey_from(sim::simulate(sc, seed).events, site, &map);
   Site mapped = site;
   mapped.radio_map = map;
   double plain_sum = 0, mapped_sum = 0;
@@ -191,8 +211,8 @@ TEST(RadioMapSite, ASurveyOfTheRoomsMakesTheEngineBetterWhereWallsShadowTheBeaco
     plain_sum += score_track(replay(log, site, cfg, ro).track, log).stats.mean;
     mapped_sum += score_track(replay(log, mapped, cfg, ro).track, log).stats.mean;
   }
-  EXPECT_LT(mapped_sum, 0.95 * plain_sum) << "mean error over five walks: " << plain_sum / 5 << " m without, "
-                                          << mapped_sum / 5 << " m with the map";
+  EXPECT_LT(mapped_sum, 0.95 * plain_sum) << "mean error over five walks: " << plain_sum / 5
+                                          << " m without, " << mapped_sum / 5 << " m with the map";
 }
 
 }  // namespace

@@ -319,8 +319,8 @@ Status ParticleFilter::update_rssi(Span<const BeaconRssi> beacons, const Vec2* f
       if (kMapped) {
         // The mapped readings: each lane's cell in vector code, its four nodes loaded lane by
         // lane (no gather in the portable lanes), the bilinear blend in vector code.
-        v::RealV fx = v::min(v::max((x - map_ox) * map_inv, zero), map_max_x);
-        v::RealV fy = v::min(v::max((y - map_oy) * map_inv, zero), map_max_y);
+        const v::RealV fx = v::min(v::max((x - map_ox) * map_inv, zero), map_max_x);
+        const v::RealV fy = v::min(v::max((y - map_oy) * map_inv, zero), map_max_y);
         const v::RealV ix = v::min(v::to_real(__builtin_convertvector(fx, v::I32V)), map_last_x);
         const v::RealV iy = v::min(v::to_real(__builtin_convertvector(fy, v::I32V)), map_last_y);
         const v::RealV tx = fx - ix, ty = fy - iy;

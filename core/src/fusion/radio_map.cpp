@@ -8,7 +8,8 @@ Status RadioMap::validate() const {
   }
   if (cols < 2 || rows < 2 || fields == 0) return Status::kInvalidArgument;
   const std::size_t nodes = static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows);
-  if (nodes / static_cast<std::size_t>(rows) != static_cast<std::size_t>(cols) || mean_dbm.size() / nodes != fields || mean_dbm.size() % nodes != 0 ||
+  if (nodes / static_cast<std::size_t>(rows) != static_cast<std::size_t>(cols) ||
+      mean_dbm.size() / nodes != fields || mean_dbm.size() % nodes != 0 ||
       mean_dbm.size() != fields * nodes) {
     return Status::kInvalidArgument;
   }
@@ -21,7 +22,8 @@ Status RadioMap::validate() const {
 Real RadioMap::lookup(std::size_t field, Vec2 p, Vec2* gradient) const {
   const Real inv_cell = Real(1) / cell_m;
   const RadioMapCell c = radio_map_cell(*this, inv_cell, p.x, p.y);
-  const Real* const f = mean_dbm.data() + field * static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows);
+  const Real* const f =
+      mean_dbm.data() + field * static_cast<std::size_t>(cols) * static_cast<std::size_t>(rows);
   if (gradient != nullptr) {
     const Real a = f[c.index], b = f[c.index + 1];
     const Real d = f[c.index + cols], e = f[c.index + cols + 1];

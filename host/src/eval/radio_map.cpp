@@ -38,24 +38,26 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
                               const std::vector<std::optional<ranging::PathLossModel>>& models,
                               const std::vector<TrainingReading>& readings, Vec2 lo, Vec2 hi,
                               const RadioMapOptions& options) {
-  if (models.size() != beacons.size()) throw std::invalid_argument("radio map: one model slot per beacon");
+  if (models.size() != beacons.size())
+    throw std::invalid_argument("radio map: one model slot per beacon");
   if (!(options.cell_m > 0) || !std::isfinite(options.cell_m)) {
     throw std::invalid_argument("radio map: cell_m must be a positive number");
   }
   if ((options.bandwidth_m && !(*options.bandwidth_m > 0 && std::isfinite(*options.bandwidth_m))) ||
-      (options.prior_weight && !(*options.prior_weight >= 0 && std::isfinite(*options.prior_weight)))) {
+      (options.prior_weight &&
+       !(*options.prior_weight >= 0 && std::isfinite(*options.prior_weight)))) {
     throw std::invalid_argument("radio map: bandwidth_m must be > 0 and prior_weight >= 0");
   }
-  if (!(hi.x > lo.x) || !(hi.y > lo.y) || !is_finite(lo.x) || !is_finite(lo.y) || !is_finite(hi.x) ||
-      !is_finite(hi.y)) {
+  if (!(hi.x > lo.x) || !(hi.y > lo.y) || !is_finite(lo.x) || !is_finite(lo.y) ||
+      !is_finite(hi.x) || !is_finite(hi.y)) {
     throw std::invalid_argument("radio map: the map's box is empty (it takes the site's bounds)");
   }
   const double cell = options.cell_m;
   const double cols_d = std::ceil(static_cast<double>(hi.x - lo.x) / cell) + 1;
   const double rows_d = std::ceil(static_cast<double>(hi.y - lo.y) / cell) + 1;
   if (!(cols_d * rows_d <= static_cast<double>(options.max_nodes))) {
-    throw std::invalid_argument("radio map: " + std::to_string(static_cast<long long>(cols_d)) + " x " +
-                                std::to_string(static_cast<long long>(rows_d)) +
+    throw std::invalid_argument("radio map: " + std::to_string(static_cast<long long>(cols_d)) +
+                                " x " + std::to_string(static_cast<long long>(rows_d)) +
                                 " nodes is more than the map takes (a larger cell_m?)");
   }
   const auto cols = static_cast<std::uint32_t>(cols_d), rows = static_cast<std::uint32_t>(rows_d);
@@ -67,10 +69,13 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
     if (!std::isfinite(r.x_m) || !std::isfinite(r.y_m) || !std::isfinite(r.rssi_dbm)) {
       throw std::invalid_argument("radio map: a training reading is not finite");
     }
-    if (r.beacon >= beacons.size()) throw std::invalid_argument("radio map: a reading names no site beacon");
+    if (r.beacon >= beacons.size())
+      throw std::invalid_argument("radio map: a reading names no site beacon");
     ++count[r.beacon];
-    const double d = std::hypot(r.x_m - static_cast<double>(beacons[r.beacon].x), r.y_m - static_cast<double>(beacons[r.beacon].y));
-    samples.push_back({r.beacon, {static_cast<Real>(std::max(0.5, d)), static_cast<Real>(r.rssi_dbm)}});
+    const double d = std::hypot(r.x_m - static_cast<double>(beacons[r.beacon].x),
+                                r.y_m - static_cast<double>(beacons[r.beacon].y));
+    samples.push_back(
+        {r.beacon, {static_cast<Real>(std::max(0.5, d)), static_cast<Real>(r.rssi_dbm)}});
   }
   const BeaconFits fits = fit_beacons(samples, beacons.size(), BeaconFitRule{});
 
@@ -84,8 +89,8 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
   }
   const std::size_t fields = out.beacon_of_field.size();
   if (fields > static_cast<std::size_t>(fusion::kMaxRadioMapField) + 1) {
-    throw std::invalid_argument("radio map: more than " + std::to_string(fusion::kMaxRadioMapField + 1) +
-                                " beacons mapped");
+    throw std::invalid_argument("radio map: more than " +
+                                std::to_string(fusion::kMaxRadioMapField + 1) + " beacons mapped");
   }
   if (fields == 0) {
     throw std::invalid_argument("radio map: no beacon has " + std::to_string(options.min_readings) +
@@ -101,15 +106,18 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
       if (f < 0) continue;
       const auto fi = static_cast<std::size_t>(f);
       const Vec2 a = beacons[r.beacon];
-      const double res = r.rssi_dbm - path_loss_at(out.prior[fi], r.x_m - static_cast<double>(a.x), r.y_m - static_cast<double>(a.y));
+      const double res = r.rssi_dbm - path_loss_at(out.prior[fi], r.x_m - static_cast<double>(a.x),
+                                                   r.y_m - static_cast<double>(a.y));
       const double bx = std::floor((r.x_m - static_cast<double>(lo.x)) / cell);
       const double by = std::floor((r.y_m - static_cast<double>(lo.y)) / cell);
       if (!(std::fabs(bx) < 1e9 && std::fabs(by) < 1e9)) {
-        throw std::invalid_argument("radio map: a training reading lies more than a billion cells from the map");
+        throw std::invalid_argument(
+            "radio map: a training reading lies more than a billion cells from the map");
       }
       const auto cx = static_cast<std::int64_t>(bx);
       const auto cy = static_cast<std::int64_t>(by);
-      const std::uint64_t key = (static_cast<std::uint64_t>(cx) << 32) ^ static_cast<std::uint32_t>(cy);
+      const std::uint64_t key =
+          (static_cast<std::uint64_t>(cx) << 32) ^ static_cast<std::uint32_t>(cy);
       auto [it, fresh] = where[fi].emplace(key, bins[fi].size());
       if (fresh) bins[fi].push_back({});
       Bin& bin = bins[fi][it->second];
@@ -129,8 +137,14 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
 
   // Leave-one-cell-out: each bin predicted from the others, for every candidate pair.
   std::vector<double> hs, lambdas;
-  if (options.bandwidth_m) hs.push_back(*options.bandwidth_m); else hs.assign(std::begin(kBandwidths), std::end(kBandwidths));
-  if (options.prior_weight) lambdas.push_back(*options.prior_weight); else lambdas.assign(std::begin(kPriorWeights), std::end(kPriorWeights));
+  if (options.bandwidth_m)
+    hs.push_back(*options.bandwidth_m);
+  else
+    hs.assign(std::begin(kBandwidths), std::end(kBandwidths));
+  if (options.prior_weight)
+    lambdas.push_back(*options.prior_weight);
+  else
+    lambdas.assign(std::begin(kPriorWeights), std::end(kPriorWeights));
   const std::size_t nh = hs.size(), nl = lambdas.size();
   // sse[f][h][l]: the field's held-out squared error over its readings.
   std::vector<double> sse(fields * nh * nl, 0);
@@ -142,7 +156,8 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
       std::fill(swr.begin(), swr.end(), 0);
       for (std::size_t j = 0; j < fb.size(); ++j) {
         if (j == i) continue;
-        const double d2 = (fb[i].x - fb[j].x) * (fb[i].x - fb[j].x) + (fb[i].y - fb[j].y) * (fb[i].y - fb[j].y);
+        const double d2 =
+            (fb[i].x - fb[j].x) * (fb[i].x - fb[j].x) + (fb[i].y - fb[j].y) * (fb[i].y - fb[j].y);
         for (std::size_t k = 0; k < nh; ++k) {
           const double w = fb[j].n * std::exp(-0.5 * d2 / (hs[k] * hs[k]));
           sw[k] += w;
@@ -199,8 +214,9 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
           sr += w * b.mean;
         }
         const double correction = lambda + s > 0 ? sr / (lambda + s) : 0;
-        out.nodes[(f * rows + r) * cols + c] =
-            static_cast<Real>(path_loss_at(out.prior[f], x - static_cast<double>(a.x), y - static_cast<double>(a.y)) + correction);
+        out.nodes[(f * rows + r) * cols + c] = static_cast<Real>(
+            path_loss_at(out.prior[f], x - static_cast<double>(a.x), y - static_cast<double>(a.y)) +
+            correction);
       }
     }
   }

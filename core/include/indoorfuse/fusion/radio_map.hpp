@@ -26,11 +26,11 @@
 namespace indoorfuse::fusion {
 
 struct RadioMap {
-  Vec2 origin_m;            ///< The node (0, 0).
-  Real cell_m = 0;          ///< Node spacing, both axes (> 0).
-  std::uint32_t cols = 0;   ///< Nodes along x (>= 2).
-  std::uint32_t rows = 0;   ///< Nodes along y (>= 2).
-  std::size_t fields = 0;   ///< Beacons mapped (field f: mean_dbm[f * rows * cols ...]).
+  Vec2 origin_m;           ///< The node (0, 0).
+  Real cell_m = 0;         ///< Node spacing, both axes (> 0).
+  std::uint32_t cols = 0;  ///< Nodes along x (>= 2).
+  std::uint32_t rows = 0;  ///< Nodes along y (>= 2).
+  std::size_t fields = 0;  ///< Beacons mapped (field f: mean_dbm[f * rows * cols ...]).
   Span<const Real> mean_dbm;
 
   bool empty() const { return fields == 0; }

@@ -37,10 +37,10 @@ struct TrainingReading {
 };
 
 struct RadioMapOptions {
-  double cell_m = 0.5;                  ///< Node spacing (also the cross-validation's bins).
-  std::optional<double> bandwidth_m;    ///< h; none: chosen by cross-validation.
-  std::optional<double> prior_weight;   ///< lambda; none: chosen by cross-validation.
-  std::size_t min_readings = 3;         ///< A beacon with fewer readings is not mapped.
+  double cell_m = 0.5;                 ///< Node spacing (also the cross-validation's bins).
+  std::optional<double> bandwidth_m;   ///< h; none: chosen by cross-validation.
+  std::optional<double> prior_weight;  ///< lambda; none: chosen by cross-validation.
+  std::size_t min_readings = 3;        ///< A beacon with fewer readings is not mapped.
   std::size_t max_nodes = std::size_t{1} << 22;  ///< Refused beyond (per field).
 };
 
