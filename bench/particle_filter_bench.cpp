@@ -56,20 +56,28 @@ void BM_ParticleFilterStepLoose(benchmark::State& state) {
   state.counters["recoveries"] = pf.diagnostics().degeneracy_recoveries;
 }
 
+/// The tight benchmarks' filter: heading-bias and step-scale states, resampling by ESS.
+ParticleFilterConfig tight_config(std::size_t particles) {
+  ParticleFilterConfig cfg;
+  cfg.particles = particles;
+  cfg.estimate_heading_bias = true;
+  cfg.estimate_step_scale = true;
+  return cfg;
+}
+
+/// The tight benchmarks' three beacons and readings.
+const BeaconRssi kTightBeacons[3] = {{{0, 0}, -66, {-59, Real(1.8), 4}},
+                                     {{Real(3.5), 0}, -68, {-60, Real(1.6), 4}},
+                                     {{Real(1.75), Real(4.6)}, -67, {-58, Real(1.7), 4}}};
+
 /// Tight coupling: predict with heading-bias and step-scale states, RSSI likelihood on three
 /// beacons, resampling by ESS.
 void BM_ParticleFilterStepTight(benchmark::State& state) {
   auto storage = std::make_unique<ParticleStorage<kCapacity>>();
-  ParticleFilterConfig cfg;
-  cfg.particles = static_cast<std::size_t>(state.range(0));
-  cfg.estimate_heading_bias = true;
-  cfg.estimate_step_scale = true;
+  const ParticleFilterConfig cfg = tight_config(static_cast<std::size_t>(state.range(0)));
   ParticleFilter pf(cfg, storage->buffers());
   (void)pf.reset({1, 1});
-  const BeaconRssi beacons[3] = {{{0, 0}, -66, {-59, Real(1.8), 4}},
-                                 {{Real(3.5), 0}, -68, {-60, Real(1.6), 4}},
-                                 {{Real(1.75), Real(4.6)}, -67, {-58, Real(1.7), 4}}};
-  walk_back_and_forth(state, &pf, beacons);
+  walk_back_and_forth(state, &pf, kTightBeacons);
   per_particle_counter(state, cfg.particles);
   state.counters["resamples"] = pf.diagnostics().resamples;
   state.counters["recoveries"] = pf.diagnostics().degeneracy_recoveries;
@@ -99,14 +107,9 @@ void BM_ParticleFilterStepWalls(benchmark::State& state) {
 /// nodes) instead of their path-loss models: what a fingerprint likelihood costs per particle.
 void BM_ParticleFilterStepTightRadioMap(benchmark::State& state) {
   auto storage = std::make_unique<ParticleStorage<kCapacity>>();
-  ParticleFilterConfig cfg;
-  cfg.particles = static_cast<std::size_t>(state.range(0));
-  cfg.estimate_heading_bias = true;
-  cfg.estimate_step_scale = true;
+  const ParticleFilterConfig cfg = tight_config(static_cast<std::size_t>(state.range(0)));
   ParticleFilter pf(cfg, storage->buffers());
-  const BeaconRssi beacons[3] = {{{0, 0}, -66, {-59, Real(1.8), 4}},
-                                 {{Real(3.5), 0}, -68, {-60, Real(1.6), 4}},
-                                 {{Real(1.75), Real(4.6)}, -67, {-58, Real(1.7), 4}}};
+  const BeaconRssi(&beacons)[3] = kTightBeacons;
   constexpr std::uint32_t kSide = 17;
   std::vector<Real> nodes;
   for (const BeaconRssi& b : beacons) {
