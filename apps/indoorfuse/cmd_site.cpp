@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "indoorfuse/host/eval/radio_map.hpp"
+#include "indoorfuse/host/io/event_log.hpp"
 #include "indoorfuse/host/io/finite_output.hpp"
 #include "commands.hpp"
 #include "output_paths.hpp"
@@ -24,6 +26,8 @@ namespace indoorfuse::apps {
 namespace {
 
 struct SiteOptions {
+  std::string survey;
+  std::string site;
   std::string espresense;
   std::string compile;
   std::string inspect;
@@ -34,6 +38,36 @@ struct SiteOptions {
 
 int run_site(const SiteOptions& opt) {
   try {
+    if (!opt.survey.empty()) {
+      // A recording with truth as a radio map's survey: each advert at the truth then.
+      if (!opt.compile.empty() || !opt.inspect.empty() || !opt.espresense.empty()) {
+        throw std::invalid_argument("--survey goes alone with --site SITE.json and --out SITE.json");
+      }
+      if (opt.site.empty() || opt.out.empty()) throw std::invalid_argument("--survey needs --site SITE.json and --out SITE.json");
+      refuse_overwrite({{"--survey", opt.survey}, {"--site", opt.site}}, {{"--out", opt.out}});
+      host::Site site = host::load_site(opt.site);
+      const host::EventLog log = host::read_event_log(opt.survey);
+      if (!log.has_truth()) throw host::InputError(opt.survey, 0, "no truth_pos events: a survey needs where each advert was heard");
+      const host::SurveyFromLog got = host::survey_from_log(log, site);
+      if (got.points.empty()) throw host::InputError(opt.survey, 0, "no advert of a site beacon within the truth's span");
+      const std::size_t before = site.radio_map ? site.radio_map->points.size() : 0;
+      if (!site.radio_map) site.radio_map = host::SiteRadioMap{};
+      site.radio_map->points.insert(site.radio_map->points.end(), got.points.begin(), got.points.end());
+      // What run will read back, and the map it will build (refused here, not at the first run).
+      const host::Site back = host::parse_site_text(host::site_to_json(site), opt.out);
+      const host::EngineSite engine_site(back);
+      const host::BuiltRadioMap* map = engine_site.radio_map();
+      host::save_site(opt.out, site);
+      std::printf("%s: %zu survey readings from %s (%zu before; left out: %zu of beacons the site lacks, %zu without truth)",
+                  opt.out.c_str(), got.points.size(), opt.survey.c_str(), before, got.unknown_beacon, got.without_truth);
+      if (map != nullptr) {
+        std::printf("; radio map of %zu beacons, bandwidth %.1f m, prior weight %.1f, held-out RMS %.1f dB\n",
+                    map->map.fields, map->bandwidth_m, map->prior_weight, map->cv_rmse_db);
+      } else {
+        std::printf("; the site's radio_map has \"use\": false\n");
+      }
+      return 0;
+    }
     if (!opt.espresense.empty()) {
       // An ESPresense-companion config.yaml as a site: nodes as the fixed radios, floors'
       // bounds as the bounds, floors' rooms as rooms (floor = the floor's place in the file).
@@ -161,6 +195,10 @@ int run_site(const SiteOptions& opt) {
 void add_site_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<SiteOptions>();
   CLI::App* s = app.add_subcommand("site", "Compile a site JSON into the binary image a receiver reads from its SD card");
+  s->add_option("--survey", opt->survey,
+                 "Event log with truth (any importer's or the simulator's) whose adverts become the site's radio-map "
+                 "survey (--site, --out)");
+  s->add_option("--site", opt->site, "With --survey: the site JSON to add the survey to");
   s->add_option("--espresense", opt->espresense, "ESPresense-companion config.yaml to write as a site JSON (--out)");
   s->add_option("--compile", opt->compile, "Site JSON to compile");
   s->add_option("--config", opt->config, "Engine config JSON (default: the best preset): every setting goes into the image");

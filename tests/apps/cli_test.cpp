@@ -1072,3 +1072,31 @@ TEST(Cli, RunWeighsASitesRadioMapAndSaysHowItWasBuilt) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, SiteSurveyTurnsARecordingWithTruthIntoTheSitesRadioMap) {
+  // The golden walk's adverts at its truth become the golden site's survey; `run` then builds
+  // and names the map. A log without truth is refused with the reason, and nothing is written.
+  const std::string data = std::string(INDOORFUSE_SOURCE_DIR) + "/tests/data/";
+  const std::string out = indoorfuse::test::temp_dir() + "cli_surveyed.site.json";
+  std::remove(out.c_str());
+  const Result made = run_cli("site --survey " + data + "golden.log --site " + data + "golden.site.json --out " + out);
+  ASSERT_EQ(made.exit_code, 0) << made.out;
+  EXPECT_NE(made.out.find("radio map of 3 beacons"), std::string::npos) << made.out;
+  const nlohmann::json site = nlohmann::json::parse(std::ifstream(out));
+  ASSERT_TRUE(site.contains("radio_map"));
+  EXPECT_GT(site["radio_map"]["points"].size(), 100u);
+  const Result r = run_cli_stdout("run --site " + out + " --log " + data + "golden.log --mode best --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["radio_map"]["fields"].get<int>(), 3);
+  const std::string bare = write_temp("no_truth.log", "# indoorfuse event log v1\nt_s,type,v1,v2,v3,v4\n0.5,advert,node1,-60,,\n");
+  const std::string refused_out = indoorfuse::test::temp_dir() + "cli_refused.site.json";
+  std::remove(refused_out.c_str());
+  const Result bad = run_cli("site --survey " + bare + " --site " + data + "golden.site.json --out " + refused_out);
+  EXPECT_EQ(bad.exit_code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("no truth_pos events"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(refused_out));
+}
+
+}  // namespace

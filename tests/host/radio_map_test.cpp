@@ -165,24 +165,24 @@ TEST(RadioMapSite, ABadSurveyIsRefusedWithItsReason) {
           "must be a number");
 }
 
-/// A survey from simulated walks: every advert at the truth position interpolated to its time.
-void survey_from(const std::vector<LogEvent>& events, const Site& site, SiteRadioMap* map) {
-  std::vector<const LogEvent*> truth;
-  for (const LogEvent& e : events) {
-    if (e.type == EventType::kTruthPos) truth.push_back(&e);
-  }
-  std::size_t k = 0;
-  for (const LogEvent& e : events) {
-    if (e.type != EventType::kAdvert) continue;
-    while (k + 1 < truth.size() && truth[k + 1]->t_s < e.t_s) ++k;
-    if (k + 1 >= truth.size() || truth[k]->t_s > e.t_s) continue;
-    const LogEvent& a = *truth[k];
-    const LogEvent& b = *truth[k + 1];
-    const double f = b.t_s > a.t_s ? (e.t_s - a.t_s) / (b.t_s - a.t_s) : 0;
-    map->points.push_back({a.v[0] + f * (b.v[0] - a.v[0]),
-                           a.v[1] + f * (b.v[1] - a.v[1]),
-                           {{site.find(e.beacon_id), e.v[0]}}});
-  }
+TEST(RadioMapSite, ASurveyFromALogPutsEachAdvertWhereTheTruthWasThen) {
+  const Site site = parse_site_text(kSite, "map.json");
+  EventLog log;
+  log.events = {make_advert(0.5, "a", -70),  // before the truth: left out
+                make_event(1, EventType::kTruthPos, 0, 0), make_advert(1.5, "a", -71),
+                make_advert(1.75, "zz", -60),  // not a site beacon
+                make_event(2, EventType::kTruthPos, 2, 4), make_advert(3, "7", -72),  // in a 4 s gap
+                make_event(6, EventType::kTruthPos, 2, 4)};
+  const SurveyFromLog s = survey_from_log(log, site);
+  ASSERT_EQ(s.points.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.points[0].x_m, 1);
+  EXPECT_DOUBLE_EQ(s.points[0].y_m, 2);
+  ASSERT_EQ(s.points[0].rssi.size(), 1u);
+  EXPECT_EQ(s.points[0].rssi[0].first, 0u);
+  EXPECT_EQ(s.points[0].rssi[0].second, -71);
+  EXPECT_EQ(s.unknown_beacon, 1u);
+  EXPECT_EQ(s.without_truth, 2u);
+  EXPECT_EQ(survey_from_log(log, site, 5).points.size(), 2u);  // the gap allowed
 }
 
 TEST(RadioMapSite, ASurveyOfTheRoomsMakesTheEngineBetterWhereWallsShadowTheBeacons) {
@@ -193,8 +193,13 @@ TEST(RadioMapSite, ASurveyOfTheRoomsMakesTheEngineBetterWhereWallsShadowTheBeaco
       sim::load_scenario("multi-room", std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios");
   const Site site = sim::simulate(sc, 11).engine_site;
   SiteRadioMap map;
-  for (std::uint64_t seed : {11, 15, 16, 17})
-    survey_from(sim::simulate(sc, seed).events, site, &map);
+  for (std::uint64_t seed : {11, 15, 16, 17}) {
+    EventLog walk;
+    walk.events = sim::simulate(sc, seed).events;
+    const SurveyFromLog got = survey_from_log(walk, site);
+    EXPECT_EQ(got.unknown_beacon, 0u);
+    map.points.insert(map.points.end(), got.points.begin(), got.points.end());
+  }
   Site mapped = site;
   mapped.radio_map = map;
   double plain_sum = 0, mapped_sum = 0;

@@ -229,4 +229,33 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
   return out;
 }
 
+SurveyFromLog survey_from_log(const EventLog& log, const Site& site, double max_gap_s) {
+  SurveyFromLog out;
+  std::vector<const LogEvent*> truth;
+  for (const LogEvent& e : log.events) {
+    if (e.type == EventType::kTruthPos) truth.push_back(&e);
+  }
+  std::unordered_map<std::string, std::size_t> index;
+  for (std::size_t i = 0; i < site.beacons.size(); ++i) index.emplace(site.beacons[i].id, i);
+  std::size_t k = 0;  // truth[k] is the last at or before the advert (events are in time order)
+  for (const LogEvent& e : log.events) {
+    if (e.type != EventType::kAdvert) continue;
+    const auto it = index.find(e.beacon_id);
+    if (it == index.end()) {
+      ++out.unknown_beacon;
+      continue;
+    }
+    while (k + 1 < truth.size() && truth[k + 1]->t_s <= e.t_s) ++k;
+    if (truth.empty() || truth[k]->t_s > e.t_s || k + 1 >= truth.size() || truth[k + 1]->t_s - truth[k]->t_s > max_gap_s) {
+      ++out.without_truth;
+      continue;
+    }
+    const LogEvent& a = *truth[k];
+    const LogEvent& b = *truth[k + 1];
+    const double f = b.t_s > a.t_s ? (e.t_s - a.t_s) / (b.t_s - a.t_s) : 0;
+    out.points.push_back({a.v[0] + f * (b.v[0] - a.v[0]), a.v[1] + f * (b.v[1] - a.v[1]), {{it->second, e.v[0]}}});
+  }
+  return out;
+}
+
 }  // namespace indoorfuse::host

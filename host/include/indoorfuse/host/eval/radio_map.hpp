@@ -24,6 +24,8 @@
 
 #include "indoorfuse/base/real.hpp"
 #include "indoorfuse/fusion/radio_map.hpp"
+#include "indoorfuse/host/io/event_log.hpp"
+#include "indoorfuse/host/io/site.hpp"
 #include "indoorfuse/ranging/path_loss.hpp"
 
 namespace indoorfuse::host {
@@ -75,5 +77,17 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
                               const std::vector<std::optional<ranging::PathLossModel>>& models,
                               const std::vector<TrainingReading>& readings, Vec2 lo, Vec2 hi,
                               const RadioMapOptions& options);
+
+/// A survey from a recording with truth (any importer's or the simulator's event log): each
+/// advert of a site beacon at the truth position interpolated to its time. Adverts before the
+/// first or after the last truth_pos, or between two more than `max_gap_s` apart (nobody knows
+/// where the receiver was), are left out; so are adverts of beacons the site does not have
+/// (counted in *unknown when given).
+struct SurveyFromLog {
+  std::vector<SiteSurveyPoint> points;
+  std::size_t unknown_beacon = 0;  ///< Adverts of ids the site has not.
+  std::size_t without_truth = 0;   ///< Adverts outside the truth's span or in a gap.
+};
+SurveyFromLog survey_from_log(const EventLog& log, const Site& site, double max_gap_s = 2.0);
 
 }  // namespace indoorfuse::host
