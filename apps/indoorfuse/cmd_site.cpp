@@ -1,5 +1,6 @@
-// indoorfuse site --compile / --inspect: the binary site image a receiver reads from its SD card
-// (core/include/indoorfuse/fusion/site_image.hpp).
+// indoorfuse site: --compile / --inspect the binary site image a receiver reads from its SD card
+// (core/include/indoorfuse/fusion/site_image.hpp), --espresense to convert an ESPresense-companion
+// config, --survey to add a recording's adverts to a site's radio-map survey.
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -194,7 +195,7 @@ int run_site(const SiteOptions& opt) {
 
 void add_site_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<SiteOptions>();
-  CLI::App* s = app.add_subcommand("site", "Compile a site JSON into the binary image a receiver reads from its SD card");
+  CLI::App* s = app.add_subcommand("site", "Site files: compile one into the image a receiver reads from its SD card, inspect an image, convert an ESPresense config, add a radio-map survey");
   s->add_option("--survey", opt->survey,
                  "Event log with truth (any importer's or the simulator's) whose adverts become the site's radio-map "
                  "survey (--site, --out)");
