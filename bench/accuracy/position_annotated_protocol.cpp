@@ -40,6 +40,7 @@ void position_annotated_protocol(const std::string& dir, std::vector<AccuracyRow
   // Static points: leave one position out (fit on the other static positions).
   if (stat.size() >= 2) {
     Scores s;
+    Scores by_pf;  // the particle filter's two likelihoods, rows of their own protocol
     ranging::PathLossFit pooled;
     std::vector<Anchor> anchors;
     for (std::size_t i = 0; i < stat.size(); ++i) {
@@ -59,20 +60,24 @@ void position_annotated_protocol(const std::string& dir, std::vector<AccuracyRow
       for (const auto& t : trk) survey.push_back(&t);
       if (site.bounds) {
         const BuiltRadioMap map = survey_map(survey, anchors, site);
-        pf_window_errors(frames, anchors, tag_z, site, nullptr, &s.pf_model);
-        pf_window_errors(frames, anchors, tag_z, site, &map, &s.pf_map);
+        pf_window_errors(frames, anchors, tag_z, site, nullptr, &by_pf.pf_model);
+        pf_window_errors(frames, anchors, tag_z, site, &map, &by_pf.pf_map);
       }
     }
     add_rows(
         "position-annotated-ble-rssi",
-        "static points, path loss fitted leave-one-position-out on the static part, 1 s windows; "
-        "radio map from the static sets at the other positions and the tracks",
+        "static points, path loss fitted leave-one-position-out on the static part, 1 s windows",
         "static points", s, false, rows);
+    add_rows("position-annotated-ble-rssi",
+             "static points, path loss fitted leave-one-position-out on the static part, 1 s windows; "
+             "radio map from the static sets at the other positions and the tracks",
+             "static points", by_pf, false, rows);
   }
   if (trk.empty()) return;
   // Tracks: fit on the whole static part (the dataset's calibration part); without one, leave
   // one track out.
   Scores s;
+  Scores with_map;  // the engine with a radio map, rows of their own protocol
   std::string proto;
   for (std::size_t i = 0; i < trk.size(); ++i) {
     std::vector<Anchor> anchors = anchors_of(site);
@@ -105,13 +110,13 @@ void position_annotated_protocol(const std::string& dir, std::vector<AccuracyRow
     }
     if (site.bounds) {
       engine_errors(trk[i], anchors, site, tag_z, i + 1, fusion::LocalizerConfig::preset(fusion::Mode::kBest),
-                    &s.engine_map, nullptr, &survey);
+                    &with_map.engine_map, nullptr, &survey);
     }
   }
-  if (!s.engine_map.empty()) {
-    proto += "; radio map from the static part and the other tracks (leave-one-track-out)";
-  }
   add_rows("position-annotated-ble-rssi", proto, "tracks", s, true, rows);
+  add_rows("position-annotated-ble-rssi",
+           proto + "; radio map from the static part and the other tracks (leave-one-track-out)", "tracks",
+           with_map, true, rows);
 }
 
 }  // namespace indoorfuse::host::detail
