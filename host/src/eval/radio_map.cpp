@@ -22,6 +22,59 @@ struct Bin {
   double ss = 0;
 };
 
+/// One field's bins on square buckets of side `size`: a kernel cut at that radius visits the
+/// 3 x 3 buckets about a point, so a large survey costs what the bins near each point cost.
+class Buckets {
+ public:
+  Buckets(const std::vector<Bin>& bins, double size) {
+    double x1 = 0, y1 = 0;
+    for (std::size_t i = 0; i < bins.size(); ++i) {
+      x0_ = i == 0 ? bins[i].x : std::min(x0_, bins[i].x);
+      y0_ = i == 0 ? bins[i].y : std::min(y0_, bins[i].y);
+      x1 = i == 0 ? bins[i].x : std::max(x1, bins[i].x);
+      y1 = i == 0 ? bins[i].y : std::max(y1, bins[i].y);
+    }
+    // Buckets no smaller than the cut, and not many more than the bins.
+    size_ = size;
+    const double area = std::max(1.0, (x1 - x0_) * (y1 - y0_));
+    size_ = std::max(size_, std::sqrt(area / static_cast<double>(4 * bins.size() + 16)));
+    cols_ = static_cast<std::int64_t>((x1 - x0_) / size_) + 1;
+    rows_ = static_cast<std::int64_t>((y1 - y0_) / size_) + 1;
+    std::vector<std::uint32_t> count(static_cast<std::size_t>(cols_ * rows_) + 1, 0);
+    for (const Bin& b : bins) ++count[bucket(b.x, b.y) + 1];
+    for (std::size_t k = 1; k < count.size(); ++k) count[k] += count[k - 1];
+    first_ = count;
+    items_.resize(bins.size());
+    for (std::size_t i = 0; i < bins.size(); ++i) items_[count[bucket(bins[i].x, bins[i].y)]++] = static_cast<std::uint32_t>(i);
+  }
+  /// visit(j) for every bin in the buckets about (x, y) (a superset of those within `size`).
+  template <class Visit>
+  void near(double x, double y, Visit&& visit) const {
+    const std::int64_t cx = static_cast<std::int64_t>(std::floor((x - x0_) / size_));
+    const std::int64_t cy = static_cast<std::int64_t>(std::floor((y - y0_) / size_));
+    for (std::int64_t r = std::max<std::int64_t>(0, cy - 1); r <= std::min(rows_ - 1, cy + 1); ++r) {
+      for (std::int64_t c = std::max<std::int64_t>(0, cx - 1); c <= std::min(cols_ - 1, cx + 1); ++c) {
+        const std::size_t k = static_cast<std::size_t>(r * cols_ + c);
+        for (std::uint32_t i = first_[k]; i < first_[k + 1]; ++i) visit(items_[i]);
+      }
+    }
+  }
+
+ private:
+  std::size_t bucket(double x, double y) const {
+    const auto c = std::min(cols_ - 1, static_cast<std::int64_t>((x - x0_) / size_));
+    const auto r = std::min(rows_ - 1, static_cast<std::int64_t>((y - y0_) / size_));
+    return static_cast<std::size_t>(r * cols_ + c);
+  }
+  double x0_ = 0, y0_ = 0, size_ = 1;
+  std::int64_t cols_ = 1, rows_ = 1;
+  std::vector<std::uint32_t> first_, items_;
+};
+
+/// Held-out bins per field in the cross-validation: every bin up to this many, else an even
+/// subsample (each still predicted from all the others).
+constexpr std::size_t kMaxHeldOutBins = 2000;
+
 double path_loss_at(const ranging::PathLossModel& m, double dx, double dy) {
   const double d = std::max(0.1, std::hypot(dx, dy));  // the filter's floor (10 cm)
   return static_cast<double>(m.rssi_at_dbm(static_cast<Real>(d)));
@@ -148,22 +201,27 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
   const std::size_t nh = hs.size(), nl = lambdas.size();
   // sse[f][h][l]: the field's held-out squared error over its readings.
   std::vector<double> sse(fields * nh * nl, 0);
-  std::vector<double> sw(nh), swr(nh);
+  std::vector<double> held_readings(fields, 0), sw(nh), swr(nh);
+  const double h_max = *std::max_element(hs.begin(), hs.end());
   for (std::size_t f = 0; f < fields; ++f) {
     const std::vector<Bin>& fb = bins[f];
-    for (std::size_t i = 0; i < fb.size(); ++i) {
+    const Buckets buckets(fb, 4 * h_max);
+    const std::size_t stride = (fb.size() + kMaxHeldOutBins - 1) / kMaxHeldOutBins;
+    for (std::size_t i = 0; i < fb.size(); i += stride) {
       std::fill(sw.begin(), sw.end(), 0);
       std::fill(swr.begin(), swr.end(), 0);
-      for (std::size_t j = 0; j < fb.size(); ++j) {
-        if (j == i) continue;
+      held_readings[f] += fb[i].n;
+      buckets.near(fb[i].x, fb[i].y, [&](std::size_t j) {
+        if (j == i) return;
         const double d2 =
             (fb[i].x - fb[j].x) * (fb[i].x - fb[j].x) + (fb[i].y - fb[j].y) * (fb[i].y - fb[j].y);
         for (std::size_t k = 0; k < nh; ++k) {
+          if (d2 > 16 * hs[k] * hs[k]) continue;  // the kernels are cut at 4 h
           const double w = fb[j].n * std::exp(-0.5 * d2 / (hs[k] * hs[k]));
           sw[k] += w;
           swr[k] += w * fb[j].mean;
         }
-      }
+      });
       for (std::size_t k = 0; k < nh; ++k) {
         for (std::size_t l = 0; l < nl; ++l) {
           const double pred = swr[k] / (lambdas[l] + sw[k]);
@@ -188,11 +246,11 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
   }
   out.bandwidth_m = hs[best_k];
   out.prior_weight = lambdas[best_l];
-  out.cv_rmse_db = out.readings > 0 ? std::sqrt(best / static_cast<double>(out.readings)) : 0;
+  double held = 0;
+  for (double n : held_readings) held += n;
+  out.cv_rmse_db = held > 0 ? std::sqrt(best / held) : 0;
   for (std::size_t f = 0; f < fields; ++f) {
-    double n = 0;
-    for (const Bin& b : bins[f]) n += b.n;
-    const double mse = sse[(f * nh + best_k) * nl + best_l] / std::max(1.0, n);
+    const double mse = sse[(f * nh + best_k) * nl + best_l] / std::max(1.0, held_readings[f]);
     out.sigma_db.push_back(std::max(1.0, std::sqrt(mse)));
   }
 
@@ -201,18 +259,21 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
   out.nodes.resize(fields * cols * rows);
   for (std::size_t f = 0; f < fields; ++f) {
     const Vec2 a = beacons[out.beacon_of_field[f]];
+    const std::vector<Bin>& fb = bins[f];
+    const Buckets buckets(fb, 4 * h);
     for (std::uint32_t r = 0; r < rows; ++r) {
       const double y = static_cast<double>(lo.y) + cell * r;
       for (std::uint32_t c = 0; c < cols; ++c) {
         const double x = static_cast<double>(lo.x) + cell * c;
         double s = 0, sr = 0;
-        for (const Bin& b : bins[f]) {
+        buckets.near(x, y, [&](std::size_t j) {
+          const Bin& b = fb[j];
           const double d2 = (x - b.x) * (x - b.x) + (y - b.y) * (y - b.y);
-          if (d2 > cut2) continue;
+          if (d2 > cut2) return;
           const double w = b.n * std::exp(-0.5 * d2 / (h * h));
           s += w;
           sr += w * b.mean;
-        }
+        });
         const double correction = lambda + s > 0 ? sr / (lambda + s) : 0;
         out.nodes[(f * rows + r) * cols + c] = static_cast<Real>(
             path_loss_at(out.prior[f], x - static_cast<double>(a.x), y - static_cast<double>(a.y)) +
