@@ -263,14 +263,14 @@ inline void score(const std::vector<Frame>& frames, const std::vector<Anchor>& a
   }
 }
 
-/// Each window weighs a uniform 5,000-particle cloud over the site's bounds once, against each
+/// Each window weighs a uniform 1,000-particle cloud over the site's bounds once, against each
 /// receiver's model (with its height above the tag) or, for a receiver the map has, against the
 /// radio map; the error of the cloud's mean. `map` null: the models alone.
 inline void pf_window_errors(const std::vector<Frame>& frames, const std::vector<Anchor>& anchors, double tag_z,
                              const Site& site, const BuiltRadioMap* map, std::vector<Real>* errors) {
   const Extent extent = extent_of(site);
   if (!extent.known) return;
-  constexpr std::size_t kParticles = 5000;
+  constexpr std::size_t kParticles = 1000;  // 7,203 windows twice: a 20 x 17 m site at 0.6 m spacing
   auto storage = std::make_unique<fusion::ParticleStorage<kParticles>>();
   fusion::ParticleFilterConfig pc = fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter;
   pc.particles = kParticles;

@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "indoorfuse/fusion/particle_filter.hpp"
+#include "indoorfuse/base/fast_math.hpp"
 #include "indoorfuse/host/eval/beacon_fits.hpp"
 
 namespace indoorfuse::host {
@@ -74,6 +75,10 @@ class Buckets {
 /// Held-out bins per field in the cross-validation: every bin up to this many, else an even
 /// subsample (each still predicted from all the others).
 constexpr std::size_t kMaxHeldOutBins = 2000;
+
+/// The kernel's weight at squared distance d2 for 1 / (2 h^2) = k: float precision is plenty
+/// for a weight (the core's polynomial exp, relative error 1e-7; no libm call).
+double kernel(double d2, double k) { return static_cast<double>(fast_exp(static_cast<Real>(-d2 * k))); }
 
 double path_loss_at(const ranging::PathLossModel& m, double dx, double dy) {
   const double d = std::max(0.1, std::hypot(dx, dy));  // the filter's floor (10 cm)
@@ -201,7 +206,11 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
   const std::size_t nh = hs.size(), nl = lambdas.size();
   // sse[f][h][l]: the field's held-out squared error over its readings.
   std::vector<double> sse(fields * nh * nl, 0);
-  std::vector<double> held_readings(fields, 0), sw(nh), swr(nh);
+  std::vector<double> held_readings(fields, 0), sw(nh), swr(nh), inv_2h2(nh), cut2_h(nh);
+  for (std::size_t k = 0; k < nh; ++k) {
+    inv_2h2[k] = 0.5 / (hs[k] * hs[k]);
+    cut2_h[k] = 16 * hs[k] * hs[k];
+  }
   const double h_max = *std::max_element(hs.begin(), hs.end());
   for (std::size_t f = 0; f < fields; ++f) {
     const std::vector<Bin>& fb = bins[f];
@@ -216,8 +225,8 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
         const double d2 =
             (fb[i].x - fb[j].x) * (fb[i].x - fb[j].x) + (fb[i].y - fb[j].y) * (fb[i].y - fb[j].y);
         for (std::size_t k = 0; k < nh; ++k) {
-          if (d2 > 16 * hs[k] * hs[k]) continue;  // the kernels are cut at 4 h
-          const double w = fb[j].n * std::exp(-0.5 * d2 / (hs[k] * hs[k]));
+          if (d2 > cut2_h[k]) continue;  // the kernels are cut at 4 h
+          const double w = fb[j].n * kernel(d2, inv_2h2[k]);
           sw[k] += w;
           swr[k] += w * fb[j].mean;
         }
@@ -270,7 +279,7 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
           const Bin& b = fb[j];
           const double d2 = (x - b.x) * (x - b.x) + (y - b.y) * (y - b.y);
           if (d2 > cut2) return;
-          const double w = b.n * std::exp(-0.5 * d2 / (h * h));
+          const double w = b.n * kernel(d2, 0.5 / (h * h));
           s += w;
           sr += w * b.mean;
         });
