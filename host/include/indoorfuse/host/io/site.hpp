@@ -5,8 +5,9 @@
 // "path_loss_exponent" and "shadowing_sigma_db". Optional "bounds": {"min_x_m", "min_y_m",
 // "max_x_m", "max_y_m"}; optional "walls": [{"x1_m", "y1_m", "x2_m", "y2_m", "attenuation_db"}];
 // optional "rooms": [{"name", "polygon": [[x_m, y_m], ...], "floor"}]; beacons' optional
-// integer "floor" and "position_sigma_m" (the survey's sd, m); optional "floors": [{"id", "name"}].
-// Specified in docs/site-format.md.
+// integer "floor" and "position_sigma_m" (the survey's sd, m); optional "floors": [{"id", "name"}];
+// optional "radio_map": {"points": [{"x_m", "y_m", "rssi": {"<beacon id>": dBm}}], "use", "cell_m",
+// "bandwidth_m", "prior_weight"} (decision 0020). Specified in docs/site-format.md.
 #pragma once
 
 #include <array>
