@@ -120,7 +120,8 @@ Moments moments(const ParticleBuffers& p, std::size_t n, Real x0, Real y0) {
 
 /// A mapped beacon's terms for nb particles: the survey's expectation at each. A radio map is
 /// what the walker's receiver heard where it was surveyed: no floors or heights are applied to
-/// it. Kept out of line, so that the path-loss loops beside it compile as they did without maps.
+/// it. Kept out of line: the path-loss loops beside it are the Cortex-M4F's hot path (what kept
+/// their cost as it was without maps is the readings' order, mapped ones last: update_rssi).
 #if defined(__GNUC__)
 __attribute__((noinline))
 #endif
