@@ -2,7 +2,7 @@
 """Scores candidate `best` settings on the simulator's tuning seeds, as decision 0015 chose.
 
 For each config (a JSON object laid over the `best` preset, as `indoorfuse demo --best-config`
-takes it) runs `indoorfuse demo --seed 7 --runs 24` on the seven walk scenarios and prints, against
+takes it) runs `indoorfuse demo --seed 7 --runs 24` on the eight walk scenarios (museum-visit joined for decision 0021) and prints, against
 the --base config (the preset as it is by default): the geometric mean over the scenarios of `best`'s p75 ratio (below 1 is
 better) and the largest rise of a scenario's fusion gain (best's p75 over the better of pdr and
 lsq). Seeds 7-30 are tuning seeds (docs/decisions/0007-tuning-and-scored-seeds.md); never point
@@ -22,7 +22,7 @@ import os
 import subprocess
 import tempfile
 
-SCENARIOS = ["fc132", "fc132-nimble", "fc112", "hall-12x12", "multi-room", "museum-hall", "museum-hall-misplaced"]
+SCENARIOS = ["fc132", "fc132-nimble", "fc112", "hall-12x12", "multi-room", "museum-hall", "museum-hall-misplaced", "museum-visit"]
 
 
 def run(cli, config, seed, runs):

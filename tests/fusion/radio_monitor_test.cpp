@@ -169,12 +169,36 @@ TEST(RadioMonitor, LearnsAConstantOffsetWhileTheStepsCarryThePosition) {
   EXPECT_FALSE(m.beacon_offset(7, &bias, &sigma));
 }
 
-TEST(RadioMonitor, ShadowingDecorrelationDiscountsAReadingTakenWhereTheLastOneWas) {
-  // With shadowing_corr_m = 2: a beacon's first reading keeps its sigma (plus the offset's
-  // variance); a reading at the same place again gets the cap's inflation; after walking d
-  // metres the inflation is (1 + rho) / (1 - rho) with rho = exp(-d / 2).
+TEST(SharedShadowing, ReadingsAtOneSpotAddUpToAnEquicorrelatedBlock) {
+  // n readings sharing their error with correlation rho carry n / (1 + (n - 1) rho) readings'
+  // worth (the variance of their mean is sigma^2 (1 + (n - 1) rho) / n): the inflations'
+  // inverses, reading by reading, must sum to it.
+  for (const double rho : {0.0, 0.3, 0.67, 1.0}) {
+    double info = 0;
+    for (int n = 1; n <= 40; ++n) {
+      info += 1.0 / static_cast<double>(shared_shadowing_inflation(
+                        static_cast<Real>(n - 1), static_cast<Real>(rho), Real(1e6)));
+      EXPECT_NEAR(info, n / (1 + (n - 1) * rho), 1e-3 * n) << "rho " << rho << ", n " << n;
+    }
+  }
+  // The first reading counts fully, the second as an AR(1) pair's, the cap holds.
+  EXPECT_NEAR(static_cast<double>(shared_shadowing_inflation(0, Real(0.5), 16)), 1.0, 1e-6);
+  EXPECT_NEAR(static_cast<double>(shared_shadowing_inflation(1, Real(0.5), 16)), 3.0, 1e-5);
+  EXPECT_NEAR(static_cast<double>(shared_shadowing_inflation(30, Real(0.5), 16)), 16.0, 1e-6);
+  // A fraction of a reading (one taken a few metres back) costs less than a whole one.
+  EXPECT_LT(shared_shadowing_inflation(Real(0.2), Real(0.5), 16),
+            shared_shadowing_inflation(1, Real(0.5), 16));
+  EXPECT_GT(shared_shadowing_inflation(Real(0.2), Real(0.5), 16), Real(1));
+}
+
+TEST(RadioMonitor, ShadowingDecorrelationDiscountsReadingsTakenWithoutWalking) {
+  // With shadowing_corr_m = 2 and shadowing_repeat_corr = 0.5: a beacon's first reading keeps
+  // its sigma (plus the offset's variance); a second where the first was (no step between)
+  // counts as an AR(1) pair's, (1 + 0.5) / (1 - 0.5) = 3; after 3 m of steps the two earlier
+  // readings count exp(-3 / 2) each. The cloud's own position does not matter, the steps do.
   RadioMonitorConfig cfg;
   cfg.shadowing_corr_m = 2;
+  cfg.shadowing_repeat_corr = Real(0.5);
   cfg.shadowing_max_inflation = 16;
   cfg.bias_walk_db_per_sqrt_s = 0;
   RadioMonitor m(cfg);
@@ -199,19 +223,33 @@ TEST(RadioMonitor, ShadowingDecorrelationDiscountsAReadingTakenWhereTheLastOneWa
   const double first = variance_at(m, 0, {5, 0}, &pb);
   EXPECT_NEAR(first, variance_at(plain, 0, {5, 0}, &pb_plain), 1e-3);
   EXPECT_NEAR(first, 16.0 + static_cast<double>(pb), 1e-3);
-  const double again = variance_at(m, 1, {5, 0}, &pb);
-  EXPECT_NEAR(again, 16.0 * 16 + static_cast<double>(pb), 1e-2);
-  const double rho = std::exp(-3.0 / 2.0);
+  // The cloud moved 1 m (a radio pull), the walker did not.
+  const double again = variance_at(m, 1, {6, 0}, &pb);
+  EXPECT_NEAR(again, 16.0 * 3 + static_cast<double>(pb), 1e-2);
+  m.walked(Real(1.5));
+  m.walked(Real(1.5));
+  const auto block_info = [](double n) { return n < 1 ? n : n / (1 + (n - 1) * 0.5); };
+  const double shared = 2 * std::exp(-3.0 / 2.0);  // the two readings before the steps
+  const double added = block_info(shared + 1) - block_info(shared);
   const double walked = variance_at(m, 2, {8, 0}, &pb);
-  EXPECT_NEAR(walked, 16.0 * (1 + rho) / (1 - rho) + static_cast<double>(pb), 1e-2);
+  EXPECT_NEAR(walked, 16.0 / added + static_cast<double>(pb), 1e-2);
   // Off (the default): the same readings keep their sigma.
   (void)variance_at(plain, 1, {5, 0}, &pb_plain);
   const double plain_walked = variance_at(plain, 2, {8, 0}, &pb_plain);
   EXPECT_NEAR(plain_walked, 16.0 + static_cast<double>(pb_plain), 1e-3);
+  // A reset forgets the walked distance and the readings.
+  m.reset();
+  const double after_reset = variance_at(m, 3, {8, 0}, &pb);
+  EXPECT_NEAR(after_reset, 16.0 + static_cast<double>(pb), 1e-3);
   cfg.shadowing_corr_m = -1;
   EXPECT_EQ(cfg.validate(), Status::kInvalidConfig);
   cfg.shadowing_corr_m = 2;
   cfg.shadowing_max_inflation = Real(0.5);
+  EXPECT_EQ(cfg.validate(), Status::kInvalidConfig);
+  cfg.shadowing_max_inflation = 16;
+  cfg.shadowing_repeat_corr = Real(1.5);
+  EXPECT_EQ(cfg.validate(), Status::kInvalidConfig);
+  cfg.shadowing_repeat_corr = Real(-0.1);
   EXPECT_EQ(cfg.validate(), Status::kInvalidConfig);
 }
 

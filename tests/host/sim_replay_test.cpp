@@ -519,7 +519,7 @@ TEST(Scenario, ShippedScenariosLoadAndBadParametersAreNamed) {
   const std::string dir = std::string(INDOORFUSE_SOURCE_DIR) + "/scenarios";
   for (const char* name : {"fc132", "fc132-nimble", "fc112", "hall-12x12", "multi-room", "office-drift", "two-floor",
                            "tp-b08-sweep", "museum-hall", "museum-hall-misplaced", "museum-hall-misplaced-declared", "museum-hall-phone", "fc132-phone",
-                           "museum-hall-one-moved", "museum-hall-one-moved-declared"}) {
+                           "museum-hall-one-moved", "museum-hall-one-moved-declared", "museum-visit"}) {
     EXPECT_NO_THROW((void)sim::load_scenario(name, dir)) << name;
   }
   const std::string walk =

@@ -131,6 +131,7 @@ const ParticleEstimate& PfBackEnd::refresh_estimate() {
 
 Output PfBackEnd::on_step(const Step& step) {
   if (pf_.predict_step(step.length_m, step.heading_rad) != Status::kOk) return {};
+  monitor_.walked(step.length_m);
   const ParticleEstimate& e = refresh_estimate();
   // After a scan the radio monitor refused, the estimate follows the steps alone until the
   // radio agrees again.

@@ -145,6 +145,12 @@ LocalizerConfig LocalizerConfig::preset(Mode mode) {
       // independent: sigma x 1.5, the scale at which the engine's 2-sigma ellipses hold 86 % of
       // its errors on the fixed-receiver recordings (docs/decisions/0004-likelihood-sigma.md).
       c.radio.likelihood_sigma_scale = Real(1.5);
+      // ... but a walker standing still hears each beacon through the same shadowing scan after
+      // scan, which no constant scale covers: readings taken without a step between share their
+      // error (correlation 0.45), so however long the walker stands, a beacon adds at most about
+      // two readings' worth (docs/decisions/0021-standing-still-readings.md).
+      c.pf.monitor.shadowing_corr_m = Real(0.1);
+      c.pf.monitor.shadowing_repeat_corr = Real(0.45);
       break;
     }
   }

@@ -20,6 +20,14 @@ Real quadratic(const Real (&c)[3][3], const Real (&h)[3]) {
 
 }  // namespace
 
+Real shared_shadowing_inflation(Real m, Real rho0, Real cap) {
+  // info(n) = n / (1 + (n - 1) rho0): the information of n readings sharing an error with
+  // correlation rho0, in readings' worth (n below 1: n).
+  auto info = [rho0](Real n) { return n < 1 ? n : n / (Real(1) + (n - Real(1)) * rho0); };
+  const Real added = info(m + Real(1)) - info(m);
+  return added * cap > Real(1) ? Real(1) / added : cap;
+}
+
 Status RadioMonitorConfig::validate() const {
   if (!is_finite(bias_prior_sigma_db) || !(bias_prior_sigma_db >= 0)) return Status::kInvalidConfig;
   if (!is_finite(bias_walk_db_per_sqrt_s) || !(bias_walk_db_per_sqrt_s >= 0))
@@ -27,6 +35,9 @@ Status RadioMonitorConfig::validate() const {
   if (!is_finite(gate_z) || !(gate_z > 0)) return Status::kInvalidConfig;
   if (!is_finite(shadowing_corr_m) || !(shadowing_corr_m >= 0)) return Status::kInvalidConfig;
   if (!is_finite(shadowing_max_inflation) || !(shadowing_max_inflation >= 1))
+    return Status::kInvalidConfig;
+  if (!is_finite(shadowing_repeat_corr) || !(shadowing_repeat_corr >= 0) ||
+      !(shadowing_repeat_corr <= 1))
     return Status::kInvalidConfig;
   if (!is_finite(anchor_prior_sigma_m) || !(anchor_prior_sigma_m >= 0))
     return Status::kInvalidConfig;
@@ -39,6 +50,7 @@ RadioMonitor::RadioMonitor(const RadioMonitorConfig& config)
 void RadioMonitor::reset() {
   for (Slot& s : slots_) s = Slot{};
   diag_ = RadioMonitorDiagnostics{};
+  walked_m_ = 0;
 }
 
 RadioMonitor::Slot& RadioMonitor::slot_for(std::size_t beacon_index, Timestamp t) {
@@ -98,8 +110,8 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard,
   const Real walk2 = config_.bias_walk_db_per_sqrt_s * config_.bias_walk_db_per_sqrt_s;
   Slot* slot[kMaxHeardBeacons];
   Real innovation[kMaxHeardBeacons], variance[kMaxHeardBeacons];
-  Vec2 slope[kMaxHeardBeacons];  // each reading's dh/dx at the cloud (anchor shifts: H = (1,
-                                 // -slope))
+  Vec2 slope[kMaxHeardBeacons];     // each reading's dh/dx at the cloud (anchor shifts: H = (1,
+                                    // -slope))
   bool shifting[kMaxHeardBeacons];  // its slot learns the anchor's shift at this reading
   const std::size_t m = heard.size();
   for (std::size_t j = 0; j < m; ++j) {
@@ -191,19 +203,19 @@ Status RadioMonitor::assess(Timestamp t, Span<const BeaconRssi> heard,
       }
       Real sigma2 = heard[j].model.shadowing_sigma_db * heard[j].model.shadowing_sigma_db;
       if (config_.shadowing_corr_m > 0) {
-        // The shadowing this reading shares with the beacon's last one used (none for its first).
-        Real inflation = 1;
-        if (s.has_used_at) {
-          const Real moved = std::sqrt((mean_m.x - s.used_at_m.x) * (mean_m.x - s.used_at_m.x) +
-                                       (mean_m.y - s.used_at_m.y) * (mean_m.y - s.used_at_m.y));
-          const Real rho = std::exp(-moved / config_.shadowing_corr_m);
-          const Real cap = config_.shadowing_max_inflation;
-          inflation = rho < Real(1) ? (Real(1) + rho) / (Real(1) - rho) : cap;
-          if (inflation > cap) inflation = cap;
+        // The shadowing this reading shares with the beacon's readings used nearby (none for
+        // its first).
+        Real shared = 0;
+        if (s.has_used) {
+          const Real walked = walked_m_ - s.used_walked_m;
+          shared = s.shared_readings *
+                   std::exp(-(walked > 0 ? walked : Real(0)) / config_.shadowing_corr_m);
         }
-        sigma2 *= inflation;
-        s.has_used_at = true;
-        s.used_at_m = mean_m;
+        sigma2 *= shared_shadowing_inflation(shared, config_.shadowing_repeat_corr,
+                                             config_.shadowing_max_inflation);
+        s.has_used = true;
+        s.used_walked_m = walked_m_;
+        s.shared_readings = shared + 1;
       }
       adjusted[j].rssi_dbm = heard[j].rssi_dbm - s.bias_db;
       if (shifting[j]) {

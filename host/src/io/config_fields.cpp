@@ -403,9 +403,13 @@ std::vector<ConfigField> make_fields() {
   f.push_back(real("rooms", "min_probability", "... and holds at least this probability.",
                    [](C& c) -> Real& { return c.rooms.min_probability; }));
   f.push_back(real("radio", "shadowing_corr_m",
-                   "Shadowing decorrelation distance while walking [m]: a reading repeating its beacon's last "
-                   "one's shadowing counts as less (0: off).",
+                   "Shadowing decorrelation distance while walking [m]: readings of a beacon taken near each "
+                   "other share their shadowing and count as less than independent ones (0: off).",
                    [](C& c) -> Real& { return c.pf.monitor.shadowing_corr_m; }));
+  f.push_back(real("radio", "shadowing_repeat_corr",
+                   "Correlation of two readings of a beacon taken at the same spot, the shadowing's share of "
+                   "their error (with shadowing_corr_m; 1: all of it).",
+                   [](C& c) -> Real& { return c.pf.monitor.shadowing_repeat_corr; }));
   f.push_back(real("radio", "shadowing_max_inflation", "The most that decorrelation scales a reading's variance by.",
                    [](C& c) -> Real& { return c.pf.monitor.shadowing_max_inflation; }));
   f.push_back(real("radio", "anchor_prior_sigma_m",

@@ -143,6 +143,7 @@ void visit_config(LocalizerConfig& c, V& v) {
   v.real("floors.beacon_loss_extra_db", 0, c.floors.beacon_loss_extra_db);
   v.real("radio.shadowing_max_inflation", 0, c.pf.monitor.shadowing_max_inflation);
   v.real("radio.anchor_prior_sigma_m", 0, c.pf.monitor.anchor_prior_sigma_m);
+  v.real("radio.shadowing_repeat_corr", 0, c.pf.monitor.shadowing_repeat_corr);
   v.flag("walkable.walls", 0, c.walkable.walls);
   v.real("walkable.wall_margin_m", 0, c.walkable.wall_margin_m);
   v.real("walkable.room_snap_m", 0, c.walkable.room_snap_m);

@@ -54,11 +54,19 @@ struct RadioMonitorConfig {
   Real bias_prior_sigma_db = Real(6);         ///< Offset prior of a newly heard beacon.
   Real bias_walk_db_per_sqrt_s = Real(0.05);  ///< Random walk of each offset.
   Real gate_z = Real(3.09);  ///< Scan gate: chi-square quantile at this z (99.9 %).
-  /// Shadowing decorrelation distance (m) for readings taken while walking; 0: off. A reading
-  /// whose beacon was last used d metres back repeats its shadowing with rho = exp(-d / this),
-  /// so its sigma^2 is scaled by (1 + rho) / (1 - rho) (an AR(1) sequence's effective sample
-  /// size), at most shadowing_max_inflation.
+  /// Shadowing decorrelation distance (m of walking) for readings taken while the steps carry
+  /// the position; 0: off. Two readings of a beacon taken d metres of walking apart share their
+  /// error with correlation shadowing_repeat_corr * exp(-d / this) (decision 0021). Each slot
+  /// counts the readings used where the walker is (the count decays by exp(-d / this) as the
+  /// steps add up); a new reading among m such readings adds what one reading of an
+  /// equicorrelated block adds, info(m + 1) - info(m) with info(n) = n / (1 + (n - 1) rho0)
+  /// (linear below one reading), and its sigma^2 is scaled by the inverse, at most
+  /// shadowing_max_inflation. A walker standing still thus gathers at most about 1 / rho0
+  /// readings' worth from a beacon, however long it stands.
   Real shadowing_corr_m = 0;
+  /// rho0: the correlation of two readings taken at the same spot (the shadowing's share of a
+  /// reading's error; the rest, fading and receiver noise, is fresh in every reading); in [0, 1].
+  Real shadowing_repeat_corr = Real(1);
   Real shadowing_max_inflation = Real(16);
   /// Prior sd (m, per axis) of each beacon's mapped position; 0: the map is taken as exact.
   /// A beacon that declares its own (BeaconInfo::position_sigma_m >= 0, the site file's
@@ -71,6 +79,12 @@ struct RadioMonitorConfig {
 
   [[nodiscard]] Status validate() const;
 };
+
+/// The factor on a reading's sigma^2 when m readings (a real count, decayed with distance) of
+/// its beacon already share its shadowing with correlation rho0: 1 / (info(m + 1) - info(m)),
+/// info(n) = n / (1 + (n - 1) rho0) (n for n < 1), at most cap (RadioMonitorConfig::
+/// shadowing_corr_m). 1 for m = 0, (1 + rho0) / (1 - rho0) for m = 1, the cap for rho0 = 1.
+Real shared_shadowing_inflation(Real m, Real rho0, Real cap);
 
 /// What the monitor concluded about one scan.
 struct RadioAssessment {
@@ -120,6 +134,9 @@ class RadioMonitor {
   bool beacon_shift(std::size_t beacon_index, Vec2* shift_m) const;
 
   const RadioMonitorDiagnostics& diagnostics() const { return diag_; }
+  /// The steps walked since the last call, in metres (the back end calls it at every step):
+  /// the distance shadowing decorrelates with (shadowing_corr_m).
+  void walked(Real metres) { walked_m_ += metres; }
   void reset();
 
  private:
@@ -133,8 +150,11 @@ class RadioMonitor {
     /// Covariance of (offset dB, shift x m, shift y m); only cov[0][0], the offset's variance,
     /// is used when the map is taken as exact.
     Real cov[3][3] = {};
-    bool has_used_at = false;  ///< used_at holds where its last reading was used.
-    Vec2 used_at_m;
+    bool has_used = false;  ///< used_walked_m holds the odometer at its last reading used.
+    Real used_walked_m = 0;
+    /// Readings of the beacon used where the walker is, each discounted by exp(-d /
+    /// shadowing_corr_m) for the distance d walked since it was taken.
+    Real shared_readings = 0;
   };
   Slot& slot_for(std::size_t beacon_index, Timestamp t);
 
@@ -144,6 +164,9 @@ class RadioMonitor {
   const RadioMap* map_ = nullptr;
   Slot slots_[kMaxHeardBeacons];
   RadioMonitorDiagnostics diag_;
+  /// The steps' summed lengths since the reset (walked()). Float: at a metre per step its
+  /// spacing stays under a millimetre for the first 8 km.
+  Real walked_m_ = 0;
 };
 
 }  // namespace indoorfuse::fusion

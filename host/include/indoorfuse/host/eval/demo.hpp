@@ -25,8 +25,9 @@ struct DemoFigure {
 };
 
 struct DemoOptions {
-  std::vector<std::string> scenarios = {"fc132",      "fc132-nimble", "fc112", "hall-12x12", "multi-room",
-                                        "museum-hall", "museum-hall-misplaced"};
+  std::vector<std::string> scenarios = {"fc132",       "fc132-nimble",          "fc112",       "hall-12x12",
+                                        "multi-room",  "museum-hall",           "museum-hall-misplaced",
+                                        "museum-visit"};
   int runs = 6;  ///< Seeded runs per scenario (seeds first_seed .. + runs - 1).
   std::uint64_t first_seed = 2001;  ///< Scored seeds start here (docs/decisions/).
   std::string scenario_dir;
