@@ -7,8 +7,8 @@
 #include <string>
 #include <unordered_map>
 
-#include "indoorfuse/fusion/particle_filter.hpp"
 #include "indoorfuse/base/fast_math.hpp"
+#include "indoorfuse/fusion/particle_filter.hpp"
 #include "indoorfuse/host/eval/beacon_fits.hpp"
 
 namespace indoorfuse::host {
@@ -46,15 +46,18 @@ class Buckets {
     for (std::size_t k = 1; k < count.size(); ++k) count[k] += count[k - 1];
     first_ = count;
     items_.resize(bins.size());
-    for (std::size_t i = 0; i < bins.size(); ++i) items_[count[bucket(bins[i].x, bins[i].y)]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < bins.size(); ++i)
+      items_[count[bucket(bins[i].x, bins[i].y)]++] = static_cast<std::uint32_t>(i);
   }
   /// visit(j) for every bin in the buckets about (x, y) (a superset of those within `size`).
   template <class Visit>
   void near(double x, double y, Visit&& visit) const {
     const std::int64_t cx = static_cast<std::int64_t>(std::floor((x - x0_) / size_));
     const std::int64_t cy = static_cast<std::int64_t>(std::floor((y - y0_) / size_));
-    for (std::int64_t r = std::max<std::int64_t>(0, cy - 1); r <= std::min(rows_ - 1, cy + 1); ++r) {
-      for (std::int64_t c = std::max<std::int64_t>(0, cx - 1); c <= std::min(cols_ - 1, cx + 1); ++c) {
+    for (std::int64_t r = std::max<std::int64_t>(0, cy - 1); r <= std::min(rows_ - 1, cy + 1);
+         ++r) {
+      for (std::int64_t c = std::max<std::int64_t>(0, cx - 1); c <= std::min(cols_ - 1, cx + 1);
+           ++c) {
         const std::size_t k = static_cast<std::size_t>(r * cols_ + c);
         for (std::uint32_t i = first_[k]; i < first_[k + 1]; ++i) visit(items_[i]);
       }
@@ -78,7 +81,9 @@ constexpr std::size_t kMaxHeldOutBins = 2000;
 
 /// The kernel's weight at squared distance d2 for 1 / (2 h^2) = k: float precision is plenty
 /// for a weight (the core's polynomial exp, relative error 1e-7; no libm call).
-double kernel(double d2, double k) { return static_cast<double>(fast_exp(static_cast<Real>(-d2 * k))); }
+double kernel(double d2, double k) {
+  return static_cast<double>(fast_exp(static_cast<Real>(-d2 * k)));
+}
 
 double path_loss_at(const ranging::PathLossModel& m, double dx, double dy) {
   const double d = std::max(0.1, std::hypot(dx, dy));  // the filter's floor (10 cm)
@@ -135,7 +140,12 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
     samples.push_back(
         {r.beacon, {static_cast<Real>(std::max(0.5, d)), static_cast<Real>(r.rssi_dbm)}});
   }
-  const BeaconFits fits = fit_beacons(samples, beacons.size(), BeaconFitRule{});
+  // Fitted only when some surveyed beacon has no calibration (the fits are used for those alone).
+  bool needs_fit = false;
+  for (std::size_t b = 0; b < beacons.size(); ++b)
+    needs_fit = needs_fit || (count[b] > 0 && !models[b]);
+  const BeaconFits fits =
+      needs_fit ? fit_beacons(samples, beacons.size(), BeaconFitRule{}) : BeaconFits{};
 
   BuiltRadioMap out;
   out.field_of_beacon.assign(beacons.size(), -1);
@@ -143,7 +153,7 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
     if (count[b] < options.min_readings) continue;
     out.field_of_beacon[b] = static_cast<std::int32_t>(out.beacon_of_field.size());
     out.beacon_of_field.push_back(b);
-    out.prior.push_back(models[b] ? *models[b] : fits.models[b]);
+    out.prior.push_back(models[b] ? *models[b] : fits.models.at(b));
   }
   const std::size_t fields = out.beacon_of_field.size();
   if (fields > static_cast<std::size_t>(fusion::kMaxRadioMapField) + 1) {
@@ -316,14 +326,16 @@ SurveyFromLog survey_from_log(const EventLog& log, const Site& site, double max_
       continue;
     }
     while (k + 1 < truth.size() && truth[k + 1]->t_s <= e.t_s) ++k;
-    if (truth.empty() || truth[k]->t_s > e.t_s || k + 1 >= truth.size() || truth[k + 1]->t_s - truth[k]->t_s > max_gap_s) {
+    if (truth.empty() || truth[k]->t_s > e.t_s || k + 1 >= truth.size() ||
+        truth[k + 1]->t_s - truth[k]->t_s > max_gap_s) {
       ++out.without_truth;
       continue;
     }
     const LogEvent& a = *truth[k];
     const LogEvent& b = *truth[k + 1];
     const double f = b.t_s > a.t_s ? (e.t_s - a.t_s) / (b.t_s - a.t_s) : 0;
-    out.points.push_back({a.v[0] + f * (b.v[0] - a.v[0]), a.v[1] + f * (b.v[1] - a.v[1]), {{it->second, e.v[0]}}});
+    out.points.push_back(
+        {a.v[0] + f * (b.v[0] - a.v[0]), a.v[1] + f * (b.v[1] - a.v[1]), {{it->second, e.v[0]}}});
   }
   return out;
 }
