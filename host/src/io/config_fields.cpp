@@ -403,8 +403,9 @@ std::vector<ConfigField> make_fields() {
   f.push_back(real("rooms", "min_probability", "... and holds at least this probability.",
                    [](C& c) -> Real& { return c.rooms.min_probability; }));
   f.push_back(real("radio", "shadowing_corr_m",
-                   "Shadowing decorrelation distance while walking [m]: readings of a beacon taken near each "
-                   "other share their shadowing and count as less than independent ones (0: off).",
+                   "Shadowing decorrelation distance in metres walked (the steps' lengths): readings of a beacon "
+                   "taken within it of each other share their shadowing and count as less than independent "
+                   "ones (0: off).",
                    [](C& c) -> Real& { return c.pf.monitor.shadowing_corr_m; }));
   f.push_back(real("radio", "shadowing_repeat_corr",
                    "Correlation of two readings of a beacon taken at the same spot, the shadowing's share of "

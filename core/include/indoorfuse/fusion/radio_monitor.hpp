@@ -83,7 +83,8 @@ struct RadioMonitorConfig {
 /// The factor on a reading's sigma^2 when m readings (a real count, decayed with distance) of
 /// its beacon already share its shadowing with correlation rho0: 1 / (info(m + 1) - info(m)),
 /// info(n) = n / (1 + (n - 1) rho0) (n for n < 1), at most cap (RadioMonitorConfig::
-/// shadowing_corr_m). 1 for m = 0, (1 + rho0) / (1 - rho0) for m = 1, the cap for rho0 = 1.
+/// shadowing_max_inflation). 1 for m = 0, (1 + rho0) / (1 - rho0) for m = 1, the cap for
+/// rho0 = 1 and m >= 1.
 Real shared_shadowing_inflation(Real m, Real rho0, Real cap);
 
 /// What the monitor concluded about one scan.
