@@ -82,7 +82,7 @@ BuiltRadioMap build_radio_map(const std::vector<Vec2>& beacons,
 /// advert of a site beacon at the truth position interpolated to its time. Adverts before the
 /// first or after the last truth_pos, or between two more than `max_gap_s` apart (nobody knows
 /// where the receiver was), are left out; so are adverts of beacons the site does not have
-/// (counted in *unknown when given).
+/// (counted in unknown_beacon).
 struct SurveyFromLog {
   std::vector<SiteSurveyPoint> points;
   std::size_t unknown_beacon = 0;  ///< Adverts of ids the site has not.
