@@ -115,10 +115,7 @@ int run_site(const SiteOptions& opt) {
         std::memcpy(beacons[i].id, id.data(), id.size());
         beacons[i].info = engine_site.info().beacons[i];
       }
-      bool floors = false;
-      for (const fusion::SiteImageBeacon& b : beacons) floors = floors || b.info.floor != 0;
-      std::vector<std::uint8_t> bytes(
-          fusion::site_image_size(h.beacons, fusion::site_image_config_entries(), h.walls, floors));
+      std::vector<std::uint8_t> bytes(fusion::site_image_size_for(h, beacons.data()));
       std::size_t written = 0;
       const Status st = fusion::encode_site_image(h, beacons.data(), bytes.data(), bytes.size(), &written, walls.data());
       if (st != Status::kOk) throw host::InputError(opt.compile, 0, std::string("cannot encode the site: ") + to_string(st));
@@ -174,6 +171,7 @@ int run_site(const SiteOptions& opt) {
                               {"path_loss_exponent", b.info.model.exponent},
                               {"shadowing_sigma_db", b.info.model.shadowing_sigma_db}});
       if (h.has_floors) j["beacons"].back()["floor"] = b.info.floor;
+      if (b.info.position_sigma_m >= 0) j["beacons"].back()["position_sigma_m"] = b.info.position_sigma_m;
     }
     if (opt.json) {
       std::cout << host::json_text(j) << "\n";

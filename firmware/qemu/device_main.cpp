@@ -190,11 +190,12 @@ fusion::Event to_event(const device::EmbeddedEvent& ev) {
 /// (little-endian bytes, binary32 bits and the config entries on this FPU and ABI).
 void site_image_check() {
   static fusion::SiteImageBeacon beacons[3];
-  static std::uint8_t bytes[fusion::site_image_size(3, 160)];
+  static std::uint8_t bytes[fusion::site_image_size(3, 160, 0, false, true)];
   for (int i = 0; i < 3; ++i) {
     beacons[i].id[0] = static_cast<char>('a' + i);
     beacons[i].info = {{Real(1.5) * static_cast<Real>(i), Real(2)}, {Real(-60), Real(1.9), Real(4)}, Real(2.2)};
   }
+  beacons[1].info.position_sigma_m = Real(6);  // placed from a floor plan: a version 4 image
   fusion::SiteImageHeader h;
   h.beacons = 3;
   h.config = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
@@ -209,6 +210,8 @@ void site_image_check() {
   CHECK(got.config.pf.filter.particles == 1234 && got.config.inertial.steps.detector.weinberg_kappa == Real(0.47));
   CHECK(got.config.mode == fusion::Mode::kBest && got.unknown_entries == 0);
   CHECK(back[2].info.position_m.x == Real(3) && back[1].id[0] == 'b' && back[0].info.height_m == Real(2.2));
+  CHECK(bytes[4] == fusion::kSiteImageVersionPriors && back[1].info.position_sigma_m == Real(6) &&
+        back[0].info.position_sigma_m < 0);
   bytes[n / 2] ^= 0x10;
   CHECK(fusion::decode_site_image(bytes, n, &got, back, 3) != Status::kOk);
 }

@@ -877,6 +877,24 @@ TEST(Cli, AMultiFloorSiteCompilesWithItsBeaconsFloors) {
   EXPECT_EQ(j["beacons"][2]["floor"], -1);
 }
 
+TEST(Cli, ASiteWhoseBeaconsDeclareTheirPositionPriorsCompilesWithThem) {
+  // Decision 0019's per-beacon prior reaches the receiver: "b" was placed from a floor plan, "c"
+  // was taped; "a" says nothing (the config's prior).
+  const std::string site = write_temp("priors_site.json", R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0},
+    {"id": "b", "x_m": 4, "y_m": 0, "position_sigma_m": 6}, {"id": "c", "x_m": 0, "y_m": 4, "position_sigma_m": 0}]})");
+  const std::string bin = indoorfuse::test::temp_dir() + "priors_site.bin";
+  std::filesystem::remove(bin);
+  Result r = run_cli("site --compile " + site + " --out " + bin);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = run_cli_stdout("site --inspect " + bin + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["beacons"].size(), 3u);
+  EXPECT_FALSE(j["beacons"][0].contains("position_sigma_m"));
+  EXPECT_EQ(j["beacons"][1]["position_sigma_m"], 6.0);
+  EXPECT_EQ(j["beacons"][2]["position_sigma_m"], 0.0);
+}
+
 TEST(Cli, BenchSpeedReportsMrptBothWaysOrNeither) {
   // The MRPT comparison is there in both numerics (as shipped, and MRPT's framework with
   // indoorfuse's numerics) when the build found libmrpt-dev, and null in both without it.

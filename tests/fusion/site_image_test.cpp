@@ -227,3 +227,65 @@ TEST(SiteImage, BeaconsFloorsMakeAVersionThreeImageThatRoundTrips) {
 
 }  // namespace
 }  // namespace indoorfuse::fusion
+
+namespace indoorfuse::fusion {
+namespace {
+
+TEST(SiteImage, BeaconsPositionPriorsMakeAVersionFourImageThatRoundTrips) {
+  auto b = three();
+  b[0].info.position_sigma_m = Real(8);  // placed from a floor plan
+  b[2].info.position_sigma_m = 0;        // taped: exact
+  b[2].info.floor = 1;
+  SiteImageHeader hdr = header();
+  std::vector<std::uint8_t> bytes(site_image_size_for(hdr, b.data()));
+  EXPECT_EQ(bytes.size(), site_image_size(3, site_image_config_entries(), 0, true, true));
+  std::size_t n = 0;
+  ASSERT_EQ(encode_site_image(hdr, b.data(), bytes.data(), bytes.size(), &n), Status::kOk);
+  ASSERT_EQ(n, bytes.size());
+  EXPECT_EQ(bytes[4], kSiteImageVersionPriors);
+  EXPECT_EQ(bytes[8], 1 | 4 | 8);  // bounds, floors and priors
+  SiteImageHeader h;
+  SiteImageBeacon out[3];
+  ASSERT_EQ(decode_site_image(bytes.data(), n, &h, out, 3), Status::kOk);
+  EXPECT_EQ(out[0].info.position_sigma_m, Real(8));
+  EXPECT_EQ(out[1].info.position_sigma_m, Real(-1));  // the config's
+  EXPECT_EQ(out[2].info.position_sigma_m, 0);
+  EXPECT_EQ(out[2].info.floor, 1);
+  EXPECT_EQ(dump(h.config), dump(hdr.config));
+  // Without floors the same version, the floors block left out.
+  b[2].info.floor = 0;
+  std::vector<std::uint8_t> flat(site_image_size_for(hdr, b.data()));
+  EXPECT_EQ(flat.size(), site_image_size(3, site_image_config_entries(), 0, false, true));
+  ASSERT_EQ(encode_site_image(hdr, b.data(), flat.data(), flat.size(), &n), Status::kOk);
+  EXPECT_EQ(flat[4], kSiteImageVersionPriors);
+  EXPECT_EQ(flat[8], 1 | 8);
+  ASSERT_EQ(decode_site_image(flat.data(), n, &h, out, 3), Status::kOk);
+  EXPECT_EQ(out[0].info.position_sigma_m, Real(8));
+  EXPECT_EQ(out[2].info.floor, 0);
+  // The priors' flag without their version, their version without the flag, an unknown flag
+  // and a non-finite prior are refused (the CRC made right, so the check is the flags').
+  auto with_crc = [](std::vector<std::uint8_t> v) {
+    const std::uint32_t c = crc32(v.data(), v.size() - 4);
+    for (int k = 0; k < 4; ++k) v[v.size() - 4 + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(c >> (8 * k));
+    return v;
+  };
+  std::vector<std::uint8_t> bad = flat;
+  bad[4] = kSiteImageVersionFloors;
+  bad = with_crc(bad);
+  EXPECT_EQ(decode_site_image(bad.data(), n, &h, out, 3), Status::kInvalidArgument);
+  bad = flat;
+  bad[8] = 1;
+  bad = with_crc(bad);
+  EXPECT_EQ(decode_site_image(bad.data(), n, &h, out, 3), Status::kInvalidArgument);
+  bad = flat;
+  bad[8] = 1 | 8 | 16;
+  bad = with_crc(bad);
+  EXPECT_EQ(decode_site_image(bad.data(), n, &h, out, 3), Status::kInvalidArgument);
+  b[1].info.position_sigma_m = kRealInfinity;
+  EXPECT_EQ(encode_site_image(hdr, b.data(), flat.data(), flat.size(), &n), Status::kNonFiniteInput);
+  // A site whose beacons declare nothing keeps its old version.
+  EXPECT_EQ(encoded()[4], kSiteImageVersion);
+}
+
+}  // namespace
+}  // namespace indoorfuse::fusion

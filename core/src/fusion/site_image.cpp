@@ -179,28 +179,52 @@ std::uint32_t crc32(const std::uint8_t* data, std::size_t size) {
   return c ^ 0xFFFFFFFFu;
 }
 
+namespace {
+/// Whether the beacons need the floors block (a beacon off floor 0) and the priors block (a
+/// beacon declaring its position prior).
+void optional_blocks(const SiteImageBeacon* beacons, std::size_t n, bool* floors, bool* priors) {
+  *floors = false;
+  *priors = false;
+  for (std::size_t i = 0; beacons != nullptr && i < n; ++i) {
+    *floors = *floors || beacons[i].info.floor != 0;
+    *priors = *priors || beacons[i].info.position_sigma_m >= 0;
+  }
+}
+}  // namespace
+
+std::size_t site_image_size_for(const SiteImageHeader& h, const SiteImageBeacon* beacons) {
+  bool floors = false, priors = false;
+  optional_blocks(beacons, h.beacons, &floors, &priors);
+  return site_image_size(h.beacons, site_image_config_entries(), h.walls, floors, priors);
+}
+
 Status encode_site_image(const SiteImageHeader& h, const SiteImageBeacon* beacons, std::uint8_t* out,
                          std::size_t capacity, std::size_t* written, const WallSegment* walls) {
   if (h.beacons > 0xFFFF || (h.beacons > 0 && !beacons) || !out || !written) return Status::kInvalidArgument;
   if (h.walls > 0xFFFFFFFFu || (h.walls > 0 && !walls)) return Status::kInvalidArgument;
   const std::size_t entries = site_image_config_entries();
-  bool floors = false;
   for (std::size_t i = 0; i < h.beacons; ++i) {
     if (beacons[i].info.floor < -128 || beacons[i].info.floor > 127) return Status::kInvalidArgument;
-    floors = floors || beacons[i].info.floor != 0;
+    if (!finite(beacons[i].info.position_sigma_m)) return Status::kNonFiniteInput;
   }
-  const std::size_t size = site_image_size(h.beacons, entries, h.walls, floors);
+  bool floors = false, priors = false;
+  optional_blocks(beacons, h.beacons, &floors, &priors);
+  const std::size_t size = site_image_size(h.beacons, entries, h.walls, floors, priors);
   if (capacity < size) return Status::kCapacityExceeded;
   if (!finite(h.bounds_min_m.x) || !finite(h.bounds_min_m.y) || !finite(h.bounds_max_m.x) || !finite(h.bounds_max_m.y)) {
     return Status::kNonFiniteInput;
   }
   std::memset(out, 0, size);
   std::memcpy(out, "IFSI", 4);
-  // Without walls or floors the image is version 1, which every reader so far reads; with walls
-  // and no floors version 2, which readers since the walls read.
-  put_u16(out + 4, floors ? kSiteImageVersionFloors : h.walls > 0 ? kSiteImageVersionWalls : kSiteImageVersion);
+  // The oldest version that holds the site, so that older readers read what they can: 1 without
+  // walls, floors or priors; 2 with walls; 3 with floors; 4 with priors.
+  put_u16(out + 4, priors   ? kSiteImageVersionPriors
+                   : floors ? kSiteImageVersionFloors
+                   : h.walls > 0 ? kSiteImageVersionWalls
+                                 : kSiteImageVersion);
   put_u16(out + 6, static_cast<std::uint16_t>(h.beacons));
-  out[8] = static_cast<std::uint8_t>((h.has_bounds ? 1 : 0) | (h.walls > 0 ? 2 : 0) | (floors ? 4 : 0));
+  out[8] = static_cast<std::uint8_t>((h.has_bounds ? 1 : 0) | (h.walls > 0 ? 2 : 0) | (floors ? 4 : 0) |
+                                     (priors ? 8 : 0));
   put_u16(out + 10, static_cast<std::uint16_t>(entries));
   put_u32(out + 12, static_cast<std::uint32_t>(h.walls));
   put_f32(out + 24, h.bounds_min_m.x);
@@ -231,7 +255,13 @@ Status encode_site_image(const SiteImageHeader& h, const SiteImageBeacon* beacon
   for (std::size_t i = 0; floors && i < h.beacons; ++i) {
     floor_bytes[i] = static_cast<std::uint8_t>(static_cast<std::int8_t>(beacons[i].info.floor));
   }
-  Writer w{floor_bytes + (floors ? (h.beacons + 3) / 4 * 4 : 0)};
+  std::uint8_t* const prior_bytes = floor_bytes + (floors ? (h.beacons + 3) / 4 * 4 : 0);
+  for (std::size_t i = 0; priors && i < h.beacons; ++i) {
+    // Below 0 all mean "the config's": written as -1.
+    const Real sigma = beacons[i].info.position_sigma_m;
+    put_f32(prior_bytes + 4 * i, sigma >= 0 ? sigma : Real(-1));
+  }
+  Writer w{prior_bytes + (priors ? h.beacons * 4 : 0)};
   LocalizerConfig config = h.config;
   visit_config(config, w);
   put_u32(out + size - 4, crc32(out, size - 4));
@@ -243,16 +273,18 @@ Status decode_site_image(const std::uint8_t* data, std::size_t size, SiteImageHe
                          std::size_t capacity, WallSegment* walls, std::size_t wall_capacity) {
   if (!data || !h || size < site_image_size(0, 0) || std::memcmp(data, "IFSI", 4) != 0) return Status::kInvalidArgument;
   const std::uint16_t version = get_u16(data + 4);
-  if (version != kSiteImageVersion && version != kSiteImageVersionWalls && version != kSiteImageVersionFloors) {
-    return Status::kInvalidArgument;
-  }
+  if (version < kSiteImageVersion || version > kSiteImageVersionPriors) return Status::kInvalidArgument;
   const std::size_t n = get_u16(data + 6);
   const std::size_t entries = get_u16(data + 10);
   const std::size_t n_walls = version >= kSiteImageVersionWalls ? get_u32(data + 12) : 0;
   const bool floors = (data[8] & 4) != 0;
+  const bool priors = (data[8] & 8) != 0;
+  if ((data[8] & 0xF0) != 0) return Status::kInvalidArgument;
   if (((data[8] & 2) != 0) != (n_walls > 0)) return Status::kInvalidArgument;
-  if (floors != (version == kSiteImageVersionFloors)) return Status::kInvalidArgument;
-  if (n_walls > (size / kSiteImageWallBytes) || size != site_image_size(n, entries, n_walls, floors)) {
+  // Each version is the oldest that holds what its flags say (as encode writes it).
+  if (priors != (version == kSiteImageVersionPriors)) return Status::kInvalidArgument;
+  if (!priors && floors != (version == kSiteImageVersionFloors)) return Status::kInvalidArgument;
+  if (n_walls > (size / kSiteImageWallBytes) || size != site_image_size(n, entries, n_walls, floors, priors)) {
     return Status::kInvalidArgument;
   }
   if (crc32(data, size - 4) != get_u32(data + size - 4)) return Status::kInvalidArgument;
@@ -266,7 +298,8 @@ Status decode_site_image(const std::uint8_t* data, std::size_t size, SiteImageHe
   const std::uint8_t* const wall_bytes = data + kSiteImageHeaderBytes + n * kSiteImageBeaconBytes;
   const std::uint8_t* const floor_bytes = wall_bytes + n_walls * kSiteImageWallBytes;
   // The config: the preset of its mode, then every entry this build knows.
-  Reader r{floor_bytes + (floors ? (n + 3) / 4 * 4 : 0), entries};
+  const std::uint8_t* const prior_bytes = floor_bytes + (floors ? (n + 3) / 4 * 4 : 0);
+  Reader r{prior_bytes + (priors ? n * 4 : 0), entries};
   std::uint64_t mode = 0;
   if (!r.find("mode", 0, kEnum, &mode) || mode > static_cast<std::uint64_t>(Mode::kBest)) return Status::kInvalidConfig;
   out.config = LocalizerConfig::preset(static_cast<Mode>(mode));
@@ -295,6 +328,10 @@ Status decode_site_image(const std::uint8_t* data, std::size_t size, SiteImageHe
     b.info.height_m = v[2];
     b.info.model = {v[3], v[4], v[5]};
     b.info.floor = floors ? static_cast<std::int8_t>(floor_bytes[i]) : 0;
+    if (priors) {
+      b.info.position_sigma_m = get_f32(prior_bytes + 4 * i);
+      if (!finite(b.info.position_sigma_m)) return Status::kNonFiniteInput;
+    }
     if (b.info.model.validate() != Status::kOk) return Status::kInvalidConfig;
     beacons[i] = b;
   }

@@ -142,7 +142,7 @@ BootSite load_site() {
   static fusion::SiteImageBeacon image_beacons[kMaxSiteBeacons];
   static fusion::BeaconInfo infos[kMaxSiteBeacons];
   static const char* ids[kMaxSiteBeacons];
-  static std::uint8_t bytes[fusion::site_image_size(kMaxSiteBeacons, 256, 256, true)];
+  static std::uint8_t bytes[fusion::site_image_size(kMaxSiteBeacons, 256, 256, true, true)];
   BootSite out;
   File f = SD.open("/site.bin", FILE_READ);
   if (f) {

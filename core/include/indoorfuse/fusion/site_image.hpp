@@ -2,15 +2,18 @@
 // from its SD card at boot, without heap or a JSON parser. Written by `indoorfuse site --compile`.
 //
 // Layout, little-endian, IEEE-754 binary32 reals (docs/embedded.md):
-//   header, 40 bytes: "IFSI", u16 version (1; 2 with walls; 3 with beacons' floors), u16 beacon
-//     count, u8 flags (bit 0: bounds, bit 1: walls, bit 2: floors), u8 0, u16 config entry
-//     count, u32 wall count (versions 2 and 3; 0 in version 1), 8 bytes 0, f32 min x, min y,
-//     max x, max y
+//   header, 40 bytes: "IFSI", u16 version (1; 2 with walls; 3 with beacons' floors; 4 with
+//     beacons' position priors), u16 beacon count, u8 flags (bit 0: bounds, bit 1: walls, bit 2:
+//     floors, bit 3: position priors), u8 0, u16 config entry count, u32 wall count (versions
+//     2 to 4; 0 in version 1), 8 bytes 0, f32 min x, min y, max x, max y
 //   per beacon, 64 bytes: id (40 bytes, NUL-padded, NUL-terminated), f32 x, y, height,
 //     RSSI(1 m), exponent, shadowing sigma
 //   per wall (versions 2 and 3), 16 bytes: f32 x1, y1, x2, y2 (the receiver indexes them at
 //     boot, wall_map.hpp)
-//   with floors (version 3): one i8 per beacon, its floor, padded with 0 to a multiple of 4
+//   with floors (version 3, or 4 with bit 2): one i8 per beacon, its floor, padded with 0 to a
+//     multiple of 4
+//   with position priors (version 4): one f32 per beacon, BeaconInfo::position_sigma_m (below
+//     0: the config's prior)
 //   per config entry, 16 bytes: u32 key (FNV-1a of the config-file name, config_visit.hpp),
 //     u8 kind (0 real, 1 flag, 2 integer, 3 duration in us, 4 enumeration, 5 binary64 real),
 //     u8 component, u16 0, u64 value (a real's binary32 or binary64 bits, or the integer)
@@ -35,6 +38,8 @@ constexpr std::size_t kSiteImageWallBytes = 16;
 constexpr std::uint16_t kSiteImageVersion = 1;       ///< Written when the site has no walls.
 constexpr std::uint16_t kSiteImageVersionWalls = 2;  ///< Written when it has.
 constexpr std::uint16_t kSiteImageVersionFloors = 3;  ///< Written when a beacon is off floor 0.
+/// Written when a beacon declares its position prior (BeaconInfo::position_sigma_m >= 0).
+constexpr std::uint16_t kSiteImageVersionPriors = 4;
 
 struct SiteImageBeacon {
   char id[kSiteImageIdBytes] = {};  ///< What the receiver matches adverts by (UUID or name).
@@ -60,12 +65,16 @@ constexpr std::size_t kSiteImageEntryBytes = 16;
 std::size_t site_image_config_entries();
 
 /// Bytes of an image with `beacons` beacons, `entries` config entries, `walls` walls and,
-/// when `floors`, the beacons' floors.
+/// when `floors`, the beacons' floors, when `priors`, their position priors.
 constexpr std::size_t site_image_size(std::size_t beacons, std::size_t entries, std::size_t walls = 0,
-                                      bool floors = false) {
+                                      bool floors = false, bool priors = false) {
   return kSiteImageHeaderBytes + beacons * kSiteImageBeaconBytes + walls * kSiteImageWallBytes +
-         (floors ? (beacons + 3) / 4 * 4 : 0) + entries * kSiteImageEntryBytes + 4;
+         (floors ? (beacons + 3) / 4 * 4 : 0) + (priors ? beacons * 4 : 0) + entries * kSiteImageEntryBytes + 4;
 }
+
+/// Bytes of the image encode_site_image writes for this header and these beacons (their floors
+/// and priors decide the optional blocks).
+std::size_t site_image_size_for(const SiteImageHeader& header, const SiteImageBeacon* beacons);
 
 /// CRC-32 (IEEE 802.3, reflected, as zlib computes it).
 std::uint32_t crc32(const std::uint8_t* data, std::size_t size);
