@@ -861,16 +861,24 @@ TEST(Cli, SiteCompilesToAnImageTheInspectorReadsBack) {
   EXPECT_NE(r.out.find("longer than 39 bytes"), std::string::npos) << r.out;
 }
 
-TEST(Cli, AMultiFloorSiteCompilesWithItsBeaconsFloors) {
-  const std::string site = write_temp("floors_site.json", R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0},
-    {"id": "b", "x_m": 4, "y_m": 0, "floor": 1}, {"id": "c", "x_m": 0, "y_m": 4, "floor": -1}]})");
-  const std::string bin = indoorfuse::test::temp_dir() + "floors_site.bin";
+namespace {
+/// `site --compile` of the site text `json` (written as NAME.json), then `site --inspect --json`
+/// of the image: what the receiver would read.
+nlohmann::json compiled_and_inspected(const std::string& name, const std::string& json) {
+  const std::string site = write_temp(name + ".json", json);
+  const std::string bin = indoorfuse::test::temp_dir() + name + ".bin";
   std::filesystem::remove(bin);
   Result r = run_cli("site --compile " + site + " --out " + bin);
-  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(r.exit_code, 0) << r.out;
   r = run_cli_stdout("site --inspect " + bin + " --json");
-  ASSERT_EQ(r.exit_code, 0) << r.out;
-  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  return r.exit_code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json::object();
+}
+}  // namespace
+
+TEST(Cli, AMultiFloorSiteCompilesWithItsBeaconsFloors) {
+  const nlohmann::json j = compiled_and_inspected("floors_site", R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0},
+    {"id": "b", "x_m": 4, "y_m": 0, "floor": 1}, {"id": "c", "x_m": 0, "y_m": 4, "floor": -1}]})");
   ASSERT_EQ(j["beacons"].size(), 3u);
   EXPECT_EQ(j["beacons"][0]["floor"], 0);
   EXPECT_EQ(j["beacons"][1]["floor"], 1);
@@ -880,15 +888,8 @@ TEST(Cli, AMultiFloorSiteCompilesWithItsBeaconsFloors) {
 TEST(Cli, ASiteWhoseBeaconsDeclareTheirPositionPriorsCompilesWithThem) {
   // Decision 0019's per-beacon prior reaches the receiver: "b" was placed from a floor plan, "c"
   // was taped; "a" says nothing (the config's prior).
-  const std::string site = write_temp("priors_site.json", R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0},
+  const nlohmann::json j = compiled_and_inspected("priors_site", R"({"beacons": [{"id": "a", "x_m": 0, "y_m": 0},
     {"id": "b", "x_m": 4, "y_m": 0, "position_sigma_m": 6}, {"id": "c", "x_m": 0, "y_m": 4, "position_sigma_m": 0}]})");
-  const std::string bin = indoorfuse::test::temp_dir() + "priors_site.bin";
-  std::filesystem::remove(bin);
-  Result r = run_cli("site --compile " + site + " --out " + bin);
-  ASSERT_EQ(r.exit_code, 0) << r.out;
-  r = run_cli_stdout("site --inspect " + bin + " --json");
-  ASSERT_EQ(r.exit_code, 0) << r.out;
-  const nlohmann::json j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["beacons"].size(), 3u);
   EXPECT_FALSE(j["beacons"][0].contains("position_sigma_m"));
   EXPECT_EQ(j["beacons"][1]["position_sigma_m"], 6.0);

@@ -225,12 +225,6 @@ TEST(SiteImage, BeaconsFloorsMakeAVersionThreeImageThatRoundTrips) {
   EXPECT_EQ(plain[4], kSiteImageVersionWalls);
 }
 
-}  // namespace
-}  // namespace indoorfuse::fusion
-
-namespace indoorfuse::fusion {
-namespace {
-
 TEST(SiteImage, BeaconsPositionPriorsMakeAVersionFourImageThatRoundTrips) {
   auto b = three();
   b[0].info.position_sigma_m = Real(8);  // placed from a floor plan
