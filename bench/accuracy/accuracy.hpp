@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "indoorfuse/fusion/localizer.hpp"
+
 namespace indoorfuse::host {
 
 struct AccuracyRow {
@@ -26,9 +28,14 @@ struct AccuracyRow {
 /// without it the first InputError propagates.
 /// With `skipped` given, every file a protocol's import passed over is added there as
 /// "folder: file: why" (SkippedFiles), so that no file is left out silently.
+/// With `best` given, every protocol runs that config wherever it runs the `best` preset (an
+/// ablation on real data, `bench accuracy --best-config`), and each row's protocol ends with
+/// " [best: " + best_label + "]", so that no such row is taken for the project's.
 std::vector<AccuracyRow> run_accuracy(const std::string& data_dir, std::vector<std::string>* missing,
                                       std::vector<std::string>* failures = nullptr,
-                                      std::vector<std::string>* skipped = nullptr);
+                                      std::vector<std::string>* skipped = nullptr,
+                                      const fusion::LocalizerConfig* best = nullptr,
+                                      const std::string& best_label = "");
 
 /// The folders under `data_dir` that no protocol scores, each as "folder: why" (the importer
 /// that recognises it, if one does, or that none does), so that nothing is skipped silently.

@@ -9,6 +9,9 @@
 
 namespace indoorfuse::host::detail {
 
+/// The config the protocols run as `best`: the preset, or run_accuracy's `best` while it runs.
+fusion::LocalizerConfig best_preset();
+
 void navigine_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);  // steps_protocols.cpp
 void oxford_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);    // steps_protocols.cpp
 void ng_protocol(const std::string& dir, std::vector<AccuracyRow>* rows);        // ng_protocol.cpp

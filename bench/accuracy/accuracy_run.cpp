@@ -34,6 +34,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// run_accuracy's `best` while it runs (bench accuracy is one thread).
+const fusion::LocalizerConfig* g_best = nullptr;
+
+std::vector<AccuracyRow> run_protocols(const std::string& data_dir, std::vector<std::string>* missing,
+                                       std::vector<std::string>* failures, std::vector<std::string>* skipped);
+
 bool exists(const std::string& p) {
   std::error_code ec;
   return fs::exists(p, ec);
@@ -92,7 +98,7 @@ bool rss_table_protocol(const std::string& dir, const std::string& name, std::ve
       ReplayOptions ro;
       ro.seed = 1;
       ro.start_from_truth = false;
-      fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(mode);
+      fusion::LocalizerConfig cfg = mode == fusion::Mode::kBest ? detail::best_preset() : fusion::LocalizerConfig::preset(mode);
       cfg.start = fusion::StartPolicy::kFirstFix;
       const TrackErrors e = score_track(replay(log, r.site, cfg, ro).track, log);
       for (double v : e.sorted) errors.push_back(static_cast<Real>(v));
@@ -114,6 +120,10 @@ bool rss_table_protocol(const std::string& dir, const std::string& name, std::ve
 }
 
 }  // namespace
+
+namespace detail {
+fusion::LocalizerConfig best_preset() { return g_best ? *g_best : fusion::LocalizerConfig::preset(fusion::Mode::kBest); }
+}  // namespace detail
 
 std::vector<std::string> unscored_folders(const std::string& data_dir) {
   std::vector<std::string> out;
@@ -138,7 +148,23 @@ std::vector<std::string> unscored_folders(const std::string& data_dir) {
 std::vector<AccuracyRow> run_accuracy(const std::string& data_dir,
                                       std::vector<std::string>* missing,
                                       std::vector<std::string>* failures,
-                                      std::vector<std::string>* skipped) {
+                                      std::vector<std::string>* skipped,
+                                      const fusion::LocalizerConfig* best, const std::string& best_label) {
+  struct BestFor {  // the overlay for this run only, on every way out
+    explicit BestFor(const fusion::LocalizerConfig* c) { g_best = c; }
+    ~BestFor() { g_best = nullptr; }
+  } best_for{best};
+  std::vector<AccuracyRow> rows = run_protocols(data_dir, missing, failures, skipped);
+  if (best) {
+    for (AccuracyRow& r : rows) r.protocol += " [best: " + best_label + "]";
+  }
+  return rows;
+}
+
+namespace {
+
+std::vector<AccuracyRow> run_protocols(const std::string& data_dir, std::vector<std::string>* missing,
+                                       std::vector<std::string>* failures, std::vector<std::string>* skipped) {
   std::vector<AccuracyRow> rows;
   for (const Protocol& p : kProtocols) {
     const std::string dir = data_dir + "/" + p.folder;
@@ -190,6 +216,8 @@ std::vector<AccuracyRow> run_accuracy(const std::string& data_dir,
   }
   return rows;
 }
+
+}  // namespace
 
 nlohmann::json rows_to_json(const std::vector<AccuracyRow>& rows) {
   nlohmann::json out = nlohmann::json::array();

@@ -162,7 +162,7 @@ void ilc_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
     const EngineSite engine_site(site);
     for (const bool with_map : {true, false}) {
       // best's filter as the engine runs it on this heading (the rotation vector: magnetic north).
-      fusion::LocalizerConfig best = fusion::LocalizerConfig::preset(fusion::Mode::kBest);
+      fusion::LocalizerConfig best = detail::best_preset();
       best.inertial.frame.alignment = orientation::FrameAlignment::kReferenceIsEnu;
       fusion::ParticleFilterConfig pc = best.effective_pf().filter;
       pc.particles = 5000;

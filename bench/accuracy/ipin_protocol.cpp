@@ -38,7 +38,7 @@ void ipin_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
   // calibration) the walked landmark-to-landmark length against the sum of the steps' Weinberg
   // swings (a PDR replay with kappa = 1).
   auto engine_config = [](fusion::Mode mode, Real kappa) {
-    fusion::LocalizerConfig cfg = fusion::LocalizerConfig::preset(mode);
+    fusion::LocalizerConfig cfg = mode == fusion::Mode::kBest ? best_preset() : fusion::LocalizerConfig::preset(mode);
     // Android's rotation vector is referenced to east-north-up; the phone is held with its
     // top towards the walking direction.
     cfg.inertial.frame.alignment = orientation::FrameAlignment::kReferenceIsEnu;

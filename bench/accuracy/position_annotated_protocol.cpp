@@ -109,7 +109,7 @@ void position_annotated_protocol(const std::string& dir, std::vector<AccuracyRow
       if (j != i) survey.push_back(&trk[j]);
     }
     if (site.bounds) {
-      engine_errors(trk[i], anchors, site, tag_z, i + 1, fusion::LocalizerConfig::preset(fusion::Mode::kBest),
+      engine_errors(trk[i], anchors, site, tag_z, i + 1, detail::best_preset(),
                     &with_map.engine_map, nullptr, &survey);
     }
   }

@@ -43,6 +43,7 @@
 #include "indoorfuse/ranging/slant_range.hpp"
 #include "indoorfuse/trilateration/trilaterator.hpp"
 
+#include "accuracy_protocols.hpp"
 #include "rss_protocols.hpp"
 
 namespace indoorfuse::host::detail::rss_protocol {
@@ -272,7 +273,7 @@ inline void pf_window_errors(const std::vector<Frame>& frames, const std::vector
   if (!extent.known) return;
   constexpr std::size_t kParticles = 1000;  // 7,203 windows twice: a 20 x 17 m site at 0.6 m spacing
   auto storage = std::make_unique<fusion::ParticleStorage<kParticles>>();
-  fusion::ParticleFilterConfig pc = fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter;
+  fusion::ParticleFilterConfig pc = detail::best_preset().pf.filter;
   pc.particles = kParticles;
   pc.seed = 2021;
   fusion::ParticleFilter pf(pc, storage->buffers());
@@ -377,7 +378,7 @@ inline void engine_errors(const std::vector<Reading>& readings, const std::vecto
 /// tight, no radio monitor).
 inline void engine_tracks(const std::vector<Reading>& readings, const std::vector<Anchor>& anchors, const Site& site,
                    double tag_z, std::uint64_t seed, Scores* s) {
-  engine_errors(readings, anchors, site, tag_z, seed, fusion::LocalizerConfig::preset(fusion::Mode::kBest), &s->engine,
+  engine_errors(readings, anchors, site, tag_z, seed, detail::best_preset(), &s->engine,
                 &s->engine_mahalanobis2);
   engine_errors(readings, anchors, site, tag_z, seed, fusion::LocalizerConfig::preset(fusion::Mode::kKf), &s->kf,
                 nullptr);

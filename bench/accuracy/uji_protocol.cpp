@@ -162,7 +162,7 @@ void uji_protocol(const std::string& dir, std::vector<AccuracyRow>* rows) {
       const BuiltRadioMap radio_map = build_radio_map(beacons, priors, readings, lo, hi, RadioMapOptions{});
       constexpr std::size_t kParticles = 5000;
       auto storage = std::make_unique<fusion::ParticleStorage<kParticles>>();
-      fusion::ParticleFilterConfig pc = fusion::LocalizerConfig::preset(fusion::Mode::kBest).pf.filter;
+      fusion::ParticleFilterConfig pc = detail::best_preset().pf.filter;
       pc.particles = kParticles;
       pc.seed = 2023;
       std::vector<Real> by_model, by_map;

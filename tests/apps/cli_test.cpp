@@ -662,6 +662,23 @@ TEST(Cli, BenchAccuracyScoresAnRssTableFolderAndNamesWhatItCannot) {
     if (r["metric"] == "LSQ mean error") EXPECT_LT(r["value"].get<double>(), 0.94);
   }
   EXPECT_EQ(mine, 6);
+  // --best-config: the same rows, each protocol naming the config; the engine's (best) figures
+  // move with it, the trilaterator's do not. A config the engine refuses stops the run.
+  const std::string weak = write_temp("acc_weak_radio.json", R"({"rssi": {"sigma_scale": 6}})");
+  const auto ablated =
+      nlohmann::json::parse(run_cli_stdout("bench accuracy --data " + d + " --json --best-config " + weak).out);
+  ASSERT_EQ(ablated.size(), rows.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    EXPECT_EQ(ablated[k]["protocol"], rows[k]["protocol"].get<std::string>() + " [best: " + weak + "]");
+    if (rows[k]["dataset"] != "my-office") continue;
+    const std::string metric = rows[k]["metric"];
+    if (metric.rfind("LSQ", 0) == 0) EXPECT_EQ(ablated[k]["value"], rows[k]["value"]) << metric;
+    if (metric == "engine (best, no IMU) mean error") EXPECT_NE(ablated[k]["value"], rows[k]["value"]);
+  }
+  const std::string bad = write_temp("acc_bad.json", R"({"rssi": {"sigma_scale": -1}})");
+  const Result refused = run_cli("bench accuracy --data " + d + " --best-config " + bad);
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.out.find("sigma_scale"), std::string::npos) << refused.out;
 }
 
 TEST(Cli, ImportRssDatasetThenReplayIt) {
