@@ -28,6 +28,8 @@ import os
 import re
 import sys
 
+import simulated_log
+
 BINS = [0, 0.05, 0.15, 0.3, 0.6, 1.0, 1.5, 2.5, 4, 6, 10]
 
 
@@ -102,17 +104,7 @@ def danis(folder):
 
 
 def simulated(log_path, site_path, height_difference_m):
-    site = json.load(open(site_path))
-    anchors = {b["id"]: (b["x_m"], b["y_m"]) for b in site["beacons"]}
-    truth, adverts = [], []
-    for line in open(log_path):
-        if line.startswith("#") or line.startswith("t_s"):
-            continue
-        p = line.strip().split(",")
-        if p[1] == "truth_pos":
-            truth.append((float(p[0]), float(p[2]), float(p[3])))
-        elif p[1] == "advert":
-            adverts.append((float(p[0]), p[2], float(p[3])))
+    anchors, truth, adverts = simulated_log.read(log_path, site_path)
     times = [t for t, _, _ in truth]
     per = {a: [] for a in anchors}
     for t, a, rssi in adverts:

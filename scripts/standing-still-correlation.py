@@ -25,6 +25,8 @@ import math
 import os
 import re
 
+import simulated_log
+
 
 def mean(v):
     return sum(v) / len(v)
@@ -57,17 +59,7 @@ def danis_spots(folder):
 
 def simulated_spots(log_path, site_path, height_difference_m, min_pause_s):
     """The walker's pauses: truth unchanged for min_pause_s or more, one spot per beacon."""
-    site = json.load(open(site_path))
-    beacons = {b["id"]: (b["x_m"], b["y_m"]) for b in site["beacons"]}
-    truth, adverts = [], []
-    for line in open(log_path):
-        if line.startswith("#") or line.startswith("t_s"):
-            continue
-        f = line.rstrip("\n").split(",")
-        if f[1] == "truth_pos":
-            truth.append((float(f[0]), float(f[2]), float(f[3])))
-        elif f[1] == "advert":
-            adverts.append((float(f[0]), f[2], float(f[3])))
+    beacons, truth, adverts = simulated_log.read(log_path, site_path)
     pauses = []  # (t0, t1, x, y)
     k = 0
     while k < len(truth):
