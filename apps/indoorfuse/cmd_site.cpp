@@ -115,28 +115,28 @@ int run_site(const SiteOptions& opt) {
         std::memcpy(beacons[i].id, id.data(), id.size());
         beacons[i].info = engine_site.info().beacons[i];
       }
-      std::vector<std::uint8_t> bytes(fusion::site_image_size_for(h, beacons.data()));
+      // The site's radio map (decision 0020) travels with it: each mapped beacon's field and spread.
+      const fusion::RadioMap* map = engine_site.radio_map() ? &engine_site.radio_map()->map : nullptr;
+      std::vector<std::uint8_t> bytes(fusion::site_image_size_for(h, beacons.data(), map));
       std::size_t written = 0;
-      const Status st = fusion::encode_site_image(h, beacons.data(), bytes.data(), bytes.size(), &written, walls.data());
+      const Status st =
+          fusion::encode_site_image(h, beacons.data(), bytes.data(), bytes.size(), &written, walls.data(), map);
       if (st != Status::kOk) throw host::InputError(opt.compile, 0, std::string("cannot encode the site: ") + to_string(st));
-      if (engine_site.radio_map() != nullptr) {
-        std::fprintf(stderr,
-                     "indoorfuse site: note: %s has a radio map, which the image does not carry: the receiver "
-                     "weighs every beacon against its path-loss model (docs/embedded.md)\n",
-                     opt.compile.c_str());
-      }
       host::OutputFile out(opt.out);
       out.stream().write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(written));
       out.commit();
-      std::printf("%s: %zu beacons, %zu walls, %s, the %s engine config (%zu settings, %zu particles) -> %s (%zu bytes)\n",
-                  opt.compile.c_str(), h.beacons, h.walls, h.has_bounds ? "bounds" : "no bounds", fusion::to_string(cfg.mode),
-                  fusion::site_image_config_entries(), cfg.pf.filter.particles, opt.out.c_str(), written);
+      const std::string mapped =
+          map != nullptr ? ", a radio map of " + std::to_string(map->fields) + " beacons" : std::string();
+      std::printf("%s: %zu beacons, %zu walls, %s%s, the %s engine config (%zu settings, %zu particles) -> %s (%zu bytes)\n",
+                  opt.compile.c_str(), h.beacons, h.walls, h.has_bounds ? "bounds" : "no bounds", mapped.c_str(),
+                  fusion::to_string(cfg.mode), fusion::site_image_config_entries(), cfg.pf.filter.particles,
+                  opt.out.c_str(), written);
       return 0;
     }
     std::ifstream in(opt.inspect, std::ios::binary);
     if (!in) throw host::InputError(opt.inspect, 0, "cannot open file");
     const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (bytes.size() > fusion::site_image_size(0xFFFF, 0xFFFF, std::size_t{1} << 24, true)) {
+    if (bytes.size() > fusion::site_image_size(0xFFFF, 0xFFFF, std::size_t{1} << 24, true, true, std::size_t{1} << 28)) {
       throw host::InputError(opt.inspect, 0, "too large for a site image");
     }
     fusion::SiteImageHeader h;
@@ -144,8 +144,10 @@ int run_site(const SiteOptions& opt) {
     // Walls: as many as the bytes can hold at most (the decoder checks the header's count).
     std::vector<fusion::SiteImageBeacon> beacons(n);
     std::vector<fusion::WallSegment> walls(bytes.size() / fusion::kSiteImageWallBytes);
-    const Status st =
-        fusion::decode_site_image(bytes.data(), bytes.size(), &h, beacons.data(), beacons.size(), walls.data(), walls.size());
+    std::vector<Real> map_values(bytes.size() / 4);  // as many as the bytes can hold
+    fusion::RadioMap map;
+    const Status st = fusion::decode_site_image(bytes.data(), bytes.size(), &h, beacons.data(), beacons.size(),
+                                                walls.data(), walls.size(), &map, map_values.data(), map_values.size());
     walls.resize(h.walls);
     if (st != Status::kOk) {
       throw host::InputError(opt.inspect, 0, std::string("not a valid site image (") + to_string(st) +
@@ -164,6 +166,10 @@ int run_site(const SiteOptions& opt) {
         j["walls"].push_back({{"x1_m", w.a_m.x}, {"y1_m", w.a_m.y}, {"x2_m", w.b_m.x}, {"y2_m", w.b_m.y}});
       }
     }
+    if (h.has_radio_map) {
+      j["radio_map"] = {{"origin_x_m", map.origin_m.x}, {"origin_y_m", map.origin_m.y}, {"cell_m", map.cell_m},
+                        {"cols", map.cols}, {"rows", map.rows}, {"fields", map.fields}};
+    }
     j["beacons"] = nlohmann::json::array();
     for (const fusion::SiteImageBeacon& b : beacons) {
       j["beacons"].push_back({{"id", b.id}, {"x_m", b.info.position_m.x}, {"y_m", b.info.position_m.y},
@@ -172,6 +178,10 @@ int run_site(const SiteOptions& opt) {
                               {"shadowing_sigma_db", b.info.model.shadowing_sigma_db}});
       if (h.has_floors) j["beacons"].back()["floor"] = b.info.floor;
       if (b.info.position_sigma_m >= 0) j["beacons"].back()["position_sigma_m"] = b.info.position_sigma_m;
+      if (h.has_radio_map && b.info.map_field >= 0) {
+        j["beacons"].back()["map_field"] = b.info.map_field;
+        j["beacons"].back()["map_sigma_db"] = b.info.map_sigma_db;
+      }
     }
     if (opt.json) {
       std::cout << host::json_text(j) << "\n";

@@ -214,6 +214,26 @@ void site_image_check() {
         back[0].info.position_sigma_m < 0);
   bytes[n / 2] ^= 0x10;
   CHECK(fusion::decode_site_image(bytes, n, &got, back, 3) != Status::kOk);
+  // With a radio map (version 5): the grid, the values and the beacons' fields come back, and
+  // the decoded map answers as the encoded one.
+  static const Real nodes[2 * 2 * 3] = {-50, -52, -54, -51, -53, -55, -60, -61, -62, -63, -64, -65};
+  fusion::RadioMap map;
+  map.origin_m = {0, 0};
+  map.cell_m = 1;
+  map.cols = 3;
+  map.rows = 2;
+  map.fields = 2;
+  map.mean_dbm = Span<const Real>(nodes, 12);
+  beacons[0].info.map_field = 1;
+  beacons[0].info.map_sigma_db = Real(3.5);
+  static std::uint8_t mapped[fusion::site_image_size(3, 160, 0, false, true, 12)];
+  CHECK(fusion::encode_site_image(h, beacons, mapped, sizeof mapped, &n, nullptr, &map) == Status::kOk);
+  static Real values[12];
+  fusion::RadioMap back_map;
+  CHECK(fusion::decode_site_image(mapped, n, &got, back, 3, nullptr, 0, &back_map, values, 12) == Status::kOk);
+  CHECK(mapped[4] == fusion::kSiteImageVersionRadioMap && got.has_radio_map && back_map.fields == 2);
+  CHECK(back[0].info.map_field == 1 && back[0].info.map_sigma_db == Real(3.5) && back[1].info.map_field == -1);
+  CHECK(back_map.expected_dbm(1, {Real(1.5), Real(0.5)}) == map.expected_dbm(1, {Real(1.5), Real(0.5)}));
 }
 
 fusion::WallStorage<4, 64, 64, 1024> g_wall_storage;

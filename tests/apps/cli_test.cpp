@@ -9,6 +9,7 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 
 #include "test_support.hpp"
@@ -1093,6 +1094,18 @@ TEST(Cli, RunWeighsASitesRadioMapAndSaysHowItWasBuilt) {
   EXPECT_EQ(j["radio_map"]["fields"].get<int>(), 3);
   EXPECT_EQ(j["radio_map"]["readings"].get<int>(), 3 * static_cast<int>(points.size()));
   EXPECT_GT(j["radio_map"]["bandwidth_m"].get<double>(), 0);
+  // The receiver's image carries the same map: its grid, and each beacon's field and spread.
+  const nlohmann::json image = compiled_and_inspected("map_site", site.dump());
+  ASSERT_TRUE(image.contains("radio_map")) << image.dump();
+  EXPECT_EQ(image["radio_map"]["fields"].get<int>(), 3);
+  EXPECT_GE(image["radio_map"]["cols"].get<int>(), 2);
+  std::set<int> fields;
+  for (const auto& b : image["beacons"]) {
+    ASSERT_TRUE(b.contains("map_field")) << b.dump();
+    fields.insert(b["map_field"].get<int>());
+    EXPECT_GT(b["map_sigma_db"].get<double>(), 0);
+  }
+  EXPECT_EQ(fields, (std::set<int>{0, 1, 2}));
   site["radio_map"]["use"] = false;
   const Result off = run_cli_stdout("run --site " + write_temp("map_off.site.json", site.dump()) + args);
   ASSERT_EQ(off.exit_code, 0) << off.out;

@@ -281,5 +281,81 @@ TEST(SiteImage, BeaconsPositionPriorsMakeAVersionFourImageThatRoundTrips) {
   EXPECT_EQ(encoded()[4], kSiteImageVersion);
 }
 
+TEST(SiteImage, ARadioMapMakesAVersionFiveImageThatRoundTrips) {
+  auto b = three();
+  b[0].info.map_field = 1;  // the second field
+  b[0].info.map_sigma_db = Real(3.5);
+  b[2].info.map_field = 0;
+  b[2].info.map_sigma_db = Real(4.25);
+  b[1].info.position_sigma_m = Real(2);  // the priors block beside the map's
+  std::vector<Real> nodes(2 * 3 * 4);
+  for (std::size_t k = 0; k < nodes.size(); ++k) nodes[k] = Real(-50) - Real(0.5) * static_cast<Real>(k);
+  RadioMap map;
+  map.origin_m = {Real(-1.5), Real(2)};
+  map.cell_m = Real(0.5);
+  map.cols = 4;
+  map.rows = 3;
+  map.fields = 2;
+  map.mean_dbm = Span<const Real>(nodes.data(), nodes.size());
+  SiteImageHeader hdr = header();
+  std::vector<std::uint8_t> bytes(site_image_size_for(hdr, b.data(), &map));
+  EXPECT_EQ(bytes.size(), site_image_size(3, site_image_config_entries(), 0, false, true, nodes.size()));
+  std::size_t n = 0;
+  ASSERT_EQ(encode_site_image(hdr, b.data(), bytes.data(), bytes.size(), &n, nullptr, &map), Status::kOk);
+  ASSERT_EQ(n, bytes.size());
+  EXPECT_EQ(bytes[4], kSiteImageVersionRadioMap);
+  EXPECT_EQ(bytes[8], 1 | 8 | 16);  // bounds, priors and the map
+  SiteImageHeader h;
+  SiteImageBeacon out[3];
+  RadioMap got;
+  std::vector<Real> values(nodes.size());
+  ASSERT_EQ(decode_site_image(bytes.data(), n, &h, out, 3, nullptr, 0, &got, values.data(), values.size()),
+            Status::kOk);
+  EXPECT_TRUE(h.has_radio_map);
+  EXPECT_EQ(got.origin_m.x, Real(-1.5));
+  EXPECT_EQ(got.cell_m, Real(0.5));
+  EXPECT_EQ(got.cols, 4u);
+  EXPECT_EQ(got.rows, 3u);
+  EXPECT_EQ(got.fields, 2u);
+  ASSERT_EQ(got.mean_dbm.size(), nodes.size());
+  for (std::size_t k = 0; k < nodes.size(); ++k) EXPECT_EQ(got.mean_dbm[k], nodes[k]);
+  EXPECT_EQ(got.expected_dbm(1, {0, 3}), map.expected_dbm(1, {0, 3}));
+  EXPECT_EQ(out[0].info.map_field, 1);
+  EXPECT_EQ(out[0].info.map_sigma_db, Real(3.5));
+  EXPECT_EQ(out[1].info.map_field, -1);
+  EXPECT_EQ(out[2].info.map_sigma_db, Real(4.25));
+  EXPECT_EQ(out[1].info.position_sigma_m, Real(2));
+  EXPECT_EQ(dump(h.config), dump(hdr.config));
+  // The map's counts set the image's size: a flipped bit in cols, rows or fields (the CRC made
+  // right) is refused, never read past (the sanitizer build runs this too).
+  const std::size_t counts_at = kSiteImageHeaderBytes + 3 * kSiteImageBeaconBytes + 3 * 4 + 12;
+  for (std::size_t i = counts_at; i < counts_at + 12; ++i) {
+    for (int bit = 0; bit < 8; ++bit) {
+      std::vector<std::uint8_t> bad = bytes;
+      bad[i] = static_cast<std::uint8_t>(bad[i] ^ (1u << bit));
+      const std::uint32_t c = crc32(bad.data(), bad.size() - 4);
+      for (int k = 0; k < 4; ++k) bad[bad.size() - 4 + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(c >> (8 * k));
+      EXPECT_NE(decode_site_image(bad.data(), n, &h, out, 3, nullptr, 0, &got, values.data(), values.size()),
+                Status::kOk)
+          << "byte " << i << " bit " << bit;
+    }
+  }
+  // A reader without room for the map is told so.
+  EXPECT_EQ(decode_site_image(bytes.data(), n, &h, out, 3), Status::kCapacityExceeded);
+  EXPECT_EQ(decode_site_image(bytes.data(), n, &h, out, 3, nullptr, 0, &got, values.data(), values.size() - 1),
+            Status::kCapacityExceeded);
+  // A beacon's field outside the map, or a mapped beacon without its spread, is not written.
+  b[2].info.map_field = 2;
+  EXPECT_EQ(encode_site_image(hdr, b.data(), bytes.data(), bytes.size(), &n, nullptr, &map), Status::kInvalidArgument);
+  b[2].info.map_field = 0;
+  b[2].info.map_sigma_db = 0;
+  EXPECT_EQ(encode_site_image(hdr, b.data(), bytes.data(), bytes.size(), &n, nullptr, &map), Status::kInvalidArgument);
+  // Without a map (or with an empty one) the image keeps the version its other blocks need.
+  RadioMap none;
+  std::vector<std::uint8_t> plain(site_image_size_for(hdr, b.data(), &none));
+  ASSERT_EQ(encode_site_image(hdr, b.data(), plain.data(), plain.size(), &n, nullptr, &none), Status::kOk);
+  EXPECT_EQ(plain[4], kSiteImageVersionPriors);
+}
+
 }  // namespace
 }  // namespace indoorfuse::fusion

@@ -192,24 +192,39 @@ void optional_blocks(const SiteImageBeacon* beacons, std::size_t n, bool* floors
 }
 }  // namespace
 
-std::size_t site_image_size_for(const SiteImageHeader& h, const SiteImageBeacon* beacons) {
+/// The values a radio map holds (0: none).
+std::size_t map_values_of(const RadioMap* map) {
+  return map != nullptr && !map->empty() ? map->fields * map->rows * map->cols : 0;
+}
+
+std::size_t site_image_size_for(const SiteImageHeader& h, const SiteImageBeacon* beacons, const RadioMap* map) {
   bool floors = false, priors = false;
   optional_blocks(beacons, h.beacons, &floors, &priors);
-  return site_image_size(h.beacons, site_image_config_entries(), h.walls, floors, priors);
+  return site_image_size(h.beacons, site_image_config_entries(), h.walls, floors, priors, map_values_of(map));
 }
 
 Status encode_site_image(const SiteImageHeader& h, const SiteImageBeacon* beacons, std::uint8_t* out,
-                         std::size_t capacity, std::size_t* written, const WallSegment* walls) {
+                         std::size_t capacity, std::size_t* written, const WallSegment* walls, const RadioMap* map) {
   if (h.beacons > 0xFFFF || (h.beacons > 0 && !beacons) || !out || !written) return Status::kInvalidArgument;
   if (h.walls > 0xFFFFFFFFu || (h.walls > 0 && !walls)) return Status::kInvalidArgument;
   const std::size_t entries = site_image_config_entries();
+  const std::size_t map_values = map_values_of(map);
+  if (map_values > 0 && (map->validate() != Status::kOk || map->cols > 0xFFFFFFFFu || map->rows > 0xFFFFFFFFu ||
+                         map->fields > static_cast<std::size_t>(kMaxRadioMapField) + 1)) {
+    return Status::kInvalidArgument;
+  }
   for (std::size_t i = 0; i < h.beacons; ++i) {
-    if (beacons[i].info.floor < -128 || beacons[i].info.floor > 127) return Status::kInvalidArgument;
-    if (!finite(beacons[i].info.position_sigma_m)) return Status::kNonFiniteInput;
+    const BeaconInfo& b = beacons[i].info;
+    if (b.floor < -128 || b.floor > 127) return Status::kInvalidArgument;
+    if (!finite(b.position_sigma_m)) return Status::kNonFiniteInput;
+    if (map_values > 0 && b.map_field >= 0 &&
+        (static_cast<std::size_t>(b.map_field) >= map->fields || !finite(b.map_sigma_db) || !(b.map_sigma_db > 0))) {
+      return Status::kInvalidArgument;
+    }
   }
   bool floors = false, priors = false;
   optional_blocks(beacons, h.beacons, &floors, &priors);
-  const std::size_t size = site_image_size(h.beacons, entries, h.walls, floors, priors);
+  const std::size_t size = site_image_size(h.beacons, entries, h.walls, floors, priors, map_values);
   if (capacity < size) return Status::kCapacityExceeded;
   if (!finite(h.bounds_min_m.x) || !finite(h.bounds_min_m.y) || !finite(h.bounds_max_m.x) || !finite(h.bounds_max_m.y)) {
     return Status::kNonFiniteInput;
@@ -217,14 +232,16 @@ Status encode_site_image(const SiteImageHeader& h, const SiteImageBeacon* beacon
   std::memset(out, 0, size);
   std::memcpy(out, "IFSI", 4);
   // The oldest version that holds the site, so that older readers read what they can: 1 without
-  // walls, floors or priors; 2 with walls; 3 with floors; 4 with priors.
-  put_u16(out + 4, priors   ? kSiteImageVersionPriors
-                   : floors ? kSiteImageVersionFloors
-                   : h.walls > 0 ? kSiteImageVersionWalls
-                                 : kSiteImageVersion);
+  // walls, floors, priors or a radio map; 2 with walls; 3 with floors; 4 with priors; 5 with a
+  // radio map.
+  put_u16(out + 4, map_values > 0 ? kSiteImageVersionRadioMap
+                   : priors       ? kSiteImageVersionPriors
+                   : floors       ? kSiteImageVersionFloors
+                   : h.walls > 0  ? kSiteImageVersionWalls
+                                  : kSiteImageVersion);
   put_u16(out + 6, static_cast<std::uint16_t>(h.beacons));
   out[8] = static_cast<std::uint8_t>((h.has_bounds ? 1 : 0) | (h.walls > 0 ? 2 : 0) | (floors ? 4 : 0) |
-                                     (priors ? 8 : 0));
+                                     (priors ? 8 : 0) | (map_values > 0 ? 16 : 0));
   put_u16(out + 10, static_cast<std::uint16_t>(entries));
   put_u32(out + 12, static_cast<std::uint32_t>(h.walls));
   put_f32(out + 24, h.bounds_min_m.x);
@@ -261,7 +278,28 @@ Status encode_site_image(const SiteImageHeader& h, const SiteImageBeacon* beacon
     const Real sigma = beacons[i].info.position_sigma_m;
     put_f32(prior_bytes + 4 * i, sigma >= 0 ? sigma : Real(-1));
   }
-  Writer w{prior_bytes + (priors ? h.beacons * 4 : 0)};
+  std::uint8_t* const map_bytes = prior_bytes + (priors ? h.beacons * 4 : 0);
+  if (map_values > 0) {
+    if (!finite(map->origin_m.x) || !finite(map->origin_m.y)) return Status::kNonFiniteInput;
+    put_f32(map_bytes, map->origin_m.x);
+    put_f32(map_bytes + 4, map->origin_m.y);
+    put_f32(map_bytes + 8, map->cell_m);
+    put_u32(map_bytes + 12, map->cols);
+    put_u32(map_bytes + 16, map->rows);
+    put_u32(map_bytes + 20, static_cast<std::uint32_t>(map->fields));
+    std::uint8_t* const per_beacon = map_bytes + kSiteImageMapHeaderBytes;
+    for (std::size_t i = 0; i < h.beacons; ++i) {
+      const BeaconInfo& b = beacons[i].info;
+      const std::int32_t field = b.map_field >= 0 ? b.map_field : -1;
+      put_u32(per_beacon + kSiteImageMapBeaconBytes * i, static_cast<std::uint32_t>(field));
+      put_f32(per_beacon + kSiteImageMapBeaconBytes * i + 4, field >= 0 ? b.map_sigma_db : Real(0));
+    }
+    std::uint8_t* const values = per_beacon + kSiteImageMapBeaconBytes * h.beacons;
+    for (std::size_t k = 0; k < map_values; ++k) put_f32(values + 4 * k, map->mean_dbm[k]);
+  }
+  Writer w{map_bytes + (map_values > 0 ? kSiteImageMapHeaderBytes + kSiteImageMapBeaconBytes * h.beacons +
+                                             4 * map_values
+                                       : 0)};
   LocalizerConfig config = h.config;
   visit_config(config, w);
   put_u32(out + size - 4, crc32(out, size - 4));
@@ -270,26 +308,44 @@ Status encode_site_image(const SiteImageHeader& h, const SiteImageBeacon* beacon
 }
 
 Status decode_site_image(const std::uint8_t* data, std::size_t size, SiteImageHeader* h, SiteImageBeacon* beacons,
-                         std::size_t capacity, WallSegment* walls, std::size_t wall_capacity) {
+                         std::size_t capacity, WallSegment* walls, std::size_t wall_capacity, RadioMap* map,
+                         Real* map_values, std::size_t map_capacity) {
   if (!data || !h || size < site_image_size(0, 0) || std::memcmp(data, "IFSI", 4) != 0) return Status::kInvalidArgument;
   const std::uint16_t version = get_u16(data + 4);
-  if (version < kSiteImageVersion || version > kSiteImageVersionPriors) return Status::kInvalidArgument;
+  if (version < kSiteImageVersion || version > kSiteImageVersionRadioMap) return Status::kInvalidArgument;
   const std::size_t n = get_u16(data + 6);
   const std::size_t entries = get_u16(data + 10);
   const std::size_t n_walls = version >= kSiteImageVersionWalls ? get_u32(data + 12) : 0;
   const bool floors = (data[8] & 4) != 0;
   const bool priors = (data[8] & 8) != 0;
-  if ((data[8] & 0xF0) != 0) return Status::kInvalidArgument;
+  const bool mapped = (data[8] & 16) != 0;
+  if ((data[8] & 0xE0) != 0) return Status::kInvalidArgument;
   if (((data[8] & 2) != 0) != (n_walls > 0)) return Status::kInvalidArgument;
   // Each version is the oldest that holds what its flags say (as encode writes it).
-  if (priors != (version == kSiteImageVersionPriors)) return Status::kInvalidArgument;
-  if (!priors && floors != (version == kSiteImageVersionFloors)) return Status::kInvalidArgument;
-  if (n_walls > (size / kSiteImageWallBytes) || size != site_image_size(n, entries, n_walls, floors, priors)) {
-    return Status::kInvalidArgument;
+  if (mapped != (version == kSiteImageVersionRadioMap)) return Status::kInvalidArgument;
+  if (!mapped && priors != (version == kSiteImageVersionPriors)) return Status::kInvalidArgument;
+  if (!mapped && !priors && floors != (version == kSiteImageVersionFloors)) return Status::kInvalidArgument;
+  // The radio map's header sits after the floors and priors: its value count sets the size.
+  const std::size_t map_at = kSiteImageHeaderBytes + n * kSiteImageBeaconBytes;
+  std::size_t map_values_n = 0;
+  std::uint32_t map_cols = 0, map_rows = 0, map_fields = 0;
+  if (n_walls > (size / kSiteImageWallBytes)) return Status::kInvalidArgument;
+  const std::size_t map_header = map_at + n_walls * kSiteImageWallBytes + (floors ? (n + 3) / 4 * 4 : 0) +
+                                 (priors ? n * 4 : 0);
+  if (mapped) {
+    if (map_header + kSiteImageMapHeaderBytes > size) return Status::kInvalidArgument;
+    map_cols = get_u32(data + map_header + 12);
+    map_rows = get_u32(data + map_header + 16);
+    map_fields = get_u32(data + map_header + 20);
+    const std::uint64_t values = static_cast<std::uint64_t>(map_cols) * map_rows * map_fields;
+    if (values == 0 || values > size / 4) return Status::kInvalidArgument;
+    map_values_n = static_cast<std::size_t>(values);
   }
+  if (size != site_image_size(n, entries, n_walls, floors, priors, map_values_n)) return Status::kInvalidArgument;
   if (crc32(data, size - 4) != get_u32(data + size - 4)) return Status::kInvalidArgument;
   if (n > capacity || (n > 0 && !beacons)) return Status::kCapacityExceeded;
   if (n_walls > wall_capacity || (n_walls > 0 && !walls)) return Status::kCapacityExceeded;
+  if (map_values_n > map_capacity || (map_values_n > 0 && (!map || !map_values))) return Status::kCapacityExceeded;
   SiteImageHeader out;
   out.beacons = n;
   out.walls = n_walls;
@@ -299,7 +355,23 @@ Status decode_site_image(const std::uint8_t* data, std::size_t size, SiteImageHe
   const std::uint8_t* const floor_bytes = wall_bytes + n_walls * kSiteImageWallBytes;
   // The config: the preset of its mode, then every entry this build knows.
   const std::uint8_t* const prior_bytes = floor_bytes + (floors ? (n + 3) / 4 * 4 : 0);
-  Reader r{prior_bytes + (priors ? n * 4 : 0), entries};
+  const std::uint8_t* const map_bytes = prior_bytes + (priors ? n * 4 : 0);
+  const std::uint8_t* const map_per_beacon = map_bytes + kSiteImageMapHeaderBytes;
+  RadioMap decoded_map;
+  if (mapped) {
+    decoded_map.origin_m = {get_f32(map_bytes), get_f32(map_bytes + 4)};
+    decoded_map.cell_m = get_f32(map_bytes + 8);
+    decoded_map.cols = map_cols;
+    decoded_map.rows = map_rows;
+    decoded_map.fields = map_fields;
+    const std::uint8_t* const values = map_per_beacon + kSiteImageMapBeaconBytes * n;
+    for (std::size_t k = 0; k < map_values_n; ++k) map_values[k] = get_f32(values + 4 * k);
+    decoded_map.mean_dbm = Span<const Real>(map_values, map_values_n);
+    if (decoded_map.validate() != Status::kOk) return Status::kInvalidArgument;
+  }
+  out.has_radio_map = mapped;
+  Reader r{map_bytes + (mapped ? kSiteImageMapHeaderBytes + kSiteImageMapBeaconBytes * n + 4 * map_values_n : 0),
+           entries};
   std::uint64_t mode = 0;
   if (!r.find("mode", 0, kEnum, &mode) || mode > static_cast<std::uint64_t>(Mode::kBest)) return Status::kInvalidConfig;
   out.config = LocalizerConfig::preset(static_cast<Mode>(mode));
@@ -332,6 +404,16 @@ Status decode_site_image(const std::uint8_t* data, std::size_t size, SiteImageHe
       b.info.position_sigma_m = get_f32(prior_bytes + 4 * i);
       if (!finite(b.info.position_sigma_m)) return Status::kNonFiniteInput;
     }
+    if (mapped) {
+      const auto field = static_cast<std::int32_t>(get_u32(map_per_beacon + kSiteImageMapBeaconBytes * i));
+      const Real sigma = get_f32(map_per_beacon + kSiteImageMapBeaconBytes * i + 4);
+      if (field < -1 || (field >= 0 && (static_cast<std::uint32_t>(field) >= map_fields || !finite(sigma) ||
+                                        !(sigma > 0)))) {
+        return Status::kInvalidArgument;
+      }
+      b.info.map_field = field;
+      b.info.map_sigma_db = field >= 0 ? sigma : Real(0);
+    }
     if (b.info.model.validate() != Status::kOk) return Status::kInvalidConfig;
     beacons[i] = b;
   }
@@ -343,6 +425,7 @@ Status decode_site_image(const std::uint8_t* data, std::size_t size, SiteImageHe
     }
     walls[i] = {{v[0], v[1]}, {v[2], v[3]}};
   }
+  if (mapped) *map = decoded_map;
   *h = out;
   return Status::kOk;
 }

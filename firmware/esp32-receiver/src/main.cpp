@@ -14,6 +14,9 @@ using namespace indoorfuse;
 
 constexpr std::size_t kParticles = 5000;
 constexpr std::size_t kMaxSiteBeacons = 256;  // site.bin capacity: 64 bytes of RAM each
+// site.bin's radio map capacity (fields x rows x cols values, 4 bytes each, held twice: in the
+// file's bytes and decoded): 4 beacons over a 20 x 12 m floor at 0.5 m.
+constexpr std::size_t kMaxMapValues = 4096;
 // site.bin's walls: 256 segments (16 bytes each), an index of up to 2,048 cells of 2 m (a
 // building of some 90 x 90 m) and 4,096 entries, and a 16 KB clearance grid (32 x 32 m at
 // 0.25 m; a larger site runs without it, exactly and a little slower): 28 KB of RAM.
@@ -142,7 +145,9 @@ BootSite load_site() {
   static fusion::SiteImageBeacon image_beacons[kMaxSiteBeacons];
   static fusion::BeaconInfo infos[kMaxSiteBeacons];
   static const char* ids[kMaxSiteBeacons];
-  static std::uint8_t bytes[fusion::site_image_size(kMaxSiteBeacons, 256, 256, true, true)];
+  static std::uint8_t bytes[fusion::site_image_size(kMaxSiteBeacons, 256, 256, true, true, kMaxMapValues)];
+  static Real map_values[kMaxMapValues];
+  static fusion::RadioMap map;
   BootSite out;
   File f = SD.open("/site.bin", FILE_READ);
   if (f) {
@@ -150,7 +155,8 @@ BootSite load_site() {
     f.close();
     fusion::SiteImageHeader h;
     const Status st =
-        fusion::decode_site_image(bytes, n, &h, image_beacons, kMaxSiteBeacons, g_site_walls.walls, 256);
+        fusion::decode_site_image(bytes, n, &h, image_beacons, kMaxSiteBeacons, g_site_walls.walls, 256, &map,
+                                  map_values, kMaxMapValues);
     const bool fits = st == Status::kOk && h.config.validate(kParticles) == Status::kOk;
     if (fits) {
       for (std::size_t i = 0; i < h.beacons; ++i) {
@@ -177,6 +183,12 @@ BootSite load_site() {
       } else if (walls != Status::kOk) {
         Serial.printf("indoorfuse: site.bin's %u walls do not fit this build's index (%s); running without them\n",
                       static_cast<unsigned>(h.walls), to_string(walls));
+      }
+      if (h.has_radio_map) {
+        // The fingerprint likelihood for the mapped beacons (decision 0020; BeaconInfo::map_field).
+        out.site.radio_map = &map;
+        Serial.printf("indoorfuse: site.bin: a radio map of %u beacons, %u x %u nodes\n",
+                      static_cast<unsigned>(map.fields), static_cast<unsigned>(map.cols), static_cast<unsigned>(map.rows));
       }
       Serial.printf("indoorfuse: site.bin: %u beacons, mode %s, %u particles, %u unknown settings\n",
                     static_cast<unsigned>(h.beacons), fusion::to_string(h.config.mode),
