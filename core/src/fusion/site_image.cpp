@@ -190,12 +190,12 @@ void optional_blocks(const SiteImageBeacon* beacons, std::size_t n, bool* floors
     *priors = *priors || beacons[i].info.position_sigma_m >= 0;
   }
 }
-}  // namespace
 
 /// The values a radio map holds (0: none).
 std::size_t map_values_of(const RadioMap* map) {
   return map != nullptr && !map->empty() ? map->fields * map->rows * map->cols : 0;
 }
+}  // namespace
 
 std::size_t site_image_size_for(const SiteImageHeader& h, const SiteImageBeacon* beacons, const RadioMap* map) {
   bool floors = false, priors = false;
